@@ -1,0 +1,250 @@
+"""Homogeneous clipping (Sutherland–Hodgman in clip space) and the pieces to rasterize.
+
+Notes: "Clipping"; CONFORMANCE R2, R3. Each triangle that needs clipping is cut against the
+planes it violates, one at a time, in llvmpipe's order (right, left, top, bottom, near, far);
+an edge crossing a plane creates
+
+    P = N + t·(F − N),  t = d_N / (d_N − d_F)
+
+in float32 (d = signed distance to the plane, ≥ 0 inside), N being the edge's vertex nearer
+the plane (Mesa 22's clipper; it keeps P accurate when F is huge). The resulting convex
+polygon is split into a fan (p[k−1], p[k], p[0]) as Mesa emits it. Every polygon vertex
+carries its barycentrics against the ORIGINAL triangle: perspective ones with the same t
+(they are linear in clip space), screen-space ones with the screen-space t that GL uses for
+``noperspective``.
+
+Shapes (P pieces, K clip-created polygon vertices):
+    piece prim_id (P,), clip (P, 3, 4) float32, bary (P, 3, 3), bary_np (P, 3, 3) float64
+        (row k = corner k's barycentrics against the original corners), cv (P, 3) int64 index
+        into the polygon-vertex table (-1 for pieces of triangles that needed no clipping).
+    polygon vertices: prim_id (K,), clip (K, 4), bary (K, 3), plane (K,) int8 (-1: an
+        original corner), t (K,), vertex_id (K,) (-1: created by clipping).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from rtgp_lab.pipeline.assemble import STATUS, Primitives
+from rtgp_lab.pipeline.vertex import Vertices
+
+MAX_POLY = 16  # 3 corners + at most one new vertex per plane, with room to spare
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """Triangles handed to the rasterizer: whole accepted triangles and clipped fan pieces."""
+
+    piece_id: np.ndarray  # (P,) int64
+    prim_id: np.ndarray  # (P,) int64
+    clip: np.ndarray
+    bary: np.ndarray
+    bary_np: np.ndarray
+    cv: np.ndarray
+
+
+@dataclass(frozen=True)
+class PolygonVertices:
+    """The vertices of the clipped polygons (the trace's clipping table)."""
+
+    cv_id: np.ndarray  # (K,) int64
+    prim_id: np.ndarray
+    vertex_id: np.ndarray
+    plane: np.ndarray
+    t: np.ndarray
+    clip: np.ndarray
+    bary: np.ndarray
+
+
+@njit(cache=True, error_model="numpy")
+def _plane_distance(v: np.ndarray, plane: int, g: np.float32) -> np.float32:
+    """Signed distance (≥ 0 inside) in float32, planes in llvmpipe's order (PLANE_ORDER)."""
+    x, y, z, w = v[0], v[1], v[2], v[3]
+    if plane == 0:
+        return g * w - x  # right:  x <= g·w
+    if plane == 1:
+        return x + g * w  # left:   x >= -g·w
+    if plane == 2:
+        return g * w - y  # top:    y <= g·w
+    if plane == 3:
+        return y + g * w  # bottom: y >= -g·w
+    if plane == 4:
+        return z + w  # near:   z >= -w
+    return w - z  # far:    z <= w
+
+
+@njit(cache=True, error_model="numpy")
+def _new_vertex(  # pragma: no cover - numba
+    a, b, da, db, plane, prim, v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v
+):
+    """Append the intersection of edge a→b with the plane; return its index.
+
+    Interpolates from the vertex nearer the plane (as Mesa's clipper does, which keeps the
+    new vertex accurate when the other one is far away): P = N + t·(F − N), t = d_N/(d_N − d_F).
+    """
+    if db < 0:  # going out: b is outside
+        a_nearer = -db >= da
+    else:  # coming in: a is outside
+        a_nearer = -da < db
+    if a_nearer:
+        near, far, d_near, d_far = a, b, da, db
+    else:
+        near, far, d_near, d_far = b, a, db, da
+    t = np.float32(d_near / (d_near - d_far))
+    for j in range(4):
+        v_clip[n_v, j] = v_clip[near, j] + t * (v_clip[far, j] - v_clip[near, j])
+    # Screen-space t for noperspective attributes, from x (else y) after the divide.
+    t_np = np.float64(t)
+    for j in range(2):
+        if v_clip[far, j] != v_clip[near, j]:
+            c_far = v_clip[far, j] / v_clip[far, 3]
+            c_near = v_clip[near, j] / v_clip[near, 3]
+            c_new = v_clip[n_v, j] / v_clip[n_v, 3]
+            if c_far != c_near:
+                t_np = (c_new - c_near) / (c_far - c_near)
+            break
+    for j in range(3):
+        v_bary[n_v, j] = v_bary[near, j] + t * (v_bary[far, j] - v_bary[near, j])
+        v_bnp[n_v, j] = v_bnp[near, j] + t_np * (v_bnp[far, j] - v_bnp[near, j])
+    v_plane[n_v] = plane
+    v_t[n_v] = t
+    v_prim[n_v] = prim
+    v_vid[n_v] = -1
+    return n_v
+
+
+@njit(cache=True, error_model="numpy")
+def clip_polygons(corners, bary0, prim_ids, vertex_ids, g):  # pragma: no cover - numba
+    """Clip each triangle of ``corners`` (C, 3, 4) float32 against the clip planes.
+
+    Only planes that an original corner is outside of are clipped against (the clip mask).
+    Returns the polygon vertices (clip, bary, bary_np, plane, t, prim, vertex_id) and the
+    fan pieces as index triples into them, with the number of each actually used.
+    """
+    c = corners.shape[0]
+    cap_v = c * MAX_POLY
+    v_clip = np.empty((cap_v, 4), dtype=np.float32)
+    v_bary = np.empty((cap_v, 3), dtype=np.float64)
+    v_bnp = np.empty((cap_v, 3), dtype=np.float64)
+    v_plane = np.empty(cap_v, dtype=np.int8)
+    v_t = np.empty(cap_v, dtype=np.float64)
+    v_prim = np.empty(cap_v, dtype=np.int64)
+    v_vid = np.empty(cap_v, dtype=np.int64)
+    pieces = np.empty((c * (MAX_POLY - 2), 3), dtype=np.int64)
+    n_v = 0
+    n_p = 0
+    cur = np.empty(MAX_POLY, dtype=np.int64)
+    nxt = np.empty(MAX_POLY, dtype=np.int64)
+    for tri in range(c):
+        # Start from the three original corners; the clip mask comes from them alone.
+        mask = 0
+        for k in range(3):
+            v_clip[n_v] = corners[tri, k]
+            v_bary[n_v] = bary0[k]
+            v_bnp[n_v] = bary0[k]
+            v_plane[n_v] = -1
+            v_t[n_v] = np.nan
+            v_prim[n_v] = prim_ids[tri]
+            v_vid[n_v] = vertex_ids[tri, k]
+            for plane in range(6):
+                if _plane_distance(v_clip[n_v], plane, g) < 0:
+                    mask |= 1 << plane
+            cur[k] = n_v
+            n_v += 1
+        n_cur = 3
+        for plane in range(6):
+            if n_cur < 3:
+                break
+            if not mask & (1 << plane):
+                continue
+            # Sutherland–Hodgman: for each edge a→b keep a if inside, then the crossing.
+            n_nxt = 0
+            for k in range(n_cur):
+                a = cur[k]
+                b = cur[(k + 1) % n_cur]
+                da = _plane_distance(v_clip[a], plane, g)
+                db = _plane_distance(v_clip[b], plane, g)
+                if da >= 0 and n_nxt < MAX_POLY:
+                    nxt[n_nxt] = a
+                    n_nxt += 1
+                if (da >= 0) != (db >= 0) and n_nxt < MAX_POLY:
+                    nxt[n_nxt] = _new_vertex(
+                        a,
+                        b,
+                        da,
+                        db,
+                        plane,
+                        prim_ids[tri],
+                        v_clip,
+                        v_bary,
+                        v_bnp,
+                        v_plane,
+                        v_t,
+                        v_prim,
+                        v_vid,
+                        n_v,
+                    )
+                    n_nxt += 1
+                    n_v += 1
+            for k in range(n_nxt):
+                cur[k] = nxt[k]
+            n_cur = n_nxt
+        # Fan triangulation of the convex polygon, as Mesa emits it: (p[k−1], p[k], p[0]).
+        for k in range(2, n_cur):
+            pieces[n_p, 0] = cur[k - 1]
+            pieces[n_p, 1] = cur[k]
+            pieces[n_p, 2] = cur[0]
+            n_p += 1
+    return v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, pieces, n_v, n_p
+
+
+def clip(
+    primitives: Primitives, vertices: Vertices, guard_band: float
+) -> tuple[Pieces, PolygonVertices]:
+    """Pass accepted triangles through whole and clip the others into fan pieces.
+
+    Pieces come out in primitive order (the order merge must respect).
+    """
+    status = primitives.status
+    accepted = np.flatnonzero(status == STATUS["accepted"])
+    to_clip = np.flatnonzero(status == STATUS["clipped"])
+    corners = vertices.clip[primitives.vertex_ids[to_clip].reshape(-1)].reshape(-1, 3, 4)
+    eye3 = np.eye(3)
+    (v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, tri, n_v, n_p) = clip_polygons(
+        np.ascontiguousarray(corners, dtype=np.float32),
+        eye3,
+        to_clip.astype(np.int64),
+        np.ascontiguousarray(primitives.vertex_ids[to_clip]),
+        np.float32(guard_band),
+    )
+    tri = tri[:n_p]
+    polygon = PolygonVertices(
+        cv_id=np.arange(n_v, dtype=np.int64),
+        prim_id=v_prim[:n_v].copy(),
+        vertex_id=v_vid[:n_v].copy(),
+        plane=v_plane[:n_v].copy(),
+        t=v_t[:n_v].copy(),
+        clip=v_clip[:n_v].copy(),
+        bary=v_bary[:n_v].copy(),
+    )
+    # Merge accepted triangles and clipped pieces back into primitive order.
+    whole_clip = vertices.clip[primitives.vertex_ids[accepted].reshape(-1)].reshape(-1, 3, 4)
+    prim = np.concatenate([accepted.astype(np.int64), v_prim[tri[:, 0]]])
+    order = np.argsort(prim, kind="stable")
+    n_whole = len(accepted)
+    clip_all = np.concatenate([whole_clip, v_clip[tri]])[order]
+    bary = np.concatenate([np.broadcast_to(eye3, (n_whole, 3, 3)), v_bary[tri]])[order]
+    bary_np = np.concatenate([np.broadcast_to(eye3, (n_whole, 3, 3)), v_bnp[tri]])[order]
+    cv = np.concatenate([np.full((n_whole, 3), -1, dtype=np.int64), tri])[order]
+    pieces = Pieces(
+        piece_id=np.arange(len(prim), dtype=np.int64),
+        prim_id=prim[order],
+        clip=np.ascontiguousarray(clip_all, dtype=np.float32),
+        bary=np.ascontiguousarray(bary),
+        bary_np=np.ascontiguousarray(bary_np),
+        cv=np.ascontiguousarray(cv),
+    )
+    return pieces, polygon

@@ -1,0 +1,415 @@
+"""The frame runner: calls the stages in order and hands each output to the recorder.
+
+    vertices = shade_vertices(scene)              model -> world -> view -> clip, varyings
+    prims    = assemble(scene, vertices)          triangles, outcodes, trivial reject
+    pieces   = clip(prims, vertices)              Sutherland–Hodgman in clip space
+    setup    = setup(pieces)                      divide, viewport, snap, cull, edges
+    frags    = rasterize(setup)                   covered pixel centres (numba)
+    frags    = interpolate(setup, frags)          barycentrics, depth
+    colour   = shade_fragments(...)               per draw, vectorized
+    merge_fragments(...)                          stencil, depth, blend (numba), in order
+    framebuffer.swap()
+
+Stages are pure; only this module owns the framebuffer and the recorder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from rtgp_lab.pipeline import merge as mg
+from rtgp_lab.pipeline.assemble import STATUS, assemble
+from rtgp_lab.pipeline.clip import clip
+from rtgp_lab.pipeline.framebuffer import Framebuffer
+from rtgp_lab.pipeline.interpolate import interpolate, interpolate_varying
+from rtgp_lab.pipeline.raster import rasterize
+from rtgp_lab.pipeline.rules import GL, Rules
+from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
+from rtgp_lab.pipeline.setup import SETUP_STATUS, setup
+from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, shade_fragments
+from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
+from rtgp_lab.scene.model import Scene
+from rtgp_lab.trace.schema import LEVELS, level_index
+
+#: Largest framebuffer side accepted (GL_MAX_RENDERBUFFER_SIZE of llvmpipe).
+MAX_SIZE = 16384
+
+
+class RenderError(ValueError):
+    """Bad arguments to render: says which one and what was expected."""
+
+
+@dataclass(frozen=True)
+class FrameSettings:
+    """What to record and how to rasterize.
+
+    Attributes:
+        trace: one of LEVELS.
+        roi: pixel rectangle (x0, y0, x1, y1) in image coordinates (x from the left, y from
+            the top), half-open; only fragments inside it are stored. None = whole frame.
+        prims: primitive ids to store (None = all).
+        rules: rasterization rules (default: GL as llvmpipe implements it).
+        scissor: like roi but limits rasterization itself (replay uses it: the pixels
+            inside are computed exactly as in the full frame).
+    """
+
+    trace: str = "off"
+    roi: tuple[int, int, int, int] | None = None
+    prims: tuple[int, ...] | None = None
+    rules: Rules = GL
+    scissor: tuple[int, int, int, int] | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A rendered frame. Images have row 0 at the top.
+
+    Attributes:
+        color: (H, W, 4) uint8 RGBA of the presented (front) buffer.
+        depth: (H, W) float32 window depth (the clear depth where nothing was drawn).
+        stencil: (H, W) uint8.
+        prim_id: (H, W) int64 global primitive id of the last fragment written, −1 none.
+        overdraw: (H, W) int32 number of fragments written per pixel.
+        counters: named counts of the work every stage did.
+        trace: the recorded trace, or None at level ``off``.
+    """
+
+    width: int
+    height: int
+    color: np.ndarray
+    depth: np.ndarray
+    stencil: np.ndarray
+    prim_id: np.ndarray
+    overdraw: np.ndarray
+    counters: dict[str, float]
+    trace: Any = None
+
+
+def _check_size(width: Any, height: Any) -> tuple[int, int]:
+    for name, v in (("width", width), ("height", height)):
+        if isinstance(v, bool) or not isinstance(v, int | np.integer):
+            raise RenderError(f"render: {name} must be an integer number of pixels, got {v!r}")
+        if not 1 <= int(v) <= MAX_SIZE:
+            raise RenderError(f"render: {name} must be between 1 and {MAX_SIZE} pixels, got {v}")
+    return int(width), int(height)
+
+
+def _check_rect(name: str, rect: Any, width: int, height: int) -> tuple[int, int, int, int] | None:
+    if rect is None:
+        return None
+    try:
+        x0, y0, x1, y1 = (int(v) for v in rect)
+    except (TypeError, ValueError):
+        raise RenderError(
+            f"render: {name} must be four integers x0, y0, x1, y1, got {rect!r}"
+        ) from None
+    if not (0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height):
+        raise RenderError(
+            f"render: {name} {rect!r} must satisfy 0 <= x0 < x1 <= {width} and "
+            f"0 <= y0 < y1 <= {height} (image pixels, half-open, y from the top)"
+        )
+    return x0, y0, x1, y1
+
+
+def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
+    """Render one frame of ``scene`` and record it at ``settings.trace``."""
+    width, height = _check_size(width, height)
+    if settings.trace not in LEVELS:
+        raise RenderError(
+            f"render: trace level must be one of {', '.join(LEVELS)}, got {settings.trace!r}"
+        )
+    roi = _check_rect("roi", settings.roi, width, height)
+    scissor = _check_rect("scissor", settings.scissor, width, height)
+    level = level_index(settings.trace)
+    rules = settings.rules
+    state = scene.state
+    counters: dict[str, float] = {}
+
+    # Geometry processing: vertex shading, assembly, clipping.
+    vertices, draws = shade_vertices(scene)
+    counters["vertices_shaded"] = len(vertices.vertex_id)
+    cull_eye = state.cull if rules.cull_test == "eye" else "none"
+    prims = assemble(scene, vertices, draws.vertex_base, rules.guard_band, cull_eye)
+    counters["triangles"] = len(prims.prim_id)
+    for name in ("rejected", "nonfinite", "clipped"):
+        counters[f"triangles_{name}"] = int((prims.status == STATUS[name]).sum())
+    pieces, polygon = clip(prims, vertices, rules.guard_band)
+    counters["clip_vertices_created"] = int((polygon.vertex_id < 0).sum())
+    counters["pieces"] = len(pieces.piece_id)
+
+    # Rasterization: setup (screen mapping, facing, edges) and traversal.
+    win_scissor = None
+    if scissor is not None:
+        x0, y0, x1, y1 = scissor
+        win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
+    cull_window = state.cull if rules.cull_test == "window" else "none"
+    st = setup(pieces, width, height, cull_window, rules, win_scissor)
+    counters["triangles_culled"] = int((st.status == SETUP_STATUS["culled"]).sum()) + int(
+        (prims.status == STATUS["culled_eye"]).sum()
+    )
+    counters["triangles_degenerate"] = int((st.status == SETUP_STATUS["degenerate"]).sum())
+    counters["triangles_offscreen"] = int((st.status == SETUP_STATUS["offscreen"]).sum())
+    counters["triangles_rasterized"] = int((st.status == SETUP_STATUS["raster"]).sum())
+    piece, fx, fy = rasterize(st, rules.subpixel_bits)
+    frags = interpolate(
+        st, piece, fx, fy, rules.interpolation == "perspective", rules.subpixel_bits
+    )
+    counters["fragments"] = len(frags.frag_id)
+
+    # Pixel processing: fragment shading per draw.
+    corners = prims.vertex_ids[frags.prim_id]
+    draw_of_frag = prims.draw_id[frags.prim_id]
+    color = np.empty((len(frags.frag_id), 4))
+    modes = resolve_shading(scene)
+    eye = scene.camera.eye
+    for draw_id in np.unique(draw_of_frag):
+        sel = np.flatnonzero(draw_of_frag == draw_id)
+        mode = modes[draw_id]
+        weights = frags.p[sel]
+        if SHADING_CODES[mode] == SHADING_CODES["flat"]:
+            c = vertices.color[corners[sel, 2]]  # the provoking (last) vertex
+        else:
+            c = interpolate_varying(vertices.color, corners[sel], weights)
+        if mode in ("lambert", "blinn_phong"):
+            normal = interpolate_varying(vertices.normal, corners[sel], weights)
+            position = interpolate_varying(vertices.position, corners[sel], weights)
+            material = scene.meshes[draw_id].material
+            c = shade_fragments(
+                DrawShading.of(material, mode), c, normal, position, scene.lights, eye
+            )
+        color[sel] = c
+
+    # Merge into the framebuffer, in primitive order.
+    fb = Framebuffer.cleared(width, height, state, rules.depth_bits)
+    depth_q = mg.quantize_depth(frags.z, rules.depth_bits, rules.depth_rounding)
+    src8 = mg.to_unorm8(color)
+    record = level >= level_index("fragments")
+    n_rec = len(frags.frag_id) if record else 0
+    rec = {
+        "depth_before": np.zeros(n_rec, np.uint32),
+        "depth_pass": np.zeros(n_rec, np.bool_),
+        "stencil_pass": np.zeros(n_rec, np.bool_),
+        "stencil_before": np.zeros(n_rec, np.int64),
+        "stencil_after": np.zeros(n_rec, np.int64),
+        "color_before": np.zeros((n_rec, 4), np.uint8),
+        "color_after": np.zeros((n_rec, 4), np.uint8),
+        "written": np.zeros(n_rec, np.bool_),
+    }
+    merge_counters = np.zeros(mg.N_MERGE_COUNTERS, dtype=np.int64)
+    sten = state.stencil
+    depth_func = mg.DEPTH_DISABLED if state.depth_test == "false" else mg.COMPARE[state.depth_test]
+    mg.merge_fragments(
+        fy.astype(np.int64) * width + fx,
+        depth_q,
+        src8,
+        color.astype(np.float64),
+        frags.prim_id,
+        fb.back,
+        fb.depth,
+        fb.stencil,
+        fb.prim_image,
+        fb.overdraw,
+        depth_func,
+        state.depth_write,
+        mg.BLEND[state.blend],
+        rules.blend_math == "float",
+        sten.enabled,
+        mg.COMPARE[sten.func],
+        sten.ref,
+        sten.mask,
+        mg.STENCIL_OPS[sten.fail],
+        mg.STENCIL_OPS[sten.depth_fail],
+        mg.STENCIL_OPS[sten.depth_pass],
+        sten.write_mask,
+        record,
+        rec["depth_before"],
+        rec["depth_pass"],
+        rec["stencil_pass"],
+        rec["stencil_before"],
+        rec["stencil_after"],
+        rec["color_before"],
+        rec["color_after"],
+        rec["written"],
+        merge_counters,
+    )
+    counters["stencil_fail"] = int(merge_counters[mg.C_STENCIL_FAIL])
+    counters["depth_pass"] = int(merge_counters[mg.C_DEPTH_PASS])
+    counters["depth_fail"] = int(merge_counters[mg.C_DEPTH_FAIL])
+    counters["fragments_written"] = int(merge_counters[mg.C_WRITTEN])
+    covered = int((fb.overdraw > 0).sum())
+    counters["pixels_covered"] = covered
+    counters["overdraw"] = float(counters["fragments_written"] / covered) if covered else 0.0
+    counters["overdraw_max"] = int(fb.overdraw.max()) if fb.overdraw.size else 0
+    fb.swap()
+
+    tables: dict[str, dict[str, np.ndarray]] = {}
+    if level >= level_index("primitives"):
+        tables.update(_geometry_tables(vertices, prims, polygon, st, width, height, settings.prims))
+    if record:
+        tables.update(
+            _fragment_tables(
+                frags, prims.draw_id, color, depth_q, src8, rec, width, height, roi, settings.prims
+            )
+        )
+    trace = None
+    if level >= level_index("counters"):
+        from rtgp_lab.trace.trace import Trace
+
+        meta = {
+            "width": width,
+            "height": height,
+            "level": settings.trace,
+            "roi": list(roi) if roi else None,
+            "prims": list(settings.prims) if settings.prims is not None else None,
+            "scissor": list(scissor) if scissor else None,
+            "rules": asdict(rules),
+            "counters": counters,
+            "scene": scene.to_dict(),
+        }
+        trace = Trace.new(meta, tables)
+    return Frame(
+        width=width,
+        height=height,
+        color=fb.image(fb.front),
+        depth=fb.depth_image(),
+        stencil=fb.image(fb.stencil),
+        prim_id=fb.image(fb.prim_image),
+        overdraw=fb.image(fb.overdraw),
+        counters=counters,
+        trace=trace,
+    )
+
+
+def _keep_prims(prim_id: np.ndarray, prims: tuple[int, ...] | None) -> np.ndarray:
+    if prims is None:
+        return np.ones(len(prim_id), dtype=bool)
+    return np.isin(prim_id, np.asarray(prims, dtype=np.int64))
+
+
+def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
+    """The primitives-level tables: vertices, primitives, clip_vertices, setup."""
+    keep_p = _keep_prims(prims.prim_id, prim_filter)
+    keep_v = np.zeros(len(vertices.vertex_id), dtype=bool)
+    keep_v[prims.vertex_ids[keep_p].reshape(-1)] = True
+    if prim_filter is None:
+        keep_v[:] = True
+    ndc = perspective_divide(vertices.clip)
+    win = viewport_transform(ndc, width, height)
+    v: dict[str, np.ndarray] = {
+        "vertex_id": vertices.vertex_id,
+        "draw_id": vertices.draw_id,
+        "local_id": vertices.local_id,
+    }
+    for k, c in enumerate("xyzw"):
+        v[f"model_{c}"] = vertices.model[:, k]
+        v[f"clip_{c}"] = vertices.clip[:, k]
+    for k, c in enumerate("xyz"):
+        v[f"world_{c}"] = vertices.world[:, k]
+        v[f"view_{c}"] = vertices.view[:, k]
+        v[f"ndc_{c}"] = ndc[:, k].astype(np.float64)
+        v[f"window_{c}"] = win[:, k].astype(np.float64)
+    p: dict[str, np.ndarray] = {
+        "prim_id": prims.prim_id,
+        "draw_id": prims.draw_id,
+        "local_id": prims.local_id,
+        "status": prims.status,
+        "eye_facing": prims.eye_facing,
+    }
+    for k in range(3):
+        p[f"v{k}"] = prims.vertex_ids[:, k]
+        p[f"outcode{k}"] = prims.outcode[:, k]
+    cv: dict[str, np.ndarray] = {
+        "cv_id": polygon.cv_id,
+        "prim_id": polygon.prim_id,
+        "vertex_id": polygon.vertex_id,
+        "plane": polygon.plane,
+        "t": polygon.t,
+    }
+    for k, c in enumerate("xyzw"):
+        cv[f"clip_{c}"] = polygon.clip[:, k]
+    for k in range(3):
+        cv[f"b{k}"] = polygon.bary[:, k]
+    s: dict[str, np.ndarray] = {
+        "piece_id": st.piece_id,
+        "prim_id": st.prim_id,
+        "status": st.status,
+        "facing": st.facing,
+        "area2": st.area2,
+        "x0": st.bbox[:, 0],
+        "y0": st.bbox[:, 1],
+        "x1": st.bbox[:, 2],
+        "y1": st.bbox[:, 3],
+    }
+    for k in range(3):
+        s[f"cv{k}"] = st.cv[:, k]
+        s[f"wx{k}"], s[f"wy{k}"], s[f"wz{k}"] = (st.window[:, k, j] for j in range(3))
+        for name in ("X", "Y", "A", "B", "C", "bias"):
+            s[f"{name}{k}"] = getattr(st, name)[:, k]
+    return {
+        "vertices": _select(v, keep_v),
+        "primitives": _select(p, keep_p),
+        "clip_vertices": _select(cv, _keep_prims(polygon.prim_id, prim_filter)),
+        "setup": _select(s, _keep_prims(st.prim_id, prim_filter)),
+    }
+
+
+def _fragment_tables(frags, draw_id, color, depth_q, src8, rec, width, height, roi, prim_filter):
+    """The fragments-level tables: fragments and merge, limited to the ROI and prims."""
+    keep = _keep_prims(frags.prim_id, prim_filter)
+    row = (height - 1 - frags.y).astype(np.int32)
+    if roi is not None:
+        x0, y0, x1, y1 = roi
+        keep &= (frags.x >= x0) & (frags.x < x1) & (row >= y0) & (row < y1)
+    f: dict[str, np.ndarray] = {
+        "frag_id": frags.frag_id,
+        "piece_id": frags.piece,
+        "prim_id": frags.prim_id,
+        "draw_id": draw_id[frags.prim_id],
+        "x": frags.x,
+        "y": frags.y,
+        "row": row,
+        "z": frags.z,
+    }
+    for k in range(3):
+        f[f"lam{k}"], f[f"b{k}"], f[f"p{k}"] = frags.lam[:, k], frags.b[:, k], frags.p[:, k]
+    m: dict[str, np.ndarray] = {
+        "frag_id": frags.frag_id,
+        "x": frags.x,
+        "y": frags.y,
+        "depth": depth_q,
+        "depth_before": rec["depth_before"],
+        "depth_pass": rec["depth_pass"],
+        "stencil_pass": rec["stencil_pass"],
+        "stencil_before": rec["stencil_before"],
+        "stencil_after": rec["stencil_after"],
+        "written": rec["written"],
+    }
+    for k, c in enumerate("rgba"):
+        f[f"color_{c}"] = color[:, k]
+        m[f"src_{c}"] = src8[:, k]
+        m[f"before_{c}"] = rec["color_before"][:, k]
+        m[f"after_{c}"] = rec["color_after"][:, k]
+    return {"fragments": _select(f, keep), "merge": _select(m, keep)}
+
+
+def _select(cols: dict[str, np.ndarray], keep: np.ndarray) -> dict[str, np.ndarray]:
+    if keep.all():
+        return {k: np.ascontiguousarray(v) for k, v in cols.items()}
+    return {k: np.ascontiguousarray(v[keep]) for k, v in cols.items()}
+
+
+def render(
+    scene: Scene,
+    width: int,
+    height: int,
+    trace: str = "off",
+    roi: tuple[int, int, int, int] | None = None,
+    prims: tuple[int, ...] | None = None,
+    rules: Rules = GL,
+) -> Frame:
+    """Render ``scene`` at width x height; see FrameSettings for the arguments."""
+    settings = FrameSettings(trace=trace, roi=roi, prims=prims, rules=rules)
+    return run_frame(scene, width, height, settings)

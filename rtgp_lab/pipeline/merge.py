@@ -1,0 +1,213 @@
+"""Merge (ROP): stencil test, depth test, stencil operations, depth write, blending.
+
+CONFORMANCE R13–R15, GL §17.3. Fragments are processed one at a time in primitive order:
+
+    stencil test -> depth test -> stencil op (fail / depth-fail / pass) -> depth write
+    -> blend -> colour write
+
+Depth is compared as the buffer's fixed-point value d = round(clamp(z, 0, 1)·(2^b − 1)).
+Colour is converted to unorm8 (round(clamp(c, 0, 1)·255)) before blending; the llvmpipe
+blend lerps in 8 bits: out = min(255, mul8(S, A) + mul8(D, 255 − A)) with
+mul8(a, b) = (t + (t >> 8) + 0x80) >> 8, t = a·b.
+
+Buffers are flat, window y up: color (H·W, 4) uint8, depth (H·W,) uint32, stencil (H·W,)
+uint8. Per-fragment records (when ``record``): depth_before, stencil_before, stencil_after
+(F,), color_before, color_after (F, 4), depth_pass, stencil_pass, written (F,) bool.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: GL comparison functions; DEPTH_DISABLED switches the depth test off.
+COMPARE: dict[str, int] = {
+    "never": 0,
+    "less": 1,
+    "equal": 2,
+    "lequal": 3,
+    "greater": 4,
+    "notequal": 5,
+    "gequal": 6,
+    "always": 7,
+}
+DEPTH_DISABLED = 8
+STENCIL_OPS: dict[str, int] = {
+    "keep": 0,
+    "zero": 1,
+    "replace": 2,
+    "incr": 3,
+    "incr_wrap": 4,
+    "decr": 5,
+    "decr_wrap": 6,
+    "invert": 7,
+}
+BLEND: dict[str, int] = {"none": 0, "alpha": 1, "additive": 2}
+
+#: Indices into the counters array the merge kernel increments.
+C_STENCIL_FAIL, C_DEPTH_PASS, C_DEPTH_FAIL, C_WRITTEN = 0, 1, 2, 3
+N_MERGE_COUNTERS = 4
+
+
+def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
+    """Window depth (float32) -> fixed-point depth of ``bits`` bits (R13)."""
+    scale = np.float64((1 << bits) - 1)
+    v = np.clip(np.nan_to_num(z.astype(np.float64), nan=0.0), 0.0, 1.0) * scale
+    return (np.rint(v) if rounding == "nearest" else np.floor(v)).astype(np.uint32)
+
+
+def to_unorm8(c: np.ndarray) -> np.ndarray:
+    """Float colour -> unorm8 = round(clamp(c, 0, 1)·255) (R13), computed in float32."""
+    c32 = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float32), nan=0.0), 0.0, 1.0)
+    return np.rint(c32 * np.float32(255.0)).astype(np.uint8)
+
+
+@njit(cache=True, error_model="numpy")
+def _compare(func, a, b):  # pragma: no cover - numba
+    if func == 0:
+        return False
+    if func == 1:
+        return a < b
+    if func == 2:
+        return a == b
+    if func == 3:
+        return a <= b
+    if func == 4:
+        return a > b
+    if func == 5:
+        return a != b
+    if func == 6:
+        return a >= b
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _stencil_op(op, s, ref):  # pragma: no cover - numba
+    if op == 0:
+        return s
+    if op == 1:
+        return 0
+    if op == 2:
+        return ref & 0xFF
+    if op == 3:
+        return min(s + 1, 255)
+    if op == 4:
+        return (s + 1) & 0xFF
+    if op == 5:
+        return max(s - 1, 0)
+    if op == 6:
+        return (s - 1) & 0xFF
+    return (~s) & 0xFF
+
+
+@njit(cache=True, error_model="numpy")
+def _mul8(a, b):  # pragma: no cover - numba
+    t = a * b
+    return (t + (t >> 8) + 0x80) >> 8
+
+
+@njit(cache=True, error_model="numpy")
+def merge_fragments(  # pragma: no cover - numba
+    pixel,
+    depth_q,
+    src8,
+    src_f,
+    prim,
+    color,
+    depth,
+    stencil,
+    prim_image,
+    overdraw,
+    depth_func,
+    depth_write,
+    blend,
+    float_blend,
+    st_enabled,
+    st_func,
+    st_ref,
+    st_mask,
+    st_fail,
+    st_zfail,
+    st_zpass,
+    st_wmask,
+    record,
+    rec_depth_before,
+    rec_depth_pass,
+    rec_stencil_pass,
+    rec_stencil_before,
+    rec_stencil_after,
+    rec_color_before,
+    rec_color_after,
+    rec_written,
+    counters,
+):
+    """Merge every fragment into the buffers, in order (one readable loop, GL §17.3)."""
+    for f in range(pixel.shape[0]):
+        pix = pixel[f]
+        s_before = np.int64(stencil[pix])
+        d_before = depth[pix]
+        if record:
+            rec_depth_before[f] = d_before
+            rec_stencil_before[f] = s_before
+            for c in range(4):
+                rec_color_before[f, c] = color[pix, c]
+        # Stencil test: func(ref & mask, stencil & mask).
+        s_pass = True
+        if st_enabled:
+            s_pass = _compare(st_func, st_ref & st_mask, s_before & st_mask)
+        d_pass = False
+        written = False
+        s_new = s_before
+        if not s_pass:
+            counters[C_STENCIL_FAIL] += 1
+            s_new = _stencil_op(st_fail, s_before, st_ref)
+        else:
+            # Depth test on the fixed-point values.
+            if depth_func == DEPTH_DISABLED:
+                d_pass = True
+            else:
+                d_pass = _compare(depth_func, depth_q[f], d_before)
+            if d_pass:
+                counters[C_DEPTH_PASS] += 1
+                s_new = _stencil_op(st_zpass, s_before, st_ref)
+            else:
+                counters[C_DEPTH_FAIL] += 1
+                s_new = _stencil_op(st_zfail, s_before, st_ref)
+        if st_enabled:
+            s_new = (s_before & ~st_wmask) | (s_new & st_wmask)
+            stencil[pix] = np.uint8(s_new & 0xFF)
+        if d_pass:
+            if depth_write and depth_func != DEPTH_DISABLED:
+                depth[pix] = depth_q[f]
+            # Blend and write the colour.
+            if blend == 0:
+                for c in range(4):
+                    color[pix, c] = src8[f, c]
+            elif not float_blend:
+                a = np.int64(src8[f, 3])
+                for c in range(4):
+                    s = np.int64(src8[f, c])
+                    d = np.int64(color[pix, c])
+                    if blend == 1:
+                        v = _mul8(s, a) + _mul8(d, 255 - a)
+                    else:
+                        v = s + d
+                    color[pix, c] = np.uint8(min(v, 255))
+            else:
+                af = min(max(src_f[f, 3], 0.0), 1.0)
+                for c in range(4):
+                    sf = min(max(src_f[f, c], 0.0), 1.0)
+                    df = color[pix, c] / 255.0
+                    vf = sf * af + df * (1.0 - af) if blend == 1 else sf + df
+                    color[pix, c] = np.uint8(np.rint(min(max(vf, 0.0), 1.0) * 255.0))
+            prim_image[pix] = prim[f]
+            overdraw[pix] += 1
+            written = True
+            counters[C_WRITTEN] += 1
+        if record:
+            rec_depth_pass[f] = d_pass
+            rec_stencil_pass[f] = s_pass
+            rec_stencil_after[f] = s_new & 0xFF if st_enabled else s_before
+            rec_written[f] = written
+            for c in range(4):
+                rec_color_after[f, c] = color[pix, c]

@@ -1,0 +1,93 @@
+"""Triangle traversal: every pixel of the bounding box whose centre the edge tests cover.
+
+CONFORMANCE R6, R7 (bit-exact): pixel (i, j) tests the lattice point (S·i, S·j), S = 2^b,
+with int64 edge functions stepped incrementally (e(P + (S, 0)) = e(P) + S·A). Fragments
+come out piece by piece in primitive order, row by row inside a piece.
+
+Shapes: fragments (F,): piece (int64 index into the setup batch), x, y (int32 window pixel,
+y up).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from rtgp_lab.pipeline.setup import SETUP_STATUS, Setup
+
+
+@njit(cache=True, error_model="numpy")
+def traverse(A, B, C, bias, bbox, status, s, start, out_piece, out_x, out_y):  # pragma: no cover
+    """Fill ``out_*`` with the covered pixels of pieces ``start..``; stop when full.
+
+    Returns (number of fragments written, index of the first piece not finished). A piece
+    is never split between two calls: when it does not fit, the call returns before it.
+    """
+    n = 0
+    cap = out_piece.shape[0]
+    for p in range(start, A.shape[0]):
+        if status[p] != 0:
+            continue
+        x0, y0, x1, y1 = bbox[p, 0], bbox[p, 1], bbox[p, 2], bbox[p, 3]
+        if (x1 - x0 + 1) * (y1 - y0 + 1) > cap - n:
+            return n, p
+        a0, a1, a2 = A[p, 0], A[p, 1], A[p, 2]
+        # Edge values at the first pixel of the first row, biased by the tie rule.
+        r0 = a0 * s * x0 + B[p, 0] * s * y0 + C[p, 0] + bias[p, 0]
+        r1 = a1 * s * x0 + B[p, 1] * s * y0 + C[p, 1] + bias[p, 1]
+        r2 = a2 * s * x0 + B[p, 2] * s * y0 + C[p, 2] + bias[p, 2]
+        for y in range(y0, y1 + 1):
+            e0, e1, e2 = r0, r1, r2
+            for x in range(x0, x1 + 1):
+                if e0 >= 0 and e1 >= 0 and e2 >= 0:
+                    out_piece[n] = p
+                    out_x[n] = x
+                    out_y[n] = y
+                    n += 1
+                e0 += a0 * s
+                e1 += a1 * s
+                e2 += a2 * s
+            r0 += B[p, 0] * s
+            r1 += B[p, 1] * s
+            r2 += B[p, 2] * s
+    return n, A.shape[0]
+
+
+def rasterize(setup: Setup, subpixel_bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All fragments of the frame: (piece, x, y) arrays in primitive order."""
+    s = np.int64(1 << subpixel_bits)
+    kept = setup.status == SETUP_STATUS["raster"]
+    box = setup.bbox[kept]
+    box_area = int(((box[:, 2] - box[:, 0] + 1) * (box[:, 3] - box[:, 1] + 1)).sum())
+    chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    start = 0
+    n_pieces = len(setup.piece_id)
+    # Capacity: the covered pixels are at most the bounding boxes' area; a chunk never needs
+    # more than the largest box, so memory stays bounded for huge frames.
+    largest = (
+        int(((box[:, 2] - box[:, 0] + 1) * (box[:, 3] - box[:, 1] + 1)).max()) if len(box) else 0
+    )
+    cap = max(min(box_area, 1 << 24), largest, 1)
+    while start < n_pieces:
+        piece = np.empty(cap, dtype=np.int64)
+        xs = np.empty(cap, dtype=np.int32)
+        ys = np.empty(cap, dtype=np.int32)
+        n, start = traverse(
+            setup.A,
+            setup.B,
+            setup.C,
+            setup.bias,
+            setup.bbox,
+            setup.status,
+            s,
+            start,
+            piece,
+            xs,
+            ys,
+        )
+        chunks.append((piece[:n], xs[:n], ys[:n]))
+    if not chunks:
+        return np.zeros(0, np.int64), np.zeros(0, np.int32), np.zeros(0, np.int32)
+    if len(chunks) == 1:
+        return chunks[0][0].copy(), chunks[0][1].copy(), chunks[0][2].copy()
+    return tuple(np.concatenate(c) for c in zip(*chunks, strict=True))  # type: ignore[return-value]

@@ -1,0 +1,561 @@
+"""The OpenGL reference: a Scene drawn by Mesa llvmpipe through moderngl (headless EGL).
+
+Shapes (H rows, W columns; every image leaves with row 0 = the TOP row, window y = H-1-row):
+    GLFrame.color: (H, W, 4) uint8 RGBA8
+    GLFrame.depth: (H, W) float32 window depth read from the D24 buffer
+    GLFrame.stencil: (H, W) uint8
+    GLFrame.prim_id: (H, W) int32 global primitive id of the last fragment written, -1 none
+    GLFrame.bary_persp, GLFrame.bary_screen: (H, W, 3) float32, -1 where nothing was written
+    GLFrame.frag_coord: (H, W, 4) float32 gl_FragCoord (x, y window y-up, z window, 1/w)
+
+How it draws (the CPU pipeline's contract, CONFORMANCE.md's harness notes):
+    * one EGL context per process, created on first use and kept (``gl_context``);
+    * a framebuffer of its own: RGBA8 colour + D24S8 depth-stencil, and with ``fragments``
+      three RGBA32F attachments cleared to -1 that record (bary_persp, prim_id),
+      (bary_screen, 0) and gl_FragCoord with blending off, so they hold the values of the
+      last fragment that passed the stencil and depth tests, the one whose colour was
+      written; viewport (0, 0, W, H), depth range [0, 1];
+    * every mesh is one glDrawArrays in scene order, its triangles un-indexed (each corner
+      its own vertex, so a one-hot vec3 per corner gives the barycentrics) and
+      gl_Position = clip_from_model · p, with clip_from_model computed in float64 and sent
+      as float32 (identity matrices pass (n, 4) clip positions through exactly);
+    * shading by the equations of ``pipeline/shade.py`` (lit() below), evaluated in float32.
+
+What llvmpipe does with this framebuffer (tests/test_reference_gl.py checks it): x and y
+are clipped at ±w like z, with no guard band (llvmpipe enables one only without a depth
+buffer and with a single RGBA8 colour buffer), by Sutherland–Hodgman in float32 that
+interpolates each new vertex from the vertex nearer the plane; a triangle with a NaN or
+infinite coordinate draws nothing.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import importlib.metadata
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from rtgp_lab.reference import _glraw as glr
+from rtgp_lab.scene.meshes import vertex_normals
+from rtgp_lab.scene.model import Mesh, Scene
+
+MAX_LIGHTS = 8
+#: Primitive ids travel through a float32 attachment: exact below 2^24.
+MAX_PRIMITIVES = 1 << 24
+
+SHADING_CODES: dict[str, int] = {
+    "unlit": 0,
+    "flat": 1,
+    "gouraud": 2,
+    "lambert": 3,
+    "blinn_phong": 4,
+}
+_DEPTH_FUNCS = {
+    "never": glr.NEVER,
+    "less": glr.LESS,
+    "equal": glr.EQUAL,
+    "lequal": glr.LEQUAL,
+    "greater": glr.GREATER,
+    "notequal": glr.NOTEQUAL,
+    "gequal": glr.GEQUAL,
+    "always": glr.ALWAYS,
+}
+_STENCIL_OPS = {
+    "keep": glr.KEEP,
+    "zero": glr.ZERO,
+    "replace": glr.REPLACE,
+    "incr": glr.INCR,
+    "incr_wrap": glr.INCR_WRAP,
+    "decr": glr.DECR,
+    "decr_wrap": glr.DECR_WRAP,
+    "invert": glr.INVERT,
+}
+# blend mode: (src rgb, dst rgb, src alpha, dst alpha), equation FUNC_ADD
+_BLEND_FUNCS = {
+    "alpha": (glr.SRC_ALPHA, glr.ONE_MINUS_SRC_ALPHA, glr.SRC_ALPHA, glr.ONE_MINUS_SRC_ALPHA),
+    "additive": (glr.ONE, glr.ONE, glr.ONE, glr.ONE),
+}
+
+# lit(N, X, base) of pipeline/shade.py, shared by both stages.
+_LIT_GLSL = """
+const int MAX_LIGHTS = 8;
+uniform vec3 eye;
+uniform float ambient;
+uniform float specular_weight;
+uniform float shininess;
+uniform int n_lights;
+uniform int light_point[MAX_LIGHTS];      // 0 directional, 1 point
+uniform vec3 light_vector[MAX_LIGHTS];    // direction travelled, or position (world)
+uniform vec3 light_intensity[MAX_LIGHTS]; // color * intensity
+
+vec3 lit(vec3 N, vec3 X, vec3 base, bool with_specular) {
+    vec3 V = normalize(eye - X);
+    vec3 diffuse = vec3(ambient);
+    vec3 spec = vec3(0.0);
+    for (int i = 0; i < n_lights; ++i) {
+        vec3 L = light_point[i] == 1 ? normalize(light_vector[i] - X)
+                                      : normalize(-light_vector[i]);
+        float n_dot_l = dot(N, L);
+        diffuse += light_intensity[i] * max(n_dot_l, 0.0);
+        if (with_specular && n_dot_l > 0.0) {
+            vec3 H = normalize(L + V);
+            spec += light_intensity[i] * pow(max(dot(N, H), 0.0), shininess);
+        }
+    }
+    return base * diffuse + specular_weight * spec;
+}
+"""
+
+_VERTEX_SHADER = (
+    "#version 330 core\n"
+    + _LIT_GLSL
+    + """
+uniform mat4 clip_from_model;
+uniform mat4 world_from_model;
+uniform mat3 normal_from_model;  // inverse(world_from_model[:3, :3])^T
+uniform int shading;             // SHADING_CODES
+
+in vec4 a_position;  // model, homogeneous
+in vec4 a_color;     // base colour
+in vec3 a_normal;    // model space
+in vec3 a_corner;    // one-hot: which corner of its triangle this vertex is
+
+out vec4 v_base;
+out vec4 v_lit;
+flat out vec4 v_lit_flat;
+out vec3 v_normal;
+out vec3 v_world;
+smooth out vec3 v_bary_persp;
+noperspective out vec3 v_bary_screen;
+
+void main() {
+    gl_Position = clip_from_model * a_position;
+    vec4 world = world_from_model * a_position;
+    v_world = world.xyz / world.w;
+    v_normal = normalize(normal_from_model * a_normal);
+    v_base = a_color;
+    vec4 lit_vertex = a_color;
+    if (shading == 1 || shading == 2) {
+        lit_vertex = vec4(lit(v_normal, v_world, a_color.rgb, true), a_color.a);
+    }
+    v_lit = lit_vertex;
+    v_lit_flat = lit_vertex;
+    v_bary_persp = a_corner;
+    v_bary_screen = a_corner;
+}
+"""
+)
+
+_FRAGMENT_SHADER = (
+    "#version 330 core\n"
+    + _LIT_GLSL
+    + """
+uniform int shading;
+uniform int prim_base;  // global id of the draw's first triangle
+
+in vec4 v_base;
+in vec4 v_lit;
+flat in vec4 v_lit_flat;
+in vec3 v_normal;
+in vec3 v_world;
+smooth in vec3 v_bary_persp;
+noperspective in vec3 v_bary_screen;
+
+layout(location = 0) out vec4 f_color;
+layout(location = 1) out vec4 f_bary_persp_id;
+layout(location = 2) out vec4 f_bary_screen;
+layout(location = 3) out vec4 f_frag_coord;
+
+void main() {
+    vec4 c;
+    if (shading == 0) {
+        c = v_base;
+    } else if (shading == 1) {
+        c = v_lit_flat;
+    } else if (shading == 2) {
+        c = v_lit;
+    } else {
+        c = vec4(lit(normalize(v_normal), v_world, v_base.rgb, shading == 4), v_base.a);
+    }
+    f_color = c;
+    f_bary_persp_id = vec4(v_bary_persp, float(gl_PrimitiveID + prim_base));
+    f_bary_screen = vec4(v_bary_screen, 0.0);
+    f_frag_coord = gl_FragCoord;
+}
+"""
+)
+
+
+class GLUnavailable(RuntimeError):
+    """The headless EGL context on Mesa llvmpipe could not be created."""
+
+
+@dataclass(frozen=True, eq=False)
+class GLFrame:
+    """What the reference read back; every image has row 0 = the top row.
+
+    Attributes:
+        color: (H, W, 4) uint8 RGBA8 colour buffer.
+        depth: (H, W) float32 window depth (the D24 value as a float; clear depth elsewhere).
+        stencil: (H, W) uint8 stencil buffer.
+        renderer: ``GL_RENDERER`` of the context that drew it.
+        prim_id: (H, W) int32 global primitive id of the last fragment written, -1 where none
+            (only with ``fragments=True``, else None).
+        bary_persp: (H, W, 3) float32 perspective-correct barycentrics of that fragment
+            relative to its triangle's original corners, -1 where none (or None).
+        bary_screen: (H, W, 3) float32 screen-space (noperspective) barycentrics (or None).
+        frag_coord: (H, W, 4) float32 gl_FragCoord: x, y in y-up window coordinates, window z,
+            1/w_clip; -1 where none (or None).
+    """
+
+    color: np.ndarray
+    depth: np.ndarray
+    stencil: np.ndarray
+    renderer: str
+    prim_id: np.ndarray | None = None
+    bary_persp: np.ndarray | None = None
+    bary_screen: np.ndarray | None = None
+    frag_coord: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class _Reference:
+    """The process's context with its program and raw GL entry points."""
+
+    ctx: moderngl.Context
+    program: moderngl.Program
+    gl: glr.GLRaw
+
+
+@functools.lru_cache(maxsize=1)
+def gl_context() -> moderngl.Context:
+    """The process's standalone EGL context on Mesa llvmpipe, created on first call.
+
+    Raises:
+        GLUnavailable: EGL could not create a context, or it is not llvmpipe (the reference is
+            defined as llvmpipe; on a machine with a GPU driver set LIBGL_ALWAYS_SOFTWARE=1).
+    """
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
+    except Exception as exc:
+        raise GLUnavailable(
+            f"could not create a headless EGL OpenGL context on Mesa llvmpipe: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
+    renderer = str(ctx.info["GL_RENDERER"])
+    if "llvmpipe" not in renderer:
+        ctx.release()
+        raise GLUnavailable(
+            f"the EGL context is {renderer!r}, not Mesa llvmpipe, so it could not serve as the "
+            "reference; set LIBGL_ALWAYS_SOFTWARE=1 to get llvmpipe"
+        )
+    return ctx
+
+
+@functools.lru_cache(maxsize=1)
+def _reference() -> _Reference:
+    ctx = gl_context()
+    program = ctx.program(vertex_shader=_VERTEX_SHADER, fragment_shader=_FRAGMENT_SHADER)
+    return _Reference(ctx=ctx, program=program, gl=glr.GLRaw())
+
+
+def gl_info() -> dict[str, Any]:
+    """What to record beside any result obtained from the reference.
+
+    Returns:
+        renderer, vendor, version, subpixel_bits (GL_SUBPIXEL_BITS), max_renderbuffer_size,
+        max_samples, moderngl version and the LP_NUM_THREADS environment variable (None when
+        unset, llvmpipe then uses one thread per core).
+    """
+    info = gl_context().info
+    return {
+        "renderer": info["GL_RENDERER"],
+        "vendor": info["GL_VENDOR"],
+        "version": info["GL_VERSION"],
+        "subpixel_bits": info.get("GL_SUBPIXEL_BITS"),
+        "max_renderbuffer_size": info.get("GL_MAX_RENDERBUFFER_SIZE"),
+        "max_samples": info.get("GL_MAX_SAMPLES"),
+        "moderngl": importlib.metadata.version("moderngl"),
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS"),
+    }
+
+
+def render_gl(scene: Scene, width: int, height: int, *, fragments: bool = False) -> GLFrame:
+    """Draw ``scene`` with OpenGL (llvmpipe) and read the buffers back.
+
+    Args:
+        scene: the frame to draw; at most ``MAX_LIGHTS`` lights.
+        width: viewport width in pixels, 1 ≤ width ≤ GL_MAX_RENDERBUFFER_SIZE.
+        height: viewport height in pixels, likewise.
+        fragments: also read prim_id, barycentrics and gl_FragCoord of the visible fragments.
+
+    Returns:
+        The GLFrame; row 0 of every image is the top row of the window.
+
+    Raises:
+        GLUnavailable: no llvmpipe context.
+        ValueError: bad size, too many lights or primitives, indices out of range.
+    """
+    ref = _reference()
+    limit = int(
+        min(ref.ctx.info["GL_MAX_RENDERBUFFER_SIZE"], *ref.ctx.info["GL_MAX_VIEWPORT_DIMS"])
+    )
+    for name, value in (("width", width), ("height", height)):
+        if not isinstance(value, int | np.integer) or not 1 <= value <= limit:
+            raise ValueError(f"render_gl: {name} must be an integer in [1, {limit}], got {value!r}")
+    width, height = int(width), int(height)
+    if len(scene.lights) > MAX_LIGHTS:
+        raise ValueError(
+            f"render_gl: at most {MAX_LIGHTS} lights, the scene has {len(scene.lights)}"
+        )
+    if sum(len(m.indices) for m in scene.meshes) > MAX_PRIMITIVES:
+        raise ValueError(f"render_gl: more than {MAX_PRIMITIVES} triangles")
+
+    fbo = _Framebuffer(ref.gl, width, height, n_float=3 if fragments else 0)
+    try:
+        fbo.bind_and_clear(scene)
+        _set_lights(ref.program, scene)
+        prim_base = 0
+        for mesh in scene.meshes:
+            _draw_mesh(ref, scene, mesh, prim_base)
+            prim_base += len(mesh.indices)
+        return fbo.read(str(ref.ctx.info["GL_RENDERER"]))
+    finally:
+        fbo.release()
+
+
+class _Framebuffer:
+    """A framebuffer object: RGBA8 + D24S8, and ``n_float`` RGBA32F colour attachments."""
+
+    def __init__(self, gl: glr.GLRaw, width: int, height: int, n_float: int) -> None:
+        self.gl, self.width, self.height, self.n_float = gl, width, height, n_float
+        self.renderbuffers: list[int] = []
+        self.name = gl.gen("Framebuffers")
+        gl.glBindFramebuffer(glr.FRAMEBUFFER, self.name)
+        formats = [glr.RGBA8] + [glr.RGBA32F] * n_float
+        for i, internal_format in enumerate(formats):
+            self._attach(internal_format, glr.COLOR_ATTACHMENT0 + i)
+        self._attach(glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT)
+        draw_buffers = np.arange(len(formats), dtype=np.uint32) + np.uint32(glr.COLOR_ATTACHMENT0)
+        gl.glDrawBuffers(len(formats), draw_buffers.ctypes.data)
+        status = gl.glCheckFramebufferStatus(glr.FRAMEBUFFER)
+        gl.check("framebuffer setup")
+        if status != glr.FRAMEBUFFER_COMPLETE:
+            self.release()
+            raise RuntimeError(f"render_gl: framebuffer incomplete (status 0x{status:04X})")
+
+    def _attach(self, internal_format: int, attachment: int) -> None:
+        rb = self.gl.gen("Renderbuffers")
+        self.renderbuffers.append(rb)
+        self.gl.glBindRenderbuffer(glr.RENDERBUFFER, rb)
+        self.gl.glRenderbufferStorage(glr.RENDERBUFFER, internal_format, self.width, self.height)
+        self.gl.glFramebufferRenderbuffer(glr.FRAMEBUFFER, attachment, glr.RENDERBUFFER, rb)
+
+    def bind_and_clear(self, scene: Scene) -> None:
+        """Bind, set the frame's fixed-function state, and clear every attachment."""
+        gl, state = self.gl, scene.state
+        gl.glBindFramebuffer(glr.FRAMEBUFFER, self.name)
+        gl.glViewport(0, 0, self.width, self.height)
+        gl.glDepthRange(0.0, 1.0)
+        for cap in (
+            glr.SCISSOR_TEST,
+            glr.DEPTH_CLAMP,
+            glr.RASTERIZER_DISCARD,
+            glr.POLYGON_OFFSET_FILL,
+            glr.MULTISAMPLE,
+            glr.FRAMEBUFFER_SRGB,
+        ):
+            gl.glDisable(cap)
+        gl.glProvokingVertex(glr.LAST_VERTEX_CONVENTION)
+        # Clear with every write mask open.
+        gl.glColorMask(1, 1, 1, 1)
+        gl.glDepthMask(1)
+        gl.glStencilMask(0xFF)
+        gl.glClearBufferfv(glr.COLOR, 0, _floats(state.clear_color))
+        for i in range(1, 1 + self.n_float):
+            gl.glClearBufferfv(glr.COLOR, i, _floats((-1.0, -1.0, -1.0, -1.0)))
+        gl.glClearBufferfi(glr.DEPTH_STENCIL, 0, float(state.clear_depth), int(state.clear_stencil))
+        # Culling: counter-clockwise front faces (GL §14.6.1).
+        gl.glFrontFace(glr.CCW)
+        if state.cull == "none":
+            gl.glDisable(glr.CULL_FACE)
+        else:
+            gl.glEnable(glr.CULL_FACE)
+            gl.glCullFace(glr.BACK if state.cull == "back" else glr.FRONT)
+        # Depth: "false" disables the test, and with it depth writes.
+        if state.depth_test == "false":
+            gl.glDisable(glr.DEPTH_TEST)
+        else:
+            gl.glEnable(glr.DEPTH_TEST)
+            gl.glDepthFunc(_DEPTH_FUNCS[state.depth_test])
+        gl.glDepthMask(1 if state.depth_write else 0)
+        # Stencil: one state for both faces.
+        st = state.stencil
+        if st.enabled:
+            gl.glEnable(glr.STENCIL_TEST)
+            gl.glStencilFunc(_DEPTH_FUNCS[st.func], int(st.ref), int(st.mask) & 0xFFFFFFFF)
+            gl.glStencilOp(
+                _STENCIL_OPS[st.fail], _STENCIL_OPS[st.depth_fail], _STENCIL_OPS[st.depth_pass]
+            )
+            gl.glStencilMask(int(st.write_mask) & 0xFFFFFFFF)
+        else:
+            gl.glDisable(glr.STENCIL_TEST)
+        # Blending on the RGBA8 target only; the float records are plain writes.
+        for i in range(1, 1 + self.n_float):
+            gl.glDisablei(glr.BLEND, i)
+        if state.blend == "none":
+            gl.glDisablei(glr.BLEND, 0)
+        else:
+            gl.glEnablei(glr.BLEND, 0)
+            gl.glBlendEquation(glr.FUNC_ADD)
+            gl.glBlendFuncSeparate(*_BLEND_FUNCS[state.blend])
+        gl.check("state setup")
+
+    def read(self, renderer: str) -> GLFrame:
+        """Read every attachment, flipped to row 0 = top."""
+        gl, w, h = self.gl, self.width, self.height
+        gl.glFinish()
+        gl.glBindFramebuffer(glr.READ_FRAMEBUFFER, self.name)
+
+        def color(i: int, gl_type: int, dtype: type) -> np.ndarray:
+            gl.glReadBuffer(glr.COLOR_ATTACHMENT0 + i)
+            return gl.read_pixels(w, h, glr.RGBA, gl_type, (h, w, 4), dtype)[::-1]
+
+        rgba = color(0, glr.UNSIGNED_BYTE, np.uint8)
+        depth = gl.read_pixels(w, h, glr.DEPTH_COMPONENT, glr.FLOAT, (h, w), np.float32)[::-1]
+        stencil = gl.read_pixels(w, h, glr.STENCIL_INDEX, glr.UNSIGNED_BYTE, (h, w), np.uint8)
+        extra: dict[str, np.ndarray] = {}
+        if self.n_float:
+            persp_id = color(1, glr.FLOAT, np.float32)
+            screen = color(2, glr.FLOAT, np.float32)
+            extra["prim_id"] = np.ascontiguousarray(persp_id[..., 3]).astype(np.int32)
+            extra["bary_persp"] = np.ascontiguousarray(persp_id[..., :3])
+            extra["bary_screen"] = np.ascontiguousarray(screen[..., :3])
+            extra["frag_coord"] = np.ascontiguousarray(color(3, glr.FLOAT, np.float32))
+        return GLFrame(
+            color=np.ascontiguousarray(rgba),
+            depth=np.ascontiguousarray(depth),
+            stencil=np.ascontiguousarray(stencil[::-1]),
+            renderer=renderer,
+            **extra,
+        )
+
+    def release(self) -> None:
+        for rb in self.renderbuffers:
+            self.gl.delete("Renderbuffers", rb)
+        self.renderbuffers = []
+        if self.name:
+            self.gl.glBindFramebuffer(glr.FRAMEBUFFER, 0)
+            self.gl.delete("Framebuffers", self.name)
+            self.name = 0
+
+
+def _floats(values: tuple[float, ...]) -> Any:
+    return (ctypes.c_float * 4)(*(float(v) for v in values))
+
+
+def _set_lights(program: moderngl.Program, scene: Scene) -> None:
+    """Upload the light arrays (world space; I = color · intensity)."""
+    point = np.zeros(MAX_LIGHTS, dtype=np.int32)
+    vector = np.zeros((MAX_LIGHTS, 3), dtype=np.float32)
+    intensity = np.zeros((MAX_LIGHTS, 3), dtype=np.float32)
+    for i, light in enumerate(scene.lights):
+        point[i] = 1 if light.kind == "point" else 0
+        vector[i] = light.vector
+        intensity[i] = np.asarray(light.color, dtype=np.float64) * light.intensity
+    eye = np.linalg.inv(np.asarray(scene.camera.view_from_world, dtype=np.float64))[:3, 3]
+    _uniform(program, "n_lights", np.int32(len(scene.lights)))
+    _uniform(program, "light_point", point)
+    _uniform(program, "light_vector", vector)
+    _uniform(program, "light_intensity", intensity)
+    _uniform(program, "eye", eye.astype(np.float32))
+
+
+def _uniform(program: moderngl.Program, name: str, value: np.ndarray | np.generic) -> None:
+    # Uniforms the GLSL compiler removed (unused) are not in the program: skip them.
+    if name in program:
+        member = program[name]
+        assert isinstance(member, moderngl.Uniform)
+        member.write(np.ascontiguousarray(value).tobytes())
+
+
+def _shading_mode(scene: Scene, mesh: Mesh) -> str:
+    mode = mesh.material.shading
+    if mode == "auto":
+        mode = "blinn_phong" if scene.lights else "unlit"
+    return mode
+
+
+def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> None:
+    """One draw call: the mesh's triangles un-indexed, with its uniforms."""
+    indices = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
+    m = len(indices)
+    if m == 0:
+        return
+    positions = np.asarray(mesh.positions, dtype=np.float64)
+    n = len(positions)
+    if indices.min() < 0 or indices.max() >= n:
+        raise ValueError(f"render_gl: mesh {mesh.name!r} has indices outside [0, {n})")
+    mode = _shading_mode(scene, mesh)
+    lit = mode != "unlit"
+
+    # Vertex attributes, one row per triangle corner.
+    model = np.ones((n, 4))
+    model[:, : positions.shape[1]] = positions
+    colors = (
+        np.asarray(mesh.colors, dtype=np.float64)
+        if mesh.colors is not None
+        else np.tile(np.asarray(mesh.material.color, dtype=np.float64), (n, 1))
+    )
+    normals = np.zeros((n, 3))
+    if lit:
+        normals = (
+            np.asarray(mesh.normals, dtype=np.float64)
+            if mesh.normals is not None
+            else vertex_normals(positions[:, :3], indices)
+        )
+    corner = np.tile(np.eye(3), (m, 1))
+    flat = indices.reshape(-1)
+    attributes = {
+        "a_position": model[flat],
+        "a_color": colors[flat],
+        "a_normal": normals[flat],
+        "a_corner": corner,
+    }
+
+    # Uniforms: transforms in float64, sent as float32 (column-major for GLSL).
+    cam = scene.camera
+    world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
+    clip_from_model = cam.clip_from_view @ cam.view_from_world @ world_from_model
+    normal_from_model = np.linalg.inv(world_from_model[:3, :3]).T if lit else np.eye(3)
+    program = ref.program
+    _uniform(program, "clip_from_model", clip_from_model.T.astype(np.float32))
+    _uniform(program, "world_from_model", world_from_model.T.astype(np.float32))
+    _uniform(program, "normal_from_model", normal_from_model.T.astype(np.float32))
+    _uniform(program, "shading", np.int32(SHADING_CODES[mode]))
+    _uniform(program, "prim_base", np.int32(prim_base))
+    _uniform(program, "ambient", np.float32(mesh.material.ambient))
+    _uniform(program, "specular_weight", np.float32(mesh.material.specular))
+    _uniform(program, "shininess", np.float32(mesh.material.shininess))
+
+    buffers = []
+    content = []
+    for name, data in attributes.items():
+        if name not in program:
+            continue
+        buffer = ref.ctx.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
+        buffers.append(buffer)
+        content.append((buffer, f"{data.shape[1]}f", name))
+    vao = ref.ctx.vertex_array(program, content)
+    try:
+        vao.render(moderngl.TRIANGLES, vertices=3 * m)
+        ref.gl.check(f"drawing mesh {mesh.name!r}")
+    finally:
+        vao.release()
+        for buffer in buffers:
+            buffer.release()

@@ -1,0 +1,34 @@
+"""Tolerances of the conformance gates (CONFORMANCE.md), in one named record."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """How far the CPU pipeline may be from OpenGL (Mesa llvmpipe).
+
+    Coverage and primitive ids are always compared exactly; these bound the rest.
+
+    Attributes:
+        depth: absolute window-depth difference (R4, R8: float32 z and D24 quantization).
+        color: RGBA8 difference in LSB (R13; blending is exact in llvmpipe mode, R15).
+        bary_persp: perspective-correct barycentric difference (R8).
+        bary_screen: screen-space (noperspective) barycentric difference (R8).
+        clipped: barycentric difference for fragments of clipped triangles (R3).
+        quantile: the fraction of covered pixels that must be within the float tolerances.
+    """
+
+    depth: float
+    color: int
+    bary_persp: float
+    bary_screen: float
+    clipped: float
+    quantile: float
+
+
+#: The gates of CONFORMANCE.md.
+CONFORMANCE = Tolerances(
+    depth=2e-6, color=1, bary_persp=2e-5, bary_screen=5e-6, clipped=5e-5, quantile=0.999
+)

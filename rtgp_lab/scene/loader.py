@@ -1,0 +1,474 @@
+"""Scene descriptions (TOML files or dicts) to :class:`Scene` and back: the scripted-scene
+contract that the CLI, lessons, tests and trace files rely on.
+
+Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under ``mesh``):
+
+``name``
+    Optional string; default: the file's stem, or ``"scene"`` for a dict.
+``[camera]``
+    The view part, one of: ``view`` (view_from_world, 4 rows of 4 numbers, row-major);
+    ``eye``, ``target`` and ``up`` (default [0, 1, 0]) for look_at; or nothing (identity).
+    The projection part, one of: ``projection`` (clip_from_view, row-major 4x4); ``fovy``
+    (vertical field of view in DEGREES), ``near``, ``far`` and ``aspect`` (default 4/3, the
+    640x480 frame; it is not adapted to the render size) for a perspective; ``ortho =
+    [left, right, bottom, top]`` with ``near`` and ``far``; or nothing (identity). A missing
+    camera is identity view and projection: positions are clip coordinates.
+``[[mesh]]``
+    One draw each, in order. ``name`` (default ``mesh<i>``); the geometry, exactly one of
+    ``positions`` (n x 3, or n x 4 homogeneous model coordinates, kept as 4 columns) with
+    ``indices`` (m x 3 integers; default 0..n-1 as consecutive triangles when n % 3 == 0),
+    ``colors`` (n x 4 RGBA in [0, 1]; n x 3 gets alpha 1), ``normals`` (n x 3) and ``uvs``
+    (n x 2); ``file`` (a mesh file read by trimesh, relative to the TOML file's folder; a
+    dict's relative paths are relative to the current folder); or ``primitive`` (icosphere:
+    ``subdivisions`` 3, ``radius`` 1; cube: ``size`` 1; plane: ``size`` [1, 1], ``segments``
+    [1, 1]; cylinder: ``radius`` 1, ``height`` 2, ``sections`` 32). ``normals = "auto"``
+    computes area-weighted vertex normals for any of the three. world_from_model is
+    ``transform`` (row-major 4x4) or ``translate = [x, y, z]``, ``rotate = [ax, ay, az,
+    degrees]``, ``scale = s | [sx, sy, sz]`` composed as T · R · S. ``[mesh.material]``:
+    ``shading`` (see SHADINGS), ``color`` (RGBA or RGB), ``ambient``, ``specular``,
+    ``shininess``.
+``[[light]]``
+    ``kind`` (directional or point), ``direction`` (the way the light travels; directional)
+    or ``position`` (point), ``color`` (RGB in [0, 1], default white), ``intensity`` (>= 0,
+    default 1).
+``[state]``
+    ``cull``, ``depth_test`` (a DEPTH_FUNCS name; TOML ``false`` disables it and ``true``
+    means ``less``), ``depth_write``, ``blend``, ``clear_color`` (RGBA), ``clear_depth``,
+    ``clear_stencil`` and ``[state.stencil]`` (``enabled``, ``func``, ``ref``, ``mask``,
+    ``fail``, ``depth_fail``, ``depth_pass``, ``write_mask``). Defaults are OpenGL's.
+``[[node]]``
+    The scene graph: ``name`` (required, unique), ``parent`` (a node's name), the transform
+    (parent_from_node, same keys as a mesh's) and ``mesh`` (a mesh's name). A mesh that
+    nodes refer to is drawn once per referring node, named ``<mesh>@<node>``, with
+    world_from_model = world_from_node · the mesh's transform; other meshes are drawn as
+    they are. Draw order: meshes in description order, each expanded in node order.
+
+Everything is validated; errors are :class:`SceneError` naming source, field and
+expectation. Empty scenes (no meshes) and zero-area triangles are valid.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Literal, cast
+
+import numpy as np
+
+from rtgp_lab.geometry.camera import look_at, orthographic, perspective
+from rtgp_lab.scene import fields as f
+from rtgp_lab.scene.errors import SceneError
+from rtgp_lab.scene.fields import Where
+from rtgp_lab.scene.graph import NodeSpec, build_graph, walk
+from rtgp_lab.scene.mesh_table import read_mesh
+from rtgp_lab.scene.model import (
+    BLEND_MODES,
+    CULL_MODES,
+    DEPTH_FUNCS,
+    LIGHT_KINDS,
+    STENCIL_FUNCS,
+    STENCIL_OPS,
+    BlendMode,
+    Camera,
+    CullMode,
+    DepthFunc,
+    Light,
+    Mesh,
+    Scene,
+    State,
+    StencilFunc,
+    StencilOp,
+    StencilState,
+)
+
+LightKind = Literal["directional", "point"]
+
+TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node")
+CAMERA_KEYS = (
+    "view",
+    "eye",
+    "target",
+    "up",
+    "projection",
+    "fovy",
+    "aspect",
+    "near",
+    "far",
+    "ortho",
+)
+LIGHT_KEYS = ("kind", "direction", "position", "color", "intensity")
+STATE_KEYS = (
+    "cull",
+    "depth_test",
+    "depth_write",
+    "blend",
+    "stencil",
+    "clear_color",
+    "clear_depth",
+    "clear_stencil",
+)
+STENCIL_KEYS = ("enabled", "func", "ref", "mask", "fail", "depth_fail", "depth_pass", "write_mask")
+NODE_KEYS = ("name", "parent", "mesh", *f.TRANSFORM_KEYS)
+DEFAULT_ASPECT = 4.0 / 3.0
+
+
+# ---------------------------------------------------------------------------------------
+# Reading
+
+
+def _camera(value: Any, where: Where) -> Camera:
+    t = f.table(value, where, CAMERA_KEYS)
+    # The view part: an explicit matrix, a look-at, or the identity.
+    look = [k for k in ("eye", "target", "up") if k in t]
+    if "view" in t:
+        if look:
+            where.at(look[0]).fail(
+                "either view or eye/target/up, not both", f"both view and {look[0]}"
+            )
+        view = f.matrix4(t["view"], where.at("view"))
+    elif look:
+        for key in ("eye", "target"):
+            if key not in t:
+                where.at(key).fail("a value (eye and target go together)", "nothing")
+        eye = f.vector(t["eye"], where.at("eye"), 3)
+        target = f.vector(t["target"], where.at("target"), 3)
+        up = f.vector(t.get("up", [0.0, 1.0, 0.0]), where.at("up"), 3)
+        try:
+            view = look_at(eye, target, up)
+        except ValueError as error:
+            where.fail("eye != target and up not parallel to target - eye", str(error))
+    else:
+        view = np.eye(4)
+    # The projection part: an explicit matrix, a perspective, an orthographic box, or identity.
+    lens = [k for k in ("fovy", "ortho", "near", "far", "aspect") if k in t]
+    if "projection" in t:
+        if lens:
+            where.at(lens[0]).fail(
+                "either projection or fovy/ortho/near/far, not both",
+                f"both projection and {lens[0]}",
+            )
+        projection = f.matrix4(t["projection"], where.at("projection"))
+    elif lens:
+        if "fovy" in t and "ortho" in t:
+            where.at("ortho").fail("either fovy (perspective) or ortho, not both", "both")
+        if "fovy" not in t and "ortho" not in t:
+            where.at(lens[0]).fail("fovy or ortho to go with near/far/aspect", f"only {lens}")
+        for key in ("near", "far"):
+            if key not in t:
+                where.at(key).fail(
+                    "a value (near and far are required with fovy or ortho)", "nothing"
+                )
+        far = f.number(t["far"], where.at("far"))
+        if "fovy" in t:
+            fovy = f.number(
+                t["fovy"],
+                where.at("fovy"),
+                0.0,
+                180.0,
+                lo_open=True,
+                hi_open=True,
+                unit=" (degrees)",
+            )
+            aspect = f.number(
+                t.get("aspect", DEFAULT_ASPECT), where.at("aspect"), 0.0, lo_open=True
+            )
+            near = f.number(t["near"], where.at("near"), 0.0, lo_open=True)
+            if not far > near:
+                where.at("far").fail(f"a finite number > near = {near}", repr(far))
+            projection = perspective(math.radians(fovy), aspect, near, far)
+        else:
+            if "aspect" in t:
+                where.at("aspect").fail(
+                    "no aspect with ortho (left/right/bottom/top set it)", repr(t["aspect"])
+                )
+            left, right, bottom, top = f.vector(t["ortho"], where.at("ortho"), 4)
+            near = f.number(t["near"], where.at("near"))
+            if left == right or bottom == top or near == far:
+                where.fail(
+                    "ortho = [left, right, bottom, top] and near, far with left != right,"
+                    " bottom != top, near != far",
+                    f"{[left, right, bottom, top]}, near={near}, far={far}",
+                )
+            projection = orthographic(left, right, bottom, top, near, far)
+    else:
+        projection = np.eye(4)
+    return Camera(view_from_world=view, clip_from_view=projection)
+
+
+def _light(value: Any, where: Where) -> Light:
+    t = f.table(value, where, LIGHT_KEYS, required=("kind",))
+    kind = f.choice(t["kind"], where.at("kind"), LIGHT_KINDS)
+    key, other = ("direction", "position") if kind == "directional" else ("position", "direction")
+    if other in t:
+        where.at(other).fail(f"{key} (not {other}) for a {kind} light", f"{other}")
+    if key not in t:
+        where.at(key).fail(f"a value ({key} is required for a {kind} light)", "nothing")
+    vector = f.vector3(t[key], where.at(key))
+    if kind == "directional" and not any(vector):
+        where.at(key).fail("a non-zero direction", str(list(vector)))
+    return Light(
+        kind=cast(LightKind, kind),
+        vector=vector,
+        color=f.rgb(t.get("color", (1.0, 1.0, 1.0)), where.at("color")),
+        intensity=f.number(t.get("intensity", 1.0), where.at("intensity"), 0.0),
+    )
+
+
+def _stencil(value: Any, where: Where) -> StencilState:
+    t = f.table(value, where, STENCIL_KEYS)
+    d = StencilState()
+
+    def op(key: str) -> StencilOp:
+        return cast(StencilOp, f.choice(t.get(key, getattr(d, key)), where.at(key), STENCIL_OPS))
+
+    def byte(key: str) -> int:
+        return f.integer(t.get(key, getattr(d, key)), where.at(key), 0, 255)
+
+    return StencilState(
+        enabled=f.boolean(t.get("enabled", d.enabled), where.at("enabled")),
+        func=cast(StencilFunc, f.choice(t.get("func", d.func), where.at("func"), STENCIL_FUNCS)),
+        ref=byte("ref"),
+        mask=byte("mask"),
+        fail=op("fail"),
+        depth_fail=op("depth_fail"),
+        depth_pass=op("depth_pass"),
+        write_mask=byte("write_mask"),
+    )
+
+
+def _state(value: Any, where: Where) -> State:
+    t = f.table(value, where, STATE_KEYS)
+    d = State()
+    depth_test = t.get("depth_test", d.depth_test)
+    if isinstance(depth_test, bool):  # TOML `depth_test = false` (off) or `true` (GL's less)
+        depth_test = "less" if depth_test else "false"
+    return State(
+        cull=cast(CullMode, f.choice(t.get("cull", d.cull), where.at("cull"), CULL_MODES)),
+        depth_test=cast(DepthFunc, f.choice(depth_test, where.at("depth_test"), DEPTH_FUNCS)),
+        depth_write=f.boolean(t.get("depth_write", d.depth_write), where.at("depth_write")),
+        blend=cast(BlendMode, f.choice(t.get("blend", d.blend), where.at("blend"), BLEND_MODES)),
+        stencil=_stencil(t.get("stencil", {}), where.at("stencil")),
+        clear_color=f.rgba(t.get("clear_color", d.clear_color), where.at("clear_color")),
+        clear_depth=f.number(t.get("clear_depth", d.clear_depth), where.at("clear_depth"), 0, 1),
+        clear_stencil=f.integer(
+            t.get("clear_stencil", d.clear_stencil), where.at("clear_stencil"), 0, 255
+        ),
+    )
+
+
+def _node(value: Any, where: Where) -> NodeSpec:
+    t = f.table(value, where, NODE_KEYS, required=("name",))
+    parent = t.get("parent")
+    mesh = t.get("mesh")
+    return NodeSpec(
+        name=f.string(t["name"], where.at("name")),
+        parent=None if parent is None else f.string(parent, where.at("parent")),
+        parent_from_node=f.transform(t, where),
+        mesh=None if mesh is None else f.string(mesh, where.at("mesh")),
+    )
+
+
+def _instances(meshes_: list[Mesh], specs: list[NodeSpec], source: str) -> list[Mesh]:
+    """Expand the meshes that nodes refer to: one draw per referring node, in node order."""
+    positions: dict[str, list[int]] = {}
+    for i, mesh in enumerate(meshes_):
+        positions.setdefault(mesh.name, []).append(i)
+    for i, spec in enumerate(specs):
+        if spec.mesh is None:
+            continue
+        found = positions.get(spec.mesh, [])
+        if len(found) != 1:
+            expected = f"the name of a mesh ({', '.join(positions) or 'there are none'})"
+            got = (
+                f"{spec.mesh!r}"
+                if not found
+                else (f"{spec.mesh!r}, the name of several meshes {found}")
+            )
+            raise SceneError(source, f"node[{i}].mesh", expected, got)
+    roots = build_graph(specs, source)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+        ctm = {node.name: m for node, m in walk(roots)}
+    draws = []
+    for mesh in meshes_:
+        users = [spec.name for spec in specs if spec.mesh == mesh.name]
+        if not users:
+            draws.append(mesh)
+        for node in users:
+            with np.errstate(over="ignore", invalid="ignore"):
+                world_from_model = ctm[node] @ mesh.world_from_model
+            if not np.isfinite(world_from_model).all():
+                raise SceneError(
+                    source,
+                    f"node[{[s.name for s in specs].index(node)}]",
+                    "transforms whose product is finite",
+                    f"a non-finite CTM for mesh {mesh.name!r}",
+                )
+            draws.append(
+                replace(mesh, name=f"{mesh.name}@{node}", world_from_model=world_from_model)
+            )
+    return draws
+
+
+def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
+    """Build and validate a scene from the structure described in this module's docstring.
+
+    Args:
+        d: the description, as ``tomllib`` or ``json`` produce it (numpy arrays allowed).
+        source: where it came from, for error messages; when it names an existing file,
+            relative mesh ``file`` paths are resolved against that file's folder.
+
+    Raises:
+        SceneError: naming the source, the field path and what was expected.
+    """
+    root = Where(source)
+    t = f.table(d, root, TOP_KEYS)
+    default_name = "scene" if source == "<dict>" else Path(source).stem
+    name = f.string(t.get("name", default_name), root.at("name"))
+    camera = _camera(t.get("camera", {}), root.at("camera"))
+    mesh_list = [
+        read_mesh(m, root.at("mesh").at(i), i)
+        for i, m in enumerate(f.table_list(t.get("mesh", []), root.at("mesh"), "mesh"))
+    ]
+    lights = tuple(
+        _light(x, root.at("light").at(i))
+        for i, x in enumerate(f.table_list(t.get("light", []), root.at("light"), "light"))
+    )
+    state = _state(t.get("state", {}), root.at("state"))
+    specs = [
+        _node(x, root.at("node").at(i))
+        for i, x in enumerate(f.table_list(t.get("node", []), root.at("node"), "node"))
+    ]
+    draws = _instances(mesh_list, specs, source) if specs else mesh_list
+    return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state)
+
+
+# ---------------------------------------------------------------------------------------
+# Writing
+
+
+def _floats(a: np.ndarray) -> list[Any]:
+    return np.asarray(a, dtype=np.float64).tolist()
+
+
+def _mesh_to_dict(mesh: Mesh) -> dict[str, Any]:
+    d: dict[str, Any] = {
+        "name": mesh.name,
+        "positions": _floats(mesh.positions),
+        "indices": np.asarray(mesh.indices, dtype=np.int64).tolist(),
+    }
+    for key in ("colors", "normals", "uvs"):
+        value = getattr(mesh, key)
+        if value is not None:
+            d[key] = _floats(value)
+    m = mesh.material
+    d["transform"] = _floats(mesh.world_from_model)
+    d["material"] = {
+        "shading": m.shading,
+        "color": [float(x) for x in m.color],
+        "ambient": float(m.ambient),
+        "specular": float(m.specular),
+        "shininess": float(m.shininess),
+    }
+    return d
+
+
+def scene_to_dict(scene: Scene) -> dict[str, Any]:
+    """A plain JSON-ready dict (lists of Python floats and ints) of a scene.
+
+    Everything is written explicitly (matrices, never look-at or TRS conveniences; meshes
+    after node expansion; file and primitive meshes inlined), so that
+    ``scene_from_dict(scene_to_dict(s))`` rebuilds bit-identical float64 arrays. An empty
+    positions array comes back as (0, 3).
+    """
+    s = scene.state
+    st = s.stencil
+    return {
+        "name": scene.name,
+        "camera": {
+            "view": _floats(scene.camera.view_from_world),
+            "projection": _floats(scene.camera.clip_from_view),
+        },
+        "mesh": [_mesh_to_dict(m) for m in scene.meshes],
+        "light": [
+            {
+                "kind": light.kind,
+                "direction" if light.kind == "directional" else "position": [
+                    float(x) for x in light.vector
+                ],
+                "color": [float(x) for x in light.color],
+                "intensity": float(light.intensity),
+            }
+            for light in scene.lights
+        ],
+        "state": {
+            "cull": s.cull,
+            "depth_test": s.depth_test,
+            "depth_write": bool(s.depth_write),
+            "blend": s.blend,
+            "clear_color": [float(x) for x in s.clear_color],
+            "clear_depth": float(s.clear_depth),
+            "clear_stencil": int(s.clear_stencil),
+            "stencil": {
+                "enabled": bool(st.enabled),
+                "func": st.func,
+                "ref": int(st.ref),
+                "mask": int(st.mask),
+                "fail": st.fail,
+                "depth_fail": st.depth_fail,
+                "depth_pass": st.depth_pass,
+                "write_mask": int(st.write_mask),
+            },
+        },
+    }
+
+
+# ---------------------------------------------------------------------------------------
+# Files
+
+
+def _toml_position(error: tomllib.TOMLDecodeError, text: str) -> str:
+    """'line L, column C' from tomllib's message (which has no attributes before 3.14)."""
+    match = re.search(r"at line (\d+), column (\d+)", str(error))
+    if match:
+        return f"line {match.group(1)}, column {match.group(2)}"
+    return f"line {text.count(chr(10)) + 1} (end of document)"
+
+
+def load_toml(path: str | os.PathLike[str]) -> Scene:
+    """Read and validate a scene TOML file (see the module docstring for the structure)."""
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise SceneError(source, "(file)", "an existing .toml scene file", "no such file")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise SceneError(source, "(file)", "UTF-8 text (TOML)", str(error)) from error
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SceneError(source, _toml_position(error, text), "valid TOML", str(error)) from error
+    return scene_from_dict(d, source=source)
+
+
+def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
+    """A scene from a TOML file path or a built-in scene name.
+
+    A path-like object, or a string ending in ``.toml`` or containing a path separator, is a
+    file; any other string is a built-in name (see :func:`builtin_names`).
+
+    Raises:
+        SceneError: a missing or invalid file, or an unknown built-in name.
+    """
+    from rtgp_lab.scene.builtin import builtin_scene
+
+    if isinstance(path_or_name, os.PathLike):
+        return load_toml(path_or_name)
+    text = str(path_or_name)
+    if text.endswith(".toml") or "/" in text or os.sep in text:
+        return load_toml(text)
+    return builtin_scene(text)

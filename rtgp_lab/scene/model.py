@@ -1,0 +1,166 @@
+"""The scene model: what the application stage hands to the pipeline.
+
+Shapes (n vertices, m triangles):
+    Mesh.positions: (n, 3) float64 model space, or (n, 4) homogeneous model coordinates
+    Mesh.indices: (m, 3) int64, counter-clockwise front faces
+    Mesh.colors: (n, 4) float64 RGBA in [0, 1], or None
+    Mesh.normals: (n, 3) float64 model space, or None
+    Mesh.uvs: (n, 2) float64, or None
+    Mesh.world_from_model, Camera.view_from_world, Camera.clip_from_view: (4, 4) float64
+
+Everything here is frozen: a Scene is a value. The draw order of the frame is the order of
+``Scene.meshes`` (draw_id = index), and inside a draw the order of ``Mesh.indices``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+CullMode = Literal["none", "back", "front"]
+DepthFunc = Literal[
+    "less", "lequal", "greater", "gequal", "equal", "notequal", "always", "never", "false"
+]
+BlendMode = Literal["none", "alpha", "additive"]
+StencilFunc = Literal["never", "less", "lequal", "greater", "gequal", "equal", "notequal", "always"]
+StencilOp = Literal["keep", "zero", "replace", "incr", "incr_wrap", "decr", "decr_wrap", "invert"]
+Shading = Literal["auto", "unlit", "flat", "gouraud", "lambert", "blinn_phong"]
+
+CULL_MODES: tuple[str, ...] = ("none", "back", "front")
+DEPTH_FUNCS: tuple[str, ...] = (
+    "less", "lequal", "greater", "gequal", "equal", "notequal", "always", "never", "false",
+)
+BLEND_MODES: tuple[str, ...] = ("none", "alpha", "additive")
+STENCIL_FUNCS: tuple[str, ...] = (
+    "never", "less", "lequal", "greater", "gequal", "equal", "notequal", "always",
+)
+STENCIL_OPS: tuple[str, ...] = (
+    "keep", "zero", "replace", "incr", "incr_wrap", "decr", "decr_wrap", "invert",
+)
+SHADINGS: tuple[str, ...] = ("auto", "unlit", "flat", "gouraud", "lambert", "blinn_phong")
+LIGHT_KINDS: tuple[str, ...] = ("directional", "point")
+
+
+def _identity() -> np.ndarray:
+    return np.eye(4)
+
+
+@dataclass(frozen=True)
+class Material:
+    """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
+
+    Attributes:
+        shading: ``auto`` is ``unlit`` in a scene without lights and ``blinn_phong`` otherwise.
+        color: base RGBA used where the mesh has no per-vertex colours.
+        ambient: ambient term k_a, multiplied with the base colour.
+        specular: specular weight k_s of Blinn-Phong.
+        shininess: Blinn-Phong exponent.
+    """
+
+    shading: Shading = "auto"
+    color: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    ambient: float = 0.1
+    specular: float = 0.5
+    shininess: float = 32.0
+
+
+@dataclass(frozen=True)
+class Light:
+    """A light in world space.
+
+    Attributes:
+        kind: ``directional`` (``vector`` is the direction the light travels) or ``point``
+            (``vector`` is its position).
+        vector: (3,) world space direction or position.
+        color: linear RGB.
+        intensity: scale of ``color``.
+    """
+
+    kind: Literal["directional", "point"]
+    vector: tuple[float, float, float]
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """One draw: an indexed triangle mesh with its model transform and material."""
+
+    name: str
+    positions: np.ndarray
+    indices: np.ndarray
+    colors: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+    world_from_model: np.ndarray = field(default_factory=_identity)
+    material: Material = field(default_factory=Material)
+
+
+@dataclass(frozen=True, eq=False)
+class Camera:
+    """The camera as the two matrices the vertex stage needs (OpenGL conventions)."""
+
+    view_from_world: np.ndarray
+    clip_from_view: np.ndarray
+
+    @property
+    def eye(self) -> np.ndarray:
+        """(3,) world-space eye position, the translation of world_from_view."""
+        return np.linalg.inv(self.view_from_world)[:3, 3]
+
+
+@dataclass(frozen=True)
+class StencilState:
+    """glStencilFunc / glStencilOp / glStencilMask for both faces."""
+
+    enabled: bool = False
+    func: StencilFunc = "always"
+    ref: int = 0
+    mask: int = 0xFF
+    fail: StencilOp = "keep"
+    depth_fail: StencilOp = "keep"
+    depth_pass: StencilOp = "keep"
+    write_mask: int = 0xFF
+
+
+@dataclass(frozen=True)
+class State:
+    """Fixed-function state of the frame; defaults are OpenGL's.
+
+    ``depth_test = "false"`` disables the depth test (and with it depth writes, as in GL).
+    """
+
+    cull: CullMode = "none"
+    depth_test: DepthFunc = "less"
+    depth_write: bool = True
+    blend: BlendMode = "none"
+    stencil: StencilState = field(default_factory=StencilState)
+    clear_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    clear_depth: float = 1.0
+    clear_stencil: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A whole frame's input: camera, draws (meshes in draw order), lights and state."""
+
+    name: str
+    camera: Camera
+    meshes: tuple[Mesh, ...]
+    lights: tuple[Light, ...] = ()
+    state: State = field(default_factory=State)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], source: str = "<dict>") -> Scene:
+        """Build a scene from the same structure the TOML files use (see ``scene/loader.py``)."""
+        from rtgp_lab.scene.loader import scene_from_dict
+
+        return scene_from_dict(d, source=source)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain, JSON-ready dict that ``from_dict`` turns back into an equal scene."""
+        from rtgp_lab.scene.loader import scene_to_dict
+
+        return scene_to_dict(self)

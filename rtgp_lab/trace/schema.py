@@ -1,0 +1,137 @@
+"""The trace schema: levels, tables and the meaning of every column.
+
+A column is described by (dtype, space or unit, meaning). Vector quantities are split into
+scalar columns with suffixes (``clip_x .. clip_w``; barycentrics ``b0 .. b2``; per-corner
+values ``X0 .. X2``). Window coordinates are y up with integer pixel indices; ``row`` is the
+image row counted from the top.
+"""
+
+from __future__ import annotations
+
+SCHEMA_VERSION = 1
+FORMAT = "rtgp-trace"
+
+LEVELS: tuple[str, ...] = ("off", "counters", "primitives", "fragments")
+
+
+def level_index(level: str) -> int:
+    """Position of a trace level in LEVELS (higher records more)."""
+    return LEVELS.index(level)
+
+
+def _xyz(prefix: str, space: str, what: str, comps: str = "xyz") -> dict[str, tuple[str, str, str]]:
+    return {f"{prefix}_{c}": ("float64", space, f"{what}, {c}") for c in comps}
+
+
+def _corners(prefix: str, dtype: str, space: str, what: str) -> dict[str, tuple[str, str, str]]:
+    return {f"{prefix}{k}": (dtype, space, f"{what} of corner {k}") for k in range(3)}
+
+
+#: table -> column -> (dtype, space / unit, meaning)
+TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
+    "vertices": {
+        "vertex_id": ("int64", "id", "global vertex id (draw's base + local index)"),
+        "draw_id": ("int32", "id", "draw (mesh) the vertex belongs to"),
+        "local_id": ("int64", "id", "index of the vertex inside its mesh"),
+        **_xyz("model", "model", "model-space position (homogeneous)", "xyzw"),
+        **_xyz("world", "world", "world = world_from_model · model"),
+        **_xyz("view", "view", "view = view_from_world · world"),
+        **{
+            f"clip_{c}": ("float32", "clip", f"clip = clip_from_model · model, {c}") for c in "xyzw"
+        },
+        **_xyz("ndc", "NDC", "ndc = clip.xyz / clip.w (meaningless when w <= 0)"),
+        **_xyz("window", "window", "window = window_from_ndc · ndc (y up)"),
+    },
+    "primitives": {
+        "prim_id": ("int64", "id", "global primitive id, in draw order"),
+        "draw_id": ("int32", "id", "draw (mesh) of the triangle"),
+        "local_id": ("int64", "id", "triangle index inside its mesh"),
+        **_corners("v", "int64", "id", "global vertex id"),
+        **_corners(
+            "outcode",
+            "uint8",
+            "bits",
+            "outcode (bit k: outside plane k of right, left, top, bottom, near, far)",
+        ),
+        "status": (
+            "int8",
+            "enum",
+            "0 accepted, 1 clipped, 2 rejected (outside one plane), "
+            "3 non-finite, 4 culled in eye space",
+        ),
+        "eye_facing": ("float64", "view", "(p1 − p0) × (p2 − p0) · (eye − p0) in eye space"),
+    },
+    "clip_vertices": {
+        "cv_id": ("int64", "id", "polygon vertex id"),
+        "prim_id": ("int64", "id", "triangle being clipped"),
+        "vertex_id": ("int64", "id", "original vertex (−1: created by clipping)"),
+        "plane": ("int8", "enum", "plane that created it (−1: original corner)"),
+        "t": ("float64", "", "P = P_out + t·(P_in − P_out)"),
+        **{f"clip_{c}": ("float32", "clip", f"clip position, {c}") for c in "xyzw"},
+        **_corners("b", "float64", "barycentric", "perspective barycentric against original"),
+    },
+    "setup": {
+        "piece_id": ("int64", "id", "triangle handed to the rasterizer"),
+        "prim_id": ("int64", "id", "original triangle"),
+        "status": (
+            "int8",
+            "enum",
+            "0 rasterized, 1 culled, 2 degenerate (snapped area 0), 3 off-screen",
+        ),
+        "facing": ("int8", "", "+1 counter-clockwise (front), −1 clockwise, 0 degenerate"),
+        "area2": ("int64", "2^-2b px²", "twice the snapped signed area, absolute value"),
+        **_corners("cv", "int64", "id", "polygon vertex (−1: unclipped triangle)"),
+        **_corners("wx", "float32", "window", "window x (setup order)"),
+        **_corners("wy", "float32", "window", "window y (setup order)"),
+        **_corners("wz", "float32", "window", "window depth (setup order)"),
+        **_corners("X", "int64", "2^-b px", "snapped x − ½ px"),
+        **_corners("Y", "int64", "2^-b px", "snapped y − ½ px"),
+        **_corners("A", "int64", "", "edge function x coefficient (edge opposite)"),
+        **_corners("B", "int64", "", "edge function y coefficient (edge opposite)"),
+        **_corners("C", "int64", "", "edge function constant (edge opposite)"),
+        **_corners("bias", "int64", "", "tie-rule bias (0 owns samples on the edge, −1 not)"),
+        "x0": ("int64", "px", "bounding box left pixel"),
+        "y0": ("int64", "px", "bounding box bottom pixel"),
+        "x1": ("int64", "px", "bounding box right pixel (inclusive)"),
+        "y1": ("int64", "px", "bounding box top pixel (inclusive)"),
+    },
+    "fragments": {
+        "frag_id": ("int64", "id", "fragment id, in primitive order"),
+        "piece_id": ("int64", "id", "piece that produced it"),
+        "prim_id": ("int64", "id", "original triangle"),
+        "draw_id": ("int32", "id", "draw"),
+        "x": ("int32", "px", "window pixel x"),
+        "y": ("int32", "px", "window pixel y (up)"),
+        "row": ("int32", "px", "image row from the top (H − 1 − y)"),
+        "z": ("float32", "window", "window depth Σ λ_k z_k"),
+        **_corners("lam", "float64", "barycentric", "screen-space weight inside the piece"),
+        **_corners("b", "float64", "barycentric", "screen-space barycentric vs original"),
+        **_corners("p", "float64", "barycentric", "perspective-correct barycentric vs original"),
+        **{f"color_{c}": ("float64", "linear", f"shaded colour, {c}") for c in "rgba"},
+    },
+    "merge": {
+        "frag_id": ("int64", "id", "fragment"),
+        "x": ("int32", "px", "window pixel x"),
+        "y": ("int32", "px", "window pixel y (up)"),
+        "depth": ("uint32", "D24", "fragment depth in the buffer's fixed point"),
+        "depth_before": ("uint32", "D24", "stored depth before the test"),
+        "depth_pass": ("bool", "", "depth test passed (true when the test is off)"),
+        "stencil_pass": ("bool", "", "stencil test passed"),
+        "stencil_before": ("int64", "", "stencil before"),
+        "stencil_after": ("int64", "", "stencil after"),
+        **{f"src_{c}": ("uint8", "unorm8", f"source colour, {c}") for c in "rgba"},
+        **{f"before_{c}": ("uint8", "unorm8", f"destination colour before, {c}") for c in "rgba"},
+        **{f"after_{c}": ("uint8", "unorm8", f"colour after, {c}") for c in "rgba"},
+        "written": ("bool", "", "colour (and depth) written"),
+    },
+}
+
+#: The lowest level at which each table is recorded.
+TABLE_LEVEL: dict[str, str] = {
+    "vertices": "primitives",
+    "primitives": "primitives",
+    "clip_vertices": "primitives",
+    "setup": "primitives",
+    "fragments": "fragments",
+    "merge": "fragments",
+}

@@ -1,0 +1,274 @@
+"""The Trace object: tables, metadata, queries and exact replay.
+
+Queries answer a learner's questions directly:
+    vertex_journey(v)    model -> world -> view -> clip -> NDC -> window of one vertex
+    triangle_journey(t)  assembly, clipping, setup and fragments of one triangle
+    pixel_history(x, y)  every fragment at a pixel in draw order, with its depth test and
+                         the colour before and after (replayed exactly when the trace holds
+                         less than the fragments of that pixel)
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rtgp_lab.trace.schema import FORMAT, SCHEMA_VERSION, TABLES, level_index
+from rtgp_lab.trace.store import TraceError, read_trace, write_trace
+
+
+@dataclass(frozen=True)
+class PixelEvent:
+    """One fragment's passage through merge at a pixel."""
+
+    piece_id: int  # the rasterized piece (stable across replays, unlike fragment ids)
+    prim_id: int
+    draw_id: int
+    depth: float  # fragment window depth, as stored (fixed point / (2^b − 1))
+    depth_before: float
+    depth_pass: bool
+    stencil_pass: bool
+    written: bool
+    src: tuple[int, int, int, int]
+    color_before: tuple[int, int, int, int]
+    color_after: tuple[int, int, int, int]
+    barycentric: tuple[float, float, float]  # perspective-correct, against the triangle
+
+
+class Trace:
+    """A recorded frame: ``meta`` (scene, sizes, level, rules, counters) and tables."""
+
+    def __init__(self, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]):
+        self.meta = meta
+        self._tables = tables
+
+    @classmethod
+    def new(cls, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]) -> Trace:
+        from rtgp_lab import __version__
+
+        full = {"format": FORMAT, "schema_version": SCHEMA_VERSION, "version": __version__}
+        full.update(meta)
+        return cls(full, tables)
+
+    # Accessors ---------------------------------------------------------------------------
+    @property
+    def level(self) -> str:
+        return str(self.meta["level"])
+
+    @property
+    def width(self) -> int:
+        return int(self.meta["width"])
+
+    @property
+    def height(self) -> int:
+        return int(self.meta["height"])
+
+    @property
+    def counters(self) -> dict[str, float]:
+        return dict(self.meta["counters"])
+
+    @property
+    def table_names(self) -> list[str]:
+        return sorted(self._tables)
+
+    def table(self, name: str) -> dict[str, np.ndarray]:
+        """The named table as a dict of equal-length columns."""
+        if name not in TABLES:
+            raise KeyError(f"no table {name!r}; tables are {', '.join(TABLES)}")
+        if name not in self._tables:
+            raise KeyError(
+                f"table {name!r} is not in this trace (level {self.level!r}); record it with "
+                f"a higher trace level"
+            )
+        return self._tables[name]
+
+    def scene(self):
+        """The traced scene, rebuilt exactly from the trace's metadata."""
+        from rtgp_lab.scene.model import Scene
+
+        return Scene.from_dict(self.meta["scene"], source="trace metadata")
+
+    # Files --------------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the trace (deterministic bytes, atomic)."""
+        write_trace(path, self.meta, self._tables)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Trace:
+        """Read a trace file; a foreign, truncated or unknown-version file is a TraceError."""
+        meta, tables = read_trace(path)
+        return cls(meta, tables)
+
+    # Queries ------------------------------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        """Sizes, level, scope and counters, JSON-ready."""
+        return {
+            "scene": self.meta["scene"].get("name", ""),
+            "width": self.width,
+            "height": self.height,
+            "level": self.level,
+            "roi": self.meta.get("roi"),
+            "prims": self.meta.get("prims"),
+            "tables": {n: len(next(iter(t.values()), [])) for n, t in self._tables.items()},
+            "counters": self.counters,
+        }
+
+    def _full_geometry(self) -> Trace:
+        """This trace if it holds the primitives tables unfiltered, else an exact replay."""
+        if level_index(self.level) >= level_index("primitives") and self.meta.get("prims") is None:
+            return self
+        return self.replay(level="primitives")
+
+    def vertex_journey(self, vertex_id: int) -> dict[str, Any]:
+        """The spaces one vertex passes through, with the triangles that use it."""
+        tr = self._full_geometry()
+        v = tr.table("vertices")
+        rows = np.flatnonzero(v["vertex_id"] == vertex_id)
+        if len(rows) == 0:
+            raise KeyError(
+                f"vertex {vertex_id} is not in this frame "
+                f"(vertex ids are 0..{len(v['vertex_id']) - 1})"
+            )
+        r = int(rows[0])
+        out: dict[str, Any] = {
+            "vertex_id": vertex_id,
+            "draw_id": int(v["draw_id"][r]),
+            "local_id": int(v["local_id"][r]),
+        }
+        for space, comps in (
+            ("model", "xyzw"),
+            ("world", "xyz"),
+            ("view", "xyz"),
+            ("clip", "xyzw"),
+            ("ndc", "xyz"),
+            ("window", "xyz"),
+        ):
+            out[space] = [float(v[f"{space}_{c}"][r]) for c in comps]
+        p = tr.table("primitives")
+        uses = (p["v0"] == vertex_id) | (p["v1"] == vertex_id) | (p["v2"] == vertex_id)
+        out["triangles"] = [int(t) for t in p["prim_id"][uses]]
+        return out
+
+    def triangle_journey(self, prim_id: int) -> dict[str, Any]:
+        """Assembly, clipping, setup and fragment counts of one triangle."""
+        from rtgp_lab.pipeline.assemble import STATUS_NAMES
+        from rtgp_lab.pipeline.setup import SETUP_STATUS_NAMES
+
+        tr = self._full_geometry()
+        p = tr.table("primitives")
+        rows = np.flatnonzero(p["prim_id"] == prim_id)
+        if len(rows) == 0:
+            raise KeyError(
+                f"triangle {prim_id} is not in this frame "
+                f"(primitive ids are 0..{len(p['prim_id']) - 1})"
+            )
+        r = int(rows[0])
+        out: dict[str, Any] = {
+            "prim_id": prim_id,
+            "draw_id": int(p["draw_id"][r]),
+            "local_id": int(p["local_id"][r]),
+            "vertices": [int(p[f"v{k}"][r]) for k in range(3)],
+            "outcodes": [int(p[f"outcode{k}"][r]) for k in range(3)],
+            "status": STATUS_NAMES[int(p["status"][r])],
+        }
+        cv = tr.table("clip_vertices")
+        sel = cv["prim_id"] == prim_id
+        out["clip_vertices"] = [
+            {
+                "cv_id": int(cv["cv_id"][i]),
+                "vertex_id": int(cv["vertex_id"][i]),
+                "plane": int(cv["plane"][i]),
+                "t": float(cv["t"][i]),
+                "clip": [float(cv[f"clip_{c}"][i]) for c in "xyzw"],
+            }
+            for i in np.flatnonzero(sel)
+        ]
+        s = tr.table("setup")
+        out["pieces"] = [
+            {
+                "piece_id": int(s["piece_id"][i]),
+                "status": SETUP_STATUS_NAMES[int(s["status"][i])],
+                "facing": int(s["facing"][i]),
+                "area2": int(s["area2"][i]),
+                "X": [int(s[f"X{k}"][i]) for k in range(3)],
+                "Y": [int(s[f"Y{k}"][i]) for k in range(3)],
+                "bbox": [int(s[c][i]) for c in ("x0", "y0", "x1", "y1")],
+            }
+            for i in np.flatnonzero(s["prim_id"] == prim_id)
+        ]
+        if (
+            level_index(self.level) >= level_index("fragments")
+            and self.meta.get("roi") is None
+            and self.meta.get("prims") is None
+        ):
+            f = self.table("fragments")
+            m = self.table("merge")
+            sel = f["prim_id"] == prim_id
+            out["fragments"] = int(sel.sum())
+            out["fragments_written"] = int(m["written"][sel].sum())
+        return out
+
+    def _has_pixel(self, x: int, y: int) -> bool:
+        if level_index(self.level) < level_index("fragments") or self.meta.get("prims") is not None:
+            return False
+        roi = self.meta.get("roi")
+        return roi is None or (roi[0] <= x < roi[2] and roi[1] <= y < roi[3])
+
+    def pixel_history(self, x: int, y: int) -> list[PixelEvent]:
+        """Every fragment at image pixel (x from the left, y from the top), in draw order."""
+        if not (0 <= x < self.width and 0 <= y < self.height):
+            raise KeyError(f"pixel ({x}, {y}) is outside the {self.width}x{self.height} frame")
+        source = (
+            self
+            if self._has_pixel(x, y)
+            else self.replay(level="fragments", scissor=(x, y, x + 1, y + 1))
+        )
+        f = source.table("fragments")
+        m = source.table("merge")
+        wy = self.height - 1 - y
+        rows = np.flatnonzero((m["x"] == x) & (m["y"] == wy))
+        scale = float((1 << int(self.meta["rules"]["depth_bits"])) - 1)
+        events = []
+        for r in rows:
+            events.append(
+                PixelEvent(
+                    piece_id=int(f["piece_id"][r]),
+                    prim_id=int(f["prim_id"][r]),
+                    draw_id=int(f["draw_id"][r]),
+                    depth=float(m["depth"][r]) / scale,
+                    depth_before=float(m["depth_before"][r]) / scale,
+                    depth_pass=bool(m["depth_pass"][r]),
+                    stencil_pass=bool(m["stencil_pass"][r]),
+                    written=bool(m["written"][r]),
+                    src=tuple(int(m[f"src_{c}"][r]) for c in "rgba"),  # type: ignore[arg-type]
+                    color_before=tuple(int(m[f"before_{c}"][r]) for c in "rgba"),  # type: ignore[arg-type]
+                    color_after=tuple(int(m[f"after_{c}"][r]) for c in "rgba"),  # type: ignore[arg-type]
+                    barycentric=tuple(float(f[f"p{k}"][r]) for k in range(3)),  # type: ignore[arg-type]
+                )
+            )
+        return events
+
+    def replay(self, level: str, scissor: tuple[int, int, int, int] | None = None) -> Trace:
+        """Re-run the traced frame exactly, at ``level``, optionally only inside ``scissor``.
+
+        The pipeline is deterministic, so the replayed rows equal those a full trace of the
+        original frame would hold (fragment ids are those of the scissored run).
+        """
+        from rtgp_lab.pipeline.frame import FrameSettings, run_frame
+        from rtgp_lab.pipeline.rules import Rules
+
+        try:
+            rules = Rules(**self.meta["rules"])
+        except TypeError as exc:
+            raise TraceError(f"trace rules are not understood: {exc}") from None
+        frame = run_frame(
+            self.scene(),
+            self.width,
+            self.height,
+            FrameSettings(trace=level, rules=rules, scissor=scissor),
+        )
+        assert frame.trace is not None
+        return frame.trace

@@ -1,0 +1,160 @@
+"""Traces: determinism, save/load, queries and exact replay; corrupt files are clear errors."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rtgp_lab
+from rtgp_lab.trace import Trace, TraceError
+
+W, H = 160, 120
+
+
+@pytest.fixture(scope="module")
+def default_scene():
+    return rtgp_lab.load_scene("default")
+
+
+@pytest.fixture(scope="module")
+def full(default_scene):
+    return rtgp_lab.render(default_scene, W, H, trace="fragments").trace
+
+
+@pytest.fixture(scope="module")
+def counters_only(default_scene):
+    return rtgp_lab.render(default_scene, W, H, trace="counters").trace
+
+
+def test_two_renders_save_byte_identical_traces(default_scene, tmp_path):
+    """bytes(save(render(s))) = bytes(save(render(s))) at every level."""
+    for level in ("counters", "primitives", "fragments"):
+        a, b = tmp_path / f"a_{level}.npz", tmp_path / f"b_{level}.npz"
+        rtgp_lab.render(default_scene, W, H, trace=level).trace.save(a)
+        rtgp_lab.render(default_scene, W, H, trace=level).trace.save(b)
+        assert a.read_bytes() == b.read_bytes()
+
+
+def test_save_load_round_trip(full, tmp_path):
+    """load(save(t)) has the same metadata and bit-identical columns."""
+    path = tmp_path / "t.npz"
+    full.save(path)
+    back = Trace.load(path)
+    assert back.meta == json.loads(json.dumps(full.meta))
+    for name in full.table_names:
+        for col, values in full.table(name).items():
+            np.testing.assert_array_equal(back.table(name)[col], values)
+
+
+@settings(max_examples=25)
+@given(st.integers(0, W - 1), st.integers(0, H - 1))
+def test_replayed_pixel_history_equals_full_trace_history(full, counters_only, x, y):
+    """history_replayed(x, y) from a counters trace = history from the full fragments trace."""
+    assert counters_only.pixel_history(x, y) == full.pixel_history(x, y)
+
+
+def test_pixel_history_explains_the_final_colour(default_scene, full):
+    """The last written fragment's colour_after is the pixel's colour; a depth-failed fragment
+    leaves the colour unchanged; the stored depth only decreases under depth test less."""
+    frame = rtgp_lab.render(default_scene, W, H)
+    overlaps = np.argwhere(frame.overdraw >= 2)
+    assert len(overlaps) > 0
+    checked = 0
+    for row, col in overlaps[:: max(1, len(overlaps) // 50)]:
+        history = full.pixel_history(int(col), int(row))
+        written = [e for e in history if e.written]
+        assert written, "an overdrawn pixel has written fragments"
+        assert written[-1].color_after == tuple(int(v) for v in frame.color[row, col])
+        for e in history:
+            if not e.depth_pass:
+                assert e.color_after == e.color_before
+            else:
+                assert e.depth < e.depth_before
+        checked += 1
+    assert checked > 0
+
+
+def test_roi_limits_what_is_stored_not_what_is_drawn(default_scene):
+    """The ROI trace stores only fragments inside it; the image is the same as untraced."""
+    roi = (40, 30, 60, 50)
+    frame = rtgp_lab.render(default_scene, W, H, trace="fragments", roi=roi)
+    plain = rtgp_lab.render(default_scene, W, H)
+    np.testing.assert_array_equal(frame.color, plain.color)
+    f = frame.trace.table("fragments")
+    assert len(f["x"]) > 0
+    assert ((f["x"] >= 40) & (f["x"] < 60) & (f["row"] >= 30) & (f["row"] < 50)).all()
+    # Outside the ROI the history is replayed, and still right.
+    full = rtgp_lab.render(default_scene, W, H, trace="fragments").trace
+    assert frame.trace.pixel_history(80, 70) == full.pixel_history(80, 70)
+
+
+def test_prim_filter_limits_tables(default_scene, full):
+    frame = rtgp_lab.render(default_scene, W, H, trace="fragments", prims=(3, 5))
+    for name in ("primitives", "setup", "fragments"):
+        assert set(np.unique(frame.trace.table(name)["prim_id"])) <= {3, 5}
+
+
+def test_vertex_journey_follows_the_spaces(full):
+    """window = viewport(ndc), ndc = clip.xyz / clip.w for a vertex in front of the camera."""
+    v = full.table("vertices")
+    k = int(np.flatnonzero(v["clip_w"] > 0)[0])
+    j = full.vertex_journey(int(v["vertex_id"][k]))
+    clip = np.array(j["clip"])
+    ndc = clip[:3] / clip[3]
+    np.testing.assert_allclose(j["ndc"], ndc, rtol=1e-6)
+    np.testing.assert_allclose(j["window"][0], (ndc[0] + 1) * W / 2, rtol=1e-6)
+    assert j["triangles"]
+
+
+def test_triangle_journey_of_a_clipped_triangle(full):
+    p = full.table("primitives")
+    clipped = int(p["prim_id"][p["status"] == 1][0])
+    j = full.triangle_journey(clipped)
+    assert j["status"] == "clipped"
+    assert any(v["vertex_id"] == -1 for v in j["clip_vertices"])
+    assert len(j["pieces"]) >= 1
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"", "not a trace file or truncated"),
+        (b"PK\x03\x04garbage", "not a trace file or truncated"),
+        (b"hello world", "not a trace file or truncated"),
+    ],
+)
+def test_corrupt_files_are_clear_errors(tmp_path, content, message):
+    path = tmp_path / "bad.npz"
+    path.write_bytes(content)
+    with pytest.raises(TraceError, match=message) as info:
+        Trace.load(path)
+    assert str(path) in str(info.value)
+
+
+def test_truncated_trace_is_a_clear_error(full, tmp_path):
+    path = tmp_path / "t.npz"
+    full.save(path)
+    data = path.read_bytes()
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(TraceError, match=r"cut\.npz"):
+        Trace.load(cut)
+
+
+def test_foreign_and_future_files_are_refused(tmp_path):
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, a=np.arange(3))
+    with pytest.raises(TraceError, match=r"no meta\.json"):
+        Trace.load(foreign)
+    future = tmp_path / "future.npz"
+    with zipfile.ZipFile(future, "w") as zf:
+        zf.writestr("meta.json", json.dumps({"format": "rtgp-trace", "schema_version": 999}))
+    with pytest.raises(TraceError, match="version 999 is not supported"):
+        Trace.load(future)
+    with pytest.raises(TraceError, match="no such trace file"):
+        Trace.load(tmp_path / "missing.npz")
