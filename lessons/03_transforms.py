@@ -14,7 +14,6 @@ Run: ``python lessons/03_transforms.py [--out DIR | --no-figures]``; the chart g
 
 from __future__ import annotations
 
-import argparse
 import math
 import pathlib
 
@@ -39,6 +38,7 @@ from rtgp_lab.geometry import (
     transform_vectors,
     translate,
 )
+from rtgp_lab.lesson import lesson_main
 
 ARC_DEG = 150.0  # the interpolated rotation of part 5
 T_SAMPLES = 2001  # samples of t in [0, 1] for the angular-velocity measurement
@@ -240,13 +240,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/lesson_03"),
-                        help="folder for the figures (default: ./out/lesson_03)")  # fmt: skip
-    parser.add_argument("--no-figures", action="store_true", help="print only, write no files")
-    args = parser.parse_args(argv)
-    run(None if args.no_figures else args.out)
-    return 0
+    return lesson_main("03", __doc__, run, argv)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,6 @@ Run: ``python lessons/04_projection.py [--out DIR | --no-figures]``; the chart g
 
 from __future__ import annotations
 
-import argparse
 import math
 import pathlib
 from collections.abc import Callable
@@ -33,6 +32,7 @@ from rtgp_lab.geometry import (
     transform_points,
     viewport,
 )
+from rtgp_lab.lesson import lesson_main
 
 FOVY = math.radians(60.0)
 ASPECT = 16.0 / 9.0
@@ -327,13 +327,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/lesson_04"),
-                        help="folder for the figures (default: ./out/lesson_04)")  # fmt: skip
-    parser.add_argument("--no-figures", action="store_true", help="print only, write no files")
-    args = parser.parse_args(argv)
-    run(None if args.no_figures else args.out)
-    return 0
+    return lesson_main("04", __doc__, run, argv)
 
 
 if __name__ == "__main__":

@@ -138,6 +138,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")
     scene = rtgp_lab.load_scene(args.scene)
+    from rtgp_lab.pipeline.frame import warm_up
+
+    jit = warm_up()
     start = time.perf_counter()
     frame = rtgp_lab.render(
         scene,
@@ -159,9 +162,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     _write_all(out, files)
     c = frame.counters
     print(
-        f"{scene.name}: {width}x{height} in {elapsed * 1000:.1f} ms "
+        f"{scene.name}: {width}x{height} in {elapsed * 1000:.1f} ms at trace level {args.trace} "
         f"({c['triangles']:.0f} triangles, {c['fragments']:.0f} fragments, "
-        f"{c['fragments_written']:.0f} written)"
+        f"{c['fragments_written']:.0f} written; kernels compiled or loaded first in "
+        f"{jit * 1000:.0f} ms)"
     )
     print(f"wrote {', '.join(str(out / name) for name in files)}")
     return 0

@@ -526,3 +526,56 @@ def test_stencil() -> None:
     scene = clip_scene(draws, {"depth_test": "always", "stencil": stencil})
     c = assert_conformant(scene)
     assert np.array_equal(c.cpu.stencil, c.gl.stencil)
+
+
+def _with_draw_states(scene: Scene, states: list[dict[str, Any] | None]) -> Scene:
+    """The same scene with a ``state`` table on each mesh (None: the scene's)."""
+    d = scene.to_dict()
+    for mesh, state in zip(d["mesh"], states, strict=True):
+        mesh.pop("state", None)
+        if state is not None:
+            mesh["state"] = state
+    return rtgp_lab.Scene.from_dict(d)
+
+
+def test_per_draw_state_opaque_then_transparent() -> None:
+    """GL state changes between draws: opaque depth-tested draws, then alpha-blended ones
+    without depth writes, then a back-face-culled draw: equal to GL pixel for pixel."""
+    rng = np.random.default_rng(11)
+    draws = []
+    for _ in range(4):
+        ndc = np.concatenate(
+            [rng.uniform(-1, 1, (5, 3, 2)), rng.uniform(-0.9, 0.9, (5, 3, 1))], axis=-1
+        )
+        draws.append(ndc_triangles(ndc, rng.uniform(0.5, 8.0, (5, 3))))
+    # Unorm8 values a quarter step off the rounding ties: GL interpolates colour in float32
+    # and a value at k + ½ may round either way (±1, then amplified by blending).
+    unorm = [[230, 51, 26, 255], [26, 204, 51, 255], [51, 77, 230, 102], [255, 255, 0, 179]]
+    colors = [np.broadcast_to((np.array(c) + 0.25) / 255.25, (5, 3, 4)) for c in unorm]
+    base = clip_scene(draws, colors=colors)
+    transparent = {"blend": "alpha", "depth_write": False}
+    scene = _with_draw_states(base, [None, None, transparent, {"cull": "back", **transparent}])
+    c = assert_conformant(scene)
+    assert c.cpu.counters["triangles_culled"] > 0
+
+
+def test_per_draw_stencil_mask() -> None:
+    """Draw 0 writes stencil 1 where it covers (without depth writes); draw 1 is drawn only
+    where stencil = 1 (a mask), draw 2 only where it is not."""
+    rng = np.random.default_rng(12)
+    draws = []
+    for _ in range(3):
+        ndc = np.concatenate(
+            [rng.uniform(-1, 1, (4, 3, 2)), rng.uniform(-0.9, 0.9, (4, 3, 1))], axis=-1
+        )
+        draws.append(ndc_triangles(ndc, rng.uniform(0.5, 8.0, (4, 3))))
+    write = {
+        "depth_write": False,
+        "stencil": {"enabled": True, "func": "always", "ref": 1, "depth_pass": "replace"},
+    }
+    inside = {"depth_test": "always", "stencil": {"enabled": True, "func": "equal", "ref": 1}}
+    outside = {"depth_test": "always", "stencil": {"enabled": True, "func": "notequal", "ref": 1}}
+    scene = _with_draw_states(clip_scene(draws), [write, inside, outside])
+    c = assert_conformant(scene)
+    assert np.array_equal(c.cpu.stencil, c.gl.stencil)
+    assert c.cpu.counters["stencil_fail"] > 0

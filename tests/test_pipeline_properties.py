@@ -134,7 +134,7 @@ def test_clipped_polygons_lie_inside_the_clip_volume(triangles, guard):
     tris = np.array(triangles, dtype=np.float64)
     scene = clip_scene(tris)
     vertices, draws = shade_vertices(scene)
-    prims = assemble(scene, vertices, draws.vertex_base, guard, "none")
+    prims = assemble(scene, vertices, draws.vertex_base, guard, np.zeros(1, dtype=np.int8))
     pieces, _ = clip(prims, vertices, guard)
     pts = pieces.clip.reshape(-1, 4).astype(np.float64)
     x, y, z, w = pts.T

@@ -65,7 +65,11 @@ def outcodes(clip: np.ndarray, guard_band: float = 1.0) -> np.ndarray:
 
 
 def assemble(
-    scene: Scene, vertices: Vertices, vertex_base: np.ndarray, guard_band: float, cull_eye: str
+    scene: Scene,
+    vertices: Vertices,
+    vertex_base: np.ndarray,
+    guard_band: float,
+    cull_eye: np.ndarray,
 ) -> Primitives:
     """Build the frame's triangles and classify them.
 
@@ -74,8 +78,8 @@ def assemble(
         vertices: the vertex stage's output.
         vertex_base: (D,) first global vertex id of each draw.
         guard_band: x/y clip planes at ±guard_band·w.
-        cull_eye: ``none`` or the cull mode to apply with the eye-space test
-            (``back`` or ``front``); window-space culling happens in setup.
+        cull_eye: (D,) int8 cull code per draw for the eye-space test (0 none, 1 back,
+            2 front); window-space culling happens in setup.
     """
     chunks, draw_ids, local_ids = [], [], []
     for draw_id, mesh in enumerate(scene.meshes):
@@ -99,12 +103,13 @@ def assemble(
     with np.errstate(invalid="ignore", over="ignore"):
         face_n = np.cross(view[:, 1] - view[:, 0], view[:, 2] - view[:, 0])
         eye_facing = -np.einsum("ij,ij->i", face_n, view[:, 0])
-    if cull_eye != "none":
-        culled = eye_facing <= 0 if cull_eye == "back" else eye_facing > 0
-        status[culled & (status < STATUS["rejected"])] = STATUS["culled_eye"]
+    draw_of_prim = np.concatenate(draw_ids) if draw_ids else np.zeros(0, dtype=np.int32)
+    mode = cull_eye[draw_of_prim] if len(cull_eye) else np.zeros(0, dtype=np.int8)
+    culled = ((mode == 1) & (eye_facing <= 0)) | ((mode == 2) & (eye_facing > 0))
+    status[culled & (status < STATUS["rejected"])] = STATUS["culled_eye"]
     return Primitives(
         prim_id=np.arange(m, dtype=np.int64),
-        draw_id=np.concatenate(draw_ids) if draw_ids else np.zeros(0, dtype=np.int32),
+        draw_id=draw_of_prim,
         local_id=np.concatenate(local_ids) if local_ids else np.zeros(0, dtype=np.int64),
         vertex_ids=vertex_ids,
         outcode=real,

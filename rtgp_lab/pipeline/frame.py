@@ -28,7 +28,7 @@ from rtgp_lab.pipeline.interpolate import interpolate, interpolate_varying
 from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
-from rtgp_lab.pipeline.setup import SETUP_STATUS, setup
+from rtgp_lab.pipeline.setup import CULL_CODES, SETUP_STATUS, setup
 from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, shade_fragments
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import Scene
@@ -131,8 +131,12 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     # Geometry processing: vertex shading, assembly, clipping.
     vertices, draws = shade_vertices(scene)
     counters["vertices_shaded"] = len(vertices.vertex_id)
-    cull_eye = state.cull if rules.cull_test == "eye" else "none"
-    prims = assemble(scene, vertices, draws.vertex_base, rules.guard_band, cull_eye)
+    # Each draw's cull mode (0 none, 1 back, 2 front), applied by the chosen facing test.
+    cull = np.array([CULL_CODES[scene.draw_state(d).cull] for d in range(len(scene.meshes))],
+                    dtype=np.int8)  # fmt: skip
+    no_cull = np.zeros_like(cull)
+    prims = assemble(scene, vertices, draws.vertex_base, rules.guard_band,
+                     cull if rules.cull_test == "eye" else no_cull)  # fmt: skip
     counters["triangles"] = len(prims.prim_id)
     for name in ("rejected", "nonfinite", "clipped"):
         counters[f"triangles_{name}"] = int((prims.status == STATUS[name]).sum())
@@ -145,8 +149,9 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     if scissor is not None:
         x0, y0, x1, y1 = scissor
         win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
-    cull_window = state.cull if rules.cull_test == "window" else "none"
-    st = setup(pieces, width, height, cull_window, rules, win_scissor)
+    cull_window = cull if rules.cull_test == "window" else no_cull
+    st = setup(pieces, width, height, cull_window[prims.draw_id[pieces.prim_id]], rules,
+               win_scissor)  # fmt: skip
     counters["triangles_culled"] = int((st.status == SETUP_STATUS["culled"]).sum()) + int(
         (prims.status == STATUS["culled_eye"]).sum()
     )
@@ -199,51 +204,30 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         "written": np.zeros(n_rec, np.bool_),
     }
     merge_counters = np.zeros(mg.N_MERGE_COUNTERS, dtype=np.int64)
-    sten = state.stencil
-    depth_func = mg.DEPTH_DISABLED if state.depth_test == "false" else mg.COMPARE[state.depth_test]
+    draw_states = mg.draw_state_table([scene.draw_state(d) for d in range(len(scene.meshes))])
     mg.merge_fragments(
-        fy.astype(np.int64) * width + fx,
-        depth_q,
-        src8,
-        color.astype(np.float64),
-        frags.prim_id,
-        fb.back,
-        fb.depth,
-        fb.stencil,
-        fb.prim_image,
-        fb.overdraw,
-        depth_func,
-        state.depth_write,
-        mg.BLEND[state.blend],
-        rules.blend_math == "float",
-        sten.enabled,
-        mg.COMPARE[sten.func],
-        sten.ref,
-        sten.mask,
-        mg.STENCIL_OPS[sten.fail],
-        mg.STENCIL_OPS[sten.depth_fail],
-        mg.STENCIL_OPS[sten.depth_pass],
-        sten.write_mask,
-        record,
-        rec["depth_before"],
-        rec["depth_pass"],
-        rec["stencil_pass"],
-        rec["stencil_before"],
-        rec["stencil_after"],
-        rec["color_before"],
-        rec["color_after"],
-        rec["written"],
-        merge_counters,
-    )
+        fy.astype(np.int64) * width + fx, depth_q, src8, color.astype(np.float64), frags.prim_id,
+        draw_of_frag.astype(np.int64), fb.back, fb.depth, fb.stencil, fb.prim_image,
+        fb.overdraw, draw_states, rules.blend_math == "float",
+        record, rec["depth_before"], rec["depth_pass"], rec["stencil_pass"],
+        rec["stencil_before"], rec["stencil_after"], rec["color_before"], rec["color_after"],
+        rec["written"], merge_counters,
+    )  # fmt: skip
     counters["stencil_fail"] = int(merge_counters[mg.C_STENCIL_FAIL])
     counters["depth_pass"] = int(merge_counters[mg.C_DEPTH_PASS])
     counters["depth_fail"] = int(merge_counters[mg.C_DEPTH_FAIL])
     counters["fragments_written"] = int(merge_counters[mg.C_WRITTEN])
+    # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
+    # that any fragment reached (it counts the depth-test failures too).
     covered = int((fb.overdraw > 0).sum())
+    reached = int(np.count_nonzero(np.bincount(fy.astype(np.int64) * width + fx,
+                                               minlength=width * height)))  # fmt: skip
     counters["pixels_covered"] = covered
     counters["overdraw"] = float(counters["fragments_written"] / covered) if covered else 0.0
     counters["overdraw_max"] = int(fb.overdraw.max()) if fb.overdraw.size else 0
+    counters["depth_complexity"] = float(counters["fragments"] / reached) if reached else 0.0
     fb.swap()
+    counters["buffer_swaps"] = len(fb.swaps)
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if level >= level_index("primitives"):
@@ -413,3 +397,21 @@ def render(
     """Render ``scene`` at width x height; see FrameSettings for the arguments."""
     settings = FrameSettings(trace=trace, roi=roi, prims=prims, rules=rules)
     return run_frame(scene, width, height, settings)
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) every kernel on a one-triangle frame.
+
+    Returns:
+        Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
+    """
+    import time
+
+    from rtgp_lab.scene.model import Camera, Mesh
+
+    start = time.perf_counter()
+    tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
+    mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
+    scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
+    run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
+    return time.perf_counter() - start

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.pipeline.setup import Setup
 
@@ -38,6 +39,49 @@ class Fragments:
     p: np.ndarray  # (F, 3) perspective-correct barycentrics against the original triangle
 
 
+@njit(cache=True, error_model="numpy")
+def _barycentrics(  # pragma: no cover - numba
+    piece, x, y, window, inv_w, bary, bary_np, A, B, C, s, perspective, z, lam, b, p
+):
+    """Fill z, lam, b, p for every fragment (the equations of the module docstring)."""
+    for f in range(piece.shape[0]):
+        k = piece[f]
+        px = x[f] + 0.5
+        py = y[f] + 0.5
+        # Float edge functions at the pixel centre, E_k opposite corner k.
+        e0 = _edge(window, k, 1, 2, px, py)
+        e1 = _edge(window, k, 2, 0, px, py)
+        e2 = _edge(window, k, 0, 1, px, py)
+        total = e0 + e1 + e2
+        if total == 0.0:
+            # The float area vanished although the snapped one did not: use the exact
+            # integer edge functions at the lattice point instead.
+            e0 = np.float64(A[k, 0] * s * x[f] + B[k, 0] * s * y[f] + C[k, 0])
+            e1 = np.float64(A[k, 1] * s * x[f] + B[k, 1] * s * y[f] + C[k, 1])
+            e2 = np.float64(A[k, 2] * s * x[f] + B[k, 2] * s * y[f] + C[k, 2])
+            total = e0 + e1 + e2
+        l0, l1, l2 = e0 / total, e1 / total, e2 / total
+        lam[f, 0], lam[f, 1], lam[f, 2] = l0, l1, l2
+        z[f] = np.float32(l0 * window[k, 0, 2] + l1 * window[k, 1, 2] + l2 * window[k, 2, 2])
+        if perspective:
+            q0, q1, q2 = l0 * inv_w[k, 0], l1 * inv_w[k, 1], l2 * inv_w[k, 2]
+            qs = q0 + q1 + q2
+            w0, w1, w2 = q0 / qs, q1 / qs, q2 / qs
+        else:
+            w0, w1, w2 = l0, l1, l2
+        for j in range(3):
+            p[f, j] = w0 * bary[k, 0, j] + w1 * bary[k, 1, j] + w2 * bary[k, 2, j]
+            b[f, j] = l0 * bary_np[k, 0, j] + l1 * bary_np[k, 1, j] + l2 * bary_np[k, 2, j]
+
+
+@njit(cache=True, error_model="numpy")
+def _edge(window, k, a, b, px, py):  # pragma: no cover - numba
+    """E_ab(P) = (x_b − x_a)(P_y − y_a) − (y_b − y_a)(P_x − x_a), in float64."""
+    xa, ya = np.float64(window[k, a, 0]), np.float64(window[k, a, 1])
+    xb, yb = np.float64(window[k, b, 0]), np.float64(window[k, b, 1])
+    return (xb - xa) * (py - ya) - (yb - ya) * (px - xa)
+
+
 def interpolate(
     setup: Setup,
     piece: np.ndarray,
@@ -55,38 +99,15 @@ def interpolate(
         perspective: False uses screen-space weights for every attribute (affine rule).
         subpixel_bits: fixed-point bits of the snapped coordinates.
     """
-    win = setup.window[piece].astype(np.float64)  # (F, 3, 3)
-    px = x.astype(np.float64) + 0.5
-    py = y.astype(np.float64) + 0.5
-    a_idx, b_idx = [1, 2, 0], [2, 0, 1]
-    xa, ya = win[:, a_idx, 0], win[:, a_idx, 1]
-    xb, yb = win[:, b_idx, 0], win[:, b_idx, 1]
-    edge = (xb - xa) * (py[:, None] - ya) - (yb - ya) * (px[:, None] - xa)
-    total = edge.sum(axis=1, keepdims=True)
-    # A piece whose float area vanished although its snapped area did not: use the snapped
-    # edge functions (exact integers at the lattice point) instead.
-    bad = total[:, 0] == 0
-    if bad.any():
-        s = np.int64(1 << subpixel_bits)
-        pb = piece[bad]
-        e_int = (
-            setup.A[pb] * s * x[bad, None].astype(np.int64)
-            + setup.B[pb] * s * y[bad, None].astype(np.int64)
-            + setup.C[pb]
-        )
-        edge[bad] = e_int.astype(np.float64)
-        total[bad] = edge[bad].sum(axis=1, keepdims=True)
-    lam = edge / total
-    z = np.einsum("fk,fk->f", lam, win[:, :, 2]).astype(np.float32)
-    if perspective:
-        q = lam * setup.inv_w[piece]
-        omega = q / q.sum(axis=1, keepdims=True)
-    else:
-        omega = lam
-    p = np.einsum("fk,fkj->fj", omega, setup.bary[piece])
-    b = np.einsum("fk,fkj->fj", lam, setup.bary_np[piece])
+    n = len(piece)
+    z = np.empty(n, dtype=np.float32)
+    lam, b, p = (np.empty((n, 3)) for _ in range(3))
+    _barycentrics(
+        piece, x, y, setup.window, setup.inv_w, setup.bary, setup.bary_np,
+        setup.A, setup.B, setup.C, np.int64(1 << subpixel_bits), perspective, z, lam, b, p,
+    )  # fmt: skip
     return Fragments(
-        frag_id=np.arange(len(piece), dtype=np.int64),
+        frag_id=np.arange(n, dtype=np.int64),
         piece=piece,
         prim_id=setup.prim_id[piece],
         x=x,
@@ -98,8 +119,24 @@ def interpolate(
     )
 
 
+@njit(cache=True)
+def _interpolate_varying(values, corners, weights, out):  # pragma: no cover - numba
+    for f in range(corners.shape[0]):
+        for j in range(values.shape[1]):
+            out[f, j] = (
+                weights[f, 0] * values[corners[f, 0], j]
+                + weights[f, 1] * values[corners[f, 1], j]
+                + weights[f, 2] * values[corners[f, 2], j]
+            )
+
+
 def interpolate_varying(
     values: np.ndarray, corner_ids: np.ndarray, weights: np.ndarray
 ) -> np.ndarray:
     """f = Σ_i w_i f_i over the original corners: values (N, k), corner_ids (F, 3) -> (F, k)."""
-    return np.einsum("fi,fik->fk", weights, values[corner_ids])
+    out = np.empty((len(corner_ids), values.shape[1]))
+    _interpolate_varying(
+        np.ascontiguousarray(values, dtype=np.float64), np.ascontiguousarray(corner_ids),
+        np.ascontiguousarray(weights), out,
+    )  # fmt: skip
+    return out

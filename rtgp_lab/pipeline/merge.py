@@ -17,8 +17,12 @@ uint8. Per-fragment records (when ``record``): depth_before, stencil_before, ste
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numba import njit
+
+from rtgp_lab.scene.model import State
 
 #: GL comparison functions; DEPTH_DISABLED switches the depth test off.
 COMPARE: dict[str, int] = {
@@ -44,9 +48,32 @@ STENCIL_OPS: dict[str, int] = {
 }
 BLEND: dict[str, int] = {"none": 0, "alpha": 1, "additive": 2}
 
+#: Columns of the (D, 11) int64 per-draw state table the merge kernel reads.
+DRAW_STATE_COLUMNS: tuple[str, ...] = (
+    "depth_func", "depth_write", "blend", "stencil_enabled", "stencil_func", "stencil_ref",
+    "stencil_mask", "stencil_fail", "stencil_depth_fail", "stencil_depth_pass",
+    "stencil_write_mask",
+)  # fmt: skip
+(S_DEPTH_FUNC, S_DEPTH_WRITE, S_BLEND, S_ST_ENABLED, S_ST_FUNC, S_ST_REF, S_ST_MASK,
+ S_ST_FAIL, S_ST_ZFAIL, S_ST_ZPASS, S_ST_WMASK) = range(len(DRAW_STATE_COLUMNS))  # fmt: skip
+
 #: Indices into the counters array the merge kernel increments.
 C_STENCIL_FAIL, C_DEPTH_PASS, C_DEPTH_FAIL, C_WRITTEN = 0, 1, 2, 3
 N_MERGE_COUNTERS = 4
+
+
+def draw_state_table(states: Sequence[State]) -> np.ndarray:
+    """(D, 11) int64 table of every draw's depth, blend and stencil state (DRAW_STATE_COLUMNS)."""
+    rows = []
+    for st in states:
+        sten = st.stencil
+        depth_func = DEPTH_DISABLED if st.depth_test == "false" else COMPARE[st.depth_test]
+        rows.append([
+            depth_func, int(st.depth_write), BLEND[st.blend], int(sten.enabled),
+            COMPARE[sten.func], sten.ref, sten.mask, STENCIL_OPS[sten.fail],
+            STENCIL_OPS[sten.depth_fail], STENCIL_OPS[sten.depth_pass], sten.write_mask,
+        ])  # fmt: skip
+    return np.asarray(rows, dtype=np.int64).reshape(-1, len(DRAW_STATE_COLUMNS))
 
 
 def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
@@ -113,23 +140,14 @@ def merge_fragments(  # pragma: no cover - numba
     src8,
     src_f,
     prim,
+    draw,
     color,
     depth,
     stencil,
     prim_image,
     overdraw,
-    depth_func,
-    depth_write,
-    blend,
+    draw_state,
     float_blend,
-    st_enabled,
-    st_func,
-    st_ref,
-    st_mask,
-    st_fail,
-    st_zfail,
-    st_zpass,
-    st_wmask,
     record,
     rec_depth_before,
     rec_depth_pass,
@@ -141,9 +159,18 @@ def merge_fragments(  # pragma: no cover - numba
     rec_written,
     counters,
 ):
-    """Merge every fragment into the buffers, in order (one readable loop, GL §17.3)."""
+    """Merge every fragment into the buffers, in order (one readable loop, GL §17.3).
+
+    ``draw_state`` (D, 11) holds each draw's state (DRAW_STATE_COLUMNS); ``draw`` (F,) says
+    which draw a fragment belongs to.
+    """
     for f in range(pixel.shape[0]):
         pix = pixel[f]
+        ds = draw_state[draw[f]]
+        depth_func = ds[S_DEPTH_FUNC]
+        blend = ds[S_BLEND]
+        st_enabled = ds[S_ST_ENABLED] != 0
+        st_ref, st_mask, st_wmask = ds[S_ST_REF], ds[S_ST_MASK], ds[S_ST_WMASK]
         s_before = np.int64(stencil[pix])
         d_before = depth[pix]
         if record:
@@ -154,13 +181,13 @@ def merge_fragments(  # pragma: no cover - numba
         # Stencil test: func(ref & mask, stencil & mask).
         s_pass = True
         if st_enabled:
-            s_pass = _compare(st_func, st_ref & st_mask, s_before & st_mask)
+            s_pass = _compare(ds[S_ST_FUNC], st_ref & st_mask, s_before & st_mask)
         d_pass = False
         written = False
         s_new = s_before
         if not s_pass:
             counters[C_STENCIL_FAIL] += 1
-            s_new = _stencil_op(st_fail, s_before, st_ref)
+            s_new = _stencil_op(ds[S_ST_FAIL], s_before, st_ref)
         else:
             # Depth test on the fixed-point values.
             if depth_func == DEPTH_DISABLED:
@@ -169,15 +196,15 @@ def merge_fragments(  # pragma: no cover - numba
                 d_pass = _compare(depth_func, depth_q[f], d_before)
             if d_pass:
                 counters[C_DEPTH_PASS] += 1
-                s_new = _stencil_op(st_zpass, s_before, st_ref)
+                s_new = _stencil_op(ds[S_ST_ZPASS], s_before, st_ref)
             else:
                 counters[C_DEPTH_FAIL] += 1
-                s_new = _stencil_op(st_zfail, s_before, st_ref)
+                s_new = _stencil_op(ds[S_ST_ZFAIL], s_before, st_ref)
         if st_enabled:
             s_new = (s_before & ~st_wmask) | (s_new & st_wmask)
             stencil[pix] = np.uint8(s_new & 0xFF)
         if d_pass:
-            if depth_write and depth_func != DEPTH_DISABLED:
+            if ds[S_DEPTH_WRITE] != 0 and depth_func != DEPTH_DISABLED:
                 depth[pix] = depth_q[f]
             # Blend and write the colour.
             if blend == 0:

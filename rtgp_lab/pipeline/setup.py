@@ -29,6 +29,8 @@ from rtgp_lab.pipeline.clip import Pieces
 from rtgp_lab.pipeline.rules import Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 
+#: Cull modes as per-piece codes.
+CULL_CODES: dict[str, int] = {"none": 0, "back": 1, "front": 2}
 SETUP_STATUS: dict[str, int] = {"raster": 0, "culled": 1, "degenerate": 2, "offscreen": 3}
 SETUP_STATUS_NAMES: dict[int, str] = {v: k for k, v in SETUP_STATUS.items()}
 
@@ -78,7 +80,7 @@ def setup(
     pieces: Pieces,
     width: int,
     height: int,
-    cull: str,
+    cull: np.ndarray,
     rules: Rules,
     scissor: tuple[int, int, int, int] | None = None,
 ) -> Setup:
@@ -87,8 +89,8 @@ def setup(
     Args:
         pieces: the clipper's output, clip positions (P, 3, 4) float32.
         width, height: viewport size in pixels.
-        cull: ``none``, ``back`` or ``front`` (window-space test; ``none`` when the eye-space
-            test already decided).
+        cull: (P,) int8 CULL_CODES of each piece's draw (window-space test; all 0 when the
+            eye-space test already decided).
         rules: rasterization rules (sub-pixel bits, tie rule).
         scissor: optional inclusive pixel rectangle (x0, y0, x1, y1), window y up, limiting
             the bounding boxes (replay uses it to recompute one pixel exactly).
@@ -104,10 +106,8 @@ def setup(
     area2 = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     facing = np.sign(area2).astype(np.int8)
     status = np.full(p, SETUP_STATUS["raster"], dtype=np.int8)
-    if cull == "back":
-        status[facing < 0] = SETUP_STATUS["culled"]
-    elif cull == "front":
-        status[facing > 0] = SETUP_STATUS["culled"]
+    status[((cull == CULL_CODES["back"]) & (facing < 0))
+           | ((cull == CULL_CODES["front"]) & (facing > 0))] = SETUP_STATUS["culled"]  # fmt: skip
     status[area2 == 0] = SETUP_STATUS["degenerate"]
     # A corner at w = 0 (the eye point itself survives every clip plane) has no window
     # position: the piece is degenerate.

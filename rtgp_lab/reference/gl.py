@@ -42,7 +42,7 @@ import numpy as np
 
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.scene.meshes import vertex_normals
-from rtgp_lab.scene.model import Mesh, Scene
+from rtgp_lab.scene.model import Mesh, Scene, State
 
 MAX_LIGHTS = 8
 #: Primitive ids travel through a float32 attachment: exact below 2^24.
@@ -321,7 +321,8 @@ def render_gl(scene: Scene, width: int, height: int, *, fragments: bool = False)
         fbo.bind_and_clear(scene)
         _set_lights(ref.program, scene)
         prim_base = 0
-        for mesh in scene.meshes:
+        for draw_id, mesh in enumerate(scene.meshes):
+            fbo.set_draw_state(scene.draw_state(draw_id))
             _draw_mesh(ref, scene, mesh, prim_base)
             prim_base += len(mesh.indices)
         return fbo.read(str(ref.ctx.info["GL_RENDERER"]))
@@ -357,7 +358,7 @@ class _Framebuffer:
         self.gl.glFramebufferRenderbuffer(glr.FRAMEBUFFER, attachment, glr.RENDERBUFFER, rb)
 
     def bind_and_clear(self, scene: Scene) -> None:
-        """Bind, set the frame's fixed-function state, and clear every attachment."""
+        """Bind and clear every attachment with the scene's clear values."""
         gl, state = self.gl, scene.state
         gl.glBindFramebuffer(glr.FRAMEBUFFER, self.name)
         gl.glViewport(0, 0, self.width, self.height)
@@ -380,6 +381,11 @@ class _Framebuffer:
         for i in range(1, 1 + self.n_float):
             gl.glClearBufferfv(glr.COLOR, i, _floats((-1.0, -1.0, -1.0, -1.0)))
         gl.glClearBufferfi(glr.DEPTH_STENCIL, 0, float(state.clear_depth), int(state.clear_stencil))
+        gl.check("clear")
+
+    def set_draw_state(self, state: State) -> None:
+        """The fixed-function state of the next draw call (cull, depth, stencil, blend)."""
+        gl = self.gl
         # Culling: counter-clockwise front faces (GL §14.6.1).
         gl.glFrontFace(glr.CCW)
         if state.cull == "none":

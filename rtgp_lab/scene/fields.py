@@ -263,7 +263,8 @@ def float_array(
 ) -> np.ndarray:
     """An (n, c) float64 array of finite numbers, c in ``cols`` (n fixed when ``rows`` given).
 
-    An empty list is an (0, cols[0]) array. Values are converted exactly (int -> float64).
+    An empty list is a (0, cols[0]) array. Floats are taken exactly (no rounding, so a
+    description written by ``scene_to_dict`` rebuilds the same bits).
     """
     shape = _shape_text(cols, rows)
     if isinstance(value, np.ndarray):

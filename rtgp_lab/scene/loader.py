@@ -26,7 +26,9 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``transform`` (row-major 4x4) or ``translate = [x, y, z]``, ``rotate = [ax, ay, az,
     degrees]``, ``scale = s | [sx, sy, sz]`` composed as T · R · S. ``[mesh.material]``:
     ``shading`` (see SHADINGS), ``color`` (RGBA or RGB), ``ambient``, ``specular``,
-    ``shininess``.
+    ``shininess``. ``[mesh.state]``: this draw's own ``cull``, ``depth_test``,
+    ``depth_write``, ``blend`` and ``[mesh.state.stencil]``, over the scene's ``[state]``
+    (GL state set before the draw call; transparent meshes after opaque ones, stencil masks).
 ``[[light]]``
     ``kind`` (directional or point), ``direction`` (the way the light travels; directional)
     or ``position`` (point), ``color`` (RGB in [0, 1], default white), ``intensity`` (>= 0,
@@ -111,6 +113,8 @@ STATE_KEYS = (
     "clear_depth",
     "clear_stencil",
 )
+#: The keys a ``[[mesh]]``'s own ``state`` table may set (clearing is per frame).
+DRAW_STATE_KEYS = ("cull", "depth_test", "depth_write", "blend", "stencil")
 STENCIL_KEYS = ("enabled", "func", "ref", "mask", "fail", "depth_fail", "depth_pass", "write_mask")
 NODE_KEYS = ("name", "parent", "mesh", *f.TRANSFORM_KEYS)
 DEFAULT_ASPECT = 4.0 / 3.0
@@ -218,9 +222,8 @@ def _light(value: Any, where: Where) -> Light:
     )
 
 
-def _stencil(value: Any, where: Where) -> StencilState:
+def _stencil(value: Any, where: Where, d: StencilState) -> StencilState:
     t = f.table(value, where, STENCIL_KEYS)
-    d = StencilState()
 
     def op(key: str) -> StencilOp:
         return cast(StencilOp, f.choice(t.get(key, getattr(d, key)), where.at(key), STENCIL_OPS))
@@ -240,9 +243,12 @@ def _stencil(value: Any, where: Where) -> StencilState:
     )
 
 
-def _state(value: Any, where: Where) -> State:
-    t = f.table(value, where, STATE_KEYS)
-    d = State()
+def _state(
+    value: Any, where: Where, d: State | None = None, keys: tuple[str, ...] = STATE_KEYS
+) -> State:
+    """A [state] table; keys it omits take the values of ``d`` (GL's defaults if None)."""
+    t = f.table(value, where, keys)
+    d = d or State()
     depth_test = t.get("depth_test", d.depth_test)
     if isinstance(depth_test, bool):  # TOML `depth_test = false` (off) or `true` (GL's less)
         depth_test = "less" if depth_test else "false"
@@ -251,7 +257,7 @@ def _state(value: Any, where: Where) -> State:
         depth_test=cast(DepthFunc, f.choice(depth_test, where.at("depth_test"), DEPTH_FUNCS)),
         depth_write=f.boolean(t.get("depth_write", d.depth_write), where.at("depth_write")),
         blend=cast(BlendMode, f.choice(t.get("blend", d.blend), where.at("blend"), BLEND_MODES)),
-        stencil=_stencil(t.get("stencil", {}), where.at("stencil")),
+        stencil=_stencil(t.get("stencil", {}), where.at("stencil"), d.stencil),
         clear_color=f.rgba(t.get("clear_color", d.clear_color), where.at("clear_color")),
         clear_depth=f.number(t.get("clear_depth", d.clear_depth), where.at("clear_depth"), 0, 1),
         clear_stencil=f.integer(
@@ -329,15 +335,18 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
     default_name = "scene" if source == "<dict>" else Path(source).stem
     name = f.string(t.get("name", default_name), root.at("name"))
     camera = _camera(t.get("camera", {}), root.at("camera"))
-    mesh_list = [
-        read_mesh(m, root.at("mesh").at(i), i)
-        for i, m in enumerate(f.table_list(t.get("mesh", []), root.at("mesh"), "mesh"))
-    ]
+    state = _state(t.get("state", {}), root.at("state"))
+    mesh_list = []
+    for i, m in enumerate(f.table_list(t.get("mesh", []), root.at("mesh"), "mesh")):
+        mesh = read_mesh(m, root.at("mesh").at(i), i)
+        if "state" in m:  # this draw's own state, over the scene's
+            where = root.at("mesh").at(i).at("state")
+            mesh = replace(mesh, state=_state(m["state"], where, state, DRAW_STATE_KEYS))
+        mesh_list.append(mesh)
     lights = tuple(
         _light(x, root.at("light").at(i))
         for i, x in enumerate(f.table_list(t.get("light", []), root.at("light"), "light"))
     )
-    state = _state(t.get("state", {}), root.at("state"))
     specs = [
         _node(x, root.at("node").at(i))
         for i, x in enumerate(f.table_list(t.get("node", []), root.at("node"), "node"))
@@ -373,6 +382,33 @@ def _mesh_to_dict(mesh: Mesh) -> dict[str, Any]:
         "specular": float(m.specular),
         "shininess": float(m.shininess),
     }
+    if mesh.state is not None:
+        d["state"] = _state_to_dict(mesh.state, clears=False)
+    return d
+
+
+def _state_to_dict(s: State, clears: bool) -> dict[str, Any]:
+    st = s.stencil
+    d: dict[str, Any] = {
+        "cull": s.cull,
+        "depth_test": s.depth_test,
+        "depth_write": bool(s.depth_write),
+        "blend": s.blend,
+        "stencil": {
+            "enabled": bool(st.enabled),
+            "func": st.func,
+            "ref": int(st.ref),
+            "mask": int(st.mask),
+            "fail": st.fail,
+            "depth_fail": st.depth_fail,
+            "depth_pass": st.depth_pass,
+            "write_mask": int(st.write_mask),
+        },
+    }
+    if clears:
+        d["clear_color"] = [float(x) for x in s.clear_color]
+        d["clear_depth"] = float(s.clear_depth)
+        d["clear_stencil"] = int(s.clear_stencil)
     return d
 
 
@@ -384,8 +420,6 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
     ``scene_from_dict(scene_to_dict(s))`` rebuilds bit-identical float64 arrays. An empty
     positions array comes back as (0, 3).
     """
-    s = scene.state
-    st = s.stencil
     return {
         "name": scene.name,
         "camera": {
@@ -404,25 +438,7 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
             }
             for light in scene.lights
         ],
-        "state": {
-            "cull": s.cull,
-            "depth_test": s.depth_test,
-            "depth_write": bool(s.depth_write),
-            "blend": s.blend,
-            "clear_color": [float(x) for x in s.clear_color],
-            "clear_depth": float(s.clear_depth),
-            "clear_stencil": int(s.clear_stencil),
-            "stencil": {
-                "enabled": bool(st.enabled),
-                "func": st.func,
-                "ref": int(st.ref),
-                "mask": int(st.mask),
-                "fail": st.fail,
-                "depth_fail": st.depth_fail,
-                "depth_pass": st.depth_pass,
-                "write_mask": int(st.write_mask),
-            },
-        },
+        "state": _state_to_dict(scene.state, clears=True),
     }
 
 

@@ -20,7 +20,7 @@ from rtgp_lab.scene import meshes
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import SHADINGS, Material, Mesh, Shading
 
-MESH_COMMON_KEYS = ("name", "normals", "material", *f.TRANSFORM_KEYS)
+MESH_COMMON_KEYS = ("name", "normals", "material", "state", *f.TRANSFORM_KEYS)
 INLINE_KEYS = ("positions", "indices", "colors", "uvs")
 PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
     "icosphere": ("subdivisions", "radius"),

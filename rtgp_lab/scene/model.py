@@ -30,14 +30,36 @@ Shading = Literal["auto", "unlit", "flat", "gouraud", "lambert", "blinn_phong"]
 
 CULL_MODES: tuple[str, ...] = ("none", "back", "front")
 DEPTH_FUNCS: tuple[str, ...] = (
-    "less", "lequal", "greater", "gequal", "equal", "notequal", "always", "never", "false",
+    "less",
+    "lequal",
+    "greater",
+    "gequal",
+    "equal",
+    "notequal",
+    "always",
+    "never",
+    "false",
 )
 BLEND_MODES: tuple[str, ...] = ("none", "alpha", "additive")
 STENCIL_FUNCS: tuple[str, ...] = (
-    "never", "less", "lequal", "greater", "gequal", "equal", "notequal", "always",
+    "never",
+    "less",
+    "lequal",
+    "greater",
+    "gequal",
+    "equal",
+    "notequal",
+    "always",
 )
 STENCIL_OPS: tuple[str, ...] = (
-    "keep", "zero", "replace", "incr", "incr_wrap", "decr", "decr_wrap", "invert",
+    "keep",
+    "zero",
+    "replace",
+    "incr",
+    "incr_wrap",
+    "decr",
+    "decr_wrap",
+    "invert",
 )
 SHADINGS: tuple[str, ...] = ("auto", "unlit", "flat", "gouraud", "lambert", "blinn_phong")
 LIGHT_KINDS: tuple[str, ...] = ("directional", "point")
@@ -84,33 +106,6 @@ class Light:
     intensity: float = 1.0
 
 
-@dataclass(frozen=True, eq=False)
-class Mesh:
-    """One draw: an indexed triangle mesh with its model transform and material."""
-
-    name: str
-    positions: np.ndarray
-    indices: np.ndarray
-    colors: np.ndarray | None = None
-    normals: np.ndarray | None = None
-    uvs: np.ndarray | None = None
-    world_from_model: np.ndarray = field(default_factory=_identity)
-    material: Material = field(default_factory=Material)
-
-
-@dataclass(frozen=True, eq=False)
-class Camera:
-    """The camera as the two matrices the vertex stage needs (OpenGL conventions)."""
-
-    view_from_world: np.ndarray
-    clip_from_view: np.ndarray
-
-    @property
-    def eye(self) -> np.ndarray:
-        """(3,) world-space eye position, the translation of world_from_view."""
-        return np.linalg.inv(self.view_from_world)[:3, 3]
-
-
 @dataclass(frozen=True)
 class StencilState:
     """glStencilFunc / glStencilOp / glStencilMask for both faces."""
@@ -143,6 +138,39 @@ class State:
 
 
 @dataclass(frozen=True, eq=False)
+class Mesh:
+    """One draw: an indexed triangle mesh with its model transform, material and state.
+
+    ``state`` is the fixed-function state of this draw (GL state set before the draw call);
+    None means the scene's state. Its clear values are not used (clearing happens once, with
+    the scene's).
+    """
+
+    name: str
+    positions: np.ndarray
+    indices: np.ndarray
+    colors: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+    world_from_model: np.ndarray = field(default_factory=_identity)
+    material: Material = field(default_factory=Material)
+    state: State | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Camera:
+    """The camera as the two matrices the vertex stage needs (OpenGL conventions)."""
+
+    view_from_world: np.ndarray
+    clip_from_view: np.ndarray
+
+    @property
+    def eye(self) -> np.ndarray:
+        """(3,) world-space eye position, the translation of world_from_view."""
+        return np.linalg.inv(self.view_from_world)[:3, 3]
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
     """A whole frame's input: camera, draws (meshes in draw order), lights and state."""
 
@@ -158,6 +186,10 @@ class Scene:
         from rtgp_lab.scene.loader import scene_from_dict
 
         return scene_from_dict(d, source=source)
+
+    def draw_state(self, draw_id: int) -> State:
+        """The fixed-function state of draw ``draw_id``."""
+        return self.meshes[draw_id].state or self.state
 
     def to_dict(self) -> dict[str, Any]:
         """A plain, JSON-ready dict that ``from_dict`` turns back into an equal scene."""

@@ -65,8 +65,13 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "cv_id": ("int64", "id", "polygon vertex id"),
         "prim_id": ("int64", "id", "triangle being clipped"),
         "vertex_id": ("int64", "id", "original vertex (−1: created by clipping)"),
-        "plane": ("int8", "enum", "plane that created it (−1: original corner)"),
-        "t": ("float64", "", "P = P_out + t·(P_in − P_out)"),
+        "plane": (
+            "int8",
+            "enum",
+            "plane that created it, an index into PLANES: right, left, "
+            "top, bottom, near, far (−1: original corner)",
+        ),
+        "t": ("float64", "", "P = N + t·(F − N), N the edge's endpoint nearer the plane"),
         **{f"clip_{c}": ("float32", "clip", f"clip position, {c}") for c in "xyzw"},
         **_corners("b", "float64", "barycentric", "perspective barycentric against original"),
     },

@@ -27,8 +27,8 @@ class PixelEvent:
     piece_id: int  # the rasterized piece (stable across replays, unlike fragment ids)
     prim_id: int
     draw_id: int
-    depth: float  # fragment window depth, as stored (fixed point / (2^b − 1))
-    depth_before: float
+    depth: float  # fragment window depth as stored: float32(fixed point / (2^b − 1))
+    depth_before: float  # as Frame.depth shows it
     depth_pass: bool
     stencil_pass: bool
     written: bool
@@ -238,8 +238,8 @@ class Trace:
                     piece_id=int(f["piece_id"][r]),
                     prim_id=int(f["prim_id"][r]),
                     draw_id=int(f["draw_id"][r]),
-                    depth=float(m["depth"][r]) / scale,
-                    depth_before=float(m["depth_before"][r]) / scale,
+                    depth=float(np.float32(m["depth"][r] / scale)),
+                    depth_before=float(np.float32(m["depth_before"][r] / scale)),
                     depth_pass=bool(m["depth_pass"][r]),
                     stencil_pass=bool(m["stencil_pass"][r]),
                     written=bool(m["written"][r]),
