@@ -164,28 +164,30 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     )
     counters["fragments"] = len(frags.frag_id)
 
-    # Pixel processing: fragment shading per draw.
-    corners = prims.vertex_ids[frags.prim_id]
+    # Pixel processing: fragment shading per draw. Fragments are in primitive order, so each
+    # draw's fragments are one contiguous run.
     draw_of_frag = prims.draw_id[frags.prim_id]
+    bounds = np.searchsorted(draw_of_frag, np.arange(len(scene.meshes) + 1))
     color = np.empty((len(frags.frag_id), 4))
     modes = resolve_shading(scene)
     eye = scene.camera.eye
-    for draw_id in np.unique(draw_of_frag):
-        sel = np.flatnonzero(draw_of_frag == draw_id)
-        mode = modes[draw_id]
-        weights = frags.p[sel]
+    for draw_id, mode in enumerate(modes):
+        run = slice(bounds[draw_id], bounds[draw_id + 1])
+        if run.start == run.stop:
+            continue
+        prim, weights = frags.prim_id[run], frags.p[run]
         if SHADING_CODES[mode] == SHADING_CODES["flat"]:
-            c = vertices.color[corners[sel, 2]]  # the provoking (last) vertex
+            c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
         else:
-            c = interpolate_varying(vertices.color, corners[sel], weights)
+            c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
         if mode in ("lambert", "blinn_phong"):
-            normal = interpolate_varying(vertices.normal, corners[sel], weights)
-            position = interpolate_varying(vertices.position, corners[sel], weights)
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             material = scene.meshes[draw_id].material
             c = shade_fragments(
                 DrawShading.of(material, mode), c, normal, position, scene.lights, eye
             )
-        color[sel] = c
+        color[run] = c
 
     # Merge into the framebuffer, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits)
@@ -206,7 +208,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     merge_counters = np.zeros(mg.N_MERGE_COUNTERS, dtype=np.int64)
     draw_states = mg.draw_state_table([scene.draw_state(d) for d in range(len(scene.meshes))])
     mg.merge_fragments(
-        fy.astype(np.int64) * width + fx, depth_q, src8, color.astype(np.float64), frags.prim_id,
+        fy.astype(np.int64) * width + fx, depth_q, src8, color, frags.prim_id,
         draw_of_frag.astype(np.int64), fb.back, fb.depth, fb.stencil, fb.prim_image,
         fb.overdraw, draw_states, rules.blend_math == "float",
         record, rec["depth_before"], rec["depth_pass"], rec["stencil_pass"],

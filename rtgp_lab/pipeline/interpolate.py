@@ -120,23 +120,34 @@ def interpolate(
 
 
 @njit(cache=True)
-def _interpolate_varying(values, corners, weights, out):  # pragma: no cover - numba
-    for f in range(corners.shape[0]):
+def _interpolate_varying(values, vertex_ids, prim, weights, out):  # pragma: no cover - numba
+    for f in range(prim.shape[0]):
+        c0, c1, c2 = vertex_ids[prim[f], 0], vertex_ids[prim[f], 1], vertex_ids[prim[f], 2]
         for j in range(values.shape[1]):
             out[f, j] = (
-                weights[f, 0] * values[corners[f, 0], j]
-                + weights[f, 1] * values[corners[f, 1], j]
-                + weights[f, 2] * values[corners[f, 2], j]
+                weights[f, 0] * values[c0, j]
+                + weights[f, 1] * values[c1, j]
+                + weights[f, 2] * values[c2, j]
             )
 
 
 def interpolate_varying(
-    values: np.ndarray, corner_ids: np.ndarray, weights: np.ndarray
+    values: np.ndarray, vertex_ids: np.ndarray, prim: np.ndarray, weights: np.ndarray
 ) -> np.ndarray:
-    """f = Σ_i w_i f_i over the original corners: values (N, k), corner_ids (F, 3) -> (F, k)."""
-    out = np.empty((len(corner_ids), values.shape[1]))
+    """f = Σ_i w_i f_i over each fragment's original corners.
+
+    Args:
+        values: (N, k) the varying at every vertex.
+        vertex_ids: (M, 3) corner vertex ids of every primitive.
+        prim: (F,) each fragment's primitive.
+        weights: (F, 3) barycentric weights (perspective-correct or screen-space).
+
+    Returns:
+        (F, k) float64.
+    """
+    out = np.empty((len(prim), values.shape[1]))
     _interpolate_varying(
-        np.ascontiguousarray(values, dtype=np.float64), np.ascontiguousarray(corner_ids),
-        np.ascontiguousarray(weights), out,
+        np.ascontiguousarray(values, dtype=np.float64), np.ascontiguousarray(vertex_ids),
+        np.ascontiguousarray(prim), np.ascontiguousarray(weights), out,
     )  # fmt: skip
     return out

@@ -76,17 +76,37 @@ def draw_state_table(states: Sequence[State]) -> np.ndarray:
     return np.asarray(rows, dtype=np.int64).reshape(-1, len(DRAW_STATE_COLUMNS))
 
 
+@njit(cache=True, error_model="numpy")
+def _quantize_depth(z, scale, nearest, out):  # pragma: no cover - numba
+    for f in range(z.shape[0]):
+        v = np.float64(z[f])
+        v = 0.0 if v != v else min(max(v, 0.0), 1.0)  # NaN -> 0, then clamp to [0, 1]
+        out[f] = np.uint32(np.rint(v * scale) if nearest else np.floor(v * scale))
+
+
 def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
-    """Window depth (float32) -> fixed-point depth of ``bits`` bits (R13)."""
-    scale = np.float64((1 << bits) - 1)
-    v = np.clip(np.nan_to_num(z.astype(np.float64), nan=0.0), 0.0, 1.0) * scale
-    return (np.rint(v) if rounding == "nearest" else np.floor(v)).astype(np.uint32)
+    """Window depth (float32) -> fixed-point depth round(clamp(z, 0, 1)·(2^b − 1)) (R13)."""
+    out = np.empty(len(z), dtype=np.uint32)
+    _quantize_depth(np.ascontiguousarray(z, dtype=np.float32), np.float64((1 << bits) - 1),
+                    rounding == "nearest", out)  # fmt: skip
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _to_unorm8(c, out):  # pragma: no cover - numba
+    for f in range(c.shape[0]):
+        for k in range(c.shape[1]):
+            v = np.float32(c[f, k])
+            v = np.float32(0.0) if v != v else min(max(v, np.float32(0.0)), np.float32(1.0))
+            out[f, k] = np.uint8(np.rint(v * np.float32(255.0)))
 
 
 def to_unorm8(c: np.ndarray) -> np.ndarray:
-    """Float colour -> unorm8 = round(clamp(c, 0, 1)·255) (R13), computed in float32."""
-    c32 = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float32), nan=0.0), 0.0, 1.0)
-    return np.rint(c32 * np.float32(255.0)).astype(np.uint8)
+    """Float colour (k, 4) -> unorm8 = round(clamp(c, 0, 1)·255) (R13), in float32."""
+    c2 = np.ascontiguousarray(np.atleast_2d(c))
+    out = np.empty(c2.shape, dtype=np.uint8)
+    _to_unorm8(c2, out)
+    return out
 
 
 @njit(cache=True, error_model="numpy")
