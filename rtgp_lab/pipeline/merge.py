@@ -79,7 +79,7 @@ def draw_state_table(states: Sequence[State]) -> np.ndarray:
 @njit(cache=True, error_model="numpy")
 def _quantize_depth(z, scale, nearest, out):  # pragma: no cover - numba
     for f in range(z.shape[0]):
-        v = np.float64(z[f])
+        v = float(z[f])
         v = 0.0 if v != v else min(max(v, 0.0), 1.0)  # NaN -> 0, then clamp to [0, 1]
         out[f] = np.uint32(np.rint(v * scale) if nearest else np.floor(v * scale))
 
