@@ -43,24 +43,45 @@ class Fragments:
 def _barycentrics(  # pragma: no cover - numba
     piece, x, y, window, inv_w, bary, bary_np, A, B, C, s, perspective, z, lam, b, p
 ):
-    """Fill z, lam, b, p for every fragment (the equations of the module docstring)."""
+    """Fill z, lam, b, p for every fragment (the equations of the module docstring).
+
+    The float edge functions are planes E_k(P) = a_k·P_x + b_k·P_y + c_k set up once per
+    piece (fragments of a piece are consecutive); λ_k = E_k(P) / (2·area).
+    """
+    coef = np.zeros((3, 3))
+    inv_total = 0.0
+    exact = False
+    last = -1
     for f in range(piece.shape[0]):
         k = piece[f]
+        if k != last:
+            last = k
+            for e in range(3):  # edge e opposite corner e, from corner a to corner b
+                ia, ib = (e + 1) % 3, (e + 2) % 3
+                xa, ya = np.float64(window[k, ia, 0]), np.float64(window[k, ia, 1])
+                xb, yb = np.float64(window[k, ib, 0]), np.float64(window[k, ib, 1])
+                coef[e, 0] = -(yb - ya)
+                coef[e, 1] = xb - xa
+                coef[e, 2] = (yb - ya) * xa - (xb - xa) * ya
+            # 2·area: the sum of the three edge functions at any point (corner 0 here).
+            x0, y0 = np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1])
+            total = coef[0, 0] * x0 + coef[0, 1] * y0 + coef[0, 2]
+            # A float area that vanished although the snapped one did not: use the exact
+            # integer edge functions at the lattice point instead.
+            exact = total == 0.0
+            inv_total = 1.0 / total if not exact else 0.0
         px = x[f] + 0.5
         py = y[f] + 0.5
-        # Float edge functions at the pixel centre, E_k opposite corner k.
-        e0 = _edge(window, k, 1, 2, px, py)
-        e1 = _edge(window, k, 2, 0, px, py)
-        e2 = _edge(window, k, 0, 1, px, py)
-        total = e0 + e1 + e2
-        if total == 0.0:
-            # The float area vanished although the snapped one did not: use the exact
-            # integer edge functions at the lattice point instead.
+        if not exact:
+            l0 = (coef[0, 0] * px + coef[0, 1] * py + coef[0, 2]) * inv_total
+            l1 = (coef[1, 0] * px + coef[1, 1] * py + coef[1, 2]) * inv_total
+            l2 = 1.0 - l0 - l1
+        else:
             e0 = np.float64(A[k, 0] * s * x[f] + B[k, 0] * s * y[f] + C[k, 0])
             e1 = np.float64(A[k, 1] * s * x[f] + B[k, 1] * s * y[f] + C[k, 1])
             e2 = np.float64(A[k, 2] * s * x[f] + B[k, 2] * s * y[f] + C[k, 2])
-            total = e0 + e1 + e2
-        l0, l1, l2 = e0 / total, e1 / total, e2 / total
+            t = e0 + e1 + e2
+            l0, l1, l2 = e0 / t, e1 / t, e2 / t
         lam[f, 0], lam[f, 1], lam[f, 2] = l0, l1, l2
         z[f] = np.float32(l0 * window[k, 0, 2] + l1 * window[k, 1, 2] + l2 * window[k, 2, 2])
         if perspective:
@@ -72,14 +93,6 @@ def _barycentrics(  # pragma: no cover - numba
         for j in range(3):
             p[f, j] = w0 * bary[k, 0, j] + w1 * bary[k, 1, j] + w2 * bary[k, 2, j]
             b[f, j] = l0 * bary_np[k, 0, j] + l1 * bary_np[k, 1, j] + l2 * bary_np[k, 2, j]
-
-
-@njit(cache=True, error_model="numpy")
-def _edge(window, k, a, b, px, py):  # pragma: no cover - numba
-    """E_ab(P) = (x_b − x_a)(P_y − y_a) − (y_b − y_a)(P_x − x_a), in float64."""
-    xa, ya = np.float64(window[k, a, 0]), np.float64(window[k, a, 1])
-    xb, yb = np.float64(window[k, b, 0]), np.float64(window[k, b, 1])
-    return (xb - xa) * (py - ya) - (yb - ya) * (px - xa)
 
 
 def interpolate(
