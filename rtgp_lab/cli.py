@@ -2,6 +2,8 @@
 
     rtgp render SCENE --size WxH --out DIR [--trace LEVEL] [--roi X0,Y0,X1,Y1] [--prims N,...]
     rtgp trace TRACE (--summary | --pixel X,Y | --prim N | --vertex N) [--json]
+    rtgp compare SCENE [--size WxH] [--out DIR] [--rules NAME]
+    rtgp bench [--scene NAME ...] [--size WxH] [--json] [--repeats N]
     rtgp lesson NN [lesson arguments]
     rtgp scenes
 
@@ -79,6 +81,23 @@ def _build_parser() -> argparse.ArgumentParser:
     g.add_argument("--vertex", type=int, help="a vertex's journey through the spaces")
     t.add_argument("--json", action="store_true", help="print JSON")
 
+    c = sub.add_parser("compare", help="draw a scene with our pipeline and OpenGL, compare")
+    c.add_argument("scene", help="a built-in scene, `lattice` (for the rules) or a .toml file")
+    c.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    c.add_argument("--out", help="folder for ours.png, opengl.png and diff.png")
+    c.add_argument("--rules", default="gl", help="our rasterization rules (default gl)")
+
+    b = sub.add_parser("bench", help="frame times of our pipeline and of llvmpipe")
+    b.add_argument(
+        "--scene",
+        action="extend",
+        nargs="+",
+        help="scenes to measure (default: icosphere layers near_plane default)",
+    )
+    b.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    b.add_argument("--repeats", default="5", help="timed warm runs per measurement (default 5)")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
+
     lesson = sub.add_parser("lesson", help="run a lesson script (lessons/NN_*.py)")
     lesson.add_argument("number", help="lesson number, e.g. 07")
     lesson.add_argument("args", nargs=argparse.REMAINDER, help="arguments for the lesson")
@@ -102,6 +121,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_render(args)
         if args.command == "trace":
             return cmd_trace(args)
+        if args.command == "compare":
+            from rtgp_lab.commands.compare_cmd import cmd_compare
+
+            return cmd_compare(args)
+        if args.command == "bench":
+            from rtgp_lab.commands.bench_cmd import cmd_bench
+
+            return cmd_bench(args)
         if args.command == "lesson":
             return cmd_lesson(args)
         if args.command == "scenes":

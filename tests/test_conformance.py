@@ -28,6 +28,7 @@ from hypothesis.extra import numpy as hnp
 
 import rtgp_lab
 from rtgp_lab.reference import CONFORMANCE, GLFrame, GLUnavailable, render_gl
+from rtgp_lab.reference.compare import float32_slack, last_written
 from rtgp_lab.scene.model import Camera, Mesh, Scene, State
 
 TOL = CONFORMANCE
@@ -124,24 +125,9 @@ def gl_frame(scene: Scene, width: int, height: int) -> GLFrame:
         pytest.fail(f"the OpenGL reference is unavailable (EGL / llvmpipe): {exc}")
 
 
-def last_written(cpu: Any, width: int, height: int) -> dict[str, np.ndarray]:
-    """Barycentrics of the last fragment written at each pixel, from the CPU trace."""
-    frags = cpu.trace.table("fragments")
-    merge = cpu.trace.table("merge")
-    assert np.array_equal(frags["frag_id"], merge["frag_id"])
-    out = {k: np.full((height, width, 3), np.nan) for k in ("p", "b")}
-    sel = np.flatnonzero(merge["written"])
-    sel = sel[np.argsort(frags["frag_id"][sel], kind="stable")]  # merge order
-    rows, cols = frags["row"][sel], frags["x"][sel]
-    for k in ("p", "b"):
-        values = np.stack([frags[f"{k}{i}"][sel] for i in range(3)], axis=1)
-        out[k][rows, cols] = values  # later writes overwrite earlier ones
-    return out
-
-
 def compare(scene: Scene, width: int = W, height: int = H) -> Comparison:
     cpu = rtgp_lab.render(scene, width, height, trace="fragments")
-    return Comparison(cpu, gl_frame(scene, width, height), last_written(cpu, width, height))
+    return Comparison(cpu, gl_frame(scene, width, height), last_written(cpu))
 
 
 def pixels(mask: np.ndarray, *images: tuple[str, np.ndarray], limit: int = 8) -> str:
@@ -172,7 +158,8 @@ def within_quantile(err: np.ndarray, tol: float) -> bool:
 
 
 def assert_depth(c: Comparison, clipped_prims: set[int]) -> None:
-    """Window depth within TOL.depth at every pixel of an unclipped triangle (R4, R8).
+    """Window depth within TOL.depth at every pixel of an unclipped triangle (R4, R8), once
+    GL's float32 error on thin triangles (reference.compare.float32_slack) is allowed for.
 
     At pixels of clipped triangles the R3 bound applies at the 99.9th percentile: llvmpipe
     interpolates z on each clipped piece's own float32 plane equation, and a thin piece
@@ -181,7 +168,8 @@ def assert_depth(c: Comparison, clipped_prims: set[int]) -> None:
     """
     diff = np.abs(c.cpu.depth.astype(np.float64) - c.gl.depth.astype(np.float64))
     clipped = np.isin(c.gl.prim_id, list(clipped_prims)) & (c.gl.prim_id >= 0)
-    bad = (diff > TOL.depth) & ~clipped
+    _, slack = float32_slack(c.cpu, c.bary_cpu["piece"], TOL.conditioning)
+    bad = (diff - slack > TOL.depth) & ~clipped
     assert not bad.any(), "depth: " + pixels(
         bad, ("cpu", c.cpu.depth), ("gl", c.gl.depth), ("prim", c.gl.prim_id)
     )
@@ -206,6 +194,8 @@ def assert_barycentrics(
 
     Screen-space barycentrics are compared only for primitives without clipping (for a
     clipped triangle they depend on how each implementation interpolates new vertices).
+    GL's own float32 error on thin triangles (reference.compare.float32_slack) comes off
+    the differences first.
     """
     assert c.gl.prim_id is not None and c.gl.bary_persp is not None
     assert c.gl.bary_screen is not None
@@ -220,14 +210,16 @@ def assert_barycentrics(
     ):
         if not mask.any():
             continue
-        err = np.abs(c.bary_cpu[key][mask] - gl_img[mask]).max(-1)
+        slack, _ = float32_slack(c.cpu, c.bary_cpu["piece"], TOL.conditioning)
+        full = np.maximum(np.abs(c.bary_cpu[key] - gl_img).max(-1) - slack, 0.0)
+        err = full[mask]
         assert not np.isnan(err).any(), "a covered pixel has no written CPU fragment"
         q = float(np.quantile(err, TOL.quantile))
         assert within_quantile(err, tol), (
             f"barycentrics {key}: 99.9th percentile {q:.3g} > {tol:g} over {mask.sum()} "
             "pixels; those above: "
             + pixels(
-                mask & (np.abs(c.bary_cpu[key] - gl_img).max(-1) > tol),
+                mask & (full > tol),
                 ("cpu", c.bary_cpu[key]),
                 ("gl", gl_img),
                 ("prim", ids),

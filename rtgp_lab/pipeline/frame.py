@@ -332,6 +332,7 @@ def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
     for k in range(3):
         s[f"cv{k}"] = st.cv[:, k]
         s[f"wx{k}"], s[f"wy{k}"], s[f"wz{k}"] = (st.window[:, k, j] for j in range(3))
+        s[f"iw{k}"] = st.inv_w[:, k]
         for name in ("X", "Y", "A", "B", "C", "bias"):
             s[f"{name}{k}"] = getattr(st, name)[:, k]
     return {

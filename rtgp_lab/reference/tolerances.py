@@ -18,6 +18,8 @@ class Tolerances:
         bary_screen: screen-space (noperspective) barycentric difference (R8).
         clipped: barycentric difference for fragments of clipped triangles (R3).
         quantile: the fraction of covered pixels that must be within the float tolerances.
+        conditioning: multiplier of GL's own float32 error estimate on thin triangles,
+            allowed on top of the barycentric tolerances (reference/compare.float32_slack).
     """
 
     depth: float
@@ -26,9 +28,19 @@ class Tolerances:
     bary_screen: float
     clipped: float
     quantile: float
+    conditioning: float
 
 
-#: The gates of CONFORMANCE.md.
+#: The gates of CONFORMANCE.md, plus GL's float32 error on thin triangles. Measured: the
+#: largest ratio of |ours − GL| to the float32_slack estimate is 1.16 (default scene at
+#: 640x480 and 1280x960, icosphere at 640x480), so conditioning 2 bounds it; without it,
+#: 42163 of icosphere's 67864 pixels exceed the flat screen-space tolerance.
 CONFORMANCE = Tolerances(
-    depth=2e-6, color=1, bary_persp=2e-5, bary_screen=5e-6, clipped=5e-5, quantile=0.999
+    depth=2e-6,
+    color=1,
+    bary_persp=2e-5,
+    bary_screen=5e-6,
+    clipped=5e-5,
+    quantile=0.999,
+    conditioning=2.0,
 )

@@ -89,6 +89,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         **_corners("wx", "float32", "window", "window x (setup order)"),
         **_corners("wy", "float32", "window", "window y (setup order)"),
         **_corners("wz", "float32", "window", "window depth (setup order)"),
+        **_corners("iw", "float64", "1/clip", "1 / w_clip (setup order; perspective weights)"),
         **_corners("X", "int64", "2^-b px", "snapped x − ½ px"),
         **_corners("Y", "int64", "2^-b px", "snapped y − ½ px"),
         **_corners("A", "int64", "", "edge function x coefficient (edge opposite)"),
