@@ -5,7 +5,10 @@
     rtgp compare SCENE [--size WxH] [--out DIR] [--rules NAME]
     rtgp bench [--scene NAME ...] [--size WxH] [--json] [--repeats N]
     rtgp lesson NN [lesson arguments]
+    rtgp study NAME [--out DIR | --no-figures] [--list]
     rtgp scenes
+    rtgp [tui [SCENE|TRACE] [--size WxH] [--stage KEY]]
+    rtgp snapshot SCENE|TRACE --out FILE.png [--view world|ndc] [--prim N] [--vertex N]
 
 Every error is one line naming the file, argument or value and what was expected, with exit
 status 2; nothing is written unless the whole command succeeds.
@@ -102,6 +105,16 @@ def _build_parser() -> argparse.ArgumentParser:
     lesson.add_argument("number", help="lesson number, e.g. 07")
     lesson.add_argument("args", nargs=argparse.REMAINDER, help="arguments for the lesson")
 
+    from rtgp_lab.commands.study_cmd import add_parser as add_study_parser
+
+    add_study_parser(sub)
+
+    from rtgp_lab.snapshot.command import add_parser as add_snapshot_parser
+    from rtgp_lab.tui.command import add_parser as add_tui_parser
+
+    add_tui_parser(sub)
+    add_snapshot_parser(sub)
+
     sub.add_parser("scenes", help="list the built-in scenes")
     return parser
 
@@ -110,8 +123,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.print_help()
-        return 0
+        from rtgp_lab.tui.command import interactive
+
+        if not interactive():
+            parser.print_help()
+            return 0
+        args = parser.parse_args(["tui"])  # bare `rtgp` opens the debugger on `default`
     from rtgp_lab.pipeline.frame import RenderError
     from rtgp_lab.scene import SceneError
     from rtgp_lab.trace.store import TraceError
@@ -131,6 +148,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_bench(args)
         if args.command == "lesson":
             return cmd_lesson(args)
+        if args.command == "study":
+            from rtgp_lab.commands.study_cmd import cmd_study
+
+            return cmd_study(args)
+        if args.command == "tui":
+            from rtgp_lab.tui.command import cmd_tui
+
+            return cmd_tui(args)
+        if args.command == "snapshot":
+            from rtgp_lab.snapshot.command import cmd_snapshot
+
+            return cmd_snapshot(args)
         if args.command == "scenes":
             from rtgp_lab.scene import builtin_names
 
@@ -315,4 +344,8 @@ def cmd_lesson(args: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    # Run the imported module's main, so that `python -m rtgp_lab.cli` raises and catches
+    # the same UsageError class as the command modules (which import rtgp_lab.cli).
+    from rtgp_lab.cli import main as _main
+
+    raise SystemExit(_main())

@@ -30,3 +30,15 @@ def _profile_name() -> str:
 
 
 settings.load_profile(_profile_name())
+
+
+#: Test files that render with pyvista/VTK. VTK's off-screen OpenGL (GLX/OSMesa through
+#: libglvnd) leaves the thread's GL dispatch such that the reference's raw EGL calls fail
+#: afterwards in the same process (GL_INVALID_OPERATION). The CLI never mixes the two in one
+#: process; the test session runs these files last.
+VTK_TEST_FILES = ("test_snapshot.py", "test_tui.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Run the VTK-rendering test files after every OpenGL-reference test."""
+    items.sort(key=lambda item: item.path.name in VTK_TEST_FILES)

@@ -170,3 +170,109 @@ def viewport_params(draw: st.DrawFn) -> tuple[float, float, float, float, float,
 def camera_positions() -> st.SearchStrategy[np.ndarray]:
     """(3,) eye or target positions within 100 m of the origin."""
     return vectors3(100.0)
+
+
+# --- intersection tests and spatial structures ----------------------------------------------
+#
+# Intersection scenes sit within 100 m of the origin with objects from 1 cm to 10 m across:
+# products of coordinates stay near 1e4, so float64 round-off (~1e4 · 2.2e-16 ≈ 2e-12) stays
+# far below the margins (~1e-6 relative) the properties keep from tangent and touching
+# configurations, whose outcome is round-off by nature and is excluded with ``assume``.
+SCENE_BOUND = 100.0
+OBJECT_SIZE = (0.01, 10.0)
+
+
+def rotations3() -> st.SearchStrategy[np.ndarray]:
+    """(3, 3) rotation matrices from unit quaternions."""
+    from rtgp_lab.geometry import quat_to_matrix
+
+    return unit_quaternions().map(lambda q: quat_to_matrix(q)[:3, :3])
+
+
+@st.composite
+def rigid_motions(draw: st.DrawFn) -> np.ndarray:
+    """(4, 4) rotation followed by a translation within 100 m."""
+    m = np.eye(4)
+    m[:3, :3] = draw(rotations3())
+    m[:3, 3] = draw(vectors3(SCENE_BOUND))
+    return m
+
+
+@st.composite
+def spheres(draw: st.DrawFn) -> tuple[np.ndarray, float]:
+    """(center (3,), radius) with radius in [1 cm, 10 m]."""
+    return draw(vectors3(SCENE_BOUND)), draw(st.floats(*OBJECT_SIZE))
+
+
+@st.composite
+def boxes(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) AABBs with sides in [1 cm, 10 m]."""
+    lo = draw(vectors3(SCENE_BOUND))
+    size = np.array([draw(st.floats(*OBJECT_SIZE)) for _ in range(3)])
+    return lo, lo + size
+
+
+@st.composite
+def obbs(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(center, axes (3, 3) columns, half) OBBs with half-sides in [5 mm, 5 m]."""
+    half = np.array([draw(st.floats(OBJECT_SIZE[0] / 2, OBJECT_SIZE[1] / 2)) for _ in range(3)])
+    return draw(vectors3(SCENE_BOUND / 10)), draw(rotations3()), half
+
+
+@st.composite
+def rays(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray]:
+    """(origin, direction): origins within 100 m, directions of length 0.1 to √3 (not unit:
+    the tests must not rely on it)."""
+    return draw(vectors3(SCENE_BOUND)), draw(axes())
+
+
+@st.composite
+def triangles3(draw: st.DrawFn, bound: float = 10.0) -> np.ndarray:
+    """(3, 3) triangles with corners within ``bound`` (may be thin; tests assume on area)."""
+    return np.stack([draw(vectors3(bound)) for _ in range(3)])
+
+
+# Small integer coordinates: every product and sum in the triangle/triangle SAT is then exact
+# in float64 (|values| < 2^53), so the float test must agree exactly with an exact-arithmetic
+# oracle, and coplanar, touching and shared-vertex configurations are frequent.
+INT_COORD = 4
+
+
+@st.composite
+def int_triangles(draw: st.DrawFn, bound: int = INT_COORD) -> np.ndarray:
+    """(3, 3) float64 triangles with integer corners in [−bound, bound]."""
+    coords = st.integers(-bound, bound)
+    return np.array([[draw(coords) for _ in range(3)] for _ in range(3)], dtype=np.float64)
+
+
+# Dyadic coordinates (multiples of 1/4 within ±8) make ties exact: boxes that share faces,
+# rays along faces, zero direction components, origins on box boundaries. Drawn as integer
+# arrays (hypothesis.extra.numpy), several times faster to generate than nested composites.
+def dyadic_vectors(bound: int = 32) -> st.SearchStrategy[np.ndarray]:
+    """(3,) vectors of multiples of 1/4 in [−bound/4, bound/4]."""
+    from hypothesis.extra.numpy import arrays
+
+    return arrays(np.int64, 3, elements=st.integers(-bound, bound)).map(lambda a: a / 4.0)
+
+
+@st.composite
+def dyadic_box_sets(draw: st.DrawFn, max_boxes: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """(lo (n, 3), hi (n, 3)) for 1 to ``max_boxes`` dyadic boxes, flat ones included."""
+    from hypothesis.extra.numpy import arrays
+
+    n = draw(st.integers(1, max_boxes))
+    lo = draw(arrays(np.int64, (n, 3), elements=st.integers(-32, 32))) / 4.0
+    size = draw(arrays(np.int64, (n, 3), elements=st.integers(0, 12))) / 4.0
+    return lo, lo + size
+
+
+@st.composite
+def dyadic_rays(draw: st.DrawFn, count: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """(origins (k, 3), directions (k, 3)) dyadic rays; directions are non-zero but may have
+    zero components (rays parallel to box faces)."""
+    from hypothesis.extra.numpy import arrays
+
+    origins = draw(arrays(np.int64, (count, 3), elements=st.integers(-48, 48))) / 4.0
+    dirs = draw(arrays(np.int64, (count, 3), elements=st.integers(-8, 8))) / 4.0
+    dirs[~dirs.any(axis=1)] = [1.0, 0.0, 0.0]
+    return origins, dirs

@@ -158,3 +158,13 @@ def test_foreign_and_future_files_are_refused(tmp_path):
         Trace.load(future)
     with pytest.raises(TraceError, match="no such trace file"):
         Trace.load(tmp_path / "missing.npz")
+
+
+def test_loaded_trace_replays_from_its_own_metadata(counters_only, full, tmp_path):
+    """A saved counters trace, loaded in isolation, rebuilds its scene from the file and
+    replays pixel histories equal to the full trace's."""
+    path = tmp_path / "c.npz"
+    counters_only.save(path)
+    loaded = Trace.load(path)
+    for x, y in ((80, 60), (40, 90), (120, 30)):
+        assert loaded.pixel_history(x, y) == full.pixel_history(x, y)

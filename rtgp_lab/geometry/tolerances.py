@@ -34,6 +34,18 @@ class GeometryTolerances:
             within this many radians of ±90°, that is when |cos(middle)| < sin(this). Near the
             lock the first and last angles are determined to about 2.2e-16 / cos(middle), so at
             1e-6 rad they still have ~10 correct digits.
+        ray_parallel: Möller–Trumbore and ray–polygon treat a ray as parallel to the
+            triangle's plane (and report a miss) when |d · n| < this · |d| · |n|, that is when
+            the angle between ray and plane is below ~1e-12 rad; t would then carry a relative
+            error of about 2.2e-16 / 1e-12 = 2e-4.
+        sat_axis: a separating-axis candidate u × v (OBB–OBB, triangle–triangle) is dropped
+            when |u × v| < this · |u| · |v|, i.e. for (nearly) parallel edges: such an axis is
+            round-off, and the face axes already decide those configurations (Ericson, Real-Time
+            Collision Detection, 4.4.1). Integer and dyadic inputs never come this close
+            unless exactly parallel.
+        obb_parallel: the epsilon added to |R_ij| in the OBB–OBB test (Gottschalk; Ericson
+            4.4.1) so that near-parallel edge pairs, whose cross axis is all round-off, cannot
+            report a false separation.
     """
 
     singular_rcond: float = 1e-12
@@ -42,6 +54,9 @@ class GeometryTolerances:
     zero_angle: float = 1e-12
     slerp_nlerp_angle: float = 1e-6
     gimbal_lock_angle: float = 1e-6
+    ray_parallel: float = 1e-12
+    sat_axis: float = 1e-12
+    obb_parallel: float = 1e-12
 
 
 TOLERANCES = GeometryTolerances()

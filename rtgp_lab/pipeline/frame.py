@@ -6,7 +6,7 @@
     setup    = setup(pieces)                      divide, viewport, snap, cull, edges
     frags    = rasterize(setup)                   covered pixel centres (numba)
     frags    = interpolate(setup, frags)          barycentrics, depth
-    colour   = shade_fragments(...)               per draw, vectorized
+    colour   = shade_fragments(...)               per draw, vectorized (texturing.py first)
     merge_fragments(...)                          stencil, depth, blend (numba), in order
     framebuffer.swap()
 
@@ -30,6 +30,7 @@ from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 from rtgp_lab.pipeline.setup import CULL_CODES, SETUP_STATUS, setup
 from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, shade_fragments
+from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import Scene
 from rtgp_lab.trace.schema import LEVELS, level_index
@@ -171,6 +172,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     color = np.empty((len(frags.frag_id), 4))
     modes = resolve_shading(scene)
     eye = scene.camera.eye
+    texture_records: list[Any] = []
     for draw_id, mode in enumerate(modes):
         run = slice(bounds[draw_id], bounds[draw_id + 1])
         if run.start == run.stop:
@@ -180,6 +182,14 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
             c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
         else:
             c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        texture = scene.meshes[draw_id].material.texture
+        if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
+            samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
+                                           run, rules.interpolation == "perspective")  # fmt: skip
+            c = c * samples.rgba
+            counters["texture_samples"] = counters.get("texture_samples", 0) + len(helpers)
+            if level >= level_index("fragments"):
+                texture_records.append((run, draw_id, samples, helpers))
         if mode in ("lambert", "blinn_phong"):
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
@@ -240,6 +250,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
                 frags, prims.draw_id, color, depth_q, src8, rec, width, height, roi, settings.prims
             )
         )
+        if texture_records:
+            tables["texture_samples"] = samples_table(
+                texture_records, frags, height, roi, settings.prims
+            )
     trace = None
     if level >= level_index("counters"):
         from rtgp_lab.trace.trace import Trace
@@ -255,7 +269,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
             "counters": counters,
             "scene": scene.to_dict(),
         }
-        trace = Trace.new(meta, tables)
+        trace = Trace.new(meta, tables, scene)
     return Frame(
         width=width,
         height=height,

@@ -247,6 +247,7 @@ def gl_context() -> moderngl.Context:
             f"could not create a headless EGL OpenGL context on Mesa llvmpipe: "
             f"{type(exc).__name__}: {exc}"
         ) from exc
+    make_current(ctx)
     renderer = str(ctx.info["GL_RENDERER"])
     if "llvmpipe" not in renderer:
         ctx.release()
@@ -257,8 +258,21 @@ def gl_context() -> moderngl.Context:
     return ctx
 
 
-@functools.lru_cache(maxsize=1)
 def _reference() -> _Reference:
+    """The cached reference, with its context made current: another EGL user in the process
+    (pyvista's VTK renders off-screen through EGL too) may have made its own current."""
+    ref = _create_reference()
+    make_current(ref.ctx)
+    return ref
+
+
+def make_current(ctx: moderngl.Context) -> None:
+    """Make ``ctx`` the thread's current context (raw GL calls go to the current one)."""
+    ctx.__enter__()
+
+
+@functools.lru_cache(maxsize=1)
+def _create_reference() -> _Reference:
     ctx = gl_context()
     program = ctx.program(vertex_shader=_VERTEX_SHADER, fragment_shader=_FRAGMENT_SHADER)
     return _Reference(ctx=ctx, program=program, gl=glr.GLRaw())

@@ -26,9 +26,10 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``transform`` (row-major 4x4) or ``translate = [x, y, z]``, ``rotate = [ax, ay, az,
     degrees]``, ``scale = s | [sx, sy, sz]`` composed as T · R · S. ``[mesh.material]``:
     ``shading`` (see SHADINGS), ``color`` (RGBA or RGB), ``ambient``, ``specular``,
-    ``shininess``. ``[mesh.state]``: this draw's own ``cull``, ``depth_test``,
-    ``depth_write``, ``blend`` and ``[mesh.state.stencil]``, over the scene's ``[state]``
-    (GL state set before the draw call; transparent meshes after opaque ones, stencil masks).
+    ``shininess``, ``texture`` (see ``scene/texture_table.py``). ``[mesh.state]``: this
+    draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend`` and
+    ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
+    call; transparent meshes after opaque ones, stencil masks).
 ``[[light]]``
     ``kind`` (directional or point), ``direction`` (the way the light travels; directional)
     or ``position`` (point), ``color`` (RGB in [0, 1], default white), ``intensity`` (>= 0,
@@ -86,6 +87,7 @@ from rtgp_lab.scene.model import (
     StencilOp,
     StencilState,
 )
+from rtgp_lab.scene.texture_table import texture_to_dict
 
 LightKind = Literal["directional", "point"]
 
@@ -382,6 +384,8 @@ def _mesh_to_dict(mesh: Mesh) -> dict[str, Any]:
         "specular": float(m.specular),
         "shininess": float(m.shininess),
     }
+    if m.texture is not None:
+        d["material"]["texture"] = texture_to_dict(m.texture)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d

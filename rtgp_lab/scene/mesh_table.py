@@ -19,6 +19,7 @@ from rtgp_lab.scene import fields as f
 from rtgp_lab.scene import meshes
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import SHADINGS, Material, Mesh, Shading
+from rtgp_lab.scene.texture_table import read_texture
 
 MESH_COMMON_KEYS = ("name", "normals", "material", "state", *f.TRANSFORM_KEYS)
 INLINE_KEYS = ("positions", "indices", "colors", "uvs")
@@ -28,7 +29,7 @@ PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
     "plane": ("size", "segments"),
     "cylinder": ("radius", "height", "sections"),
 }
-MATERIAL_KEYS = ("shading", "color", "ambient", "specular", "shininess")
+MATERIAL_KEYS = ("shading", "color", "ambient", "specular", "shininess", "texture")
 
 
 def _material(value: Any, where: Where) -> Material:
@@ -40,6 +41,7 @@ def _material(value: Any, where: Where) -> Material:
         ambient=f.number(t.get("ambient", d.ambient), where.at("ambient"), 0.0),
         specular=f.number(t.get("specular", d.specular), where.at("specular"), 0.0),
         shininess=f.number(t.get("shininess", d.shininess), where.at("shininess"), 0.0),
+        texture=read_texture(t["texture"], where.at("texture")) if "texture" in t else None,
     )
 
 

@@ -19,6 +19,9 @@ from typing import Any, Literal
 
 import numpy as np
 
+from rtgp_lab.texture.image import Texture
+from rtgp_lab.texture.sampler import Sampler
+
 CullMode = Literal["none", "back", "front"]
 DepthFunc = Literal[
     "less", "lequal", "greater", "gequal", "equal", "notequal", "always", "never", "false"
@@ -69,6 +72,23 @@ def _identity() -> np.ndarray:
     return np.eye(4)
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialTexture:
+    """A material's texture: texels, sampler state and where they came from.
+
+    Attributes:
+        texture: the levels (``rtgp_lab.texture.Texture``).
+        sampler: wrap modes, filters, LOD settings (``rtgp_lab.texture.Sampler``).
+        source: the JSON-ready description of the texels' origin (``image`` / ``levels``
+            paths, ``mipmaps``, ``srgb``), empty for textures built in code (written
+            embedded by ``to_dict``; see ``scene/texture_table.py``).
+    """
+
+    texture: Texture
+    sampler: Sampler
+    source: dict[str, Any] = field(default_factory=dict)
+
+
 @dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
@@ -79,6 +99,8 @@ class Material:
         ambient: ambient term k_a, multiplied with the base colour.
         specular: specular weight k_s of Blinn-Phong.
         shininess: Blinn-Phong exponent.
+        texture: a texture sampled at the mesh's uvs; the texel multiplies the fragment's
+            colour (the base colour before lighting, see ``pipeline/texturing.py``).
     """
 
     shading: Shading = "auto"
@@ -86,6 +108,7 @@ class Material:
     ambient: float = 0.1
     specular: float = 0.5
     shininess: float = 32.0
+    texture: MaterialTexture | None = None
 
 
 @dataclass(frozen=True)

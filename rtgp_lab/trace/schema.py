@@ -27,6 +27,38 @@ def _corners(prefix: str, dtype: str, space: str, what: str) -> dict[str, tuple[
     return {f"{prefix}{k}": (dtype, space, f"{what} of corner {k}") for k in range(3)}
 
 
+def _texture_samples() -> dict[str, tuple[str, str, str]]:
+    """Columns of the texture_samples table (rtgp_lab/texture/sample.py, CONFORMANCE R9–R12)."""
+    cols: dict[str, tuple[str, str, str]] = {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
+        "u": ("float64", "uv", "texture coordinate s (perspective-correct)"),
+        "v": ("float64", "uv", "texture coordinate t (perspective-correct)"),
+        "dudx": ("float64", "uv/px", "∂s/∂x, right − left of the quad's lower-left pixel"),
+        "dvdx": ("float64", "uv/px", "∂t/∂x"),
+        "dudy": ("float64", "uv/px", "∂s/∂y, upper − lower of the quad's lower-left pixel"),
+        "dvdy": ("float64", "uv/px", "∂t/∂y"),
+        "rho": ("float64", "texel/px", "ρ = max(|∂(u,v)/∂x|, |∂(u,v)/∂y|) in level-0 texels"),
+        "lam_raw": ("float64", "level", "λ = log2 ρ (exact) or ½·fastlog2(ρ²) (llvmpipe)"),
+        "lam": ("float64", "level", "λ' = clamp(λ + bias, min_lod, max_lod)"),
+        "magnified": ("bool", "", "λ' ≤ 0: the magnification filter on level 0"),
+        "level_a": ("int64", "level", "first level read"),
+        "level_b": ("int64", "level", "second level read (= level_a without a blend)"),
+        "weight": ("float64", "", "trilinear weight of level_b, frac(λ')"),
+        "n_probes": ("int64", "", "anisotropic probes N along the major axis (1: isotropic)"),
+    }
+    for lv in "ab":
+        for name, what in (("i0", "texel column i0"), ("j0", "texel row j0"),
+                           ("i1", "texel column i1"), ("j1", "texel row j1")):  # fmt: skip
+            cols[f"{name}_{lv}"] = ("int64", "texel", f"{what} on level_{lv}, wrapped (−1 border)")
+        cols[f"alpha_{lv}"] = ("float64", "", f"bilinear weight α along u on level_{lv}")
+        cols[f"beta_{lv}"] = ("float64", "", f"bilinear weight β along v on level_{lv}")
+    for c in "rgba":
+        cols[c] = ("float64", "texel", f"sampled value, {c}")
+    return cols
+
+
 #: table -> column -> (dtype, space / unit, meaning)
 TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
     "vertices": {
@@ -130,6 +162,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         **{f"after_{c}": ("uint8", "unorm8", f"colour after, {c}") for c in "rgba"},
         "written": ("bool", "", "colour (and depth) written"),
     },
+    "texture_samples": _texture_samples(),
 }
 
 #: The lowest level at which each table is recorded.
@@ -140,4 +173,5 @@ TABLE_LEVEL: dict[str, str] = {
     "setup": "primitives",
     "fragments": "fragments",
     "merge": "fragments",
+    "texture_samples": "fragments",
 }

@@ -14,6 +14,7 @@ import os
 import tempfile
 import zipfile
 import zlib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -59,8 +60,18 @@ def write_trace(
 
 def read_trace(
     path: str | os.PathLike[str],
+    *,
+    file_format: str = FORMAT,
+    schema_version: int = SCHEMA_VERSION,
+    schema: Mapping[str, Mapping[str, Any]] = TABLES,
+    required_meta: tuple[str, ...] = ("width", "height", "level", "scene"),
 ) -> tuple[dict[str, Any], dict[str, dict[str, np.ndarray]]]:
-    """Read and validate a trace file; every problem is a TraceError naming the file."""
+    """Read and validate a trace file; every problem is a TraceError naming the file.
+
+    The keyword arguments default to the frame traces of ``rtgp render``; other trace kinds
+    (the collision world's, ``rtgp_lab.collision.record``) pass their own format name, schema
+    version, table schema and required meta keys.
+    """
     path = Path(path)
     if not path.is_file():
         raise TraceError(f"{path}: no such trace file")
@@ -73,17 +84,17 @@ def read_trace(
                 meta = json.loads(zf.read("meta.json"))
             except (json.JSONDecodeError, UnicodeDecodeError) as exc:
                 raise TraceError(f"{path}: meta.json is not valid JSON ({exc})") from None
-            if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            if not isinstance(meta, dict) or meta.get("format") != file_format:
                 raise TraceError(
                     f"{path}: not an rtgp trace (meta.json format is "
                     f"{meta.get('format') if isinstance(meta, dict) else meta!r}, "
-                    f"expected {FORMAT!r})"
+                    f"expected {file_format!r})"
                 )
             version = meta.get("schema_version")
-            if version != SCHEMA_VERSION:
+            if version != schema_version:
                 raise TraceError(
                     f"{path}: trace schema version {version!r} is not supported "
-                    f"(this rtgp_lab reads version {SCHEMA_VERSION})"
+                    f"(this rtgp_lab reads version {schema_version})"
                 )
             tables: dict[str, dict[str, np.ndarray]] = {}
             for name in names:
@@ -91,10 +102,10 @@ def read_trace(
                     continue
                 table, _, column = name.partition("/")
                 column = column.removesuffix(".npy")
-                if table not in TABLES or column not in TABLES[table]:
+                if table not in schema or column not in schema[table]:
                     raise TraceError(
                         f"{path}: unknown member {name!r} (table.column not in "
-                        f"schema version {SCHEMA_VERSION})"
+                        f"schema version {schema_version})"
                     )
                 try:
                     arr = np.lib.format.read_array(io.BytesIO(zf.read(name)), allow_pickle=False)
@@ -113,10 +124,10 @@ def read_trace(
             raise TraceError(
                 f"{path}: table {table!r} has columns of different lengths {sorted(lengths)}"
             )
-        missing = set(TABLES[table]) - set(cols)
+        missing = set(schema[table]) - set(cols)
         if missing:
             raise TraceError(f"{path}: table {table!r} lacks columns {sorted(missing)}")
-    for key in ("width", "height", "level", "scene"):
+    for key in required_meta:
         if key not in meta:
             raise TraceError(f"{path}: meta.json lacks {key!r}")
     return meta, tables

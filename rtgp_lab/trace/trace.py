@@ -41,17 +41,22 @@ class PixelEvent:
 class Trace:
     """A recorded frame: ``meta`` (scene, sizes, level, rules, counters) and tables."""
 
-    def __init__(self, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]):
+    def __init__(
+        self, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]], scene: Any = None
+    ):
         self.meta = meta
         self._tables = tables
+        self._scene = scene  # the Scene itself when known (rebuilt from meta once otherwise)
 
     @classmethod
-    def new(cls, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]) -> Trace:
+    def new(
+        cls, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]], scene: Any = None
+    ) -> Trace:
         from rtgp_lab import __version__
 
         full = {"format": FORMAT, "schema_version": SCHEMA_VERSION, "version": __version__}
         full.update(meta)
-        return cls(full, tables)
+        return cls(full, tables, scene)
 
     # Accessors ---------------------------------------------------------------------------
     @property
@@ -86,10 +91,12 @@ class Trace:
         return self._tables[name]
 
     def scene(self):
-        """The traced scene, rebuilt exactly from the trace's metadata."""
-        from rtgp_lab.scene.model import Scene
+        """The traced scene (rebuilt exactly from the trace's metadata, once)."""
+        if self._scene is None:
+            from rtgp_lab.scene.model import Scene
 
-        return Scene.from_dict(self.meta["scene"], source="trace metadata")
+            self._scene = Scene.from_dict(self.meta["scene"], source="trace metadata")
+        return self._scene
 
     # Files --------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> None:

@@ -1,0 +1,92 @@
+"""Texturing of a draw's fragments: uvs, quad derivatives, sampling, modulation.
+
+For the fragments of one draw whose material has a texture (CONFORMANCE R9–R12):
+
+    uv      = Σ_i p_i uv_i                  perspective-correct, like every smooth varying
+    ∂uv     = per 2 × 2 quad, helpers included, from the piece's plane equations
+              (``texture/quad.py``: llvmpipe's right − left and upper − lower of the quad's
+              lower-left pixel)
+    texel   = sample(texture, sampler, uv, ∂uv)          (``texture/sample.py``)
+    colour  = colour · texel                             RGBA, component-wise
+
+The colour it modulates is the draw's interpolated colour before lighting, so for
+``lambert`` and ``blinn_phong`` the texel is the albedo, for ``unlit``, ``gouraud`` and
+``flat`` it multiplies the interpolated (lit) colour (GL's MODULATE).
+
+Shapes: F fragments of the draw (a contiguous run of the frame's fragments).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtgp_lab.pipeline.interpolate import Fragments, interpolate_varying
+from rtgp_lab.pipeline.setup import Setup
+from rtgp_lab.scene.model import MaterialTexture
+from rtgp_lab.texture.quad import perspective_uv, quad_derivatives
+from rtgp_lab.texture.sample import Samples, sample
+
+
+def texture_run(
+    mt: MaterialTexture,
+    uv_vertices: np.ndarray,
+    vertex_ids: np.ndarray,
+    st: Setup,
+    frags: Fragments,
+    run: slice,
+    perspective: bool,
+) -> tuple[Samples, np.ndarray]:
+    """Sample the texture for the fragments ``frags[run]`` of one draw.
+
+    Args:
+        mt: the draw's material texture.
+        uv_vertices: (N, 2) uv of every vertex of the frame.
+        vertex_ids: (M, 3) corner vertex ids of every primitive.
+        st: the setup batch (window corners, 1/w, corner barycentrics of every piece).
+        frags: the frame's fragments.
+        run: the draw's slice of them.
+        perspective: perspective-correct uvs (False: the affine rule, like the fragments).
+
+    Returns:
+        (the Samples record, helpers (F,): helper pixels in each fragment's quad).
+    """
+    prim = frags.prim_id[run]
+    uv = interpolate_varying(uv_vertices, vertex_ids, prim, frags.p[run])
+    corner_uv = np.asarray(uv_vertices, dtype=np.float64)[vertex_ids[st.prim_id]]
+    uv_at = perspective_uv(st.window, st.inv_w, st.bary, corner_uv, perspective)
+    derivs, helpers = quad_derivatives(frags.x[run], frags.y[run], frags.piece[run], uv_at)
+    return sample(mt.texture, mt.sampler, uv, derivs), helpers
+
+
+def samples_table(
+    records: list[tuple[slice, int, Samples, np.ndarray]],
+    frags: Fragments,
+    height: int,
+    roi: tuple[int, int, int, int] | None,
+    prim_filter: tuple[int, ...] | None,
+) -> dict[str, np.ndarray]:
+    """The ``texture_samples`` table: one row per textured fragment, ROI / prims applied."""
+    from rtgp_lab.texture.sample import SAMPLE_COLUMNS
+
+    cols: dict[str, list[np.ndarray]] = {"frag_id": [], "draw_id": [], "helpers": []}
+    for name in SAMPLE_COLUMNS:
+        cols[name] = []
+    for run, draw_id, samples, helpers in records:
+        ids = frags.frag_id[run]
+        cols["frag_id"].append(ids)
+        cols["draw_id"].append(np.full(len(ids), draw_id, dtype=np.int32))
+        cols["helpers"].append(helpers.astype(np.int8))
+        for name, values in samples.columns().items():
+            cols[name].append(values)
+    if not records:
+        return {}
+    table = {k: np.concatenate(v) for k, v in cols.items()}
+    f = table["frag_id"]
+    keep = np.ones(len(f), dtype=bool)
+    if prim_filter is not None:
+        keep &= np.isin(frags.prim_id[f], np.asarray(prim_filter, dtype=np.int64))
+    if roi is not None:
+        x0, y0, x1, y1 = roi
+        row = height - 1 - frags.y[f]
+        keep &= (frags.x[f] >= x0) & (frags.x[f] < x1) & (row >= y0) & (row < y1)
+    return {k: np.ascontiguousarray(v[keep]) for k, v in table.items()}

@@ -1,0 +1,44 @@
+"""The studies ``rtgp study NAME`` can run: name -> ``run(out)``.
+
+Each study prints its terminal table, writes its chart(s) into ``out`` (None: print only) and
+returns its results as a JSON-ready dict. Entries import their module only when called, so
+listing the studies stays cheap. Register a new study by adding one entry here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+
+def _ray_sphere(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.ray_sphere import run
+
+    return run(out)
+
+
+def _ray_triangle(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.ray_triangle import run
+
+    return run(out)
+
+
+def _texture_filtering(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.texture_filtering import run
+
+    return run(out)
+
+
+def _broad_phase(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.broad_phase import run
+
+    return run(out)
+
+
+STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
+    "broad-phase": _broad_phase,
+    "ray-sphere": _ray_sphere,
+    "ray-triangle": _ray_triangle,
+    "texture-filtering": _texture_filtering,
+}

@@ -1,0 +1,127 @@
+"""Texture-coordinate derivatives from 2 × 2 pixel quads, with helper pixels (R9).
+
+Fragments are shaded in quads: pixels (2a, 2b), (2a+1, 2b), (2a, 2b+1), (2a+1, 2b+1) in
+window coordinates (y up). A quad member that its triangle does not cover is still
+evaluated, as a **helper pixel**: its uv is the triangle's (perspective-correct) plane
+equations extrapolated to that pixel centre, so the derivatives exist at edges.
+
+    llvmpipe ("coarse", measured bit-exact on λ):  with o = (2a, 2b) the quad's lower-left
+        pixel, for all four members
+            ∂uv/∂x = uv(o + (1, 0)) − uv(o),   ∂uv/∂y = uv(o + (0, 1)) − uv(o)
+        (llvmpipe's quad "top-left" element is the lowest window y in an FBO, so these are
+        the bottom row's right − left and the left column's upper − lower).
+    fine (GLSL dFdxFine): ∂/∂x from the fragment's own row, ∂/∂y from its own column.
+
+Shapes: F fragments; x, y, piece (F,) int; result (F, 4) du/dx, dv/dx, du/dy, dv/dy in uv
+units per pixel. ``uv_at(piece, px, py)`` evaluates uv (n, 2) at pixel centres px, py (n,)
+float64 for the given pieces; ``perspective_uv`` builds one from setup data.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+
+UvAt = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+def quad_derivatives(
+    x: np.ndarray,
+    y: np.ndarray,
+    piece: np.ndarray,
+    uv_at: UvAt,
+    mode: Literal["llvmpipe", "fine"] = "llvmpipe",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-fragment uv derivatives computed per quad, helpers included (module docstring).
+
+    Args:
+        x, y: (F,) window pixel coordinates (y up).
+        piece: (F,) id of the primitive (piece) each fragment belongs to; a quad is shared
+            only by fragments of the same piece.
+        uv_at: uv at pixel centres for given pieces (see module docstring).
+        mode: ``llvmpipe`` (one derivative pair per quad) or ``fine``.
+
+    Returns:
+        (derivs (F, 4), helpers (F,) int: how many members of the fragment's quad are
+        helper pixels, i.e. not among the fragments given).
+    """
+    x = np.asarray(x, dtype=np.int64)
+    y = np.asarray(y, dtype=np.int64)
+    piece = np.asarray(piece, dtype=np.int64)
+    n = len(x)
+    if n == 0:
+        return np.zeros((0, 4)), np.zeros(0, dtype=np.int64)
+    qx, qy = x & ~1, y & ~1
+    keys = np.stack([piece, qx, qy], axis=1)
+    quads, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    qp, ox, oy = quads[:, 0], quads[:, 1], quads[:, 2]
+    # Evaluate all four members of every quad once: index m = dx + 2·dy.
+    members = []
+    for dy in (0, 1):
+        for dx in (0, 1):
+            members.append(uv_at(qp, (ox + dx) + 0.5, (oy + dy) + 0.5))
+    uv = np.stack(members, axis=1)  # (Q, 4, 2)
+    counts = np.bincount(inverse, minlength=len(quads))
+    helpers = (4 - counts)[inverse]
+    if mode == "llvmpipe":
+        ddx = uv[:, 1] - uv[:, 0]
+        ddy = uv[:, 2] - uv[:, 0]
+        d = np.concatenate([ddx, ddy], axis=1)[inverse]
+        return d, helpers
+    row = (y - qy).astype(np.int64)
+    col = (x - qx).astype(np.int64)
+    q = inverse
+    ddx = uv[q, 2 * row + 1] - uv[q, 2 * row]
+    ddy = uv[q, 2 + col] - uv[q, col]
+    return np.concatenate([ddx, ddy], axis=1), helpers
+
+
+def perspective_uv(
+    window: np.ndarray,
+    inv_w: np.ndarray,
+    bary: np.ndarray,
+    corner_uv: np.ndarray,
+    perspective: bool = True,
+) -> UvAt:
+    """uv_at for pieces given by their setup data (the equations of pipeline/interpolate.py).
+
+    Args:
+        window: (P, 3, 3) float32 window corners of every piece (setup order).
+        inv_w: (P, 3) 1/w_clip of the corners.
+        bary: (P, 3, 3) each corner's perspective barycentrics against the original triangle.
+        corner_uv: (P, 3, 2) uv at the ORIGINAL triangle's three corners, per piece.
+        perspective: False interpolates in screen space (the affine rule).
+
+    Returns:
+        uv_at(piece, px, py): at P = (px, py) the screen weights λ_k = E_k(P) / Σ E_k(P),
+        ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), p = Σ_k ω_k β_k, uv = Σ_i p_i uv_i (float64).
+    """
+    win = np.asarray(window, dtype=np.float64)
+    iw = np.asarray(inv_w, dtype=np.float64)
+    bary = np.asarray(bary, dtype=np.float64)
+    cuv = np.asarray(corner_uv, dtype=np.float64)
+
+    def uv_at(piece: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+        c = win[piece]  # (n, 3, 3)
+
+        def edge(a: int, b: int) -> np.ndarray:
+            return (c[:, b, 0] - c[:, a, 0]) * (py - c[:, a, 1]) - (c[:, b, 1] - c[:, a, 1]) * (
+                px - c[:, a, 0]
+            )
+
+        e = np.stack([edge(1, 2), edge(2, 0), edge(0, 1)], axis=1)
+        total = e.sum(axis=1, keepdims=True)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = np.where(total != 0, e / total, 1.0 / 3.0)
+            if perspective:
+                q = lam * iw[piece]
+                w = q / q.sum(axis=1, keepdims=True)
+            else:
+                w = lam
+        p = np.einsum("nk,nkj->nj", w, bary[piece])
+        return np.einsum("nj,njc->nc", p, cuv[piece])
+
+    return uv_at

@@ -1,0 +1,433 @@
+"""DebuggerApp: the step-through debugger over a frame's trace.
+
+    ┌ title bar: the frame, the step cursor ─────────────────────────────────────┐
+    │ stages (counters)  │ the stage's table: ▶ step row, ● related to selection  │
+    │ framebuffer (▀)    │ formula panel (or the pixel inspector, key i)          │
+    └ footer: main keys ─────────────────────────────────────────────────────────┘
+
+From 120 columns the pixel inspector gets its own panel and the framebuffer its own column.
+The screen appears at once; the frame renders (or a trace loads and replays) in a worker
+thread with a progress bar. Keys become DebuggerModel calls, then every panel redraws from
+the model (``refresh_views``); widgets hold only their own view state (scroll, zoom).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+from textual import work
+from textual.app import App, ComposeResult, SystemCommand
+from textual.binding import Binding, BindingType
+from textual.containers import Grid, Vertical
+from textual.screen import Screen
+from textual.widget import Widget
+from textual.widgets import Footer, Static
+
+from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
+from rtgp_lab.tui.stages import STAGES
+from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
+from rtgp_lab.tui.widgets.framebuffer_view import FramebufferView
+from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
+from rtgp_lab.tui.widgets.pixel_inspector import PixelInspector
+from rtgp_lab.tui.widgets.row_table import RowTable
+from rtgp_lab.tui.widgets.stage_nav import NavLine, StageNavigator
+
+if TYPE_CHECKING:
+    from rtgp_lab.tui.model import DebuggerModel
+
+CSS = """
+#titlebar { height: 1; background: $panel; color: $text; text-style: bold; padding: 0 1; }
+#loading { height: 1fr; padding: 1 2; }
+#loading-bar { width: 60; }
+#body { height: 1fr; display: none; }
+.panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
+.panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
+#column-help, #fb-status {
+    height: 1; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis;
+}
+#fb { height: 1fr; }
+#table { height: 1fr; }
+Screen.-narrow #body { grid-size: 2 2; grid-columns: 28 1fr; grid-rows: 1fr 9; }
+Screen.-narrow #inspector { display: none; }
+Screen.-narrow.-inspect #inspector { display: block; }
+Screen.-narrow.-inspect #formula { display: none; }
+Screen.-wide #body { grid-size: 3 3; grid-columns: 28 1fr 64; grid-rows: 15 1fr 16; }
+Screen.-wide #table-box { row-span: 2; }
+Screen.-wide #fb-box { row-span: 2; }
+Screen.-wide #inspector { row-span: 2; }
+Screen.-wide #formula { column-span: 2; }
+"""
+
+INTRO = (
+    "rtgp step-through debugger. The stage list mirrors the notes' pipeline; each stage "
+    "shows its trace rows. Moving in a table selects a row: ● marks the rows linked to it "
+    "in every stage, the formula panel shows its equation with the actual numbers. The step "
+    "cursor (n / N) replays the frame one unit of work at a time; the framebuffer shows the "
+    "frame as built up to it."
+)
+
+
+class DebuggerApp(App[None]):
+    """The debugger; give it a source to load (scene, built-in name, trace) or a model."""
+
+    TITLE = "rtgp"
+    CSS = CSS
+    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (120, "-wide")]  # noqa: RUF012
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("q", "quit", "quit", tooltip="quit the debugger"),
+        Binding("question_mark", "help", "help", tooltip="this list of keys"),
+        Binding("n", "step(1)", "step",
+                tooltip="step forward one unit of work (at the end: back to the start)"),
+        Binding("N", "step(-1)", "back", tooltip="step back one unit of work"),
+        Binding("right_square_bracket", "jump_stage(1)", "stage ▶",
+                tooltip="step to the end of the stage (vertices, triangles, pieces, fragments)"),
+        Binding("left_square_bracket", "jump_stage(-1)", "◀ stage",
+                tooltip="step back to the start of the stage"),
+        Binding("u", "cycle_unit", "unit",
+                tooltip="the step unit: vertex, triangle, fragment, draw"),
+        Binding("o", "cycle_overlay(1)", "overlay", tooltip="framebuffer overlay: colour, "
+                "depth, triangle id, overdraw, depth fail, culled, clipped"),
+        Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
+                tooltip="the previous overlay"),
+        Binding("f", "follow(1)", "follow",
+                tooltip="follow the selection to the next stage holding its products"),
+        Binding("b", "follow(-1)", "sources", show=False,
+                tooltip="follow the selection back to its sources"),
+        Binding("g", "goto(0)", "start", show=False, tooltip="step cursor to the start"),
+        Binding("x", "step_to_row", "run to row", show=False,
+                tooltip="step cursor to just after the table's selected row"),
+        Binding("G", "goto(1)", "end", show=False,
+                tooltip="step cursor to the end (the finished frame)"),
+        Binding("i", "toggle_inspector", "inspector", show=False,
+                tooltip="below 120 columns: the pixel inspector in place of the formulas"),
+        Binding("p", "pick_pixel", "pick pixel", show=False,
+                tooltip="select the pixel under the pixel cursor (its history everywhere)"),
+        Binding("s", "snapshot('world')", "3D", show=False,
+                tooltip="3D snapshot: world space, camera frustum, the selection"),
+        Binding("S", "snapshot('ndc')", "3D NDC", show=False,
+                tooltip="3D snapshot: NDC, the view volume, clipping of the selection"),
+        Binding("m", "screen.maximize", "maximize", show=False,
+                tooltip="maximize the focused panel (escape restores)"),
+        Binding("escape", "screen.minimize", "restore", show=False,
+                tooltip="restore a maximized panel"),
+        *(
+            Binding(str(k + 1), f"stage({k})", f"stage {k + 1}", show=False,
+                    tooltip=f"show the stage '{STAGES[k].title}'")
+            for k in range(len(STAGES))
+        ),
+    ]  # fmt: skip
+
+    def __init__(
+        self,
+        source: str = "default",
+        size: tuple[int, int] = (640, 480),
+        model: DebuggerModel | None = None,
+        stage: str | None = None,
+    ) -> None:
+        """Open ``source`` rendered at ``size`` (or show ``model``), at ``stage`` (a key of
+        ``stages.STAGES``, e.g. ``clipping``; default: the application stage)."""
+        super().__init__()
+        self.source = source
+        self.frame_size = size
+        self.model: DebuggerModel | None = model
+        self.start_stage = stage
+        self.load_error: str | None = None
+        self.status_line = ""
+
+    # Layout -------------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        yield Static("rtgp", id="titlebar")
+        yield LoadingPanel(id="loading")
+        with Grid(id="body"):
+            yield StageNavigator(id="nav", classes="panel")
+            with Vertical(id="table-box", classes="panel"):
+                yield RowTable(id="table")
+                yield Static("", id="column-help")
+            with Vertical(id="fb-box", classes="panel"):
+                yield FramebufferView(id="fb")
+                yield Static("", id="fb-status")
+            yield PixelInspector(id="inspector", classes="panel")
+            yield FormulaPanel(id="formula", classes="panel")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#nav").border_title = "stages"
+        self.query_one("#inspector").border_title = "pixel inspector"
+        self.query_one("#formula").border_title = "formula"
+        if self.model is not None:
+            self.install(self.model)
+        else:
+            self._status(f"loading {self.source}")
+            # Paint the first screen before the worker's imports start competing for the GIL.
+            self.call_after_refresh(self.load_frame)
+
+    @work(thread=True, exclusive=True, group="load")
+    def load_frame(self) -> None:
+        """Render or load the source off the UI thread, reporting each phase."""
+        from rtgp_lab.pipeline.frame import RenderError
+        from rtgp_lab.scene.errors import SceneError
+        from rtgp_lab.trace.store import TraceError
+        from rtgp_lab.tui.source import load_model
+
+        panel = self.query_one(LoadingPanel)
+
+        def progress(message: str, done: int, total: int) -> None:
+            self.call_from_thread(panel.progress, f"{self.source}: {message}…", done, total)
+
+        try:
+            model = load_model(self.source, self.frame_size, progress)
+        except (SceneError, TraceError, RenderError, ValueError, KeyError, OSError) as exc:
+            message = str(exc.args[0]) if isinstance(exc, KeyError) else str(exc)
+            self.call_from_thread(self._failed, message)
+            return
+        self.call_from_thread(self.install, model)
+
+    def _failed(self, message: str) -> None:
+        self.load_error = message
+        self.query_one(LoadingPanel).progress(f"cannot open {self.source}: {message}", 0, 1)
+        self._status("error (q quits)")
+
+    def install(self, model: DebuggerModel) -> None:
+        """Show ``model``: hide the loading panel, draw every panel."""
+        self.model = model
+        if self.start_stage is not None:
+            model.set_stage(self.start_stage)
+        self.title = f"rtgp · {model.data.title}"
+        self.query_one(LoadingPanel).display = False
+        self.query_one("#body").display = True
+        self.query_one(RowTable).focus()
+        self.refresh_views()
+        self.warm_overlays()
+
+    @work(thread=True, exclusive=True, group="warm")
+    def warm_overlays(self) -> None:
+        """Compute the culled and clipped overlays' masks now, so switching is instant."""
+        if self.model is not None:
+            self.model.geometry.culled_mask()
+            self.model.geometry.clipped_marks()
+
+    # Drawing ------------------------------------------------------------------------------
+    def _status(self, text: str) -> None:
+        """The title bar: the frame's name, then ``text`` (the step cursor, a message).
+
+        A Static updated without layout: a Header would lay the whole screen out again on
+        every change of its subtitle, which costs more than the rest of a key press.
+        """
+        line = f"{self.title} — {text}"
+        if line != self.status_line:
+            self.status_line = line
+            self.query_one("#titlebar", Static).update(line, layout=False)
+
+    def nav_lines(self) -> list[NavLine]:
+        from rtgp_lab.tui.stages import GROUPS, compact
+
+        assert self.model is not None
+        m = self.model
+        counters = m.data.counters
+        lines: list[NavLine] = []
+        for group in GROUPS:
+            stages = [s for s in STAGES if s.group == group]
+            if len(stages) == 1 and stages[0].title != group:
+                # A group of one stage (the application) is a single line.
+                s = stages[0]
+                lines.append(NavLine(group, s.key, compact(counters.get(s.counters[0][1], 0))))
+                continue
+            lines.append(NavLine(group))
+            for s in stages:
+                counter = compact(counters.get(s.counters[0][1], 0)) if s.counters else ""
+                lines.append(NavLine(s.title, s.key, counter, s.segment == m.segment))
+        return lines
+
+    def refresh_views(self, table: bool = True, pixel: bool = True) -> None:
+        """Redraw every panel from the model."""
+        from rtgp_lab.tui.formulas import explain
+        from rtgp_lab.tui.table_source import ViewSource
+        from rtgp_lab.tui.widgets.pixel_inspector import history_text
+
+        m = self.model
+        if m is None:
+            return
+        label = m.step_label().removeprefix("step: ")
+        self._status(label + (f" · {m.message}" if m.message else ""))
+        self.query_one(StageNavigator).show(self.nav_lines(), m.stage_key)
+        if table:
+            src = ViewSource(m)
+            self.query_one(RowTable).show(src)
+            _set_title(self.query_one("#table-box"), src.title())
+            self.query_one("#column-help", Static).update(src.column_help(), layout=False)
+        fb = self.query_one(FramebufferView)
+        fb.show(m.image(), m.pixel, m.image_pool)
+        x, row = m.pixel
+        _set_title(self.query_one("#fb-box"), f"frame · {m.overlay}")
+        status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
+        self.query_one("#fb-status", Static).update(status, layout=False)
+        self.query_one(FormulaPanel).show(explain(m))
+        if pixel:
+            names = [mesh.name for mesh in m.data.scene.meshes]
+            self.query_one(PixelInspector).show(
+                history_text(m.pixel, m.pixel_history(), names, m.pixel_value())
+            )
+
+    # Actions ------------------------------------------------------------------------------
+    def action_step(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.step(direction)
+            self.refresh_views()
+
+    def action_jump_stage(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.jump_stage(direction)
+            self.refresh_views()
+
+    def action_goto(self, end: int) -> None:
+        if self.model is not None:
+            self.model.goto(self.model.timeline.end if end else 0)
+            self.refresh_views()
+
+    def action_step_to_row(self) -> None:
+        if self.model is not None:
+            self.model.step_to_row()
+            self.refresh_views()
+
+    def action_cycle_unit(self) -> None:
+        if self.model is not None:
+            self.model.cycle_unit()
+            self.refresh_views(table=False, pixel=False)
+
+    def action_set_unit(self, unit: str) -> None:
+        if self.model is not None:
+            self.model.set_unit(unit)
+            self.refresh_views(table=False, pixel=False)
+
+    def action_cycle_overlay(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.cycle_overlay(direction)
+            self.refresh_views(table=False, pixel=False)
+
+    def action_set_overlay(self, mode: str) -> None:
+        if self.model is not None:
+            self.model.set_overlay(mode)
+            self.refresh_views(table=False, pixel=False)
+
+    def action_follow(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.follow(direction)
+            self.refresh_views()
+
+    def action_stage(self, index: int) -> None:
+        from rtgp_lab.tui.stages import STAGE_KEYS
+
+        if self.model is not None and 0 <= index < len(STAGE_KEYS):
+            self.model.set_stage(STAGE_KEYS[index])
+            self.refresh_views()
+
+    def action_show_stage(self, key: str) -> None:
+        if self.model is not None:
+            self.model.set_stage(key)
+            self.refresh_views()
+
+    def action_toggle_inspector(self) -> None:
+        self.screen.toggle_class("-inspect")
+
+    def action_pick_pixel(self) -> None:
+        if self.model is not None:
+            self.model.select_pixel()
+            self.refresh_views()
+
+    def action_help(self) -> None:
+        self.push_screen(HelpScreen(self.key_rows(), INTRO))
+
+    def key_rows(self) -> list[tuple[str, str, str]]:
+        """Every binding of the app and its widgets, for the help screen."""
+        rows = binding_rows(
+            [
+                ("everywhere", self.BINDINGS),
+                ("stage table", RowTable.BINDINGS),
+                ("stage list", StageNavigator.BINDINGS),
+                ("framebuffer", FramebufferView.BINDINGS),
+                ("3D snapshot", _snapshot_bindings()),
+            ]
+        )
+        rows += [
+            ("everywhere", "Tab ⇧Tab", "move the focus between panels"),
+            ("everywhere", "^p", "command palette: stages, overlays, units, snapshots"),
+            ("mouse", "click", "select a table row, a stage, or a framebuffer pixel"),
+            ("mouse", "wheel", "move in the table"),
+        ]
+        return rows
+
+    def action_snapshot(self, view: str) -> None:
+        from rtgp_lab.tui.screens.snapshot_screen import SnapshotScreen
+
+        m = self.model
+        if m is None:
+            return
+        prim, vertex = self._snapshot_selection()
+
+        def render(which: str) -> np.ndarray:
+            from rtgp_lab.snapshot import snapshot
+
+            return snapshot(m.data.trace, which, prim=prim, vertex=vertex, size=(960, 720))
+
+        self.push_screen(SnapshotScreen(render, m.data.scene.name, view))
+
+    def _snapshot_selection(self) -> tuple[int | None, int | None]:
+        """The triangle (and vertex) the 3D pictures highlight, from the selection."""
+        m = self.model
+        if m is None or m.selection is None:
+            return None, None
+        sel = m.selection
+        if sel.kind == "vertex":
+            tris = m.related.ids["primitives"]
+            return (int(tris[0]) if len(tris) else None), sel.id
+        prims = m.related.ids["primitives"]
+        return (int(prims[0]) if len(prims) else None), None
+
+    # Widget messages ----------------------------------------------------------------------
+    def on_row_table_moved(self, message: RowTable.Moved) -> None:
+        if self.model is not None:
+            self.model.move_row(message.delta, message.to)
+            self.refresh_views()
+
+    def on_row_table_column_moved(self, message: RowTable.ColumnMoved) -> None:
+        if self.model is not None:
+            self.model.move_column(message.delta)
+            self.refresh_views(pixel=False)
+
+    def on_stage_navigator_chosen(self, message: StageNavigator.Chosen) -> None:
+        if self.model is not None:
+            self.model.set_stage(message.key)
+            self.refresh_views()
+
+    def on_framebuffer_view_pixel_moved(self, message: FramebufferView.PixelMoved) -> None:
+        if self.model is not None:
+            self.model.move_pixel(message.dx, message.dy)
+            self.refresh_views(table=False)
+
+    def on_framebuffer_view_pixel_picked(self, message: FramebufferView.PixelPicked) -> None:
+        if self.model is not None:
+            self.model.set_pixel(message.x, message.row)
+            self.model.select_pixel()
+            self.refresh_views()
+
+    # Command palette ----------------------------------------------------------------------
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        from rtgp_lab.tui.palette import debugger_commands
+
+        yield from super().get_system_commands(screen)
+        if self.model is not None:
+            yield from debugger_commands(self)
+
+
+def _set_title(widget: Widget, title: str) -> None:
+    """Set a panel's border title only when it changes (each change redraws the panel)."""
+    if str(widget.border_title or "") != title:
+        widget.border_title = title
+
+
+def _snapshot_bindings() -> list[Binding]:
+    from rtgp_lab.tui.screens.snapshot_screen import SnapshotScreen
+
+    return [b for b in SnapshotScreen.BINDINGS if isinstance(b, Binding)]

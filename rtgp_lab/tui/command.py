@@ -1,0 +1,39 @@
+"""``rtgp tui [SCENE|TRACE] [--size WxH] [--stage KEY]`` (and bare ``rtgp``): the debugger."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from rtgp_lab.tui.stages import STAGE_KEYS
+
+
+def add_parser(sub: Any) -> None:
+    """Add the ``tui`` subcommand to the ``rtgp`` parser's subparsers."""
+    t = sub.add_parser("tui", help="the step-through debugger (also: rtgp with no arguments)")
+    t.add_argument(
+        "source",
+        nargs="?",
+        default="default",
+        help="a scene file (.toml), a built-in scene name or a saved trace (.npz); "
+        "default: the built-in scene 'default'",
+    )
+    t.add_argument("--size", default="640x480", help="frame size WIDTHxHEIGHT (default 640x480)")
+    t.add_argument("--stage", choices=STAGE_KEYS, help="the stage to show first")
+
+
+def interactive() -> bool:
+    """Whether stdin and stdout are a terminal (the debugger needs one)."""
+    return sys.stdin.isatty() and sys.stdout.isatty()
+
+
+def cmd_tui(args: argparse.Namespace) -> int:
+    """Run ``rtgp tui``; a bad scene or trace shows on screen and exits with status 1."""
+    from rtgp_lab.cli import UsageError, parse_size
+    from rtgp_lab.tui import run
+
+    size = parse_size(args.size)
+    if not interactive():
+        raise UsageError("the debugger needs a terminal (stdin and stdout are not a tty)")
+    return run(args.source, size, getattr(args, "stage", None))

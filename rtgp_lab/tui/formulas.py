@@ -1,0 +1,410 @@
+"""The formula panel: each stage's equation with the selection's actual numbers.
+
+    vertex     world = world_from_model · model, view, clip = clip_from_model · model,
+               ndc = clip.xyz / w, window = viewport(ndc), with the matrices
+    triangle   outcodes and trivial reject, eye-space facing, the snapped signed area and the
+               cull decision, the pieces clipping made
+    clip vtx   P = N + t·(F − N), its plane distances, and P = Σ b_k·P_k against the triangle
+    piece      snapping, a2, the edge functions e_k = A_k·x + B_k·y + C_k at the pixel cursor
+               with the tie bias, the bounding box
+    fragment   E_k at the pixel centre, λ_k = E_k / ΣE, z = Σ λ_k z_k, the perspective
+               weights ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), the colour, the depth test, the blend
+    pixel      its history (every fragment, in order)
+
+The text is a rich Text; its plain string is what tests read.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from rich.text import Text
+
+from rtgp_lab.pipeline.assemble import PLANES, STATUS_NAMES
+from rtgp_lab.pipeline.setup import SETUP_STATUS_NAMES
+from rtgp_lab.tui.data import DECISIONS
+from rtgp_lab.tui.model import DebuggerModel
+
+_HEAD = "bold"
+_EQ = "cyan"
+_NUM = "yellow"
+_OK = "green"
+_BAD = "red"
+
+
+def _v(values: Sequence[float] | np.ndarray, digits: int = 4) -> str:
+    return "(" + ", ".join(f"{float(x):.{digits}f}" for x in values) + ")"
+
+
+def _matrix(name: str, m: np.ndarray) -> list[str]:
+    rows = ["  [" + " ".join(f"{x:8.3f}" for x in r) + " ]" for r in m]
+    return [f"{name} =", *rows]
+
+
+class _Lines:
+    def __init__(self) -> None:
+        self.text = Text()
+
+    def add(self, *parts: str | tuple[str, str]) -> None:
+        for part in parts:
+            if isinstance(part, tuple):
+                self.text.append(part[0], style=part[1])
+            else:
+                self.text.append(part)
+        self.text.append("\n")
+
+
+def explain(model: DebuggerModel) -> Text:
+    """The formula text for the model's selection (or a hint when nothing is selected)."""
+    sel = model.selection
+    out = _Lines()
+    if sel is None:
+        out.add(("Nothing selected.", _HEAD))
+        out.add(
+            "Move in a table (↑ ↓) or step (n) to select a row: its equation appears here "
+            "with the actual numbers, and ● marks the rows linked to it in every stage's "
+            "table. f follows it to its products, b to its sources; ? lists every key."
+        )
+        return out.text
+    handler = {
+        "draw": _draw,
+        "vertex": _vertex,
+        "prim": _triangle,
+        "cv": _clip_vertex,
+        "piece": _piece,
+        "frag": _fragment,
+        "pixel": _pixel,
+    }[sel.kind]
+    handler(model, sel.id, out)
+    return out.text
+
+
+def _draw(model: DebuggerModel, i: int, out: _Lines) -> None:
+    d = model.data.tables["draws"]
+    out.add((f"draw {i} · {d['name'][i]}", _HEAD))
+    out.add(f"vertices {d['first_vertex'][i]}..{d['first_vertex'][i] + d['vertices'][i] - 1}")
+    out.add(f"triangles {d['first_prim'][i]}..{d['first_prim'][i] + d['triangles'][i] - 1}")
+    out.add(f"shading {d['shading'][i]} · cull {d['cull'][i]} · depth {d['depth_test'][i]}")
+    out.add(f"depth write {bool(d['depth_write'][i])} · blend {d['blend'][i]}")
+    out.add(f"fragments {d['fragments'][i]} · written {d['written'][i]}")
+    m = model.data.scene.meshes[i]
+    for line in _matrix("world_from_model", np.asarray(m.world_from_model)):
+        out.add(line)
+
+
+def _vertex(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    v = data.tables["vertices"]
+    draw = int(v["draw_id"][i])
+    out.add((f"vertex {i} · draw {draw} {data.draw_name(draw)} · local {v['local_id'][i]}", _HEAD))
+    model_p = [v[f"model_{c}"][i] for c in "xyzw"]
+    clip = [float(v[f"clip_{c}"][i]) for c in "xyzw"]
+    out.add("model  = ", (_v(model_p), _NUM))
+    out.add(("world  = world_from_model · model", _EQ))
+    out.add("       = ", (_v([v[f"world_{c}"][i] for c in "xyz"]), _NUM))
+    out.add(("view   = view_from_world · world", _EQ))
+    out.add("       = ", (_v([v[f"view_{c}"][i] for c in "xyz"]), _NUM))
+    out.add(("clip   = clip_from_model · model", _EQ), "  (float32, like the GPU)")
+    out.add("       = ", (_v(clip), _NUM))
+    w = clip[3]
+    out.add(("ndc    = clip.xyz / w", _EQ), f"   w = {w:.4f}")
+    if w > 0:
+        out.add("       = ", (_v([v[f"ndc_{c}"][i] for c in "xyz"]), _NUM))
+    else:
+        out.add(("       w ≤ 0: behind the eye, meaningless until clipped", _BAD))
+    W, H = data.width, data.height
+    out.add(("window = (W/2·(x+1), H/2·(y+1), (z+1)/2)", _EQ), f"  W={W} H={H}")
+    if w > 0:
+        out.add("       = ", (_v([v[f"window_{c}"][i] for c in "xyz"], 3), _NUM))
+        px, py = float(v["window_x"][i]), float(v["window_y"][i])
+        out.add(
+            f"         pixel ({int(np.floor(px))}, {int(np.floor(py))}) y up, "
+            f"row {H - 1 - int(np.floor(py))}"
+        )
+    mesh = data.scene.meshes[draw]
+    cam = data.scene.camera
+    clip_from_model = cam.clip_from_view @ cam.view_from_world @ np.asarray(mesh.world_from_model)
+    for line in _matrix("clip_from_model", clip_from_model):
+        out.add(line)
+    for line in _matrix("view_from_world", np.asarray(cam.view_from_world)):
+        out.add(line)
+    p = data.tables["primitives"]
+    uses = np.flatnonzero((p["v0"] == i) | (p["v1"] == i) | (p["v2"] == i))
+    out.add(f"used by triangles {_list(uses)}")
+
+
+def _list(ids: np.ndarray, limit: int = 8) -> str:
+    values = [int(x) for x in ids]
+    if not values:
+        return "none"
+    more = f" … (+{len(values) - limit})" if len(values) > limit else ""
+    return ", ".join(str(x) for x in values[:limit]) + more
+
+
+def _signed(v: int) -> str:
+    return f"+ {v}" if v >= 0 else f"− {-v}"
+
+
+def _bits(code: int) -> str:
+    return "".join("RLTBNF"[k] if code >> k & 1 else "·" for k in range(6))
+
+
+def _triangle(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    p, s = data.tables["primitives"], data.tables["setup"]
+    draw = int(p["draw_id"][i])
+    status = STATUS_NAMES[int(p["status"][i])]
+    decision = DECISIONS[int(p["decision"][i])]
+    out.add(
+        (f"triangle {i} · draw {draw} {data.draw_name(draw)} · local {p['local_id'][i]}", _HEAD)
+    )
+    ids = [int(p[f"v{k}"][i]) for k in range(3)]
+    codes = [int(p[f"outcode{k}"][i]) for k in range(3)]
+    out.add(f"vertices v{ids[0]} v{ids[1]} v{ids[2]}")
+    out.add(("outcode bit k: outside plane k (R L T B N F)", _EQ))
+    out.add("  " + "  ".join(f"v{ids[k]} {_bits(codes[k])}" for k in range(3)))
+    both = codes[0] & codes[1] & codes[2]
+    out.add(
+        ("reject ⇔ o0 & o1 & o2 ≠ 0", _EQ),
+        f": {_bits(both)} → ",
+        ("rejected" if both else "not rejected", _BAD if both else _OK),
+    )
+    out.add(f"assembly status: {status}")
+    eye = float(p["eye_facing"][i])
+    out.add(("eye facing = (p1 − p0) × (p2 − p0) · (eye − p0)", _EQ))
+    out.add("           = ", (f"{eye:.6g}", _NUM), f" → {'front' if eye > 0 else 'back'}")
+    pieces = np.flatnonzero(s["prim_id"] == i)
+    if len(pieces):
+        k = int(pieces[0])
+        facing = int(s["facing"][k])
+        a2 = facing * int(s["area2"][k])
+        out.add(("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", _EQ), f"  snapped, piece {k}")
+        if facing >= 0:
+            X = [int(s[f"X{j}"][k]) for j in range(3)]
+            Y = [int(s[f"Y{j}"][k]) for j in range(3)]
+            out.add(f"   = ({X[1] - X[0]})({Y[2] - Y[0]}) − ({X[2] - X[0]})({Y[1] - Y[0]})")
+        else:
+            out.add("   (setup stored the corners reordered 0, 2, 1: a2 = −|a2|)")
+        side = "counter-clockwise (front)" if a2 > 0 else "clockwise (back)"
+        out.add("   = ", (str(a2), _NUM), f" → {side if a2 else 'degenerate'}")
+    cull = data.tables["draws"]["cull"][draw]
+    out.add(f"cull {cull} → ", (decision, _OK if decision == "raster" else _BAD))
+    if status == "clipped":
+        cv = data.tables["clip_vertices"]
+        rows = np.flatnonzero(cv["prim_id"] == i)
+        planes = sorted({PLANES[int(x)] for x in cv["plane"][rows] if x >= 0})
+        out.add(("clipped against ", _EQ), ", ".join(planes) or "nothing")
+        new = rows[cv["vertex_id"][rows] < 0]
+        out.add(f"polygon: {len(rows)} vertices, {len(new)} new (c{_list(new)})")
+    out.add(f"pieces {_list(pieces)}")
+    f = data.tables["fragments"]
+    lo, hi = np.searchsorted(f["prim_id"], [i, i + 1])
+    m = data.tables["merge"]
+    span = f" (frag {lo}..{hi - 1})" if hi > lo else ""
+    out.add(f"fragments {hi - lo}{span} · written {int(m['written'][lo:hi].sum())}")
+
+
+def _clip_vertex(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    cv, v = data.tables["clip_vertices"], data.tables["vertices"]
+    prim = int(cv["prim_id"][i])
+    plane = int(cv["plane"][i])
+    vid = int(cv["vertex_id"][i])
+    head = f"clip vertex {i} of triangle {prim} · "
+    head += f"original vertex v{vid}" if vid >= 0 else f"made on the {PLANES[plane]} plane"
+    out.add((head, _HEAD))
+    clip = [float(cv[f"clip_{c}"][i]) for c in "xyzw"]
+    if vid < 0:
+        t = float(cv["t"][i])
+        out.add(("P = N + t·(F − N)", _EQ), "  N: the edge's endpoint nearer the plane")
+        out.add(("t = d_N / (d_N − d_F)", _EQ), " = ", (f"{t:.6f}", _NUM))
+    out.add("clip P = ", (_v(clip), _NUM))
+    out.add(("plane distances (≥ 0 inside):", _EQ))
+    names = ("w − x", "w + x", "w − y", "w + y", "w + z", "w − z")
+    for k, name in enumerate(PLANES):
+        d = float(cv[f"d_{name}"][i])
+        mark = " ← on it" if k == plane else ""
+        out.add(f"  {name:<6} {names[k]} = ", (f"{d:10.5f}", _OK if d >= 0 else _BAD), mark)
+    b = [float(cv[f"b{k}"][i]) for k in range(3)]
+    p = data.tables["primitives"]
+    corners = [int(p[f"v{k}"][prim]) for k in range(3)]
+    P = np.array([[float(v[f"clip_{c}"][k]) for c in "xyzw"] for k in corners])
+    out.add(("P = Σ b_k·P_k", _EQ), " b = ", (_v(b), _NUM))
+    out.add("  = ", (_v(np.asarray(b) @ P), _NUM), " (clip space is linear)")
+    s = data.tables["setup"]
+    uses = np.flatnonzero((s["cv0"] == i) | (s["cv1"] == i) | (s["cv2"] == i))
+    out.add(f"corner of pieces {_list(uses)}")
+
+
+def _piece(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    s = data.tables["setup"]
+    status = SETUP_STATUS_NAMES[int(s["status"][i])]
+    facing = int(s["facing"][i])
+    out.add((f"piece {i} of triangle {s['prim_id'][i]} · {status} · facing {facing:+d}", _HEAD))
+    bits = int(data.trace.meta["rules"]["subpixel_bits"])
+    one = 1 << bits
+    out.add((f"snap: X = round(2^{bits}·(x_w − ½)), Y likewise", _EQ))
+    for k in range(3):
+        src = int(s[f"src{k}"][i])
+        name = f"v{src}" if src >= 0 else f"c{-1 - src}"
+        out.add(
+            f"  {k} {name:>6} x_w {float(s[f'wx{k}'][i]):9.3f} y_w {float(s[f'wy{k}'][i]):9.3f}"
+            f" → X {int(s[f'X{k}'][i])} Y {int(s[f'Y{k}'][i])}"
+        )
+    out.add(
+        ("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", _EQ),
+        " = ",
+        (str(facing * int(s["area2"][i])), _NUM),
+    )
+    out.add(("e_k(P) = A_k·P_x + B_k·P_y + C_k", _EQ), "  (edge k is opposite corner k)")
+    x, row = model.pixel
+    y = data.height - 1 - row
+    Px, Py = x * one, y * one
+    out.add(f"at the pixel cursor ({x}, {y}↑): lattice P = ({Px}, {Py})")
+    inside = True
+    for k in range(3):
+        A, B, C = (int(s[f"{n}{k}"][i]) for n in "ABC")
+        bias = int(s[f"bias{k}"][i])
+        e = A * Px + B * Py + C
+        ok = e + bias >= 0
+        inside &= ok
+        out.add(
+            f"  e{k} = {A}·{Px} {_signed(B)}·{Py} {_signed(C)} = ",
+            (str(e), _NUM),
+            f"; + bias {bias} → ",
+            ("≥ 0" if ok else "< 0", _OK if ok else _BAD),
+        )
+    x0, y0, x1, y1 = (int(s[c][i]) for c in ("x0", "y0", "x1", "y1"))
+    in_box = x0 <= x <= x1 and y0 <= y <= y1
+    covered = inside and in_box and status == "raster"
+    out.add(
+        "covered: ",
+        ("yes" if covered else "no", _OK if covered else _BAD),
+        f"   bbox x {x0}..{x1}, y {y0}..{y1}{'' if in_box else ' (pixel outside)'}",
+    )
+    out.add(("tie rule: bias 0 on left and bottom edges (they own their samples), −1 else", _EQ))
+
+
+def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    f, s, m = data.tables["fragments"], data.tables["setup"], data.tables["merge"]
+    k = int(f["piece_id"][i])
+    prim = int(f["prim_id"][i])
+    draw = int(f["draw_id"][i])
+    x, y, row = int(f["x"][i]), int(f["y"][i]), int(f["row"][i])
+    out.add(
+        (f"fragment {i} · piece {k} · triangle {prim} · draw {draw} {data.draw_name(draw)}", _HEAD)
+    )
+    out.add(f"pixel ({x}, {y}↑) · image row {row} · centre P = ({x + 0.5}, {y + 0.5})")
+    wx = np.array([float(s[f"wx{j}"][k]) for j in range(3)])
+    wy = np.array([float(s[f"wy{j}"][k]) for j in range(3)])
+    wz = np.array([float(s[f"wz{j}"][k]) for j in range(3)])
+    px, py = x + 0.5, y + 0.5
+    e = np.array(
+        [
+            (wx[b] - wx[a]) * (py - wy[a]) - (wy[b] - wy[a]) * (px - wx[a])
+            for a, b in ((1, 2), (2, 0), (0, 1))
+        ]
+    )
+    out.add(("E_k(P) = (x_b − x_a)(P_y − y_a) − (y_b − y_a)(P_x − x_a)", _EQ))
+    out.add("  E = ", (_v(e, 3), _NUM), f"  ΣE = {e.sum():.3f}")
+    lam = [float(f[f"lam{j}"][i]) for j in range(3)]
+    out.add(("λ_k = E_k / ΣE", _EQ), " = ", (_v(lam), _NUM))
+    z = float(f["z"][i])
+    out.add(
+        ("z = Σ λ_k z_k", _EQ),
+        " = " + " + ".join(f"{lam[j]:.3f}·{wz[j]:.4f}" for j in range(3)),
+        " = ",
+        (f"{z:.6f}", _NUM),
+    )
+    w = np.array([float(s[f"w{j}"][k]) for j in range(3)])
+    q = np.array(lam) / w
+    omega = q / q.sum()
+    out.add(("ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j)", _EQ), "  w = ", (_v(w, 3), _NUM))
+    out.add("    = " + _v(q, 5) + f" / {q.sum():.5f} = ", (_v(omega), _NUM))
+    p = [float(f[f"p{j}"][i]) for j in range(3)]
+    clipped = int(s["cv0"][k]) >= 0
+    if clipped:
+        out.add(
+            ("p = Σ_k ω_k β_k", _EQ), " (β_k: the clip vertices' barycentrics) = ", (_v(p), _NUM)
+        )
+    else:
+        swapped = int(s["src1"][k]) != int(data.tables["primitives"]["v1"][prim])
+        order = " (setup swapped corners 1, 2)" if swapped else ""
+        out.add(("p = ω", _EQ), f" in the triangle's corner order{order} = ", (_v(p), _NUM))
+    color = [float(f[f"color_{c}"][i]) for c in "rgba"]
+    mode = str(data.tables["draws"]["shading"][draw])
+    if mode in ("unlit", "gouraud"):
+        out.add((f"colour = Σ p_k c_k ({mode})", _EQ), " = ", (_v(color, 3), _NUM))
+    elif mode == "flat":
+        out.add(("colour = c_2 (flat: the provoking vertex)", _EQ), " = ", (_v(color, 3), _NUM))
+    else:
+        out.add((f"colour = {mode}(N, X, base) per fragment", _EQ), " = ", (_v(color, 3), _NUM))
+    src = [int(m[f"src_{c}"][i]) for c in "rgba"]
+    out.add(("src = round(clamp(colour, 0, 1)·255)", _EQ), " = ", (str(tuple(src)), _NUM))
+    _merge(model, i, out)
+
+
+def _merge(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    m, f = data.tables["merge"], data.tables["fragments"]
+    draws = data.tables["draws"]
+    draw = int(f["draw_id"][i])
+    bits = int(data.trace.meta["rules"]["depth_bits"])
+    d, stored = int(m["depth"][i]), int(m["depth_before"][i])
+    func = str(draws["depth_test"][draw])
+    ok = bool(m["depth_pass"][i])
+    out.add((f"d = round(z·(2^{bits} − 1))", _EQ), " = ", (str(d), _NUM))
+    ops = {
+        "less": "<",
+        "lequal": "≤",
+        "greater": ">",
+        "gequal": "≥",
+        "equal": "=",
+        "notequal": "≠",
+        "always": "always",
+        "never": "never",
+        "false": "off",
+    }
+    if func == "false":
+        out.add("depth test off → ", ("pass", _OK))
+    else:
+        out.add(
+            f"depth test {func}: {d} {ops[func]} stored {stored} → ",
+            ("pass" if ok else "fail", _OK if ok else _BAD),
+        )
+    src = [int(m[f"src_{c}"][i]) for c in "rgba"]
+    dst = [int(m[f"before_{c}"][i]) for c in "rgba"]
+    res = [int(m[f"after_{c}"][i]) for c in "rgba"]
+    blend = str(draws["blend"][draw])
+    if not bool(m["written"][i]):
+        out.add("not written: the pixel keeps ", (str(tuple(dst)), _NUM))
+        return
+    if blend == "alpha":
+        out.add(("result = S·α + D·(1 − α)", _EQ), f" (8-bit lerp, α = {src[3]}/255)")
+    elif blend == "additive":
+        out.add(("result = min(S + D, 255)", _EQ))
+    else:
+        out.add(("result = S", _EQ), " (blending off)")
+    out.add(f"  S {tuple(src)}  D {tuple(dst)} → ", (str(tuple(res)), _NUM))
+
+
+def _pixel(model: DebuggerModel, i: int, out: _Lines) -> None:
+    data = model.data
+    x, row = i % data.width, i // data.width
+    out.add((f"pixel ({x}, {row}) · window y {data.height - 1 - row}", _HEAD))
+    events = data.trace.pixel_history(x, row)
+    if not events:
+        out.add("no fragment reached it: the clear colour stands")
+        return
+    out.add(("history in draw order: depth test, then blend", _EQ))
+    for e in events:
+        test = ("pass", _OK) if e.depth_pass else ("fail", _BAD)
+        out.add(
+            f"  tri {e.prim_id} ({data.draw_name(e.draw_id)}) z {e.depth:.6f} vs "
+            f"{e.depth_before:.6f} ",
+            test,
+            f" → {e.color_after}",
+        )

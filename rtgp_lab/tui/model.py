@@ -1,0 +1,322 @@
+"""DebuggerModel: everything the debugger shows, as plain Python that tests drive directly.
+
+It holds the frame (FrameData), the step cursor on the timeline (and the framebuffer built up
+to it), the current stage and its table cursor, the selection being followed, the pixel
+cursor and the overlay. Widgets only draw what it says; the app turns keys into its methods.
+
+    model.step(+1)            one unit of work forward (model.unit), selects what it did
+    model.jump_stage(-1)      to the start of the stage segment
+    model.set_stage("setup")  show a stage's table; the cursor lands on a related row
+    model.move_row(+1)        move in the table, selecting the row under the cursor
+    model.follow(+1)          to the next stage that holds products of the selection
+    model.image()             (H, W, 3) uint8 of the frame so far under model.overlay
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtgp_lab.trace.trace import PixelEvent
+from rtgp_lab.tui.buildup import FrameBuildup
+from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.follow import VIEW_KIND, VIEW_TABLE, Related, Selection
+from rtgp_lab.tui.overlays import OVERLAYS, GeometryLayer, OverlayPainter
+from rtgp_lab.tui.stages import SEGMENT_STAGE, SEGMENTS, STAGE_KEYS, STAGES, Stage, stage
+from rtgp_lab.tui.timeline import UNITS, Timeline
+from rtgp_lab.tui.views import VIEWS, Formatter, View
+
+#: The trace table whose rows are the units of work of each step segment.
+SEGMENT_TABLE: dict[str, str] = {
+    "vertices": "vertices",
+    "primitives": "primitives",
+    "setup": "setup",
+    "fragments": "fragments",
+}
+
+
+class DebuggerModel:
+    """Selection, step cursor, stage, pixel cursor and overlay over one frame."""
+
+    def __init__(self, data: FrameData):
+        self.data = data
+        t = data.tables
+        p = t["primitives"]
+        self.timeline = Timeline(
+            t["vertices"]["draw_id"],
+            np.stack([p[f"v{k}"] for k in range(3)], axis=1),
+            p["draw_id"],
+            t["setup"]["prim_id"],
+            t["fragments"]["prim_id"],
+        )
+        self.buildup = FrameBuildup(data)
+        self.geometry = GeometryLayer(data)
+        self.painter = OverlayPainter(data, self.buildup, self.geometry)
+        self.formatter = Formatter(data)
+        self.unit = "triangle"
+        self.overlay = "colour"
+        self.stage_key = "application"
+        self.rows: dict[str, int] = dict.fromkeys(VIEWS, 0)
+        self.columns: dict[str, int] = dict.fromkeys(VIEWS, 0)
+        self.selection: Selection | None = None
+        self._related: Related | None = None
+        self.pixel = (data.width // 2, data.height // 2)
+        self.cursor = 0
+        self._image: tuple[tuple[int, str], np.ndarray] | None = None
+        self._history: tuple[tuple[int, int], list[PixelEvent]] | None = None
+        self.message = ""
+        # Open on the finished frame, at the application stage, with nothing selected.
+        self.goto(self.timeline.end)
+        self.select(None)
+        self.stage_key = "application"
+        self.rows = dict.fromkeys(VIEWS, 0)
+        self.pixel = (data.width // 2, data.height // 2)
+
+    # Stages and views ---------------------------------------------------------------------
+    @property
+    def stage(self) -> Stage:
+        return stage(self.stage_key)
+
+    @property
+    def view(self) -> View:
+        return VIEWS[self.stage.view]
+
+    def n_rows(self, view: View | None = None) -> int:
+        return self.data.n_rows((view or self.view).table)
+
+    def set_stage(self, key: str) -> None:
+        """Show stage ``key``; with a selection, put the table cursor on its first related row."""
+        self.stage_key = stage(key).key
+        if self.selection is not None:
+            row = self.related.first_row(self.view.name)
+            if row is not None:
+                self.rows[self.view.name] = row
+
+    # Table cursor and selection -----------------------------------------------------------
+    @property
+    def row(self) -> int:
+        return self.rows[self.view.name]
+
+    def move_row(self, delta: int = 0, to: int | None = None) -> None:
+        """Move the table cursor (by ``delta`` or ``to`` a row) and select the row under it."""
+        n = self.n_rows()
+        if n == 0:
+            return
+        row = self.row + delta if to is None else to
+        row = min(max(row, 0), n - 1)
+        self.rows[self.view.name] = row
+        self.select(Selection(VIEW_KIND[self.view.name], row))
+
+    def move_column(self, delta: int) -> None:
+        n = len(self.view.all_columns)
+        self.columns[self.view.name] = min(max(self.columns[self.view.name] + delta, 0), n - 1)
+
+    @property
+    def column(self) -> int:
+        return self.columns[self.view.name]
+
+    def select(self, selection: Selection | None) -> None:
+        """Follow ``selection``; a fragment moves the pixel cursor to its pixel."""
+        self.selection = selection
+        self._related = None
+        if selection is not None and selection.kind == "frag":
+            f = self.data.tables["fragments"]
+            i = selection.id
+            self.pixel = (int(f["x"][i]), int(f["row"][i]))
+
+    @property
+    def related(self) -> Related:
+        assert self.selection is not None, "no selection"
+        if self._related is None or self._related.selection != self.selection:
+            self._related = Related(self.data, self.selection)
+        return self._related
+
+    def related_mask(self, rows: np.ndarray) -> np.ndarray:
+        """Which of ``rows`` of the current view relate to the selection."""
+        if self.selection is None:
+            return np.zeros(len(rows), dtype=bool)
+        return self.related.contains(self.view.name, rows)
+
+    def follow(self, direction: int) -> bool:
+        """To the next (+1: products) or previous (−1: sources) stage holding related rows."""
+        if self.selection is None:
+            self.message = "nothing selected: move the table cursor first"
+            return False
+        k = STAGE_KEYS.index(self.stage_key)
+        for j in range(k + direction, -1 if direction < 0 else len(STAGE_KEYS), direction):
+            view = VIEWS[STAGES[j].view].name
+            if view == "draws" and direction > 0:
+                continue
+            if self.related.count(view):
+                self.set_stage(STAGE_KEYS[j])
+                self.message = ""
+                return True
+        if direction > 0 and self.related.pixel is not None:
+            w = self.data.width
+            self.pixel = (self.related.pixel % w, self.related.pixel // w)
+            self.message = f"its pixel: ({self.pixel[0]}, {self.pixel[1]})"
+            return True
+        self.message = "no further stage holds rows related to the selection"
+        return False
+
+    # Stepping -----------------------------------------------------------------------------
+    def set_unit(self, unit: str) -> None:
+        if unit not in UNITS:
+            raise KeyError(f"no step unit {unit!r}; units are {', '.join(UNITS)}")
+        self.unit = unit
+
+    def cycle_unit(self) -> None:
+        self.unit = UNITS[(UNITS.index(self.unit) + 1) % len(UNITS)]
+
+    def step(self, direction: int) -> None:
+        """One unit of work forward (+1) or back (−1); forward at the end wraps to the start."""
+        tl = self.timeline
+        if direction > 0:
+            if self.cursor >= tl.end:
+                self.goto(tl.next(0, self.unit))
+                self.message = "wrapped to the start of the frame"
+                return
+            self.goto(tl.next(self.cursor, self.unit))
+        else:
+            self.goto(tl.prev(self.cursor, self.unit))
+
+    def jump_stage(self, direction: int) -> None:
+        tl = self.timeline
+        self.goto(tl.next_stage(self.cursor) if direction > 0 else tl.prev_stage(self.cursor))
+
+    def goto(self, cursor: int) -> None:
+        """Put the step cursor at ``cursor``; select and show the event just done."""
+        tl = self.timeline
+        self.cursor = min(max(int(cursor), 0), tl.end)
+        self.buildup.seek(tl.done(self.cursor, "fragments"))
+        self.message = ""
+        event = tl.event(self.cursor)
+        if event is None:
+            return
+        if self.stage.segment != event.segment:
+            self.stage_key = SEGMENT_STAGE[event.segment]
+        table = SEGMENT_TABLE[event.segment]
+        kind = {"vertices": "vertex", "primitives": "prim", "setup": "piece"}.get(
+            event.segment, "frag"
+        )
+        self.select(Selection(kind, event.row))
+        view = self.view.name
+        if VIEW_TABLE[view] == table or (table == "fragments" and VIEW_TABLE[view] == "merge"):
+            self.rows[view] = event.row
+        else:
+            row = self.related.first_row(view)
+            if row is not None:
+                self.rows[view] = row
+
+    def step_to_row(self) -> bool:
+        """Put the step cursor just after the table cursor's row (run the frame up to it)."""
+        table = self.view.table
+        for seg, tab in SEGMENT_TABLE.items():
+            if table == tab or (tab == "fragments" and table == "merge"):
+                self.goto(self.timeline.position(seg, self.row))
+                return True
+        if table == "clip_vertices":
+            prim = int(self.data.tables["clip_vertices"]["prim_id"][self.row])
+            self.goto(self.timeline.position("primitives", prim))
+            return True
+        self.message = "the draw table has no step position: pick a row of a stage"
+        return False
+
+    def step_row(self, view: View) -> int | None:
+        """The row of ``view`` the step cursor just did, if it is a row of that table."""
+        event = self.timeline.event(self.cursor)
+        if event is None:
+            return None
+        table = SEGMENT_TABLE[event.segment]
+        if view.table == table or (table == "fragments" and view.table == "merge"):
+            return event.row
+        return None
+
+    def rows_done(self, view: View) -> int | None:
+        """How many rows of ``view``'s table the step cursor has done (None: not stepped)."""
+        tl, c = self.timeline, self.cursor
+        table = view.table
+        for seg, tab in SEGMENT_TABLE.items():
+            if table == tab or (tab == "fragments" and table == "merge"):
+                return tl.done(c, seg)
+        if table == "clip_vertices":
+            prims = tl.done(c, "primitives")
+            return int(np.searchsorted(self.data.tables["clip_vertices"]["prim_id"], prims))
+        return None
+
+    def step_label(self) -> str:
+        """Where the step cursor is, e.g. ``fragments 120/10817 · unit triangle``."""
+        tl = self.timeline
+        event = tl.event(self.cursor)
+        if event is None:
+            where = "start of the frame"
+        elif self.cursor >= tl.end:
+            where = "frame complete"
+        else:
+            seg = event.segment
+            where = f"{seg} {tl.done(self.cursor, seg)}/{tl.sizes[seg]}"
+        return f"step: {where} · unit {self.unit}"
+
+    @property
+    def segment(self) -> str | None:
+        event = self.timeline.event(self.cursor)
+        return event.segment if event is not None else SEGMENTS[0]
+
+    # Framebuffer --------------------------------------------------------------------------
+    def set_overlay(self, mode: str) -> None:
+        if mode not in OVERLAYS:
+            raise KeyError(f"no overlay {mode!r}; overlays are {', '.join(OVERLAYS)}")
+        self.overlay = mode
+
+    def cycle_overlay(self, direction: int = 1) -> None:
+        k = OVERLAYS.index(self.overlay)
+        self.overlay = OVERLAYS[(k + direction) % len(OVERLAYS)]
+
+    def image(self) -> np.ndarray:
+        """(H, W, 3) uint8: the frame built up to the step cursor, under the overlay."""
+        key = (self.cursor, self.overlay)
+        if self._image is None or self._image[0] != key:
+            tl = self.timeline
+            geometry = None
+            if self.cursor < int(tl.bounds[3]):
+                geometry = (
+                    tl.done(self.cursor, "vertices"),
+                    tl.done(self.cursor, "primitives"),
+                    tl.done(self.cursor, "setup"),
+                )
+            self._image = (key, self.painter.paint(self.overlay, geometry))
+        return self._image[1]
+
+    @property
+    def image_pool(self) -> str:
+        """How a shrunk view should pool the image: ``max`` keeps wireframes visible."""
+        return "max" if self.cursor < int(self.timeline.bounds[3]) else "mean"
+
+    def set_pixel(self, x: int, row: int) -> None:
+        self.pixel = (min(max(x, 0), self.data.width - 1), min(max(row, 0), self.data.height - 1))
+
+    def move_pixel(self, dx: int, drow: int) -> None:
+        self.set_pixel(self.pixel[0] + dx, self.pixel[1] + drow)
+
+    def select_pixel(self) -> None:
+        """Follow the pixel under the pixel cursor (its fragments in every table)."""
+        x, row = self.pixel
+        self.select(Selection("pixel", row * self.data.width + x))
+
+    def pixel_history(self) -> list[PixelEvent]:
+        """Every fragment at the pixel cursor (the trace replays if it holds less)."""
+        if self._history is None or self._history[0] != self.pixel:
+            self._history = (self.pixel, self.data.trace.pixel_history(*self.pixel))
+        return self._history[1]
+
+    def pixel_value(self) -> str:
+        """The buffers at the pixel cursor as the step cursor left them, one line."""
+        x, row = self.pixel
+        i = row * self.data.width + x
+        b = self.buildup
+        r, g, bl, a = (int(c) for c in b.color[i])
+        depth = "clear" if b.prim[i] < 0 and b.depth[i] == b.clear_depth else f"{b.depth[i]:.6f}"
+        tri = int(b.prim[i])
+        return (
+            f"rgba {r},{g},{bl},{a}  depth {depth}  tri {tri if tri >= 0 else '—'}  "
+            f"writes {int(b.overdraw[i])}  z-fails {int(b.fails[i])}"
+        )

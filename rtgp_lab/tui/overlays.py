@@ -1,0 +1,208 @@
+"""What the framebuffer view shows: the frame so far under one of the OVERLAYS.
+
+    colour      the colour buffer
+    depth       the depth buffer, near bright, far dark; untouched pixels navy
+    triangle    the id of the last triangle written, one hue per triangle
+    overdraw    colour writes per pixel: 0 black, 1 blue, 2 green, 3 yellow, 4+ red
+    depth fail  depth-test failures in red over the dimmed colour
+    culled      triangles removed by the facing test, magenta over the dimmed colour
+    clipped     pieces of clipped triangles, outlined yellow, their new vertices cyan
+
+Before the first fragment (the geometry segments of the step timeline) the view draws what
+the stages made so far instead: shaded vertices as dots, assembled triangles and set-up
+pieces as outlines coloured by what became of them.
+
+Images: (H, W, 3) uint8, row 0 at the top; internally flat (H·W, 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtgp_lab.tui import wire
+from rtgp_lab.tui.buildup import FrameBuildup
+from rtgp_lab.tui.data import DECISIONS, FrameData
+
+OVERLAYS: tuple[str, ...] = (
+    "colour",
+    "depth",
+    "triangle",
+    "overdraw",
+    "depth fail",
+    "culled",
+    "clipped",
+)
+
+_DECISION_RGB: dict[str, tuple[int, int, int]] = {
+    "raster": (220, 220, 220),
+    "culled": (220, 60, 220),
+    "eye-cull": (220, 60, 220),
+    "rejected": (110, 110, 110),
+    "non-finite": (110, 110, 110),
+    "degenerate": (110, 110, 110),
+    "off-screen": (80, 120, 220),
+    "clipped away": (110, 110, 110),
+}
+_CLIPPED_RGB = (240, 210, 40)
+_PIECE_RGB = {0: (60, 220, 90), 1: (220, 60, 220), 2: (110, 110, 110), 3: (80, 120, 220)}
+_HEAT = np.array(
+    [[0, 0, 0], [40, 70, 200], [40, 190, 80], [230, 210, 40], [230, 50, 40]], dtype=np.uint8
+)
+
+
+def prim_palette(prim: np.ndarray) -> np.ndarray:
+    """(n,) triangle ids -> (n, 3) uint8: a golden-ratio hue per id, black for −1."""
+    h = (prim.astype(np.float64) * 0.6180339887) % 1.0
+    k = (np.array([5.0, 3.0, 1.0]) + h[:, None] * 6.0) % 6.0
+    rgb = 0.95 - 0.95 * 0.6 * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
+    out = (rgb * 255).astype(np.uint8)
+    out[prim < 0] = 0
+    return out
+
+
+class GeometryLayer:
+    """Dots and outlines of the geometry stages, precomputed once per frame."""
+
+    def __init__(self, data: FrameData):
+        w, h = data.width, data.height
+        self.width, self.height = w, h
+        v, p, s = (data.tables[n] for n in ("vertices", "primitives", "setup"))
+        front = v["clip_w"] > 0
+        xy = np.stack([v["window_x"], v["window_y"]], axis=1)
+        self.vertex_pix = np.where(front, wire.point_pixels(xy, w, h), -1)
+        # Triangles: corners in window space where all three are in front of the eye.
+        ids = np.stack([p[f"v{k}"] for k in range(3)], axis=1)
+        corners = xy[ids] if len(ids) else np.zeros((0, 3, 2))
+        drawable = front[ids].all(axis=1) if len(ids) else np.zeros(0, dtype=bool)
+        corners = np.where(drawable[:, None, None], corners, np.nan)
+        self.prim_pix, self.prim_off = wire.outlines(corners, w, h)
+        self.prim_rgb = np.array(
+            [_DECISION_RGB[DECISIONS[d]] for d in p["decision"]], dtype=np.uint8
+        ).reshape(-1, 3)
+        self.prim_rgb[p["status"] == 1] = _CLIPPED_RGB
+        pc = np.stack(
+            [np.stack([s[f"wx{k}"], s[f"wy{k}"]], axis=1) for k in range(3)], axis=1
+        ).astype(np.float64)
+        self.piece_corners = pc
+        self.piece_pix, self.piece_off = wire.outlines(pc, w, h)
+        self.piece_rgb = np.array(
+            [_PIECE_RGB.get(int(c), (110, 110, 110)) for c in s["status"]], dtype=np.uint8
+        ).reshape(-1, 3)
+        self._data = data
+        self._culled: np.ndarray | None = None
+        self._clipped: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def _draw(self, img: np.ndarray, pix: np.ndarray, off: np.ndarray, rgb: np.ndarray, n: int):
+        end = int(off[n])
+        owner = np.repeat(np.arange(n), np.diff(off[: n + 1]))
+        img[pix[:end]] = rgb[owner]
+
+    def image(self, base: np.ndarray, vertices: int, prims: int, pieces: int) -> np.ndarray:
+        """Flat (H·W, 3): ``base`` dimmed with the first vertices, triangles and pieces."""
+        img = (base.astype(np.uint16) * 2 // 5).astype(np.uint8)
+        if prims:
+            self._draw(img, self.prim_pix, self.prim_off, self.prim_rgb, prims)
+        if pieces:
+            self._draw(img, self.piece_pix, self.piece_off, self.piece_rgb, pieces)
+        dots = self.vertex_pix[:vertices]
+        img[dots[dots >= 0]] = (255, 255, 255)
+        return img
+
+    def culled_mask(self) -> np.ndarray:
+        """Flat mask of the pixels covered by triangles the facing tests removed."""
+        if self._culled is None:
+            d = self._data
+            s, p, v = d.tables["setup"], d.tables["primitives"], d.tables["vertices"]
+            culled = self.piece_corners[s["status"] == 1]
+            eye = np.flatnonzero(p["status"] == 4)
+            ids = np.stack([p[f"v{k}"][eye] for k in range(3)], axis=1)
+            xy = np.stack([v["window_x"], v["window_y"]], axis=1)
+            tris = np.concatenate([culled, xy[ids].reshape(-1, 3, 2)]) if len(ids) else culled
+            self._culled = wire.fill_triangles(tris, self.width, self.height)
+        return self._culled
+
+    def clipped_marks(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(outline pixels of pieces of clipped triangles, pixels of the clip-made vertices,
+        flat mask of the fragments of clipped triangles)."""
+        if self._clipped is None:
+            d = self._data
+            s, p, cv = d.tables["setup"], d.tables["primitives"], d.tables["clip_vertices"]
+            clipped = p["status"][s["prim_id"]] == 1 if len(s["prim_id"]) else np.zeros(0, bool)
+            pix, _ = wire.outlines(self.piece_corners[clipped], self.width, self.height)
+            new = (cv["vertex_id"] < 0) & (cv["clip_w"] > 0)
+            w = cv["clip_w"][new].astype(np.float64)
+            ndc = np.stack([cv["clip_x"][new], cv["clip_y"][new]], axis=1) / w[:, None]
+            xy = (ndc + 1.0) * 0.5 * np.array([self.width, self.height])
+            dots = wire.point_pixels(xy, self.width, self.height)
+            f = d.tables["fragments"]
+            fmask = p["status"][f["prim_id"]] == 1 if len(f["prim_id"]) else np.zeros(0, bool)
+            area = np.zeros(self.width * self.height, dtype=bool)
+            area[((self.height - 1 - f["y"][fmask]) * self.width + f["x"][fmask]).astype(int)] = (
+                True
+            )
+            self._clipped = (pix, dots[dots >= 0], area)
+        return self._clipped
+
+
+class OverlayPainter:
+    """Composes the image the framebuffer view shows for a mode and a buildup state."""
+
+    def __init__(self, data: FrameData, buildup: FrameBuildup, geometry: GeometryLayer):
+        self.buildup = buildup
+        self.geometry = geometry
+        d = buildup.depth_after[buildup.written] if buildup.n else np.zeros(0)
+        self.depth_range = (float(d.min()), float(d.max())) if len(d) else (0.0, 1.0)
+        self.clear_rgb = np.array(data.clear_rgba8[:3], dtype=np.uint8)
+        self.palette = prim_palette(np.arange(data.n_rows("primitives")))
+
+    def paint(self, mode: str, geometry: tuple[int, int, int] | None) -> np.ndarray:
+        """(H, W, 3) uint8 for ``mode``; ``geometry`` = (vertices, triangles, pieces) done
+        while no fragment is merged yet (None once fragments are)."""
+        b = self.buildup
+        if geometry is not None:
+            base = np.tile(self.clear_rgb, (b.width * b.height, 1))
+            img = self.geometry.image(base, *geometry)
+        else:
+            img = self._fragment_mode(mode)
+        if mode == "culled":
+            img = _tint(img, self.geometry.culled_mask(), (230, 60, 230))
+        elif mode == "clipped":
+            outline, dots, area = self.geometry.clipped_marks()
+            img = _tint(img, area, (240, 210, 40), 0.3)
+            img[outline] = (240, 210, 40)
+            img[dots] = (60, 230, 240)
+        return img.reshape(b.height, b.width, 3)
+
+    def _fragment_mode(self, mode: str) -> np.ndarray:
+        b = self.buildup
+        color = b.color[:, :3]
+        if mode == "depth":
+            lo, hi = self.depth_range
+            t = np.clip((b.depth - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
+            grey = (255 - 200 * t).astype(np.uint8)
+            img = np.repeat(grey[:, None], 3, axis=1)
+            img[b.depth >= b.clear_depth] = (10, 10, 50)
+            return img
+        if mode == "triangle":
+            img = self.palette[np.maximum(b.prim, 0)] if len(self.palette) else color * 0
+            img[b.prim < 0] = 0
+            return img
+        if mode == "overdraw":
+            return _HEAT[np.minimum(b.overdraw, len(_HEAT) - 1)]
+        if mode == "depth fail":
+            img = (color.astype(np.uint16) * 3 // 10).astype(np.uint8)
+            f = b.fails > 0
+            level = np.minimum(b.fails[f], 3).astype(np.uint16)
+            img[f] = np.stack([150 + 35 * level, 30 + 0 * level, 30 + 0 * level], axis=1).astype(
+                np.uint8
+            )
+            return img
+        if mode in ("culled", "clipped"):
+            return (color.astype(np.uint16) * 2 // 5).astype(np.uint8)
+        return color.copy()
+
+
+def _tint(img: np.ndarray, mask: np.ndarray, rgb: tuple[int, int, int], a: float = 0.6):
+    out = img.copy()
+    out[mask] = (img[mask] * (1 - a) + np.array(rgb) * a).astype(np.uint8)
+    return out

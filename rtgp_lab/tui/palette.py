@@ -1,0 +1,57 @@
+"""The debugger's entries in Textual's command palette (ctrl+p): every stage, overlay and
+step unit by name, stepping to the start or end, following, 3D snapshots and help."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+from textual.app import SystemCommand
+
+from rtgp_lab.tui.overlays import OVERLAYS
+from rtgp_lab.tui.stages import STAGES
+from rtgp_lab.tui.timeline import UNITS
+
+if TYPE_CHECKING:
+    from rtgp_lab.tui.app import DebuggerApp
+
+
+def debugger_commands(app: DebuggerApp) -> Iterator[SystemCommand]:
+    """The commands, each calling one of ``app``'s actions."""
+    for s in STAGES:
+        yield SystemCommand(
+            f"Stage: {s.title}",
+            f"show the {s.title} table ({s.group})",
+            lambda key=s.key: app.action_show_stage(key),
+        )
+    for mode in OVERLAYS:
+        yield SystemCommand(
+            f"Overlay: {mode}",
+            f"framebuffer view shows {mode}",
+            lambda mode=mode: app.action_set_overlay(mode),
+        )
+    for unit in UNITS:
+        yield SystemCommand(
+            f"Step unit: {unit}",
+            f"n / N step one {unit}",
+            lambda unit=unit: app.action_set_unit(unit),
+        )
+    yield SystemCommand("Step to the start", "nothing done yet", lambda: app.action_goto(0))
+    yield SystemCommand("Step to the end", "the finished frame", lambda: app.action_goto(1))
+    yield SystemCommand(
+        "Follow products", "next stage with related rows (f)", lambda: app.action_follow(1)
+    )
+    yield SystemCommand(
+        "Follow sources", "previous stage with related rows (b)", lambda: app.action_follow(-1)
+    )
+    yield SystemCommand(
+        "3D snapshot: world space",
+        "meshes, frustum and selection (s)",
+        lambda: app.action_snapshot("world"),
+    )
+    yield SystemCommand(
+        "3D snapshot: NDC",
+        "canonical view volume and clipping (S)",
+        lambda: app.action_snapshot("ndc"),
+    )
+    yield SystemCommand("Help: key bindings", "every key (?)", app.action_help)

@@ -1,0 +1,1 @@
+"""The debugger's extra screens: help and 3D snapshots."""

@@ -1,0 +1,145 @@
+"""The pipeline's stages as the notes name them, and the trace table each one shows.
+
+    Application
+    Geometry processing: vertex shading, projection, clipping, screen mapping
+    Rasterization: triangle setup, triangle traversal
+    Pixel processing: fragment shading, merging
+
+Each stage has a view (a table of trace rows, see ``views.py``) and a few counters. The step
+cursor walks the four *segments* of our batched pipeline in order (every vertex, then every
+triangle, then every rasterized piece, then every fragment); each stage belongs to one segment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One stage of the navigator.
+
+    Attributes:
+        key: identifier used by views, commands and tests.
+        title: the notes' name.
+        group: the functional stage it belongs to.
+        view: the name of its table view (views.VIEWS).
+        segment: the step segment whose work it shows (SEGMENTS), or None (application).
+        counters: (label, counter name) pairs shown beside the stage.
+    """
+
+    key: str
+    title: str
+    group: str
+    view: str
+    segment: str | None
+    counters: tuple[tuple[str, str], ...]
+
+
+GROUPS: tuple[str, ...] = (
+    "Application",
+    "Geometry processing",
+    "Rasterization",
+    "Pixel processing",
+)
+
+#: The step segments in pipeline order and the table whose rows are their units of work.
+SEGMENTS: tuple[str, ...] = ("vertices", "primitives", "setup", "fragments")
+
+STAGES: tuple[Stage, ...] = (
+    Stage("application", "draw calls", "Application", "draws", None, (("draws", "draws"),)),
+    Stage(
+        "vertex",
+        "vertex shading",
+        "Geometry processing",
+        "vertices",
+        "vertices",
+        (("shaded", "vertices_shaded"),),
+    ),
+    Stage(
+        "projection",
+        "projection",
+        "Geometry processing",
+        "primitives",
+        "primitives",
+        (("tris", "triangles"), ("rejected", "triangles_rejected")),
+    ),
+    Stage(
+        "clipping",
+        "clipping",
+        "Geometry processing",
+        "clip_vertices",
+        "primitives",
+        (("clipped", "triangles_clipped"), ("new v", "clip_vertices_created")),
+    ),
+    Stage(
+        "screen",
+        "screen mapping",
+        "Geometry processing",
+        "screen",
+        "vertices",
+        (("pieces", "pieces"),),
+    ),
+    Stage(
+        "setup",
+        "triangle setup",
+        "Rasterization",
+        "setup",
+        "setup",
+        (("raster", "triangles_rasterized"), ("culled", "triangles_culled")),
+    ),
+    Stage(
+        "traversal",
+        "triangle traversal",
+        "Rasterization",
+        "traversal",
+        "fragments",
+        (("frags", "fragments"),),
+    ),
+    Stage(
+        "shading",
+        "fragment shading",
+        "Pixel processing",
+        "shading",
+        "fragments",
+        (("shaded", "fragments"),),
+    ),
+    Stage(
+        "merge",
+        "merging",
+        "Pixel processing",
+        "merge",
+        "fragments",
+        (("written", "fragments_written"), ("z fail", "depth_fail")),
+    ),
+)
+
+STAGE_KEYS: tuple[str, ...] = tuple(s.key for s in STAGES)
+
+#: The stage the view switches to when the step cursor enters a segment.
+SEGMENT_STAGE: dict[str, str] = {
+    "vertices": "vertex",
+    "primitives": "projection",
+    "setup": "setup",
+    "fragments": "traversal",
+}
+
+
+def stage(key: str) -> Stage:
+    """The stage named ``key`` (KeyError naming the known keys otherwise)."""
+    for s in STAGES:
+        if s.key == key:
+            return s
+    raise KeyError(f"no stage {key!r}; stages are {', '.join(STAGE_KEYS)}")
+
+
+def compact(n: float) -> str:
+    """A counter in at most five characters: 654, 1284, 17.2k, 1.3M."""
+    if n != int(n):
+        return f"{n:.2f}"
+    n = int(n)
+    if abs(n) < 10_000:
+        return str(n)
+    if abs(n) < 1_000_000:
+        return f"{n / 1000:.1f}k" if abs(n) < 100_000 else f"{n // 1000}k"
+    return f"{n / 1e6:.1f}M"

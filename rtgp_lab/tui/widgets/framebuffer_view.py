@@ -1,0 +1,141 @@
+"""FramebufferView: the frame in half-block cells with a pixel cursor, zoom and pan.
+
+It draws the (H, W, 3) picture it is given (the model composes it for the overlay and step
+cursor) through a half-block Viewport. Zoom is 2^k times the fitted size; when zoomed in,
+the view pans to keep the pixel cursor on screen. Arrow keys (shift: 10 pixels) and clicks
+post ``PixelMoved`` / ``PixelPicked``; ``enter`` picks the pixel under the cursor.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+from textual.binding import Binding, BindingType
+from textual.events import Click
+from textual.message import Message
+from textual.strip import Strip
+from textual.widget import Widget
+
+from rtgp_lab.tui.halfblock import HalfBlockPainter, Viewport
+from rtgp_lab.tui.widgets.lines import refresh_changed
+
+MAX_ZOOM = 6
+
+
+class FramebufferView(Widget, can_focus=True):
+    """Half-block picture of the framebuffer; view state (zoom, pan) lives here."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("up,k", "move(0, -1)", "pixel up", show=False),
+        Binding("down,j", "move(0, 1)", "pixel down", show=False),
+        Binding("left,h", "move(-1, 0)", "pixel left", show=False),
+        Binding("right,l", "move(1, 0)", "pixel right", show=False),
+        Binding("shift+up", "move(0, -10)", "10 up", show=False),
+        Binding("shift+down", "move(0, 10)", "10 down", show=False),
+        Binding("shift+left", "move(-10, 0)", "10 left", show=False),
+        Binding("shift+right", "move(10, 0)", "10 right", show=False),
+        Binding("plus,equals_sign", "zoom(1)", "zoom in"),
+        Binding("minus", "zoom(-1)", "zoom out"),
+        Binding("0", "zoom(0)", "fit", show=False),
+        Binding("enter", "pick", "select pixel"),
+    ]
+
+    class PixelMoved(Message):
+        def __init__(self, dx: int, dy: int) -> None:
+            super().__init__()
+            self.dx, self.dy = dx, dy
+
+    class PixelPicked(Message):
+        """Select image pixel (x, row)."""
+
+        def __init__(self, x: int, row: int) -> None:
+            super().__init__()
+            self.x, self.row = x, row
+
+    def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
+        self.image: np.ndarray | None = None
+        self.cursor = (0, 0)
+        self.zoom = 0
+        self.viewport: Viewport | None = None
+        self._painter = HalfBlockPainter()
+        self._strips: list[Strip] = []
+        self._built: tuple[int, int] | None = None
+        self._centre: tuple[float, float] | None = None
+        self.pool = "mean"
+
+    def show(self, image: np.ndarray | None, cursor: tuple[int, int], pool: str = "mean") -> None:
+        """Draw ``image`` (H, W, 3) with the pixel cursor; ``pool``: how zooming out shrinks
+        it (``mean``, or ``max`` to keep the dots and lines of the geometry stages)."""
+        if image is self.image and cursor == self.cursor and pool == self.pool:
+            return
+        self.image = image
+        self.cursor = cursor
+        self.pool = pool
+        self._redraw()
+
+    def _ensure(self) -> None:
+        size = (self.size.width, self.size.height)
+        if self._built != size:
+            self._build()
+            self._built = size
+
+    def _redraw(self) -> None:
+        size = (self.size.width, self.size.height)
+        if self._built == size:
+            # Same size: rebuild now and repaint only the lines that changed.
+            old = self._strips
+            self._build()
+            refresh_changed(self, old, self._strips)
+        else:
+            self._built = None
+            self.refresh()
+
+    def _build(self) -> None:
+        cols, rows = self.size.width, self.size.height
+        if self.image is None or cols <= 0 or rows <= 0:
+            self._strips = []
+            return
+        h, w = self.image.shape[:2]
+        vp = self.viewport
+        if vp is None or (vp.cols, vp.rows) != (cols, rows) or not vp.contains(*self.cursor):
+            self._centre = (self.cursor[0] + 0.5, self.cursor[1] + 0.5)
+        vp = Viewport.fit(cols, rows, w, h, self.zoom, self._centre)
+        self.viewport = vp
+        self._strips = self._painter.strips(vp.sample(self.image, self.cursor, self.pool))
+
+    def action_move(self, dx: int, dy: int) -> None:
+        self.post_message(self.PixelMoved(dx, dy))
+
+    def action_zoom(self, direction: int) -> None:
+        self.zoom = 0 if direction == 0 else min(max(self.zoom + direction, 0), MAX_ZOOM)
+        self._centre = (self.cursor[0] + 0.5, self.cursor[1] + 0.5)
+        self.viewport = None
+        self._redraw()
+
+    def action_pick(self) -> None:
+        self.post_message(self.PixelPicked(*self.cursor))
+
+    def on_click(self, event: Click) -> None:
+        if self.viewport is None or self.image is None:
+            return
+        h, w = self.image.shape[:2]
+        # A cell is two pixels high: the click lands on its upper pixel.
+        x, row = self.viewport.image_pixel(event.x, 2 * event.y)
+        if 0 <= x < w and 0 <= row < h:
+            self.post_message(self.PixelPicked(x, row))
+
+    def render_line(self, y: int) -> Strip:
+        self._ensure()
+        if y < len(self._strips):
+            return self._strips[y]
+        return Strip.blank(self.size.width, self.rich_style)
+
+    def zoom_label(self) -> str:
+        """The scale the next draw uses: ``×2`` or ``1:4`` (terminal pixels per pixel)."""
+        if self.image is None or self.size.width <= 0:
+            return ""
+        h, w = self.image.shape[:2]
+        s = Viewport.fit(self.size.width, self.size.height, w, h, self.zoom).scale
+        return f"×{s:.2g}" if s >= 1 else f"1:{1 / s:.2g}"

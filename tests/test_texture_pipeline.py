@@ -1,0 +1,135 @@
+"""Texturing in the pipeline: scene tables, round trip, trace table and OpenGL conformance."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+from rtgp_lab.geometry.camera import look_at, perspective
+from rtgp_lab.pipeline.frame import render
+from rtgp_lab.reference.gl import GLUnavailable
+from rtgp_lab.reference.gl_texture import GLSamples, render_textured_gl
+from rtgp_lab.scene.errors import SceneError
+from rtgp_lab.scene.model import Camera, Material, MaterialTexture, Mesh, Scene
+from rtgp_lab.texture import Sampler, Texture, write_image
+from rtgp_lab.trace.schema import TABLES
+from rtgp_lab.trace.trace import Trace
+
+W, H = 96, 72
+
+
+def coloured_levels(n: int = 64) -> Texture:
+    rng = np.random.default_rng(11)
+    count = n.bit_length()
+    colours = rng.integers(0, 256, (count, 4)).astype(np.uint8)
+    colours[:, 3] = 255
+    return Texture.from_levels(
+        [np.broadcast_to(colours[k], (n >> k, n >> k, 4)).copy() for k in range(count)]
+    )
+
+
+def checker(n: int = 64) -> Texture:
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    on = ((i // 4 + j // 4) % 2 == 0)[..., None]
+    img = np.where(on, np.array([230, 200, 40, 255]), np.array([20, 40, 180, 255]))
+    return Texture.from_array(img.astype(np.uint8))
+
+
+def ground(texture: Texture, sampler: Sampler) -> Scene:
+    """A grazing ground plane, uvs repeating 8 × 12 times."""
+    pos = np.array([[-20, 0, -60], [20, 0, -60], [20, 0, 2], [-20, 0, 2]], dtype=float)
+    uvs = np.array([[0, 0], [8, 0], [8, 12], [0, 12]], dtype=float)
+    mat = Material(shading="unlit", texture=MaterialTexture(texture, sampler))
+    mesh = Mesh("ground", pos, np.array([[0, 2, 1], [0, 3, 2]]), uvs=uvs, material=mat)
+    view = look_at(np.array([0, 2.0, 4]), np.array([0, 0, -10.0]), np.array([0, 1.0, 0]))
+    return Scene("ground", Camera(view, perspective(np.radians(60), W / H, 0.1, 100)), (mesh,))
+
+
+def gl(scene: Scene) -> GLSamples:
+    try:
+        return render_textured_gl(scene, W, H)
+    except GLUnavailable as exc:
+        pytest.fail(f"the OpenGL reference is unavailable (EGL / llvmpipe): {exc}")
+
+
+@pytest.mark.parametrize("name", ["levels", "checker"])
+def test_grazing_plane_matches_llvmpipe(name: str) -> None:
+    """Coloured mip levels (and a checker), trilinear, lod = llvmpipe: ≥ 99 % within 2/255."""
+    tex = coloured_levels() if name == "levels" else checker()
+    scene = ground(tex, Sampler(min_filter="linear_mipmap_linear", lod="llvmpipe"))
+    frame = render(scene, W, H)
+    ref = gl(scene)
+    covered = ref.uv[..., 0] != -1
+    assert ((frame.prim_id >= 0) == covered).all()
+    diff = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=-1)
+    assert (diff[covered] <= 2).mean() >= 0.99
+
+
+def test_texture_samples_table_and_replay(tmp_path: pathlib.Path) -> None:
+    """The trace holds one texture_samples row per textured fragment, schema columns, and
+    a saved trace reloads and replays to the same table."""
+    scene = ground(coloured_levels(), Sampler(min_filter="linear_mipmap_linear"))
+    frame = render(scene, W, H, trace="fragments")
+    table = frame.trace.table("texture_samples")
+    assert set(table) == set(TABLES["texture_samples"])
+    assert len(table["frag_id"]) == frame.counters["fragments"]
+    assert (table["lam"] > 0).any() and (table["weight"] >= 0).all()
+    path = tmp_path / "t.rtgp"
+    frame.trace.save(path)
+    loaded = Trace.load(path)
+    again = render(loaded.scene(), W, H, trace="fragments").trace.table("texture_samples")
+    for k, v in table.items():
+        np.testing.assert_array_equal(again[k], v)
+
+
+def test_scene_dict_round_trip_embedded_and_files(tmp_path: pathlib.Path) -> None:
+    """to_dict → from_dict → to_dict is exact: embedded texels, image files with sha256."""
+    scene = ground(checker(), Sampler(wrap_s="mirrored_repeat", lod_bias=0.25))
+    d = scene.to_dict()
+    assert Scene.from_dict(json.loads(json.dumps(d))).to_dict() == d
+    image = tmp_path / "checker.png"
+    write_image(image, checker().levels[0])
+    mesh = d["meshes"][0] if "meshes" in d else d["mesh"][0]
+    mesh["material"]["texture"] = {"image": str(image), "min_filter": "nearest"}
+    from_file = Scene.from_dict(d)
+    mt = from_file.meshes[0].material.texture
+    assert mt is not None and mt.texture.n_levels == 7 and mt.sampler.min_filter == "nearest"
+    assert (mt.texture.levels[0] == checker().levels[0]).all()
+    d2 = from_file.to_dict()
+    assert Scene.from_dict(d2).to_dict() == d2
+    # The recorded digest refuses a changed file.
+    write_image(image, checker(32).levels[0])
+    with pytest.raises(SceneError, match="sha256"):
+        Scene.from_dict(d2)
+
+
+def test_toml_levels_and_errors(tmp_path: pathlib.Path) -> None:
+    from rtgp_lab.scene.loader import load_scene
+
+    tex = coloured_levels(8)
+    names = []
+    for k, lv in enumerate(tex.levels):
+        write_image(tmp_path / f"l{k}.png", lv)
+        names.append(f'"l{k}.png"')
+    quad = """
+[[mesh]]
+positions = [[-1,-1,0],[1,-1,0],[1,1,0]]
+indices = [[0,1,2]]
+uvs = [[0,0],[1,0],[1,1]]
+[mesh.material.texture]
+"""
+    good = tmp_path / "good.toml"
+    good.write_text(quad + f"levels = [{', '.join(names)}]\nwrap = 'clamp_to_edge'\n")
+    scene = load_scene(good)
+    mt = scene.meshes[0].material.texture
+    assert mt is not None and mt.texture.n_levels == 4 and mt.sampler.wrap_t == "clamp_to_edge"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(quad + 'levels = ["l0.png", "l2.png"]\n')
+    with pytest.raises(SceneError, match="levels"):
+        load_scene(bad)
+    bad.write_text(quad + 'image = "l0.png"\nmin_filter = "trilinear"\n')
+    with pytest.raises(SceneError, match="min_filter"):
+        load_scene(bad)

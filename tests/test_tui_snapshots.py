@@ -1,0 +1,110 @@
+"""Golden pictures of the debugger's main screens at 80x24 and 160x48.
+
+Each screen is exported as plain text (``.txt``, the characters) and as styled text
+(``.ansi``, characters with their colours: ``cat`` it in a terminal to see the screen),
+through the same compositor render that ``App.export_screenshot`` uses, and compared with the
+files in tests/snapshots/.
+
+    RTGP_GOLDENS=update pytest tests/test_tui_snapshots.py   rewrite the goldens
+    RTGP_GOLDENS=actual pytest tests/test_tui_snapshots.py   write *.actual.* beside them
+
+With ``actual``, an SVG screenshot (``.actual.svg``, open it in a browser) is written too.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import os
+from pathlib import Path
+
+import pytest
+from rich.console import Console
+
+import rtgp_lab
+from rtgp_lab.tui.app import DebuggerApp
+from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.model import DebuggerModel
+
+GOLDENS = Path(__file__).parent / "snapshots"
+MODE = os.environ.get("RTGP_GOLDENS", "")
+
+#: name -> (keys pressed after the frame is shown, terminal sizes)
+SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...]]] = {
+    "start": ((), ((80, 24), (160, 48))),
+    "fragment": (("n", *("right_square_bracket",) * 3, "n", "n"), ((80, 24), (160, 48))),
+    "setup": (("6", "down", "down", "right", "right"), ((80, 24), (160, 48))),
+    "pixel": (("tab", *("shift+right",) * 4, "enter", "o", "o"), ((160, 48),)),
+    "help": (("question_mark",), ((80, 24),)),
+}
+CASES = [(name, size) for name, (_, sizes) in SCREENS.items() for size in sizes]
+
+
+@pytest.fixture(scope="module")
+def data():
+    scene = rtgp_lab.load_scene("default")
+    return FrameData.from_trace(
+        rtgp_lab.render(scene, 160, 120, trace="fragments").trace, "default"
+    )
+
+
+def _export(app: DebuggerApp) -> tuple[str, str]:
+    """(plain text, styled ANSI text) of the current screen."""
+    w, h = app.size
+    console = Console(
+        width=w,
+        height=h,
+        file=io.StringIO(),
+        force_terminal=True,
+        color_system="truecolor",
+        record=True,
+        legacy_windows=False,
+        safe_box=False,
+    )
+    console.print(
+        app.screen._compositor.render_update(full=True, screen_stack=app._background_screens)
+    )
+    styled = console.export_text(styles=True, clear=False)
+    return console.export_text(styles=False), styled
+
+
+def _capture(data: FrameData, keys: tuple[str, ...], size: tuple[int, int]):
+    app = DebuggerApp(model=DebuggerModel(data))
+    out: dict[str, str] = {}
+
+    async def run() -> None:
+        async with app.run_test(size=size) as pilot:
+            await pilot.pause()
+            for key in keys:
+                await pilot.press(key)
+            await pilot.pause()
+            out["txt"], out["ansi"] = _export(app)
+            out["svg"] = app.export_screenshot(title="rtgp")
+
+    asyncio.run(run())
+    return out
+
+
+@pytest.mark.parametrize(("name", "size"), CASES, ids=[f"{n}-{w}x{h}" for n, (w, h) in CASES])
+def test_screen_matches_golden(data, name, size):
+    keys = SCREENS[name][0]
+    shot = _capture(data, keys, size)
+    stem = GOLDENS / f"tui_{name}_{size[0]}x{size[1]}"
+    if MODE == "update":
+        GOLDENS.mkdir(exist_ok=True)
+        for ext, text in shot.items():
+            if ext == "svg":
+                continue
+            stem.with_suffix(f".{ext}").write_text(text, encoding="utf-8")
+        pytest.skip("goldens rewritten")
+    if MODE == "actual":
+        for ext, text in shot.items():
+            stem.with_suffix(f".actual.{ext}").write_text(text, encoding="utf-8")
+    for ext in ("txt", "ansi"):
+        golden = stem.with_suffix(f".{ext}")
+        assert golden.exists(), f"{golden.name} missing: run with RTGP_GOLDENS=update"
+        expected = golden.read_text(encoding="utf-8")
+        assert shot[ext] == expected, (
+            f"{name} at {size[0]}x{size[1]} differs from {golden.name} "
+            f"(RTGP_GOLDENS=actual writes the new screen beside it)"
+        )
