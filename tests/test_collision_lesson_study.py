@@ -6,31 +6,17 @@ study's time exponents are printed, the assertions are on the exponents of the t
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
-import sys
-from types import ModuleType
 from typing import Any
 
 import pytest
 
+from lessons import load_lesson as _load
 from rtgp_lab.cli import main as rtgp
 from rtgp_lab.study.broad_phase import THEORY, BroadPhaseStudySettings
 from rtgp_lab.study.broad_phase import run as run_study
 from rtgp_lab.study.registry import STUDIES
-
-LESSONS = pathlib.Path(__file__).resolve().parents[1] / "lessons"
-
-
-def _load(filename: str) -> ModuleType:
-    name = "lesson_" + filename.removesuffix(".py")
-    spec = importlib.util.spec_from_file_location(name, LESSONS / filename)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")

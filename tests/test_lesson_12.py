@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
-import sys
 
 import pytest
 
-LESSONS = pathlib.Path(__file__).resolve().parents[1] / "lessons"
+from lessons import load_lesson
 
 
 @pytest.fixture(scope="module")
 def lesson12(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, float], pathlib.Path]:
-    spec = importlib.util.spec_from_file_location("lesson_12_texturing",
-                                                  LESSONS / "12_texturing.py")  # fmt: skip
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["lesson_12_texturing"] = module
-    spec.loader.exec_module(module)
+    module = load_lesson("12_texturing.py")
     out = tmp_path_factory.mktemp("lesson_12")
     return module.run(out), out
 

@@ -5,28 +5,15 @@ The lesson files start with digits, so they are imported by path.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
-import sys
-from types import ModuleType
 
 import numpy as np
 import pytest
 
-LESSONS = pathlib.Path(__file__).resolve().parents[1] / "lessons"
+from lessons import load_lesson
+
 D24_MAX = 2**24 - 1
-
-
-def load_lesson(filename: str) -> ModuleType:
-    """Import lessons/<filename> as a module (registered, so its dataclasses resolve)."""
-    name = "lesson_" + filename.removesuffix(".py")
-    spec = importlib.util.spec_from_file_location(name, LESSONS / filename)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,6 @@ the tests only look at what ``run`` returns and at the files it writes.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
 from fractions import Fraction
@@ -19,23 +18,13 @@ import numpy as np
 import pytest
 
 import rtgp_lab
+from lessons import load_lesson
 from rtgp_lab.geometry import look_at, perspective
 from rtgp_lab.scene.meshes import icosphere
-
-LESSONS = pathlib.Path(__file__).resolve().parent.parent / "lessons"
 
 #: Pixel centres closer than this (px) to an edge are "ambiguous" for the float64 brute force:
 #: snapping to 1/256 px moves an edge by at most √2/512 ≈ 0.003 px.
 EDGE_MARGIN = 0.003
-
-
-def load_lesson(stem: str) -> ModuleType:
-    """Import lessons/<stem>.py under a private module name."""
-    spec = importlib.util.spec_from_file_location(f"lesson_{stem}", LESSONS / f"{stem}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def run_lesson(stem: str, out: pathlib.Path) -> tuple[ModuleType, dict[str, float]]:

@@ -3,33 +3,19 @@ predicts (the lesson files start with digits, so they are imported by path)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
-import sys
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 import pytest
 
+from lessons import load_lesson
 from rtgp_lab.cli import main as rtgp_main
 from rtgp_lab.study.ray_sphere import RaySphereSettings
 from rtgp_lab.study.ray_sphere import run as run_ray_sphere
 from rtgp_lab.study.ray_triangle import PRECISIONS, TARGETS, TESTS, RayTriangleSettings
 from rtgp_lab.study.ray_triangle import run as run_ray_triangle
-
-LESSONS = pathlib.Path(__file__).resolve().parents[1] / "lessons"
-
-
-def load_lesson(filename: str) -> ModuleType:
-    name = "lesson_" + filename.removesuffix(".py")
-    spec = importlib.util.spec_from_file_location(name, LESSONS / filename)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
