@@ -134,3 +134,47 @@ class GLRaw:
         self.glReadPixels(0, 0, width, height, fmt, gl_type, out.ctypes.data)
         self.check("glReadPixels")
         return out
+
+
+class RenderbufferFBO:
+    """A framebuffer object whose attachments are renderbuffers: create, check, release.
+
+    Args:
+        gl: the raw entry points (the context must be current).
+        width, height: size of every attachment.
+        attachments: (internal format, attachment point) pairs, colour ones first; every
+            colour attachment is a draw buffer, in order.
+        what: named in the error when the framebuffer is incomplete.
+    """
+
+    def __init__(
+        self, gl: GLRaw, width: int, height: int, attachments: list[tuple[int, int]], what: str
+    ) -> None:
+        self.gl, self.width, self.height = gl, width, height
+        self.renderbuffers: list[int] = []
+        self.name = gl.gen("Framebuffers")
+        gl.glBindFramebuffer(FRAMEBUFFER, self.name)
+        for internal_format, attachment in attachments:
+            rb = gl.gen("Renderbuffers")
+            self.renderbuffers.append(rb)
+            gl.glBindRenderbuffer(RENDERBUFFER, rb)
+            gl.glRenderbufferStorage(RENDERBUFFER, internal_format, width, height)
+            gl.glFramebufferRenderbuffer(FRAMEBUFFER, attachment, RENDERBUFFER, rb)
+        colour = [a for _, a in attachments if COLOR_ATTACHMENT0 <= a < COLOR_ATTACHMENT0 + 32]
+        draw_buffers = np.asarray(colour, dtype=np.uint32)
+        gl.glDrawBuffers(len(colour), draw_buffers.ctypes.data)
+        status = gl.glCheckFramebufferStatus(FRAMEBUFFER)
+        gl.check(f"{what} framebuffer setup")
+        if status != FRAMEBUFFER_COMPLETE:
+            self.release()
+            raise RuntimeError(f"{what}: framebuffer incomplete (status 0x{status:04X})")
+
+    def release(self) -> None:
+        """Delete the renderbuffers and the framebuffer (the default one is bound again)."""
+        for rb in self.renderbuffers:
+            self.gl.delete("Renderbuffers", rb)
+        self.renderbuffers = []
+        if self.name:
+            self.gl.glBindFramebuffer(FRAMEBUFFER, 0)
+            self.gl.delete("Framebuffers", self.name)
+            self.name = 0

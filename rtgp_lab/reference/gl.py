@@ -344,32 +344,15 @@ def render_gl(scene: Scene, width: int, height: int, *, fragments: bool = False)
         fbo.release()
 
 
-class _Framebuffer:
+class _Framebuffer(glr.RenderbufferFBO):
     """A framebuffer object: RGBA8 + D24S8, and ``n_float`` RGBA32F colour attachments."""
 
     def __init__(self, gl: glr.GLRaw, width: int, height: int, n_float: int) -> None:
-        self.gl, self.width, self.height, self.n_float = gl, width, height, n_float
-        self.renderbuffers: list[int] = []
-        self.name = gl.gen("Framebuffers")
-        gl.glBindFramebuffer(glr.FRAMEBUFFER, self.name)
+        self.n_float = n_float
         formats = [glr.RGBA8] + [glr.RGBA32F] * n_float
-        for i, internal_format in enumerate(formats):
-            self._attach(internal_format, glr.COLOR_ATTACHMENT0 + i)
-        self._attach(glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT)
-        draw_buffers = np.arange(len(formats), dtype=np.uint32) + np.uint32(glr.COLOR_ATTACHMENT0)
-        gl.glDrawBuffers(len(formats), draw_buffers.ctypes.data)
-        status = gl.glCheckFramebufferStatus(glr.FRAMEBUFFER)
-        gl.check("framebuffer setup")
-        if status != glr.FRAMEBUFFER_COMPLETE:
-            self.release()
-            raise RuntimeError(f"render_gl: framebuffer incomplete (status 0x{status:04X})")
-
-    def _attach(self, internal_format: int, attachment: int) -> None:
-        rb = self.gl.gen("Renderbuffers")
-        self.renderbuffers.append(rb)
-        self.gl.glBindRenderbuffer(glr.RENDERBUFFER, rb)
-        self.gl.glRenderbufferStorage(glr.RENDERBUFFER, internal_format, self.width, self.height)
-        self.gl.glFramebufferRenderbuffer(glr.FRAMEBUFFER, attachment, glr.RENDERBUFFER, rb)
+        attachments = [(f, glr.COLOR_ATTACHMENT0 + i) for i, f in enumerate(formats)]
+        attachments.append((glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT))
+        super().__init__(gl, width, height, attachments, "render_gl")
 
     def bind_and_clear(self, scene: Scene) -> None:
         """Bind and clear every attachment with the scene's clear values."""
@@ -464,15 +447,6 @@ class _Framebuffer:
             renderer=renderer,
             **extra,
         )
-
-    def release(self) -> None:
-        for rb in self.renderbuffers:
-            self.gl.delete("Renderbuffers", rb)
-        self.renderbuffers = []
-        if self.name:
-            self.gl.glBindFramebuffer(glr.FRAMEBUFFER, 0)
-            self.gl.delete("Framebuffers", self.name)
-            self.name = 0
 
 
 def _floats(values: tuple[float, ...]) -> Any:

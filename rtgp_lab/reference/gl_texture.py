@@ -235,23 +235,16 @@ def _delete_texture(gl: _TexGL, name: int) -> None:
     gl.fn.glDeleteTextures(1, ctypes.byref(value))
 
 
-class _Target:
+class _Target(glr.RenderbufferFBO):
     """RGBA8 + two RGBA32F colour attachments (cleared to 0 / −1), optional D24S8."""
 
     def __init__(self, raw: glr.GLRaw, width: int, height: int, depth: bool) -> None:
-        self.raw, self.width, self.height = raw, width, height
-        self.renderbuffers: list[int] = []
-        self.name = raw.gen("Framebuffers")
-        raw.glBindFramebuffer(glr.FRAMEBUFFER, self.name)
-        for i, fmt in enumerate((glr.RGBA8, glr.RGBA32F, glr.RGBA32F)):
-            self._attach(fmt, glr.COLOR_ATTACHMENT0 + i)
+        self.raw = raw
+        formats = (glr.RGBA8, glr.RGBA32F, glr.RGBA32F)
+        attachments = [(f, glr.COLOR_ATTACHMENT0 + i) for i, f in enumerate(formats)]
         if depth:
-            self._attach(glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT)
-        bufs = np.arange(3, dtype=np.uint32) + np.uint32(glr.COLOR_ATTACHMENT0)
-        raw.glDrawBuffers(3, bufs.ctypes.data)
-        if raw.glCheckFramebufferStatus(glr.FRAMEBUFFER) != glr.FRAMEBUFFER_COMPLETE:
-            self.release()
-            raise RuntimeError("gl_texture: framebuffer incomplete")
+            attachments.append((glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT))
+        super().__init__(raw, width, height, attachments, "gl_texture")
         raw.glViewport(0, 0, width, height)
         raw.glDepthRange(0.0, 1.0)
         for cap in (glr.SCISSOR_TEST, glr.CULL_FACE, glr.STENCIL_TEST, glr.MULTISAMPLE,
@@ -271,13 +264,6 @@ class _Target:
         else:
             raw.glDisable(glr.DEPTH_TEST)
         raw.check("gl_texture target")
-
-    def _attach(self, internal_format: int, attachment: int) -> None:
-        rb = self.raw.gen("Renderbuffers")
-        self.renderbuffers.append(rb)
-        self.raw.glBindRenderbuffer(glr.RENDERBUFFER, rb)
-        self.raw.glRenderbufferStorage(glr.RENDERBUFFER, internal_format, self.width, self.height)
-        self.raw.glFramebufferRenderbuffer(glr.FRAMEBUFFER, attachment, glr.RENDERBUFFER, rb)
 
     def read(self, renderer: str) -> GLSamples:
         raw, w, h = self.raw, self.width, self.height
@@ -299,15 +285,6 @@ class _Target:
             query_lod=np.ascontiguousarray(uv_lod[..., 2:]),
             renderer=renderer,
         )
-
-    def release(self) -> None:
-        for rb in self.renderbuffers:
-            self.raw.delete("Renderbuffers", rb)
-        self.renderbuffers = []
-        if self.name:
-            self.raw.glBindFramebuffer(glr.FRAMEBUFFER, 0)
-            self.raw.delete("Framebuffers", self.name)
-            self.name = 0
 
 
 def _set(program: moderngl.Program, name: str, value: np.ndarray | np.generic) -> None:

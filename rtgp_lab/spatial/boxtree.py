@@ -103,6 +103,14 @@ def prim_ray_test(
     return t, np.full((len(t), 3), np.nan)
 
 
+def no_ray_hits(n_rays: int) -> RayHits:
+    """RayHits of ``n_rays`` rays against an empty structure (nothing visited or tested)."""
+    empty = np.zeros(0, dtype=np.int64)
+    return collect_ray_hits(
+        n_rays, empty, empty, np.zeros(0), np.zeros((0, 3)), np.zeros(n_rays, dtype=np.int64)
+    )
+
+
 def collect_ray_hits(
     n_rays: int,
     ray_ids: np.ndarray,
@@ -192,15 +200,7 @@ class BoxTree:
         """
         o, d = _rays(origins, directions)
         if self.n_prims == 0:
-            empty = np.zeros(0, dtype=np.int64)
-            return collect_ray_hits(
-                len(o),
-                empty,
-                empty,
-                np.zeros(0),
-                np.zeros((0, 3)),
-                np.zeros(len(o), dtype=np.int64),
-            )
+            return no_ray_hits(len(o))
         ray_ids, prim_ids, visited = k.tree_ray_candidates(
             self.node_lo,
             self.node_hi,

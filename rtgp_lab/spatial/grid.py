@@ -28,6 +28,7 @@ from rtgp_lab.spatial.boxtree import (
     RayHits,
     _rays,
     collect_ray_hits,
+    no_ray_hits,
     prim_ray_test,
     scene_pad,
 )
@@ -162,15 +163,7 @@ class HashGrid:
         nodes_visited counts the cells each ray stepped through."""
         o, d = _rays(origins, directions)
         if self.n_prims == 0:
-            empty = np.zeros(0, dtype=np.int64)
-            return collect_ray_hits(
-                len(o),
-                empty,
-                empty,
-                np.zeros(0),
-                np.zeros((0, 3)),
-                np.zeros(len(o), dtype=np.int64),
-            )
+            return no_ray_hits(len(o))
         ray_ids, prim_ids, cells, _ = k.grid_ray_candidates(
             self.origin,
             self.cell_size,
