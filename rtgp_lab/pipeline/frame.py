@@ -267,7 +267,6 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
             "scissor": list(scissor) if scissor else None,
             "rules": asdict(rules),
             "counters": counters,
-            "scene": scene.to_dict(),
         }
         trace = Trace.new(meta, tables, scene)
     return Frame(

@@ -39,14 +39,29 @@ class PixelEvent:
 
 
 class Trace:
-    """A recorded frame: ``meta`` (scene, sizes, level, rules, counters) and tables."""
+    """A recorded frame: ``meta`` (scene, sizes, level, rules, counters) and tables.
+
+    A freshly rendered trace holds its Scene and serializes it into ``meta["scene"]`` only
+    when ``meta`` is read or the trace is saved (on an 80k-triangle mesh that costs ~0.1 s,
+    which a render that is never saved should not pay); a loaded trace rebuilds the Scene
+    from ``meta["scene"]`` on first use.
+    """
 
     def __init__(
         self, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]], scene: Any = None
     ):
-        self.meta = meta
+        if "scene" not in meta and scene is None:
+            raise ValueError("Trace: meta has no 'scene' and no Scene was given")
+        self._meta = meta
         self._tables = tables
         self._scene = scene  # the Scene itself when known (rebuilt from meta once otherwise)
+
+    @property
+    def meta(self) -> dict[str, Any]:
+        """Format, versions, sizes, level, scope, rules, counters and the serialized scene."""
+        if "scene" not in self._meta:
+            self._meta["scene"] = self._scene.to_dict()
+        return self._meta
 
     @classmethod
     def new(
@@ -61,19 +76,19 @@ class Trace:
     # Accessors ---------------------------------------------------------------------------
     @property
     def level(self) -> str:
-        return str(self.meta["level"])
+        return str(self._meta["level"])
 
     @property
     def width(self) -> int:
-        return int(self.meta["width"])
+        return int(self._meta["width"])
 
     @property
     def height(self) -> int:
-        return int(self.meta["height"])
+        return int(self._meta["height"])
 
     @property
     def counters(self) -> dict[str, float]:
-        return dict(self.meta["counters"])
+        return dict(self._meta["counters"])
 
     @property
     def table_names(self) -> list[str]:
@@ -113,19 +128,19 @@ class Trace:
     def summary(self) -> dict[str, Any]:
         """Sizes, level, scope and counters, JSON-ready."""
         return {
-            "scene": self.meta["scene"].get("name", ""),
+            "scene": self.scene().name,
             "width": self.width,
             "height": self.height,
             "level": self.level,
-            "roi": self.meta.get("roi"),
-            "prims": self.meta.get("prims"),
+            "roi": self._meta.get("roi"),
+            "prims": self._meta.get("prims"),
             "tables": {n: len(next(iter(t.values()), [])) for n, t in self._tables.items()},
             "counters": self.counters,
         }
 
     def _full_geometry(self) -> Trace:
         """This trace if it holds the primitives tables unfiltered, else an exact replay."""
-        if level_index(self.level) >= level_index("primitives") and self.meta.get("prims") is None:
+        if level_index(self.level) >= level_index("primitives") and self._meta.get("prims") is None:
             return self
         return self.replay(level="primitives")
 
@@ -208,8 +223,8 @@ class Trace:
         ]
         if (
             level_index(self.level) >= level_index("fragments")
-            and self.meta.get("roi") is None
-            and self.meta.get("prims") is None
+            and self._meta.get("roi") is None
+            and self._meta.get("prims") is None
         ):
             f = self.table("fragments")
             m = self.table("merge")
@@ -219,9 +234,12 @@ class Trace:
         return out
 
     def _has_pixel(self, x: int, y: int) -> bool:
-        if level_index(self.level) < level_index("fragments") or self.meta.get("prims") is not None:
+        if (
+            level_index(self.level) < level_index("fragments")
+            or self._meta.get("prims") is not None
+        ):
             return False
-        roi = self.meta.get("roi")
+        roi = self._meta.get("roi")
         return roi is None or (roi[0] <= x < roi[2] and roi[1] <= y < roi[3])
 
     def pixel_history(self, x: int, y: int) -> list[PixelEvent]:
@@ -237,7 +255,7 @@ class Trace:
         m = source.table("merge")
         wy = self.height - 1 - y
         rows = np.flatnonzero((m["x"] == x) & (m["y"] == wy))
-        scale = float((1 << int(self.meta["rules"]["depth_bits"])) - 1)
+        scale = float((1 << int(self._meta["rules"]["depth_bits"])) - 1)
         events = []
         for r in rows:
             events.append(
@@ -268,7 +286,7 @@ class Trace:
         from rtgp_lab.pipeline.rules import Rules
 
         try:
-            rules = Rules(**self.meta["rules"])
+            rules = Rules(**self._meta["rules"])
         except TypeError as exc:
             raise TraceError(f"trace rules are not understood: {exc}") from None
         frame = run_frame(
