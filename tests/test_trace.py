@@ -40,12 +40,38 @@ def test_two_renders_save_byte_identical_traces(default_scene, tmp_path):
         assert a.read_bytes() == b.read_bytes()
 
 
+def _assert_same(a, b, where="meta"):
+    """Nested dicts/lists equal, numpy arrays bit-identical with the same dtype and shape."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        assert isinstance(a, np.ndarray) and isinstance(b, np.ndarray), where
+        assert a.dtype == b.dtype and a.shape == b.shape, where
+        np.testing.assert_array_equal(a, b, err_msg=where)
+    elif isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), where
+        for k in a:
+            _assert_same(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, list | tuple):
+        assert isinstance(b, list | tuple) and len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_same(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, where
+
+
 def test_save_load_round_trip(full, tmp_path):
-    """load(save(t)) has the same metadata and bit-identical columns."""
+    """load(save(t)) has the same metadata (mesh arrays bit-identical, stored as .npy
+    members rather than JSON text) and bit-identical columns."""
     path = tmp_path / "t.npz"
     full.save(path)
     back = Trace.load(path)
-    assert back.meta == json.loads(json.dumps(full.meta))
+    _assert_same(back.meta, full.meta)
+    positions = full.meta["scene"]["mesh"][0]["positions"]
+    assert isinstance(positions, np.ndarray) and positions.dtype == np.float64
+    with zipfile.ZipFile(path) as zf:
+        assert "meta/scene/mesh/0/positions.npy" in zf.namelist()
+        assert json.loads(zf.read("meta.json"))["scene"]["mesh"][0]["positions"] == {
+            "$npy": "meta/scene/mesh/0/positions.npy"
+        }
     for name in full.table_names:
         for col, values in full.table(name).items():
             np.testing.assert_array_equal(back.table(name)[col], values)
@@ -144,6 +170,32 @@ def test_truncated_trace_is_a_clear_error(full, tmp_path):
     cut.write_bytes(data[: len(data) // 2])
     with pytest.raises(TraceError, match=r"cut\.npz"):
         Trace.load(cut)
+
+
+def _rewrite(src, dst, drop=(), replace=None):
+    """Copy the trace zip ``src`` to ``dst`` without the members ``drop``, with the members
+    of ``replace`` (name -> bytes) swapped in."""
+    replace = replace or {}
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for name in zin.namelist():
+            if name not in drop:
+                zout.writestr(name, replace.get(name, zin.read(name)))
+
+
+def test_missing_or_corrupt_metadata_arrays_are_clear_errors(counters_only, tmp_path):
+    path = tmp_path / "t.npz"
+    counters_only.save(path)
+    member = "meta/scene/mesh/0/positions.npy"
+    gone = tmp_path / "gone.npz"
+    _rewrite(path, gone, drop=(member,))
+    with pytest.raises(
+        TraceError, match=f"gone.npz: meta.json refers to a missing member '{member}'"
+    ):
+        Trace.load(gone)
+    bad = tmp_path / "bad.npz"
+    _rewrite(path, bad, replace={member: b"not an npy file"})
+    with pytest.raises(TraceError, match=f"bad.npz: member '{member}' is not a valid array"):
+        Trace.load(bad)
 
 
 def test_foreign_and_future_files_are_refused(tmp_path):

@@ -365,16 +365,20 @@ def _floats(a: np.ndarray) -> list[Any]:
     return np.asarray(a, dtype=np.float64).tolist()
 
 
-def _mesh_to_dict(mesh: Mesh) -> dict[str, Any]:
+def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
+    def vertex_data(a: np.ndarray, dtype: type) -> Any:
+        out: np.ndarray = np.array(a, dtype=dtype)  # a copy either way: the dict owns its data
+        return out if arrays else out.tolist()
+
     d: dict[str, Any] = {
         "name": mesh.name,
-        "positions": _floats(mesh.positions),
-        "indices": np.asarray(mesh.indices, dtype=np.int64).tolist(),
+        "positions": vertex_data(mesh.positions, np.float64),
+        "indices": vertex_data(mesh.indices, np.int64),
     }
     for key in ("colors", "normals", "uvs"):
         value = getattr(mesh, key)
         if value is not None:
-            d[key] = _floats(value)
+            d[key] = vertex_data(value, np.float64)
     m = mesh.material
     d["transform"] = _floats(mesh.world_from_model)
     d["material"] = {
@@ -416,8 +420,11 @@ def _state_to_dict(s: State, clears: bool) -> dict[str, Any]:
     return d
 
 
-def scene_to_dict(scene: Scene) -> dict[str, Any]:
+def scene_to_dict(scene: Scene, arrays: bool = False) -> dict[str, Any]:
     """A plain JSON-ready dict (lists of Python floats and ints) of a scene.
+
+    With ``arrays``, the meshes' per-vertex data and indices stay numpy arrays (copies): what
+    trace files store as ``.npy`` members instead of JSON text (``trace.store``).
 
     Everything is written explicitly (matrices, never look-at or TRS conveniences; meshes
     after node expansion; file and primitive meshes inlined), so that
@@ -430,7 +437,7 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
             "view": _floats(scene.camera.view_from_world),
             "projection": _floats(scene.camera.clip_from_view),
         },
-        "mesh": [_mesh_to_dict(m) for m in scene.meshes],
+        "mesh": [_mesh_to_dict(m, arrays) for m in scene.meshes],
         "light": [
             {
                 "kind": light.kind,

@@ -214,8 +214,9 @@ class Scene:
         """The fixed-function state of draw ``draw_id``."""
         return self.meshes[draw_id].state or self.state
 
-    def to_dict(self) -> dict[str, Any]:
-        """A plain, JSON-ready dict that ``from_dict`` turns back into an equal scene."""
+    def to_dict(self, arrays: bool = False) -> dict[str, Any]:
+        """A plain, JSON-ready dict that ``from_dict`` turns back into an equal scene
+        (``arrays``: mesh data as numpy arrays, see ``loader.scene_to_dict``)."""
         from rtgp_lab.scene.loader import scene_to_dict
 
-        return scene_to_dict(self)
+        return scene_to_dict(self, arrays)

@@ -8,7 +8,9 @@ image row counted from the top.
 
 from __future__ import annotations
 
-SCHEMA_VERSION = 1
+#: 2: mesh arrays of the scene stored as .npy members beside meta.json (1: as JSON lists;
+#: a version-1 reader would misread them, so the version says so).
+SCHEMA_VERSION = 2
 FORMAT = "rtgp-trace"
 
 LEVELS: tuple[str, ...] = ("off", "counters", "primitives", "fragments")

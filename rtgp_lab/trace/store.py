@@ -2,8 +2,12 @@
 
 A trace file is a zip archive (``.npz``-compatible layout) holding ``meta.json`` (format,
 schema version, package version, sizes, level, scope, rules, the serialized scene and the
-counters) and one ``.npy`` member per column, ``TABLE/COLUMN.npy``. Members are written in
-sorted order with a fixed timestamp, so the same frame always gives the same bytes.
+counters) and one ``.npy`` member per column, ``TABLE/COLUMN.npy``. Numpy arrays inside the
+metadata (a scene's mesh data) are members too, ``meta/KEY/.../KEY.npy``, referenced from
+meta.json as ``{"$npy": member}``: binary, and about 10x faster to write and read than the
+same numbers as JSON text. Members are written in sorted order with a fixed timestamp and
+deflate level 1 (level 6 took 2.5x longer for 4 % smaller files), so the same frame always
+gives the same bytes.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ import numpy as np
 from rtgp_lab.trace.schema import FORMAT, SCHEMA_VERSION, TABLES
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
+_COMPRESS_LEVEL = 1
+_REF = "$npy"  # meta.json's reference to an array member
 
 
 class TraceError(ValueError):
@@ -34,16 +40,13 @@ def write_trace(
 ) -> None:
     """Write atomically: a temporary file in the same folder, then rename."""
     path = Path(path)
-    members: list[tuple[str, bytes]] = [
-        ("meta.json", json.dumps(meta, sort_keys=True, indent=1).encode())
-    ]
+    arrays: dict[str, np.ndarray] = {}
+    text = json.dumps(_split_arrays(meta, "meta", arrays), sort_keys=True, indent=1)
+    members: list[tuple[str, bytes]] = [("meta.json", text.encode())]
+    members += [(name, _npy(a)) for name, a in sorted(arrays.items())]
     for table in sorted(tables):
         for column in sorted(tables[table]):
-            buf = io.BytesIO()
-            np.lib.format.write_array(
-                buf, np.ascontiguousarray(tables[table][column]), allow_pickle=False
-            )
-            members.append((f"{table}/{column}.npy", buf.getvalue()))
+            members.append((f"{table}/{column}.npy", _npy(tables[table][column])))
     fd, tmp = tempfile.mkstemp(prefix=".trace-", suffix=".tmp", dir=path.parent or ".")
     try:
         with os.fdopen(fd, "wb") as fh, zipfile.ZipFile(fh, "w") as zf:
@@ -51,11 +54,52 @@ def write_trace(
                 info = zipfile.ZipInfo(name, date_time=_EPOCH)
                 info.compress_type = zipfile.ZIP_DEFLATED
                 info.external_attr = 0o644 << 16
-                zf.writestr(info, data, compresslevel=6)
+                zf.writestr(info, data, compresslevel=_COMPRESS_LEVEL)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _npy(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, np.ascontiguousarray(array), allow_pickle=False)
+    return buf.getvalue()
+
+
+def _split_arrays(value: Any, name: str, arrays: dict[str, np.ndarray]) -> Any:
+    """``value`` with every numpy array replaced by a reference to the member ``name.npy``
+    (``name``: the array's key path), the arrays collected in ``arrays``."""
+    if isinstance(value, np.ndarray):
+        member = f"{name}.npy"
+        arrays[member] = value
+        return {_REF: member}
+    if isinstance(value, dict):
+        return {k: _split_arrays(v, f"{name}/{k}", arrays) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_split_arrays(v, f"{name}/{i}", arrays) for i, v in enumerate(value)]
+    return value
+
+
+def _join_arrays(value: Any, arrays: dict[str, np.ndarray], path: Path) -> Any:
+    """The inverse of ``_split_arrays``; a reference to a missing member is a TraceError."""
+    if isinstance(value, dict):
+        if set(value) == {_REF}:
+            member = value[_REF]
+            if not isinstance(member, str) or member not in arrays:
+                raise TraceError(f"{path}: meta.json refers to a missing member {member!r}")
+            return arrays[member]
+        return {k: _join_arrays(v, arrays, path) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_join_arrays(v, arrays, path) for v in value]
+    return value
+
+
+def _read_npy(zf: zipfile.ZipFile, name: str, path: Path) -> np.ndarray:
+    try:
+        return np.lib.format.read_array(io.BytesIO(zf.read(name)), allow_pickle=False)
+    except ValueError as exc:
+        raise TraceError(f"{path}: member {name!r} is not a valid array ({exc})") from None
 
 
 def read_trace(
@@ -97,8 +141,12 @@ def read_trace(
                     f"(this rtgp_lab reads version {schema_version})"
                 )
             tables: dict[str, dict[str, np.ndarray]] = {}
+            arrays: dict[str, np.ndarray] = {}
             for name in names:
                 if name == "meta.json":
+                    continue
+                if name.startswith("meta/") and name.endswith(".npy"):
+                    arrays[name] = _read_npy(zf, name, path)
                     continue
                 table, _, column = name.partition("/")
                 column = column.removesuffix(".npy")
@@ -107,17 +155,12 @@ def read_trace(
                         f"{path}: unknown member {name!r} (table.column not in "
                         f"schema version {schema_version})"
                     )
-                try:
-                    arr = np.lib.format.read_array(io.BytesIO(zf.read(name)), allow_pickle=False)
-                except ValueError as exc:
-                    raise TraceError(
-                        f"{path}: member {name!r} is not a valid array ({exc})"
-                    ) from None
-                tables.setdefault(table, {})[column] = arr
+                tables.setdefault(table, {})[column] = _read_npy(zf, name, path)
     except zipfile.BadZipFile as exc:
         raise TraceError(f"{path}: not a trace file or truncated ({exc})") from None
     except (EOFError, zlib.error) as exc:
         raise TraceError(f"{path}: truncated or corrupt ({exc})") from None
+    meta = _join_arrays(meta, arrays, path)
     for table, cols in tables.items():
         lengths = {len(v) for v in cols.values()}
         if len(lengths) > 1:

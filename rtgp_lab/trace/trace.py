@@ -44,7 +44,8 @@ class Trace:
     A freshly rendered trace holds its Scene and serializes it into ``meta["scene"]`` only
     when ``meta`` is read or the trace is saved (on an 80k-triangle mesh that costs ~0.1 s,
     which a render that is never saved should not pay); a loaded trace rebuilds the Scene
-    from ``meta["scene"]`` on first use.
+    from ``meta["scene"]`` on first use. The meshes' arrays in ``meta["scene"]`` are numpy
+    arrays, saved as ``.npy`` members beside meta.json.
     """
 
     def __init__(
@@ -60,7 +61,7 @@ class Trace:
     def meta(self) -> dict[str, Any]:
         """Format, versions, sizes, level, scope, rules, counters and the serialized scene."""
         if "scene" not in self._meta:
-            self._meta["scene"] = self._scene.to_dict()
+            self._meta["scene"] = self._scene.to_dict(arrays=True)
         return self._meta
 
     @classmethod
