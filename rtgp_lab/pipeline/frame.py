@@ -396,9 +396,12 @@ def _fragment_tables(frags, draw_id, color, depth_q, src8, rec, width, height, r
 
 
 def _select(cols: dict[str, np.ndarray], keep: np.ndarray) -> dict[str, np.ndarray]:
+    """The rows ``keep`` of every column. Unfiltered columns stay as they are, strided views
+    of the stage arrays included (copying 40 columns of a 172k-fragment frame cost 12 ms);
+    saving makes them contiguous."""
     if keep.all():
-        return {k: np.ascontiguousarray(v) for k, v in cols.items()}
-    return {k: np.ascontiguousarray(v[keep]) for k, v in cols.items()}
+        return dict(cols)
+    return {k: v[keep] for k, v in cols.items()}
 
 
 def render(
