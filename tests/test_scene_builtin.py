@@ -64,6 +64,7 @@ def test_names() -> None:
     names = builtin_names()
     assert names == sorted(names)
     assert {"default", "triangles", "icosphere", "layers", "near_plane"} <= set(names)
+    assert {"textured", "textured_levels"} <= set(names)
     with pytest.raises(SceneError) as caught:
         builtin_scene("nope")
     assert all(name in caught.value.expected for name in names)
@@ -188,3 +189,36 @@ def test_near_plane_benchmark() -> None:
     straddling = (z > -near).any(axis=1) & (z < -near).any(axis=1)
     assert straddling.sum() > 100
     assert np.any((z > 0).all(axis=1)) and np.any((z < -near).all(axis=1))
+
+
+@pytest.mark.parametrize("name", ["textured", "textured_levels"])
+def test_textured_scenes(name: str) -> None:
+    """16 unlit textured triangles, back faces culled: a floor split into a trilinear half
+    and a half without mipmaps (textured) or with 8x anisotropy and tinted levels, and a
+    crate with a 16x16 tile."""
+    from rtgp_lab.texture.patterns import LEVEL_RGB
+
+    scene = builtin_scene(name)
+    assert sum(len(m.indices) for m in scene.meshes) == 16 and scene.state.cull == "back"
+    left, right, _ = scene.meshes
+    for mesh in scene.meshes:
+        assert mesh.material.shading == "unlit" and mesh.uvs is not None
+        assert mesh.material.texture is not None
+    lt, rt, ct = (m.material.texture for m in scene.meshes)
+    assert lt is not None and rt is not None and ct is not None
+    assert lt.sampler.min_filter == rt.sampler.min_filter == "linear_mipmap_linear" or (
+        name == "textured" and rt.sampler.min_filter == "linear"
+    )
+    assert lt.texture.width == 64 and lt.texture.n_levels == 7
+    assert ct.texture.width == 16 and ct.sampler.wrap_s == "clamp_to_edge"
+    # The halves meet at x = 0; the floor runs far beyond the horizon's resolution.
+    assert left.positions[:, 0].max() == right.positions[:, 0].min() == 0.0
+    assert left.positions[:, 2].min() <= -300
+    if name == "textured_levels":
+        assert rt.sampler.max_anisotropy == 8.0
+        for k, level in enumerate(lt.texture.levels):
+            mean = level[..., :3].reshape(-1, 3).mean(axis=0)
+            distance = np.abs(LEVEL_RGB[:7].astype(float) - mean).sum(axis=1)
+            assert int(np.argmin(distance)) == k  # each level reads as its own colour
+    else:
+        assert rt.sampler.max_anisotropy == 1.0

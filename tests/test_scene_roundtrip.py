@@ -4,6 +4,7 @@ through JSON (trace files store the scene this way and replay relies on it)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -131,7 +132,15 @@ def assert_bit_identical(a: Scene, b: Scene) -> None:
     assert same_bits(a.camera.clip_from_view, b.camera.clip_from_view)
     assert len(a.meshes) == len(b.meshes)
     for ma, mb in zip(a.meshes, b.meshes, strict=True):
-        assert ma.name == mb.name and ma.material == mb.material
+        ta, tb = ma.material.texture, mb.material.texture
+        assert ma.name == mb.name and replace(ma.material, texture=None) == replace(
+            mb.material, texture=None
+        )
+        # Textures compare by value: their texels' digest, the sampler and the source.
+        assert (ta is None) == (tb is None)
+        if ta is not None and tb is not None:
+            assert ta.texture.digest() == tb.texture.digest() and ta.sampler == tb.sampler
+            assert ta.texture.format == tb.texture.format and ta.source == tb.source
         for key in ("positions", "indices", "colors", "normals", "uvs", "world_from_model"):
             assert same_bits(getattr(ma, key), getattr(mb, key)), key
     # Tuple fields compare with ==, which cannot tell -0.0 from 0.0: compare their bits too.

@@ -133,3 +133,33 @@ uvs = [[0,0],[1,0],[1,1]]
     bad.write_text(quad + 'image = "l0.png"\nmin_filter = "trilinear"\n')
     with pytest.raises(SceneError, match="min_filter"):
         load_scene(bad)
+
+
+def test_textured_builtin_matches_llvmpipe() -> None:
+    """The ``textured`` scene at 160x120: coverage exact; the trilinear half and the crate
+    ≥ 99.9 % within 2/255 of llvmpipe (measured: all within 1/255); the half without
+    mipmaps ≥ 99.8 % (measured 99.90 %, 6 of 5840 pixels up to 5/255: it aliases, so where
+    GL's float32 uv differs from ours in the last bits a sample can cross a square's edge).
+    The crate is magnified and the trilinear half reads every level."""
+    from rtgp_lab.scene import builtin_scene
+
+    scene = builtin_scene("textured")
+    w, h = 160, 120
+    frame = render(scene, w, h, trace="fragments")
+    try:
+        ref = render_textured_gl(scene, w, h)
+    except GLUnavailable as exc:
+        pytest.fail(f"the OpenGL reference is unavailable (EGL / llvmpipe): {exc}")
+    covered = ref.uv[..., 0] != -1
+    assert ((frame.prim_id >= 0) == covered).all()
+    diff = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=-1)
+    draw_of_prim = np.concatenate([np.full(len(m.indices), d) for d, m in enumerate(scene.meshes)])
+    draw = np.where(covered, draw_of_prim[np.maximum(frame.prim_id, 0)], -1)
+    for d, share in enumerate((0.999, 0.998, 0.999)):
+        assert (diff[draw == d] <= 2).mean() >= share, scene.meshes[d].name
+    t = frame.trace.table("texture_samples")
+    crate = t["draw_id"] == 2
+    assert t["magnified"][crate].mean() > 0.8
+    assert set(np.unique(t["level_a"][t["draw_id"] == 0])) == set(range(7))
+    assert (t["level_a"][t["draw_id"] == 1] == 0).all()  # no mipmaps: level 0, any λ
+    assert t["lam"][t["draw_id"] == 1].max() > 6

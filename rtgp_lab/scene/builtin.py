@@ -8,7 +8,22 @@ From TOML (read them for the details):
     triangles: two overlapping vertex-coloured triangles in clip coordinates (identity
         camera), unlit, the nearer drawn first.
 
-Built in code (their arrays are too big for a readable file), for benchmarks:
+Built in code (their arrays or textures are too big for a readable file):
+    textured: texture mapping at a glance for 640x480 — a checkerboard floor (64x64, 8-texel
+        squares, box-filtered mip chain) running to the horizon, split down the middle as
+        the notes' "with / without mipmapping" figure: the left half trilinear
+        (LINEAR_MIPMAP_LINEAR: the far squares blur to grey), the right half without
+        mipmaps (LINEAR on level 0: the far squares alias into moiré); and a crate near the
+        camera whose 16x16 tile (a bordered "F", showing which way u and v run) is
+        magnified about seven times (bilinear, λ ≈ −3). 16 triangles, unlit, back faces
+        culled, sky-blue clear colour. Matches llvmpipe (tests/test_texture_pipeline.py).
+    textured_levels: the same frame with every mip level of the floor tinted by its level's
+        colour (``texture/patterns.LEVEL_RGB``, the λ overlay's palette), so the colour on
+        screen names the level each pixel read; the right half is trilinear with 8x
+        anisotropic filtering, which reads finer levels far away (llvmpipe's anisotropic
+        texel weights are not modelled: that half differs from it, the rest matches).
+
+For benchmarks:
     icosphere: a lit 81920-triangle icosphere (subdivisions 6) filling most of the frame.
     layers: 20 full-screen quads drawn back to front with alpha blending (fill-bound).
     near_plane: a 9800-triangle vertex-coloured floor grid running from behind the camera
@@ -24,10 +39,14 @@ from importlib import resources
 import numpy as np
 
 from rtgp_lab.geometry.camera import look_at, perspective
+from rtgp_lab.geometry.transforms import rotate_y, translate
 from rtgp_lab.scene import meshes
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.loader import DEFAULT_ASPECT, load_toml
-from rtgp_lab.scene.model import Camera, Light, Material, Mesh, Scene, State
+from rtgp_lab.scene.model import Camera, Light, Material, MaterialTexture, Mesh, Scene, State
+from rtgp_lab.texture.image import Texture
+from rtgp_lab.texture.patterns import checker, glyph_tile, tinted_levels
+from rtgp_lab.texture.sampler import Sampler
 
 
 def _camera(
@@ -124,10 +143,67 @@ def near_plane_scene() -> Scene:
     )
 
 
+def _floor_half(name: str, x0: float, x1: float, texture: MaterialTexture) -> Mesh:
+    """The floor's part x0 <= x <= x1, from z = 3 to z = −300 (y = 0, facing +y); four
+    squares of the checker (8 texels each) per world unit: u = x / 2, v = −z / 2."""
+    near, far = 3.0, -300.0
+    positions = np.array([[x0, 0.0, near], [x1, 0.0, near], [x1, 0.0, far], [x0, 0.0, far]])
+    uvs = np.column_stack([positions[:, 0], -positions[:, 2]]) / 2.0
+    return Mesh(
+        name=name,
+        positions=positions,
+        indices=np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64),
+        uvs=uvs,
+        material=Material(shading="unlit", texture=texture),
+    )
+
+
+def textured_scene(levels: bool = False) -> Scene:
+    """The ``textured`` scene, or with ``levels`` ``textured_levels`` (module docstring)."""
+    floor = Texture.from_array(checker(64, 8), name="checker 64")
+    trilinear = Sampler(min_filter="linear_mipmap_linear")
+    if levels:
+        floor = tinted_levels(floor)
+        right = ("floor_aniso8", Sampler(min_filter="linear_mipmap_linear", max_anisotropy=8.0))
+    else:
+        right = ("floor_no_mips", Sampler(min_filter="linear"))
+    crate_data = meshes.cube(1.0)
+    crate_sampler = Sampler(
+        min_filter="linear_mipmap_linear", wrap_s="clamp_to_edge", wrap_t="clamp_to_edge"
+    )
+    crate = Mesh(
+        name="crate",
+        positions=crate_data.positions,
+        indices=crate_data.indices,
+        normals=crate_data.normals,
+        uvs=crate_data.uvs,
+        # Turned 30° about y, resting on the floor left of the view's centre.
+        world_from_model=translate([-1.1, 0.5, 0.3]) @ rotate_y(math.radians(30.0)),
+        material=Material(
+            shading="unlit",
+            texture=MaterialTexture(
+                Texture.from_array(glyph_tile(16), name="glyph 16"), crate_sampler
+            ),
+        ),
+    )
+    return Scene(
+        name="textured_levels" if levels else "textured",
+        camera=_camera([0.0, 1.6, 3.5], [0.0, 0.4, -6.0], 60.0, 0.1, 500.0),
+        meshes=(
+            _floor_half("floor_trilinear", -240.0, 0.0, MaterialTexture(floor, trilinear)),
+            _floor_half(right[0], 0.0, 240.0, MaterialTexture(floor, right[1])),
+            crate,
+        ),
+        state=State(cull="back", clear_color=(0.55, 0.7, 0.9, 1.0)),
+    )
+
+
 _BUILDERS: dict[str, Callable[[], Scene]] = {
     "icosphere": icosphere_scene,
     "layers": layers_scene,
     "near_plane": near_plane_scene,
+    "textured": textured_scene,
+    "textured_levels": lambda: textured_scene(levels=True),
 }
 
 
