@@ -89,7 +89,7 @@ def test_each_stage_view(data):
     async def body(pilot: Pilot, app: DebuggerApp) -> None:
         assert app.model is not None
         for k, stage in enumerate(STAGES):
-            await pilot.press(str(k + 1))
+            await pilot.press(str((k + 1) % 10))
             assert app.model.stage_key == stage.key
             box = app.query_one("#table-box")
             assert stage.title in str(box.border_title)
@@ -97,7 +97,7 @@ def test_each_stage_view(data):
             first = app.model.view.all_columns[0]
             assert first.header in text, stage.key
         # The table moves with the keys and only formats the rows on screen.
-        await pilot.press("8", "down", "down", "pagedown")
+        await pilot.press("9", "down", "down", "pagedown")
         assert app.model.row == 2 + app.query_one(RowTable).page
         await pilot.press("end")
         assert app.model.row == app.model.n_rows() - 1

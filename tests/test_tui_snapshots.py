@@ -29,23 +29,35 @@ from rtgp_lab.tui.model import DebuggerModel
 GOLDENS = Path(__file__).parent / "snapshots"
 MODE = os.environ.get("RTGP_GOLDENS", "")
 
-#: name -> (keys pressed after the frame is shown, terminal sizes)
-SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...]]] = {
-    "start": ((), ((80, 24), (160, 48))),
-    "fragment": (("n", *("right_square_bracket",) * 3, "n", "n"), ((80, 24), (160, 48))),
-    "setup": (("6", "down", "down", "right", "right"), ((80, 24), (160, 48))),
-    "pixel": (("tab", *("shift+right",) * 4, "enter", "o", "o"), ((160, 48),)),
-    "help": (("question_mark",), ((80, 24),)),
+BOTH = ((80, 24), (160, 48))
+#: name -> (keys pressed after the frame is shown, terminal sizes, scene)
+SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...], str]] = {
+    "start": ((), BOTH, "default"),
+    "fragment": (("n", *("right_square_bracket",) * 3, "n", "n"), BOTH, "default"),
+    "setup": (("6", "down", "down", "right", "right"), BOTH, "default"),
+    "pixel": (("tab", *("shift+right",) * 4, "enter", "o", "o"), ((160, 48),), "default"),
+    "help": (("question_mark",), ((80, 24),), "default"),
+    # The texturing stage with a sample selected, under the λ level overlay.
+    "texturing": (("8", "down", *("o",) * 7), BOTH, "textured"),
+    # The texture view of the fragment at the pixel cursor (77, 66): levels 3 and 4.
+    "texture": (("tab", *("left",) * 3, *("down",) * 6, "t"), BOTH, "textured"),
 }
-CASES = [(name, size) for name, (_, sizes) in SCREENS.items() for size in sizes]
+CASES = [(name, size) for name, (_, sizes, _) in SCREENS.items() for size in sizes]
 
 
 @pytest.fixture(scope="module")
-def data():
-    scene = rtgp_lab.load_scene("default")
-    return FrameData.from_trace(
-        rtgp_lab.render(scene, 160, 120, trace="fragments").trace, "default"
-    )
+def frames():
+    """FrameData by scene name, each rendered once at 160x120."""
+    cache: dict[str, FrameData] = {}
+
+    def get(name: str) -> FrameData:
+        if name not in cache:
+            scene = rtgp_lab.load_scene(name)
+            trace = rtgp_lab.render(scene, 160, 120, trace="fragments").trace
+            cache[name] = FrameData.from_trace(trace, name)
+        return cache[name]
+
+    return get
 
 
 def _export(app: DebuggerApp) -> tuple[str, str]:
@@ -86,9 +98,9 @@ def _capture(data: FrameData, keys: tuple[str, ...], size: tuple[int, int]):
 
 
 @pytest.mark.parametrize(("name", "size"), CASES, ids=[f"{n}-{w}x{h}" for n, (w, h) in CASES])
-def test_screen_matches_golden(data, name, size):
-    keys = SCREENS[name][0]
-    shot = _capture(data, keys, size)
+def test_screen_matches_golden(frames, name, size):
+    keys, _, scene = SCREENS[name]
+    shot = _capture(frames(scene), keys, size)
     stem = GOLDENS / f"tui_{name}_{size[0]}x{size[1]}"
     if MODE == "update":
         GOLDENS.mkdir(exist_ok=True)

@@ -44,12 +44,13 @@ CSS = """
 #body { height: 1fr; display: none; }
 .panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
 .panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
-#column-help, #fb-status {
+#column-help, #fb-status, #fb-legend {
     height: 1; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis;
 }
+Screen.-narrow #fb-legend { display: none; }
 #fb { height: 1fr; }
 #table { height: 1fr; }
-Screen.-narrow #body { grid-size: 2 2; grid-columns: 28 1fr; grid-rows: 1fr 9; }
+Screen.-narrow #body { grid-size: 2 2; grid-columns: 28 1fr; grid-rows: 1fr 8; }
 Screen.-narrow #inspector { display: none; }
 Screen.-narrow.-inspect #inspector { display: block; }
 Screen.-narrow.-inspect #formula { display: none; }
@@ -88,7 +89,7 @@ class DebuggerApp(App[None]):
         Binding("u", "cycle_unit", "unit",
                 tooltip="the step unit: vertex, triangle, fragment, draw"),
         Binding("o", "cycle_overlay(1)", "overlay", tooltip="framebuffer overlay: colour, "
-                "depth, triangle id, overdraw, depth fail, culled, clipped"),
+                "depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
         Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
                 tooltip="the previous overlay"),
         Binding("f", "follow(1)", "follow",
@@ -104,6 +105,8 @@ class DebuggerApp(App[None]):
                 tooltip="below 120 columns: the pixel inspector in place of the formulas"),
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
+        Binding("t", "texture", "texture",
+                tooltip="texture view: the mip chain and the selected sample's footprint"),
         Binding("s", "snapshot('world')", "3D", show=False,
                 tooltip="3D snapshot: world space, camera frustum, the selection"),
         Binding("S", "snapshot('ndc')", "3D NDC", show=False,
@@ -113,9 +116,9 @@ class DebuggerApp(App[None]):
         Binding("escape", "screen.minimize", "restore", show=False,
                 tooltip="restore a maximized panel"),
         *(
-            Binding(str(k + 1), f"stage({k})", f"stage {k + 1}", show=False,
+            Binding(str((k + 1) % 10), f"stage({k})", f"stage {k + 1}", show=False,
                     tooltip=f"show the stage '{STAGES[k].title}'")
-            for k in range(len(STAGES))
+            for k in range(min(len(STAGES), 10))
         ),
     ]  # fmt: skip
 
@@ -135,6 +138,7 @@ class DebuggerApp(App[None]):
         self.start_stage = stage
         self.load_error: str | None = None
         self.status_line = ""
+        self._legend_for: str | None = None
 
     # Layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -148,6 +152,7 @@ class DebuggerApp(App[None]):
             with Vertical(id="fb-box", classes="panel"):
                 yield FramebufferView(id="fb")
                 yield Static("", id="fb-status")
+                yield Static("", id="fb-legend")
             yield PixelInspector(id="inspector", classes="panel")
             yield FormulaPanel(id="formula", classes="panel")
         yield Footer()
@@ -203,10 +208,12 @@ class DebuggerApp(App[None]):
 
     @work(thread=True, exclusive=True, group="warm")
     def warm_overlays(self) -> None:
-        """Compute the culled and clipped overlays' masks now, so switching is instant."""
+        """Compute the culled, clipped and λ level overlays' data now, so switching is
+        instant."""
         if self.model is not None:
             self.model.geometry.culled_mask()
             self.model.geometry.clipped_marks()
+            self.model.painter.lod_rgb()
 
     # Drawing ------------------------------------------------------------------------------
     def _status(self, text: str) -> None:
@@ -263,12 +270,27 @@ class DebuggerApp(App[None]):
         _set_title(self.query_one("#fb-box"), f"frame · {m.overlay}")
         status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
         self.query_one("#fb-status", Static).update(status, layout=False)
+        self._legend(m.overlay)
         self.query_one(FormulaPanel).show(explain(m))
         if pixel:
             names = [mesh.name for mesh in m.data.scene.meshes]
             self.query_one(PixelInspector).show(
                 history_text(m.pixel, m.pixel_history(), names, m.pixel_value())
             )
+
+    def _legend(self, overlay: str) -> None:
+        """The overlay's colours under the framebuffer (wide layout only)."""
+        from rich.text import Text
+
+        if self._legend_for == overlay or self.model is None:
+            return
+        self._legend_for = overlay
+        text = Text()
+        for label, rgb in self.model.painter.legend(overlay):
+            if rgb is not None:
+                text.append("██", style=f"rgb({rgb[0]},{rgb[1]},{rgb[2]})")
+            text.append(f"{label} ")
+        self.query_one("#fb-legend", Static).update(text, layout=False)
 
     # Actions ------------------------------------------------------------------------------
     def action_step(self, direction: int) -> None:
@@ -348,15 +370,35 @@ class DebuggerApp(App[None]):
                 ("stage list", StageNavigator.BINDINGS),
                 ("framebuffer", FramebufferView.BINDINGS),
                 ("3D snapshot", _snapshot_bindings()),
+                ("texture view", _texture_bindings()),
             ]
         )
         rows += [
             ("everywhere", "Tab ⇧Tab", "move the focus between panels"),
-            ("everywhere", "^p", "command palette: stages, overlays, units, snapshots"),
+            (
+                "everywhere",
+                "^p",
+                "command palette: stages, overlays, units, texture view, snapshots",
+            ),
             ("mouse", "click", "select a table row, a stage, or a framebuffer pixel"),
             ("mouse", "wheel", "move in the table"),
         ]
         return rows
+
+    def action_texture(self) -> None:
+        """Open the texture screen on the selected (or pixel cursor's) texture sample."""
+        from rtgp_lab.tui.screens.texture_screen import TextureScreen
+
+        m = self.model
+        if m is None or isinstance(self.screen, TextureScreen):
+            return
+        row, why = m.texture_sample()
+        if row is None:
+            m.message = why
+            self.notify(why, title="texture view", severity="warning")
+            self.refresh_views(table=False, pixel=False)
+            return
+        self.push_screen(TextureScreen(m, row), lambda _: self.refresh_views())
 
     def action_snapshot(self, view: str) -> None:
         from rtgp_lab.tui.screens.snapshot_screen import SnapshotScreen
@@ -425,6 +467,12 @@ def _set_title(widget: Widget, title: str) -> None:
     """Set a panel's border title only when it changes (each change redraws the panel)."""
     if str(widget.border_title or "") != title:
         widget.border_title = title
+
+
+def _texture_bindings() -> list[Binding]:
+    from rtgp_lab.tui.screens.texture_screen import TextureScreen
+
+    return [b for b in TextureScreen.BINDINGS if isinstance(b, Binding)]
 
 
 def _snapshot_bindings() -> list[Binding]:

@@ -8,9 +8,9 @@ table records both). With each fragment's previous and next fragment at the same
 precomputed, either direction costs O(k1 − k0) and stepping back is as fast as forward.
 
 State, flat over image pixels p = row·W + x (row 0 at the top):
-    color (H·W, 4) uint8, depth (H·W,) float64 window depth, prim (H·W,) int64 last
-    triangle written (−1 none), overdraw (H·W,) int32 colour writes, fails (H·W,) int32
-    depth-test failures.
+    color (H·W, 4) uint8, depth (H·W,) float64 window depth, frag and prim (H·W,) int64 the
+    last fragment written and its triangle (−1 none), overdraw (H·W,) int32 colour writes,
+    fails (H·W,) int32 depth-test failures.
 """
 
 from __future__ import annotations
@@ -64,14 +64,15 @@ class FrameBuildup:
         self.next_same[order[:-1][same_next[:-1]]] = order[1:][same_next[:-1]]
         self.prev_same[order[1:][same_next[:-1]]] = order[:-1][same_next[:-1]]
         lw = _last_written(order, ps, self.written[order])
-        prim_after_sorted = np.where(lw >= 0, prim[order[np.maximum(lw, 0)]], -1)
-        self.prim_after = np.empty(n, dtype=np.int64)
-        self.prim_after[order] = prim_after_sorted
+        self.frag_after = np.empty(n, dtype=np.int64)
+        self.frag_after[order] = np.where(lw >= 0, order[np.maximum(lw, 0)], -1)
+        self.prim_after = np.where(self.frag_after >= 0, prim[np.maximum(self.frag_after, 0)], -1)
         self.clear_color = np.array(data.clear_rgba8, dtype=np.uint8)
         self.clear_depth = data.clear_depth
         self.k = 0
         self.color = np.tile(self.clear_color, (w * h, 1))
         self.depth = np.full(w * h, self.clear_depth)
+        self.frag = np.full(w * h, -1, dtype=np.int64)
         self.prim = np.full(w * h, -1, dtype=np.int64)
         self.overdraw = np.zeros(w * h, dtype=np.int32)
         self.fails = np.zeros(w * h, dtype=np.int32)
@@ -86,6 +87,7 @@ class FrameBuildup:
             p = self.pix[last]
             self.color[p] = self.after[last]
             self.depth[p] = self.depth_after[last]
+            self.frag[p] = self.frag_after[last]
             self.prim[p] = self.prim_after[last]
             sign = 1
         elif k < self.k:
@@ -95,8 +97,10 @@ class FrameBuildup:
             p = self.pix[first]
             self.color[p] = self.before[first]
             self.depth[p] = self.depth_before[first]
-            prev = self.prev_same[first]
-            self.prim[p] = np.where(prev >= 0, self.prim_after[np.maximum(prev, 0)], -1)
+            prev = np.maximum(self.prev_same[first], 0)
+            before = self.prev_same[first] >= 0
+            self.frag[p] = np.where(before, self.frag_after[prev], -1)
+            self.prim[p] = np.where(before, self.prim_after[prev], -1)
             sign = -1
         else:
             return

@@ -12,6 +12,9 @@ Derived tables and columns (all computed once, vectorized):
     clip_vertices.d_right .. d_far: the clip-space plane distances w ∓ x, w ∓ y, w ± z.
     setup.w0 .. w2: clip w of each corner in setup order; .src0 .. src2 the corner's source,
         a vertex id (≥ 0) or a clip vertex as −1 − cv_id.
+    fragments.sample: the fragment's row of ``texture_samples`` (−1: its draw has no
+        texture). That table is always there, empty (schema columns, no rows) when the frame
+        has no textured draw; its rows are in fragment order.
 """
 
 from __future__ import annotations
@@ -24,7 +27,8 @@ import numpy as np
 from rtgp_lab.pipeline.assemble import PLANES, STATUS
 from rtgp_lab.pipeline.setup import SETUP_STATUS
 from rtgp_lab.pipeline.vertex import resolve_shading
-from rtgp_lab.scene.model import Scene
+from rtgp_lab.scene.model import MaterialTexture, Scene
+from rtgp_lab.trace.schema import TABLES
 from rtgp_lab.trace.trace import Trace
 
 Table = dict[str, np.ndarray]
@@ -83,6 +87,15 @@ class FrameData:
     def draw_name(self, draw_id: int) -> str:
         return self.scene.meshes[int(draw_id)].name
 
+    def draw_texture(self, draw_id: int) -> MaterialTexture | None:
+        """The draw's material texture (None: untextured)."""
+        return self.scene.meshes[int(draw_id)].material.texture
+
+    @property
+    def textured(self) -> bool:
+        """Whether any fragment of the frame was textured."""
+        return self.n_rows("texture_samples") > 0
+
     @property
     def depth_scale(self) -> float:
         return float((1 << int(self.trace.meta["rules"]["depth_bits"])) - 1)
@@ -129,8 +142,22 @@ class FrameData:
         for name, d in zip(PLANES, (w - x, w + x, w - y, w + y, w + z, w - z), strict=True):
             cv[f"d_{name}"] = d
         self._corner_sources(s, p, cv, v)
+        self._texture_samples()
         t["draws"] = self._draws_table()
         t["screen"] = v  # the screen-mapping view shows the vertices' later spaces
+
+    def _texture_samples(self) -> None:
+        """An empty texture_samples table if there is none; each fragment's sample row."""
+        t = self.tables
+        if "texture_samples" not in t:
+            t["texture_samples"] = {
+                name: np.zeros(0, dtype=np.dtype(dtype))
+                for name, (dtype, _, _) in TABLES["texture_samples"].items()
+            }
+        f, ts = t["fragments"], t["texture_samples"]
+        sample = np.full(len(f["frag_id"]), -1, dtype=np.int64)
+        sample[ts["frag_id"]] = np.arange(len(ts["frag_id"]))
+        f["sample"] = sample
 
     def _decisions(self, first: np.ndarray, last: np.ndarray) -> np.ndarray:
         p, s = self.tables["primitives"], self.tables["setup"]

@@ -9,7 +9,8 @@ fragment) or one pixel. Its *sources* and *products* are the rows provenance lin
     clip vtx  -> its triangle (and original vertex); the pieces with it as a corner -> their
                  fragments
     piece     -> its triangle, corners (vertices or clip vertices) and fragments
-    fragment  -> its piece, triangle, vertices and pixel (the merge row)
+    fragment  -> its piece, triangle, vertices, texture sample and pixel (the merge row)
+    sample    -> a texture sample (a row of texture_samples): exactly its fragment's relations
     pixel     -> every fragment at it (its history) and where they came from
 
 Related rows are found with sorted searches on the id columns (tables are in pipeline
@@ -24,7 +25,7 @@ import numpy as np
 
 from rtgp_lab.tui.data import FrameData
 
-KINDS: tuple[str, ...] = ("draw", "vertex", "prim", "cv", "piece", "frag", "pixel")
+KINDS: tuple[str, ...] = ("draw", "vertex", "prim", "cv", "piece", "frag", "sample", "pixel")
 
 #: The kind of thing a row of each view's table is.
 VIEW_KIND: dict[str, str] = {
@@ -35,6 +36,7 @@ VIEW_KIND: dict[str, str] = {
     "clip_vertices": "cv",
     "setup": "piece",
     "traversal": "frag",
+    "texturing": "sample",
     "shading": "frag",
     "merge": "frag",
 }
@@ -48,6 +50,7 @@ VIEW_TABLE: dict[str, str] = {
     "clip_vertices": "clip_vertices",
     "setup": "setup",
     "traversal": "fragments",
+    "texturing": "texture_samples",
     "shading": "fragments",
     "merge": "merge",
 }
@@ -63,7 +66,12 @@ class Selection:
     def label(self, width: int = 1) -> str:
         if self.kind == "pixel":
             return f"pixel ({self.id % width}, {self.id // width})"
-        names = {"prim": "triangle", "cv": "clip vertex", "frag": "fragment"}
+        names = {
+            "prim": "triangle",
+            "cv": "clip vertex",
+            "frag": "fragment",
+            "sample": "texture sample",
+        }
         return f"{names.get(self.kind, self.kind)} {self.id}"
 
 
@@ -94,6 +102,8 @@ class Related:
         t = data.tables
         p, s, cv, f = t["primitives"], t["setup"], t["clip_vertices"], t["fragments"]
         kind, i = selection.kind, int(selection.id)
+        if kind == "sample":  # a texture sample relates to what its fragment relates to
+            kind, i = "frag", int(t["texture_samples"]["frag_id"][i])
         empty = np.zeros(0, dtype=np.int64)
         prims = pieces = cvs = frags = verts = empty
         frag_from = "prims"  # how the fragments are found: from prims, pieces or frags
@@ -167,11 +177,19 @@ class Related:
                 self._frag_rows = _rows_of(f["prim_id"], self.ids["primitives"])
         return self._frag_rows
 
+    def sample_rows(self) -> np.ndarray:
+        """Rows of texture_samples related to the selection (the related fragments' samples,
+        in fragment order)."""
+        sample = self.data.tables["fragments"]["sample"][self.frag_rows()]
+        return sample[sample >= 0]
+
     def rows(self, view: str) -> np.ndarray:
         """Sorted rows of ``view``'s table related to the selection."""
         table = VIEW_TABLE[view]
         if table in ("fragments", "merge"):
             return self.frag_rows()
+        if table == "texture_samples":
+            return self.sample_rows()
         return np.sort(self.ids[table])
 
     def count(self, view: str) -> int:

@@ -8,7 +8,9 @@
     piece      snapping, a2, the edge functions e_k = A_k·x + B_k·y + C_k at the pixel cursor
                with the tie bias, the bounding box
     fragment   E_k at the pixel centre, λ_k = E_k / ΣE, z = Σ λ_k z_k, the perspective
-               weights ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), the colour, the depth test, the blend
+               weights ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), the colour (times the texel of a
+               textured draw), the depth test, the blend
+    sample     uv, derivatives, ρ, λ, λ', levels, bilinear taps (``texture_formulas.py``)
     pixel      its history (every fragment, in order)
 
 The text is a rich Text; its plain string is what tests read.
@@ -74,10 +76,17 @@ def explain(model: DebuggerModel) -> Text:
         "cv": _clip_vertex,
         "piece": _piece,
         "frag": _fragment,
+        "sample": _sample,
         "pixel": _pixel,
     }[sel.kind]
     handler(model, sel.id, out)
     return out.text
+
+
+def _sample(model: DebuggerModel, i: int, out: _Lines) -> None:
+    from rtgp_lab.tui.texture_formulas import explain_sample
+
+    explain_sample(model, i, out)
 
 
 def _draw(model: DebuggerModel, i: int, out: _Lines) -> None:
@@ -336,12 +345,25 @@ def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
         out.add(("p = ω", _EQ), f" in the triangle's corner order{order} = ", (_v(p), _NUM))
     color = [float(f[f"color_{c}"][i]) for c in "rgba"]
     mode = str(data.tables["draws"]["shading"][draw])
+    sample = int(f["sample"][i])
+    texel = " · texel" if sample >= 0 else ""
+    if sample >= 0:
+        t = data.tables["texture_samples"]
+        out.add(
+            ("texel = sample(texture, uv, ∂uv)", _EQ),
+            " = ",
+            (_v([float(t[c][sample]) for c in "rgba"], 3), _NUM),
+            f"  sample {sample}, λ' {float(t['lam'][sample]):.3f} (texturing stage)",
+        )
     if mode in ("unlit", "gouraud"):
-        out.add((f"colour = Σ p_k c_k ({mode})", _EQ), " = ", (_v(color, 3), _NUM))
+        out.add((f"colour = Σ p_k c_k{texel} ({mode})", _EQ), " = ", (_v(color, 3), _NUM))
     elif mode == "flat":
-        out.add(("colour = c_2 (flat: the provoking vertex)", _EQ), " = ", (_v(color, 3), _NUM))
+        out.add(
+            (f"colour = c_2{texel} (flat: the provoking vertex)", _EQ), " = ", (_v(color, 3), _NUM)
+        )
     else:
-        out.add((f"colour = {mode}(N, X, base) per fragment", _EQ), " = ", (_v(color, 3), _NUM))
+        base = "base · texel" if texel else "base"
+        out.add((f"colour = {mode}(N, X, {base}) per fragment", _EQ), " = ", (_v(color, 3), _NUM))
     src = [int(m[f"src_{c}"][i]) for c in "rgba"]
     out.add(("src = round(clamp(colour, 0, 1)·255)", _EQ), " = ", (str(tuple(src)), _NUM))
     _merge(model, i, out)

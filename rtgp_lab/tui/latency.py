@@ -27,7 +27,7 @@ KEYS: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ("N (step back)", (), "N"),
     ("] (jump a stage)", ("g",), "right_square_bracket"),
     ("[ (jump back)", ("G",), "left_square_bracket"),
-    ("down (table row, selects)", ("8",), "down"),
+    ("down (table row, selects)", ("9",), "down"),
     ("f (follow products)", ("3", "down"), "f"),
     ("o (next overlay)", (), "o"),
     ("u (next unit)", (), "u"),

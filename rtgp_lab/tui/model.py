@@ -10,6 +10,7 @@ cursor and the overlay. Widgets only draw what it says; the app turns keys into 
     model.move_row(+1)        move in the table, selecting the row under the cursor
     model.follow(+1)          to the next stage that holds products of the selection
     model.image()             (H, W, 3) uint8 of the frame so far under model.overlay
+    model.texture_sample()    the texture sample the texture screen opens on (or why none)
 """
 
 from __future__ import annotations
@@ -118,9 +119,11 @@ class DebuggerModel:
         """Follow ``selection``; a fragment moves the pixel cursor to its pixel."""
         self.selection = selection
         self._related = None
-        if selection is not None and selection.kind == "frag":
+        if selection is not None and selection.kind in ("frag", "sample"):
             f = self.data.tables["fragments"]
             i = selection.id
+            if selection.kind == "sample":
+                i = int(self.data.tables["texture_samples"]["frag_id"][i])
             self.pixel = (int(f["x"][i]), int(f["row"][i]))
 
     @property
@@ -157,6 +160,31 @@ class DebuggerModel:
             return True
         self.message = "no further stage holds rows related to the selection"
         return False
+
+    def texture_sample(self) -> tuple[int | None, str]:
+        """The texture sample to show: the selection's, else the one of the fragment shown
+        at the pixel cursor; (None, what to do) when there is none."""
+        if not self.data.textured:
+            return None, "this frame has no textured draws (try: rtgp tui textured)"
+        sample_of = self.data.tables["fragments"]["sample"]
+        sel = self.selection
+        if sel is not None and sel.kind == "sample":
+            return sel.id, ""
+        if sel is not None and sel.kind == "frag" and sample_of[sel.id] >= 0:
+            return int(sample_of[sel.id]), ""
+        x, row = self.pixel
+        frag = int(self.buildup.frag[row * self.data.width + x])
+        if frag >= 0 and sample_of[frag] >= 0:
+            return int(sample_of[frag]), ""
+        return None, (
+            "no texture sample selected or at the pixel cursor: pick a row of the texturing "
+            "stage, or put the pixel cursor on a textured pixel (overlay λ level), then t"
+        )
+
+    def select_sample(self, row: int) -> None:
+        """Select texture sample ``row`` and put the texturing table's cursor on it."""
+        self.rows["texturing"] = int(row)
+        self.select(Selection("sample", int(row)))
 
     # Stepping -----------------------------------------------------------------------------
     def set_unit(self, unit: str) -> None:
@@ -210,6 +238,10 @@ class DebuggerModel:
     def step_to_row(self) -> bool:
         """Put the step cursor just after the table cursor's row (run the frame up to it)."""
         table = self.view.table
+        if table == "texture_samples" and self.n_rows():
+            frag = int(self.data.tables["texture_samples"]["frag_id"][self.row])
+            self.goto(self.timeline.position("fragments", frag))
+            return True
         for seg, tab in SEGMENT_TABLE.items():
             if table == tab or (tab == "fragments" and table == "merge"):
                 self.goto(self.timeline.position(seg, self.row))
@@ -229,6 +261,9 @@ class DebuggerModel:
         table = SEGMENT_TABLE[event.segment]
         if view.table == table or (table == "fragments" and view.table == "merge"):
             return event.row
+        if table == "fragments" and view.table == "texture_samples":
+            sample = int(self.data.tables["fragments"]["sample"][event.row])
+            return sample if sample >= 0 else None
         return None
 
     def rows_done(self, view: View) -> int | None:
@@ -241,6 +276,9 @@ class DebuggerModel:
         if table == "clip_vertices":
             prims = tl.done(c, "primitives")
             return int(np.searchsorted(self.data.tables["clip_vertices"]["prim_id"], prims))
+        if table == "texture_samples":
+            frags = tl.done(c, "fragments")
+            return int(np.searchsorted(self.data.tables["texture_samples"]["frag_id"], frags))
         return None
 
     def step_label(self) -> str:
@@ -316,7 +354,30 @@ class DebuggerModel:
         r, g, bl, a = (int(c) for c in b.color[i])
         depth = "clear" if b.prim[i] < 0 and b.depth[i] == b.clear_depth else f"{b.depth[i]:.6f}"
         tri = int(b.prim[i])
-        return (
+        value = (
             f"rgba {r},{g},{bl},{a}  depth {depth}  tri {tri if tri >= 0 else '—'}  "
             f"writes {int(b.overdraw[i])}  z-fails {int(b.fails[i])}"
         )
+        if self.overlay == "λ level":
+            return f"{self.pixel_lod()}  ·  {value}"
+        return value
+
+    def pixel_lod(self) -> str:
+        """λ' and the level(s) read by the fragment last written at the pixel cursor."""
+        x, row = self.pixel
+        frag = int(self.buildup.frag[row * self.data.width + x])
+        if frag < 0:
+            return "no fragment written"
+        sample = int(self.data.tables["fragments"]["sample"][frag])
+        if sample < 0:
+            draw = int(self.data.tables["fragments"]["draw_id"][frag])
+            return f"untextured ({self.data.draw_name(draw)})"
+        t = self.data.tables["texture_samples"]
+        lam, a, b = float(t["lam"][sample]), int(t["level_a"][sample]), int(t["level_b"][sample])
+        if bool(t["magnified"][sample]):
+            read = "magnified, level 0"
+        elif a == b:
+            read = f"level {a}"
+        else:
+            read = f"levels {a}, {b} w {float(t['weight'][sample]):.2f}"
+        return f"λ' {lam:.2f} {read} · ρ {float(t['rho'][sample]):.3g} · sample {sample}"

@@ -7,6 +7,10 @@
     depth fail  depth-test failures in red over the dimmed colour
     culled      triangles removed by the facing test, magenta over the dimmed colour
     clipped     pieces of clipped triangles, outlined yellow, their new vertices cyan
+    λ level     the λ' of the textured fragment written last: one colour per integer level
+                (texture/patterns.LEVEL_RGB), blended towards the next by frac(λ'); λ' is
+                clamped to the texture's last level q (what a full chain can read);
+                magnified (λ' ≤ 0) white; untextured pixels the colour dimmed to a fifth
 
 Before the first fragment (the geometry segments of the step timeline) the view draws what
 the stages made so far instead: shaded vertices as dots, assembled triangles and set-up
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rtgp_lab.texture.patterns import LEVEL_RGB, level_rgb
 from rtgp_lab.tui import wire
 from rtgp_lab.tui.buildup import FrameBuildup
 from rtgp_lab.tui.data import DECISIONS, FrameData
@@ -31,7 +36,10 @@ OVERLAYS: tuple[str, ...] = (
     "depth fail",
     "culled",
     "clipped",
+    "λ level",
 )
+#: The λ level overlay's colour for magnified pixels (λ' ≤ 0).
+MAGNIFIED_RGB = (225, 225, 235)
 
 _DECISION_RGB: dict[str, tuple[int, int, int]] = {
     "raster": (220, 220, 220),
@@ -48,6 +56,26 @@ _PIECE_RGB = {0: (60, 220, 90), 1: (220, 60, 220), 2: (110, 110, 110), 3: (80, 1
 _HEAT = np.array(
     [[0, 0, 0], [40, 70, 200], [40, 190, 80], [230, 210, 40], [230, 50, 40]], dtype=np.uint8
 )
+Legend = list[tuple[str, tuple[int, int, int] | None]]
+
+
+def _rgb(c: np.ndarray) -> tuple[int, int, int]:
+    return int(c[0]), int(c[1]), int(c[2])
+
+
+#: A line under the framebuffer for each overlay (λ level's is made per frame).
+_LEGENDS: dict[str, Legend] = {
+    "colour": [("the colour buffer as the step cursor left it", None)],
+    "depth": [("near", (255, 255, 255)), ("far", (55, 55, 55)), ("untouched", (10, 10, 50))],
+    "triangle": [("one hue per id of the last triangle written; black: none", None)],
+    "overdraw": [("colour writes", None)]
+    + [(n, _rgb(_HEAT[k])) for k, n in enumerate(("0", "1", "2", "3", "4+"))],
+    "depth fail": [("depth-test failures", None), ("1", (185, 30, 30)), ("2", (220, 30, 30)),
+                   ("3+", (255, 30, 30)), ("over the dimmed colour", None)],
+    "culled": [("removed by a facing test", (230, 60, 230)), ("over the dimmed colour", None)],
+    "clipped": [("pieces of clipped triangles", (240, 210, 40)),
+                ("vertices the clipper made", (60, 230, 240))],
+}  # fmt: skip
 
 
 def prim_palette(prim: np.ndarray) -> np.ndarray:
@@ -154,6 +182,31 @@ class OverlayPainter:
         self.depth_range = (float(d.min()), float(d.max())) if len(d) else (0.0, 1.0)
         self.clear_rgb = np.array(data.clear_rgba8[:3], dtype=np.uint8)
         self.palette = prim_palette(np.arange(data.n_rows("primitives")))
+        self.lam = fragment_lods(data)
+        self._lod_rgb: np.ndarray | None = None
+
+    def lod_rgb(self) -> np.ndarray:
+        """(F, 3) uint8 λ level colour of every fragment (computed once, on first use)."""
+        if self._lod_rgb is None:
+            rgb = np.zeros((len(self.lam), 3), dtype=np.uint8)
+            textured = np.isfinite(self.lam)
+            rgb[textured] = lod_colours(self.lam[textured])
+            self._lod_rgb = rgb
+        return self._lod_rgb
+
+    def legend(self, mode: str) -> list[tuple[str, tuple[int, int, int] | None]]:
+        """The legend of overlay ``mode``: (label, swatch colour or None for plain text)."""
+        if mode == "λ level":
+            finite = self.lam[np.isfinite(self.lam)]
+            last = int(np.floor(finite.max())) if len(finite) and finite.max() > 0 else 0
+            levels = [(str(k), level_rgb(k)) for k in range(last + 1)]
+            return [
+                ("λ'", None),
+                ("magnified", MAGNIFIED_RGB),
+                *levels,
+                ("blend by frac(λ'), dim: untextured", None),
+            ]
+        return _LEGENDS.get(mode, [])
 
     def paint(self, mode: str, geometry: tuple[int, int, int] | None) -> np.ndarray:
         """(H, W, 3) uint8 for ``mode``; ``geometry`` = (vertices, triangles, pieces) done
@@ -199,7 +252,44 @@ class OverlayPainter:
             return img
         if mode in ("culled", "clipped"):
             return (color.astype(np.uint16) * 2 // 5).astype(np.uint8)
+        if mode == "λ level":
+            return self._lod(color)
         return color.copy()
+
+    def _lod(self, color: np.ndarray) -> np.ndarray:
+        """The λ level picture (module docstring), flat (H·W, 3)."""
+        b = self.buildup
+        img = (color // 5).astype(np.uint8)
+        pixels = np.flatnonzero(b.frag >= 0)
+        frags = b.frag[pixels]
+        textured = np.isfinite(self.lam[frags])
+        img[pixels[textured]] = self.lod_rgb()[frags[textured]]
+        return img
+
+
+def fragment_lods(data: FrameData) -> np.ndarray:
+    """(F,) λ' of every fragment clamped to its texture's last level; NaN where untextured."""
+    f, ts = data.tables["fragments"], data.tables["texture_samples"]
+    last = np.zeros(len(data.scene.meshes))
+    for d in range(len(last)):
+        mt = data.draw_texture(d)
+        last[d] = mt.texture.n_levels - 1 if mt is not None else 0
+    lam = np.full(len(f["frag_id"]), np.nan)
+    lam[ts["frag_id"]] = np.minimum(ts["lam"], last[ts["draw_id"]])
+    return lam
+
+
+def lod_colours(lam: np.ndarray) -> np.ndarray:
+    """(n,) λ' -> (n, 3) uint8: MAGNIFIED_RGB where λ' ≤ 0, else LEVEL_RGB[⌊λ'⌋] blended
+    towards LEVEL_RGB[⌊λ'⌋ + 1] by frac(λ') (the palette repeats every len(LEVEL_RGB))."""
+    lam = np.asarray(lam, dtype=np.float64)
+    k = np.floor(np.maximum(lam, 0.0)).astype(np.int64)
+    frac = (np.maximum(lam, 0.0) - k)[:, None]
+    n = len(LEVEL_RGB)
+    rgb = LEVEL_RGB[k % n] * (1.0 - frac) + LEVEL_RGB[(k + 1) % n] * frac
+    out = np.rint(rgb).astype(np.uint8)
+    out[lam <= 0.0] = MAGNIFIED_RGB
+    return out
 
 
 def _tint(img: np.ndarray, mask: np.ndarray, rgb: tuple[int, int, int], a: float = 0.6):

@@ -1,5 +1,6 @@
 """The debugger's entries in Textual's command palette (ctrl+p): every stage, overlay and
-step unit by name, stepping to the start or end, following, 3D snapshots and help."""
+step unit by name, stepping to the start or end, following, the texture view, 3D snapshots
+and help."""
 
 from __future__ import annotations
 
@@ -43,6 +44,11 @@ def debugger_commands(app: DebuggerApp) -> Iterator[SystemCommand]:
     )
     yield SystemCommand(
         "Follow sources", "previous stage with related rows (b)", lambda: app.action_follow(-1)
+    )
+    yield SystemCommand(
+        "Texture view",
+        "mip chain and the selected sample's footprint (t)",
+        app.action_texture,
     )
     yield SystemCommand(
         "3D snapshot: world space",

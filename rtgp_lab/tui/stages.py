@@ -3,7 +3,12 @@
     Application
     Geometry processing: vertex shading, projection, clipping, screen mapping
     Rasterization: triangle setup, triangle traversal
-    Pixel processing: fragment shading, merging
+    Pixel processing: texturing, fragment shading, merging
+
+Texturing is part of the fragment shader (the notes: "during the fragment shader the
+textures are read and applied"); it has its own stage because the sample's derivation (uv,
+quad derivatives, ρ, λ, levels, texels) is a table of its own, and it comes first because
+the texel feeds the shaded colour.
 
 Each stage has a view (a table of trace rows, see ``views.py``) and a few counters. The step
 cursor walks the four *segments* of our batched pipeline in order (every vertex, then every
@@ -95,6 +100,14 @@ STAGES: tuple[Stage, ...] = (
         "traversal",
         "fragments",
         (("frags", "fragments"),),
+    ),
+    Stage(
+        "texturing",
+        "texturing",
+        "Pixel processing",
+        "texturing",
+        "fragments",
+        (("samples", "texture_samples"),),
     ),
     Stage(
         "shading",

@@ -54,7 +54,10 @@ class ViewSource:
         """``vertex shading · row 12/654 · 3 related``."""
         m = self.model
         n = self.n_rows
-        parts = [m.stage.title, f"row {self.cursor}/{n}" if n else "no rows"]
+        empty = "no rows"
+        if self.view.table == "texture_samples":
+            empty = "no rows: this frame has no textured draws (try rtgp tui textured)"
+        parts = [m.stage.title, f"row {self.cursor}/{n}" if n else empty]
         if m.selection is not None:
             parts.append(
                 f"{m.related.count(self.view.name)} related to {m.selection.label(m.data.width)}"

@@ -28,8 +28,8 @@ class Column:
     name: str
     header: str
     width: int
-    kind: str = "float"  # int, float, bool, str, status, setup, decision, plane, outcode,
-    # vertex, src, func
+    kind: str = "float"  # int, float, sig, bool, str, status, setup, decision, plane,
+    # outcode, vertex, src, func
     group: str = ""
 
 
@@ -106,6 +106,17 @@ def _k3(prefix: str, group: str, width: int, kind: str = "int") -> tuple[Column,
 
 def _rgba(prefix: str, group: str, kind: str = "int", width: int = 4) -> tuple[Column, ...]:
     return tuple(Column(f"{prefix}_{c}", c, width, kind, group) for c in "rgba")
+
+
+def _taps(level: str) -> tuple[Column, ...]:
+    """The bilinear taps of texture level ``level`` (a or b): i0, j0, i1, j1, α, β."""
+    group = f"texels level {level}"
+    ints = tuple(Column(f"{n}_{level}", n, 4, "int", group) for n in ("i0", "j0", "i1", "j1"))
+    return (
+        *ints,
+        Column(f"alpha_{level}", "α", 6, "float", group),
+        Column(f"beta_{level}", "β", 6, "float", group),
+    )
 
 
 VIEWS: dict[str, View] = {
@@ -228,6 +239,36 @@ VIEWS: dict[str, View] = {
             ),
         ),
         View(
+            "texturing",
+            "texturing: uv, quad derivatives, ρ and λ, levels, bilinear taps",
+            (Column("frag_id", "frag", 7, "int"), Column("draw_id", "draw", 4, "int")),
+            (
+                Column("u", "u", 9, "float", "uv"),
+                Column("v", "v", 9, "float", "uv"),
+                *(
+                    Column(name, head, 9, "sig", "derivatives (uv / px)")
+                    for name, head in (
+                        ("dudx", "∂u/∂x"),
+                        ("dvdx", "∂v/∂x"),
+                        ("dudy", "∂u/∂y"),
+                        ("dvdy", "∂v/∂y"),
+                    )
+                ),
+                Column("helpers", "help", 4, "int", "derivatives (uv / px)"),
+                Column("rho", "ρ", 8, "float", "ρ, λ"),
+                Column("lam_raw", "λ", 7, "float", "ρ, λ"),
+                Column("lam", "λ'", 7, "float", "ρ, λ"),
+                Column("magnified", "mag", 3, "bool", "ρ, λ"),
+                Column("level_a", "a", 2, "int", "levels"),
+                Column("level_b", "b", 2, "int", "levels"),
+                Column("weight", "w", 6, "float", "levels"),
+                Column("n_probes", "N", 2, "int", "levels"),
+                *_taps("a"),
+                *_taps("b"),
+                *(Column(c, c, 6, "float", "result (texel)") for c in "rgba"),
+            ),
+        ),
+        View(
             "shading",
             "fragment shading: perspective-correct weights and colour",
             (
@@ -280,6 +321,14 @@ def fmt_float(v: float, width: int) -> str:
     return s[:width]
 
 
+def fmt_sig(v: float, width: int) -> str:
+    """A float with three significant digits (small derivatives keep theirs), in ``width``."""
+    if not np.isfinite(v) or v == 0:
+        return fmt_float(v, width)
+    s = f"{v:.3g}"
+    return s if len(s) <= width else f"{v:.{max(width - 7, 0)}e}"
+
+
 def _fit_int(v: int, width: int) -> str:
     s = str(v)
     return s if len(s) <= width else f"{v:.{max(width - 6, 0)}e}"
@@ -301,6 +350,7 @@ class Formatter:
         self._kinds: dict[str, Callable[[np.ndarray, Column], list[str]]] = {
             "int": lambda v, c: [_fit_int(int(x), c.width) for x in v],
             "float": lambda v, c: [fmt_float(float(x), c.width) for x in v],
+            "sig": lambda v, c: [fmt_sig(float(x), c.width) for x in v],
             "bool": lambda v, c: ["yes" if x else "no" for x in v],
             "str": lambda v, c: [str(x) for x in v],
             "status": lambda v, c: [STATUS_NAMES.get(int(x), "?") for x in v],
