@@ -196,7 +196,7 @@ def test_lod_overlay_colours_the_level_written_last(textured, fraction):
     assert np.array_equal(img[untextured], colour[untextured] // 5)
     assert "λ'" in model.pixel_value() or "untextured" in model.pixel_value()
     legend = model.painter.legend("λ level")
-    assert [label for label, _ in legend[1:9]] == ["magnified", *map(str, range(7))]
+    assert [label for label, _ in legend[1:9]] == ["mag", *map(str, range(7))]
     assert [rgb for _, rgb in legend[2:9]] == [tuple(c) for c in LEVEL_RGB[:7].tolist()]
     assert all(model.painter.legend(mode) for mode in OVERLAYS)
 

@@ -200,12 +200,7 @@ class OverlayPainter:
             finite = self.lam[np.isfinite(self.lam)]
             last = int(np.floor(finite.max())) if len(finite) and finite.max() > 0 else 0
             levels = [(str(k), level_rgb(k)) for k in range(last + 1)]
-            return [
-                ("λ'", None),
-                ("magnified", MAGNIFIED_RGB),
-                *levels,
-                ("blend by frac(λ'), dim: untextured", None),
-            ]
+            return [("λ'", None), ("mag", MAGNIFIED_RGB), *levels, ("blend by frac(λ')", None)]
         return _LEGENDS.get(mode, [])
 
     def paint(self, mode: str, geometry: tuple[int, int, int] | None) -> np.ndarray:

@@ -56,7 +56,7 @@ class ViewSource:
         n = self.n_rows
         empty = "no rows"
         if self.view.table == "texture_samples":
-            empty = "no rows: this frame has no textured draws (try rtgp tui textured)"
+            empty = "no rows: the frame has no textured draws"
         parts = [m.stage.title, f"row {self.cursor}/{n}" if n else empty]
         if m.selection is not None:
             parts.append(

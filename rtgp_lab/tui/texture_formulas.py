@@ -161,7 +161,7 @@ def _lod(t: dict[str, np.ndarray], i: int, w: int, h: int, s: Sampler, out: _Lin
     else:
         out.add(("λ = log2 ρ", _EQ), " = ", (_f(lam_raw), _NUM))
     lam = float(t["lam"][i])
-    kind = ("magnified (λ' ≤ 0)", _OK) if bool(t["magnified"][i]) else ("minified (λ' > 0)", _OK)
+    kind = ("magnified", _OK) if bool(t["magnified"][i]) else ("minified", _OK)
     out.add(("λ' = clamp(λ + bias, min_lod, max_lod)", _EQ))
     out.add(
         f"   = clamp({_f(lam_raw)} + {s.lod_bias:g}, {s.min_lod:g}, {s.max_lod:g}) = ",
@@ -177,9 +177,9 @@ def _levels(t: dict[str, np.ndarray], i: int, n_levels: int, s: Sampler, out: _L
     a, b, w = int(t["level_a"][i]), int(t["level_b"][i]), float(t["weight"][i])
     q = n_levels - 1
     if bool(t["magnified"][i]):
-        out.add(("magnification", _EQ), f": mag_filter {s.mag_filter} on level 0")
+        out.add(("magnification (λ' ≤ 0)", _EQ), f": mag_filter {s.mag_filter} on level 0")
     elif not s.mipmapped:
-        out.add(("min_filter " + s.min_filter, _EQ), ": level 0 only (no mipmaps)")
+        out.add(("minification (λ' > 0)", _EQ), f": min_filter {s.min_filter}, level 0 only")
     elif s.max_anisotropy > 1.0 and s.lod == "llvmpipe":
         out.add(("d = ⌊λ'⌋", _EQ), f" = {a} (llvmpipe with anisotropy: one level, q = {q})")
     elif s.min_filter.endswith("mipmap_nearest"):
