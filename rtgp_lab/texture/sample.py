@@ -174,7 +174,7 @@ def filter_level(
     return values, LevelTaps(wi0, wj0, wi1, wj1, a[:, 0], b[:, 0])
 
 
-def _level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
+def level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
     """Per fragment: is the within-level filter LINEAR (mag_filter or min_filter's first)?"""
     min_linear = s.min_filter.startswith("linear")
     return np.where(magnified, s.mag_filter == "linear", min_linear)
@@ -185,7 +185,7 @@ def _sample_levels(
 ) -> tuple[np.ndarray, LevelTaps, LevelTaps]:
     """One probe at uv for every fragment: filtered level_a, level_b and their blend."""
     n = len(uv)
-    linear = _level_filter_linear(s, lod.magnified)
+    linear = level_filter_linear(s, lod.magnified)
     dtype = np.int64 if eight_bit else np.float64
     out_a = np.zeros((n, 4), dtype=dtype)
     out_b = np.zeros((n, 4), dtype=dtype)
@@ -238,7 +238,7 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
         sel = np.flatnonzero(probes == n)
         sub = _subset(lod, sel)
         for k in range(int(n)):
-            offset = (k + 0.5) / n - 0.5
+            offset = probe_offsets(int(n))[k]
             c, pa, pb = _sample_levels(
                 texture, sampler, uv[sel] + offset * lod.axis[sel], sub, eight_bit
             )
@@ -248,6 +248,11 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
                     for name in ("i0", "j0", "i1", "j1", "alpha", "beta"):
                         getattr(dst, name)[sel] = getattr(src, name)
     return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit)
+
+
+def probe_offsets(n: int) -> np.ndarray:
+    """(n,) where the anisotropic probes sit along the major axis: (k + ½)/n − ½."""
+    return (np.arange(n) + 0.5) / n - 0.5
 
 
 def _subset(lod: Lod, sel: np.ndarray) -> Lod:

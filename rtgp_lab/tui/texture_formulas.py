@@ -20,13 +20,13 @@ from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.lod import footprint
 from rtgp_lab.texture.sample import filter_level, uses_eight_bit
 from rtgp_lab.texture.sampler import Sampler
+from rtgp_lab.tui.formulas import _EQ, _HEAD, _NUM, _OK
 from rtgp_lab.tui.texture_view import level_is_linear, tap_uv
 
 if TYPE_CHECKING:
     from rtgp_lab.tui.formulas import _Lines
     from rtgp_lab.tui.model import DebuggerModel
 
-_HEAD, _EQ, _NUM, _OK = "bold", "cyan", "yellow", "green"
 
 #: The wrap rule of each mode as the notes / GL Table 8.20 write it (R11).
 WRAP_RULES: dict[str, str] = {

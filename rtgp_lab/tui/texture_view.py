@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtgp_lab.texture.image import Texture, level_size
-from rtgp_lab.texture.lod import footprint as lod_footprint
+from rtgp_lab.texture.lod import compute_lod
+from rtgp_lab.texture.sample import level_filter_linear, probe_offsets
 from rtgp_lab.texture.sampler import Sampler, wrap
 from rtgp_lab.tui import wire
 from rtgp_lab.tui.data import FrameData
@@ -81,22 +82,17 @@ def period_shift(x: float, n: int, mode: str) -> float:
     return 0.0
 
 
-def major_axis_is_x(derivs: np.ndarray, width: int, height: int, sampler: Sampler) -> bool:
-    """P_x ≥ P_y in level-0 texels, computed as ``texture/lod.py`` does."""
-    px2, py2 = lod_footprint(derivs.reshape(1, 4), width, height, sampler.lod == "llvmpipe")
-    return bool(px2[0] >= py2[0])
-
-
 def probe_uvs(
     uv: np.ndarray, derivs: np.ndarray, n: int, texture: Texture, sampler: Sampler
 ) -> np.ndarray:
-    """(n, 2) uv of the anisotropic probes uv + ((k + ½)/n − ½)·axis (the centre if n ≤ 1)."""
+    """(n, 2) uv of the anisotropic probes uv + ((k + ½)/n − ½)·axis (the centre if n ≤ 1),
+    the axis as ``texture/lod.py`` picks it."""
     if n <= 1:
         return np.asarray(uv, dtype=np.float64).reshape(1, 2)
-    x_major = major_axis_is_x(derivs, texture.width, texture.height, sampler)
-    axis = derivs[0:2] if x_major else derivs[2:4]
-    offsets = (np.arange(n) + 0.5) / n - 0.5
-    return uv[None, :] + offsets[:, None] * axis[None, :]
+    lod = compute_lod(
+        derivs.reshape(1, 4), texture.width, texture.height, texture.n_levels, sampler
+    )
+    return uv[None, :] + probe_offsets(n)[:, None] * lod.axis[0][None, :]
 
 
 def tap_uv(uv: np.ndarray, derivs: np.ndarray, n: int, texture: Texture, s: Sampler) -> np.ndarray:
@@ -106,7 +102,7 @@ def tap_uv(uv: np.ndarray, derivs: np.ndarray, n: int, texture: Texture, s: Samp
 
 def level_is_linear(sampler: Sampler, magnified: bool) -> bool:
     """The within-level filter: mag_filter when magnified, else min_filter's first part."""
-    return sampler.mag_filter == "linear" if magnified else sampler.min_filter.startswith("linear")
+    return bool(level_filter_linear(sampler, np.array([magnified]))[0])
 
 
 class TextureView:
