@@ -32,6 +32,7 @@ from rtgp_lab.tui.screens.texture_screen import TextureScreen
 from rtgp_lab.tui.table_source import ViewSource
 from rtgp_lab.tui.texture_view import TextureView
 from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
+from rtgp_lab.tui.widgets.framebuffer_view import FramebufferView
 from rtgp_lab.tui.widgets.level_view import LevelView
 from rtgp_lab.tui.widgets.mip_chain import MipChain
 
@@ -365,6 +366,15 @@ def test_texture_key_without_a_sample_says_how(untextured, textured):
         assert app.screen.view.frag == frag
         await pilot.press("q")
         assert not isinstance(app.screen, TextureScreen)
+        # With a sample selected, the framebuffer's t still takes the pixel cursor's.
+        model.select_sample(0)  # moves the pixel cursor to sample 0's pixel
+        app.query_one(FramebufferView).focus()
+        await pilot.press("up", "up")
+        x, row = model.pixel
+        await pilot.press("t")
+        assert isinstance(app.screen, TextureScreen)
+        assert app.screen.view.frag == int(model.buildup.frag[row * W + x])
+        assert app.screen.view.row != 0
 
     drive(app, sky)
 
@@ -376,10 +386,11 @@ def test_help_and_palette_know_the_texture_view(textured):
         await pilot.press("question_mark")
         assert isinstance(app.screen, HelpScreen)
         rows = {(where, what) for where, _, what in app.screen.rows}
-        assert (
-            "everywhere",
-            "texture view: the mip chain and the selected sample's footprint",
-        ) in rows
+        what = (
+            "texture view: the mip chain and the selected sample's footprint "
+            "(in the framebuffer: the pixel cursor's)"
+        )
+        assert ("everywhere", what) in rows
         assert ("texture view", "the level zoomed around the footprint, or the whole level") in rows
         await pilot.press("escape")
         app.model.set_pixel(80, 110)

@@ -106,7 +106,8 @@ class DebuggerApp(App[None]):
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
         Binding("t", "texture", "texture",
-                tooltip="texture view: the mip chain and the selected sample's footprint"),
+                tooltip="texture view: the mip chain and the selected sample's footprint "
+                "(in the framebuffer: the pixel cursor's)"),
         Binding("s", "snapshot('world')", "3D", show=False,
                 tooltip="3D snapshot: world space, camera frustum, the selection"),
         Binding("S", "snapshot('ndc')", "3D NDC", show=False,
@@ -386,13 +387,14 @@ class DebuggerApp(App[None]):
         return rows
 
     def action_texture(self) -> None:
-        """Open the texture screen on the selected (or pixel cursor's) texture sample."""
+        """Open the texture screen on the selected texture sample, or (from the
+        framebuffer, or with nothing textured selected) the pixel cursor's."""
         from rtgp_lab.tui.screens.texture_screen import TextureScreen
 
         m = self.model
         if m is None or isinstance(self.screen, TextureScreen):
             return
-        row, why = m.texture_sample()
+        row, why = m.texture_sample(at_pixel=isinstance(self.focused, FramebufferView))
         if row is None:
             m.message = why
             self.notify(why, title="texture view", severity="warning")

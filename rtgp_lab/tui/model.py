@@ -161,13 +161,14 @@ class DebuggerModel:
         self.message = "no further stage holds rows related to the selection"
         return False
 
-    def texture_sample(self) -> tuple[int | None, str]:
-        """The texture sample to show: the selection's, else the one of the fragment shown
-        at the pixel cursor; (None, what to do) when there is none."""
+    def texture_sample(self, at_pixel: bool = False) -> tuple[int | None, str]:
+        """The texture sample to show: the selection's, else (or with ``at_pixel`` first) the
+        one of the fragment shown at the pixel cursor; (None, what to do) when there is none.
+        """
         if not self.data.textured:
             return None, "this frame has no textured draws (try: rtgp tui textured)"
         sample_of = self.data.tables["fragments"]["sample"]
-        sel = self.selection
+        sel = None if at_pixel else self.selection
         if sel is not None and sel.kind == "sample":
             return sel.id, ""
         if sel is not None and sel.kind == "frag" and sample_of[sel.id] >= 0:
