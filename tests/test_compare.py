@@ -272,3 +272,39 @@ def test_float32_slack_bounds_gls_own_error() -> None:
     derr = np.abs(ours.depth.astype(np.float64) - gl.depth.astype(np.float64))[same]
     assert (derr <= CONFORMANCE.conditioning * depth_est[same] + CONFORMANCE.depth).all()
     assert np.median(depth_est[same]) < CONFORMANCE.depth / 4
+
+
+# --- textured scenes ------------------------------------------------------------------------
+
+
+def test_textured_scene_within_the_texture_gate() -> None:
+    """``textured`` at 320x240 (a trilinear and an unmipmapped floor, a magnified crate):
+    coverage exact, every pixel textured, colour within texture_color on all but at most
+    1 − texture_quantile of them."""
+    c = run("textured", width=320, height=240)
+    assert c.coverage_mismatches == 0 and c.prim_mismatches == 0
+    assert c.textured_pixels == c.covered_gl > 40_000  # every draw of the scene is textured
+    assert c.color_over == 0  # no untextured pixel to hold to the 1-LSB gate
+    assert c.textured_over <= (1 - TOL.texture_quantile) * c.textured_pixels
+    assert c.within_tolerance, c.failures
+
+
+def test_gl_reference_textures_like_the_texture_reference() -> None:
+    """The main reference (reference/gl.py, which compare uses) samples textures exactly as
+    the texture reference (reference/gl_texture.py) does: the same llvmpipe colours on the
+    unlit ``textured`` scene, where both apply the same rules; and not as the untextured
+    base colours would be."""
+    from rtgp_lab.reference import render_gl
+    from rtgp_lab.reference.gl_texture import render_textured_gl
+
+    scene = rtgp_lab.load_scene("textured")
+    ours = render_gl(scene, 160, 120).color
+    np.testing.assert_array_equal(ours, render_textured_gl(scene, 160, 120).color)
+    colours = np.unique(ours.reshape(-1, 4), axis=0)
+    assert len(colours) > 20  # texels, filtered: far more than one colour per draw
+
+
+def test_textured_gate_counts_only_textured_pixels() -> None:
+    """On the untextured default scene nothing is held to the texture gate."""
+    c = run("default")
+    assert c.textured_pixels == 0 and c.textured_over == 0

@@ -62,6 +62,17 @@ def _pixels(examples: tuple[Mismatch, ...], total: int) -> list[str]:
     return [f"    x,y from the top, prim ours/OpenGL{more}:", *lines]
 
 
+def _textured_line(cmp: Comparison) -> list[str]:
+    if not cmp.textured_pixels:
+        return []
+    t = cmp.tolerances
+    share = cmp.textured_over / cmp.textured_pixels
+    return [
+        f"textured      {cmp.textured_over} of {cmp.textured_pixels} textured pixels beyond "
+        f"{t.texture_color} LSB ({share:.2%}; at most {1 - t.texture_quantile:.0%} may be)"
+    ]
+
+
 def format_comparison(cmp: Comparison) -> str:
     """The comparison as readable text (locations x from the left, y from the top)."""
     t = cmp.tolerances
@@ -77,8 +88,9 @@ def format_comparison(cmp: Comparison) -> str:
         *_pixels(cmp.prim_examples, cmp.prim_mismatches),
         f"colour        max |diff| r {r.value:.0f} {_at(r)}, g {g.value:.0f} {_at(g)}, "
         f"b {b.value:.0f} {_at(b)}, a {a.value:.0f} {_at(a)}",
-        f"              {cmp.color_pixels} pixels differ, {cmp.color_over} by more than "
-        f"{t.color} LSB (all pixels)",
+        f"              {cmp.color_pixels} pixels differ, {cmp.color_over} untextured ones "
+        f"by more than {t.color} LSB",
+        *_textured_line(cmp),
         f"depth         max {cmp.depth_max.value:.3g} {_at(cmp.depth_max)} "
         f"({cmp.depth_steps} D24 steps), 99.9th pct {cmp.depth_p999:.3g}; "
         f"{cmp.depth_pixels} pixels differ (tolerance {t.depth:g})",

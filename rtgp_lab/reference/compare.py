@@ -87,7 +87,10 @@ class Comparison:
         compared: pixels both cover with the same primitive (depth and barycentrics).
         clipped: of those, pixels of triangles that need clipping at ±w (R3 bound).
         color_max: per channel r, g, b, a: largest |difference| in LSB over all pixels.
-        color_pixels: pixels with any channel different; ``color_over`` above tolerance.
+        color_pixels: pixels with any channel different; ``color_over`` above tolerance
+            (``color`` at untextured pixels).
+        textured_pixels: pixels (of either renderer) whose last written fragment is from a
+            draw with a texture; ``textured_over``: of those, beyond ``texture_color``.
         depth_max, depth_p999: window depth difference, largest and 99.9th percentile over
             the compared pixels of unclipped triangles.
         depth_pixels: of those, the pixels whose depth differs at all.
@@ -127,6 +130,8 @@ class Comparison:
     color_max: tuple[Where, Where, Where, Where]
     color_pixels: int
     color_over: int
+    textured_pixels: int
+    textured_over: int
     depth_max: Where
     depth_p999: float
     depth_pixels: int
@@ -322,9 +327,17 @@ def compare(
     everywhere = np.ones(cdiff.shape[:2], dtype=bool)
     color_max = tuple(_largest(cdiff[..., k].astype(np.float64), everywhere) for k in range(4))
     cmax = cdiff.max(axis=-1)
-    color_over = int((cmax > tol.color).sum())
+    textured = _textured_pixels(scene, ours_id) | _textured_pixels(scene, gl_id)
+    color_over = int((~textured & (cmax > tol.color)).sum())
     if color_over:
         failures.append(f"colour: {color_over} pixels differ by more than {tol.color} LSB")
+    n_tex = int(textured.sum())
+    textured_over = int((textured & (cmax > tol.texture_color)).sum())
+    if textured_over > (1.0 - tol.texture_quantile) * n_tex:
+        failures.append(
+            f"textured colour: {textured_over} of {n_tex} pixels differ by more than "
+            f"{tol.texture_color} LSB (at most {1.0 - tol.texture_quantile:.0%} may)"
+        )
 
     # Depth where both drew the same primitive (GL's float32 error on thin triangles off
     # first; the report shows the raw differences).
@@ -394,6 +407,8 @@ def compare(
         color_max=color_max,  # type: ignore[arg-type]
         color_pixels=int((cmax > 0).sum()),
         color_over=color_over,
+        textured_pixels=n_tex,
+        textured_over=textured_over,
         depth_max=_largest(ddiff, plain),
         depth_p999=_quantile(ddiff[plain], tol.quantile),
         depth_pixels=int((plain & (ddiff > 0)).sum()),
@@ -411,6 +426,14 @@ def compare(
         within_tolerance=not failures,
         diff_image=diff,
     )
+
+
+def _textured_pixels(scene: Scene, prim_id: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the pixel's primitive (−1: none) belongs to a draw with a texture."""
+    counts = np.array([len(m.indices) for m in scene.meshes], dtype=np.int64)
+    has_texture = np.array([m.material.texture is not None for m in scene.meshes] + [False])
+    draw = np.searchsorted(np.cumsum(counts), prim_id, side="right")
+    return (prim_id >= 0) & has_texture[np.minimum(draw, len(counts))]
 
 
 def _diff_image(

@@ -19,7 +19,11 @@ How it draws (the CPU pipeline's contract, CONFORMANCE.md's harness notes):
       its own vertex, so a one-hot vec3 per corner gives the barycentrics) and
       gl_Position = clip_from_model · p, with clip_from_model computed in float64 and sent
       as float32 (identity matrices pass (n, 4) clip positions through exactly);
-    * shading by the equations of ``pipeline/shade.py`` (lit() below), evaluated in float32.
+    * shading by the equations of ``pipeline/shade.py`` (lit() below), evaluated in float32;
+      a material texture is sampled with ``texture()`` at the smooth uv and modulates the
+      colour as ``pipeline/texturing.py`` says (the albedo for lambert and blinn_phong, the
+      interpolated colour otherwise), the texture object set up by
+      ``reference/gl_texture.py`` from the sampler.
 
 What llvmpipe does with this framebuffer (tests/test_reference_gl.py checks it): x and y
 are clipped at ±w like z, with no guard band (llvmpipe enables one only without a depth
@@ -124,6 +128,7 @@ in vec4 a_position;  // model, homogeneous
 in vec4 a_color;     // base colour
 in vec3 a_normal;    // model space
 in vec3 a_corner;    // one-hot: which corner of its triangle this vertex is
+in vec2 a_uv;        // texture coordinates (zeros without a texture)
 
 out vec4 v_base;
 out vec4 v_lit;
@@ -132,9 +137,11 @@ out vec3 v_normal;
 out vec3 v_world;
 smooth out vec3 v_bary_persp;
 noperspective out vec3 v_bary_screen;
+smooth out vec2 v_uv;
 
 void main() {
     gl_Position = clip_from_model * a_position;
+    v_uv = a_uv;
     vec4 world = world_from_model * a_position;
     v_world = world.xyz / world.w;
     v_normal = normalize(normal_from_model * a_normal);
@@ -157,6 +164,8 @@ _FRAGMENT_SHADER = (
     + """
 uniform int shading;
 uniform int prim_base;  // global id of the draw's first triangle
+uniform int textured;
+uniform sampler2D tex;
 
 in vec4 v_base;
 in vec4 v_lit;
@@ -165,6 +174,7 @@ in vec3 v_normal;
 in vec3 v_world;
 smooth in vec3 v_bary_persp;
 noperspective in vec3 v_bary_screen;
+smooth in vec2 v_uv;
 
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out vec4 f_bary_persp_id;
@@ -172,15 +182,18 @@ layout(location = 2) out vec4 f_bary_screen;
 layout(location = 3) out vec4 f_frag_coord;
 
 void main() {
+    // A uniform condition: texture() runs in uniform control flow (implicit derivatives).
+    vec4 t = textured == 1 ? texture(tex, v_uv) : vec4(1.0);
     vec4 c;
     if (shading == 0) {
-        c = v_base;
+        c = v_base * t;
     } else if (shading == 1) {
-        c = v_lit_flat;
+        c = v_lit_flat * t;
     } else if (shading == 2) {
-        c = v_lit;
+        c = v_lit * t;
     } else {
-        c = vec4(lit(normalize(v_normal), v_world, v_base.rgb, shading == 4), v_base.a);
+        vec4 albedo = v_base * t;
+        c = vec4(lit(normalize(v_normal), v_world, albedo.rgb, shading == 4), albedo.a);
     }
     f_color = c;
     f_bary_persp_id = vec4(v_bary_persp, float(gl_PrimitiveID + prim_base));
@@ -515,11 +528,14 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
         )
     corner = np.tile(np.eye(3), (m, 1))
     flat = indices.reshape(-1)
+    mt = mesh.material.texture
+    uvs = np.zeros((n, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
     attributes = {
         "a_position": model[flat],
         "a_color": colors[flat],
         "a_normal": normals[flat],
         "a_corner": corner,
+        "a_uv": uvs[flat],
     }
 
     # Uniforms: transforms in float64, sent as float32 (column-major for GLSL).
@@ -536,6 +552,14 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
     _uniform(program, "ambient", np.float32(mesh.material.ambient))
     _uniform(program, "specular_weight", np.float32(mesh.material.specular))
     _uniform(program, "shininess", np.float32(mesh.material.shininess))
+    _uniform(program, "textured", np.int32(mt is not None))
+    texture = None
+    if mt is not None:
+        from rtgp_lab.reference import gl_texture  # it imports this module
+
+        texture = gl_texture.bind_texture(mt.texture, mt.sampler)
+        _uniform(program, "tex", np.int32(0))
+        make_current(ref.ctx)
 
     buffers = []
     content = []
@@ -553,3 +577,5 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
         vao.release()
         for buffer in buffers:
             buffer.release()
+        if texture is not None:
+            texture.release()

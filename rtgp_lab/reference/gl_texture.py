@@ -235,6 +235,23 @@ def _delete_texture(gl: _TexGL, name: int) -> None:
     gl.fn.glDeleteTextures(1, ctypes.byref(value))
 
 
+@dataclass(frozen=True, eq=False)
+class BoundTexture:
+    """A texture object on unit 0 for one draw of ``reference/gl.py``; ``release`` deletes it."""
+
+    gl: _TexGL
+    name: int
+
+    def release(self) -> None:
+        _delete_texture(self.gl, self.name)
+
+
+def bind_texture(texture: Texture, sampler: Sampler) -> BoundTexture:
+    """Upload ``texture`` with ``sampler``'s state and bind it to texture unit 0."""
+    ref = _reference()
+    return BoundTexture(ref.gl, _upload(ref.gl, texture, sampler))
+
+
 class _Target(glr.RenderbufferFBO):
     """RGBA8 + two RGBA32F colour attachments (cleared to 0 / −1), optional D24S8."""
 

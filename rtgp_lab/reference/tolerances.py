@@ -13,7 +13,13 @@ class Tolerances:
 
     Attributes:
         depth: absolute window-depth difference (R4, R8: float32 z and D24 quantization).
-        color: RGBA8 difference in LSB (R13; blending is exact in llvmpipe mode, R15).
+        color: RGBA8 difference in LSB (R13; blending is exact in llvmpipe mode, R15), at
+            every pixel whose last written fragment is untextured.
+        texture_color: RGBA8 difference in LSB at textured pixels, which at most a fraction
+            1 − ``texture_quantile`` of them may exceed. Texel selection and the 8-bit
+            weights are exact (R9–R12), but GL's uv and derivatives are float32 and ours
+            float64, so where a texture aliases, a tiny uv difference reads another texel.
+        texture_quantile: see ``texture_color``.
         bary_persp: perspective-correct barycentric difference (R8).
         bary_screen: screen-space (noperspective) barycentric difference (R8).
         clipped: barycentric difference for fragments of clipped triangles (R3).
@@ -24,6 +30,8 @@ class Tolerances:
 
     depth: float
     color: int
+    texture_color: int
+    texture_quantile: float
     bary_persp: float
     bary_screen: float
     clipped: float
@@ -38,6 +46,8 @@ class Tolerances:
 CONFORMANCE = Tolerances(
     depth=2e-6,
     color=1,
+    texture_color=2,
+    texture_quantile=0.99,
     bary_persp=2e-5,
     bary_screen=5e-6,
     clipped=5e-5,
