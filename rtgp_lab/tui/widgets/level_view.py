@@ -13,8 +13,8 @@ from rtgp_lab.tui.texture_view import TextureView
 from rtgp_lab.tui.widgets.strip_widget import StripWidget
 
 
-class LevelView(StripWidget):
-    """Draws ``TextureView.picture`` for the widget's size."""
+class TextureStrips(StripWidget):
+    """A StripWidget drawing from a TextureView in half-block cells (LevelView, MipChain)."""
 
     def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
         super().__init__(id=id, classes=classes)
@@ -25,6 +25,10 @@ class LevelView(StripWidget):
         """Redraw from ``view`` (its sample, level or zoom changed)."""
         self.view = view
         self.redraw()
+
+
+class LevelView(TextureStrips):
+    """Draws ``TextureView.picture`` for the widget's size."""
 
     def build(self, width: int, height: int) -> list[Strip]:
         if self.view is None:

@@ -18,9 +18,8 @@ from rich.segment import Segment
 from rich.style import Style
 from textual.strip import Strip
 
-from rtgp_lab.tui.halfblock import HalfBlockPainter
 from rtgp_lab.tui.texture_view import CENTRE_RGB, TextureView
-from rtgp_lab.tui.widgets.strip_widget import StripWidget
+from rtgp_lab.tui.widgets.level_view import TextureStrips
 
 #: Columns kept for the labels right of the thumbnails.
 LABEL_WIDTH = 28
@@ -33,17 +32,8 @@ NOTE = (
 )
 
 
-class MipChain(StripWidget):
+class MipChain(TextureStrips):
     """The chain of the texture the TextureView shows."""
-
-    def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
-        super().__init__(id=id, classes=classes)
-        self.view: TextureView | None = None
-        self._painter = HalfBlockPainter()
-
-    def show(self, view: TextureView) -> None:
-        self.view = view
-        self.redraw()
 
     def build(self, width: int, height: int) -> list[Strip]:
         view = self.view
