@@ -215,14 +215,14 @@ def cost_model(steps: int = 90) -> dict[str, float]:
     world = World(pile_scene(), WorldSettings(broad_phase="sap"))
     for _ in range(steps):
         world.step(1 / 60)
-    s = world.trace.table("steps")
+    s, timings = world.trace.table("steps"), world.trace.table("timings")
     n_v, n_p, n_u = (int(s[k].sum()) for k in ("n_v", "n_p", "n_u"))
-    t_v, t_p, t_u = (float(s[k].sum()) for k in ("time_v", "time_p", "time_u"))
+    t_v, t_p, t_u = (float(timings[k].sum()) for k in ("time_v", "time_p", "time_u"))
     total = t_v + t_p + t_u
     # Unit costs: each stage's total time over its total count.
     c_v, c_p, c_u = t_v / max(n_v, 1), t_p / max(n_p, 1), t_u / max(n_u, 1)
     model = s["n_v"] * c_v + s["n_p"] * c_p + s["n_u"] * c_u
-    measured = s["time_v"] + s["time_p"] + s["time_u"]
+    measured = timings["time_v"] + timings["time_p"] + timings["time_u"]
     busy, quiet = int(np.argmax(s["n_p"])), int(np.argmin(s["n_p"]))
     print(f"3. Cost model t = n_v c_v + n_p c_p + n_u c_u over {steps} steps of a falling pile"
           f" ({len(world.bodies)} bodies)")  # fmt: skip

@@ -176,8 +176,10 @@ def test_cost_model_counts(sap_world: World) -> None:
     tri = t.table("triangle_pairs")
     tri_per_step = np.bincount(tri["step"], minlength=len(steps["step"]))
     assert np.all(steps["n_p"] >= tri_per_step)
+    timings = t.table("timings")
+    np.testing.assert_array_equal(timings["step"], steps["step"])
     for term in ("time_v", "time_p", "time_u"):
-        assert np.all(steps[term] >= 0.0)
+        assert np.all(timings[term] >= 0.0)
 
 
 def test_trace_save_load_round_trip(sap_world: World, tmp_path) -> None:
@@ -185,9 +187,12 @@ def test_trace_save_load_round_trip(sap_world: World, tmp_path) -> None:
     sap_world.trace.save(path)
     loaded = WorldTrace.load(path)
     for name, table in sap_world.trace.tables.items():
+        if name == "timings":
+            continue
         for col, values in table.items():
             np.testing.assert_array_equal(loaded.table(name)[col], values, err_msg=name + col)
     assert loaded.meta["bodies"][1]["kind"] == "box"
+    assert not loaded.has_timings and sap_world.trace.has_timings  # left out by default
     again = tmp_path / "again.npz"
     loaded.save(again)
     assert again.read_bytes() == path.read_bytes()  # deterministic bytes

@@ -19,8 +19,9 @@ Inertia tensors about the centre of mass, in body space (standard results):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import trimesh
@@ -114,21 +115,94 @@ class Body:
         return np.zeros((3, 3)) if self.static else np.linalg.inv(self.inertia)
 
     def describe(self) -> dict[str, object]:
-        """JSON-ready description (for trace metadata); meshes only by their sizes."""
-        return {
+        """JSON-ready description (trace metadata) from which ``from_description`` rebuilds
+        the body exactly: its shape (a mesh body's body-space vertices and faces), mass
+        properties and initial state. Floats survive JSON exactly (``repr`` round trip)."""
+        out: dict[str, object] = {
             "name": self.name,
             "kind": self.kind,
             "mass": None if self.static else self.mass,
             "restitution": self.restitution,
             "radius": self.radius,
             "half_extents": self.half_extents.tolist(),
-            "vertices": int(self.vertices.shape[0]),
-            "faces": int(self.faces.shape[0]),
+            "inertia": self.inertia.tolist(),
             "position": self.position.tolist(),
             "orientation": self.orientation.tolist(),
             "velocity": self.velocity.tolist(),
             "angular_velocity": self.angular_velocity.tolist(),
         }
+        if self.kind == "mesh":
+            out["vertices"] = self.vertices.tolist()
+            out["faces"] = self.faces.tolist()
+        return out
+
+    @classmethod
+    def from_description(cls, d: Mapping[str, Any]) -> Body:
+        """The body ``describe`` described, bit for bit (no re-centring, no re-normalizing).
+
+        Raises:
+            ValueError: naming the key that is missing or malformed.
+        """
+        try:
+            kind = str(d["kind"])
+            if kind not in ("sphere", "box", "mesh"):
+                raise ValueError(f"kind must be sphere, box or mesh, got {kind!r}")
+            mass = math.inf if d["mass"] is None else float(d["mass"])
+            radius = float(d["radius"])
+            half = _vector(d["half_extents"], (3,), "half_extents")
+            if kind == "sphere":
+                vertices, faces = _sphere_mesh(radius)
+            elif kind == "box":
+                vertices, faces = _box_mesh(half)
+            else:
+                vertices = _vector(d["vertices"], (-1, 3), "vertices")
+                faces = np.array(d["faces"], dtype=np.int64).reshape(-1, 3)
+                if faces.size == 0 or faces.min() < 0 or faces.max() >= len(vertices):
+                    raise ValueError("faces must be non-empty and index the vertices")
+            return cls(
+                kind,  # type: ignore[arg-type]
+                mass,
+                float(d["restitution"]),
+                radius,
+                half,
+                vertices,
+                faces,
+                _vector(d["inertia"], (3, 3), "inertia"),
+                _vector(d["position"], (3,), "position"),
+                _vector(d["orientation"], (4,), "orientation"),
+                _vector(d["velocity"], (3,), "velocity"),
+                _vector(d["angular_velocity"], (3,), "angular_velocity"),
+                name=str(d.get("name", "")),
+            )
+        except KeyError as exc:
+            raise ValueError(f"body description lacks {exc.args[0]!r}") from None
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"body description {d.get('name', '')!r}: {exc}") from None
+
+
+def _vector(value: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
+    """``value`` as a float64 array of ``shape`` (−1: any length), or ValueError."""
+    arr = np.array(value, dtype=np.float64)
+    fits = arr.ndim == len(shape) and all(
+        s in (-1, n) for s, n in zip(shape, arr.shape, strict=True)
+    )
+    if not fits:
+        raise ValueError(f"{what} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} must be finite")
+    return arr
+
+
+def _sphere_mesh(radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """The icosphere a sphere uses against meshes (``SPHERE_MESH_SUBDIVISIONS``)."""
+    mesh = trimesh.creation.icosphere(subdivisions=SPHERE_MESH_SUBDIVISIONS, radius=radius)
+    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+
+
+def _box_mesh(half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 12 triangles of a box with half edges ``half``."""
+    mesh = trimesh.creation.box(extents=2.0 * half)
+    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
 
 
 def sphere_inertia(mass: float, radius: float) -> np.ndarray:
@@ -176,15 +250,15 @@ def sphere_body(
     """A solid sphere (``mass=math.inf`` for a static one)."""
     if not radius > 0.0:
         raise ValueError(f"sphere_body: radius must be > 0, got {radius}")
-    mesh = trimesh.creation.icosphere(subdivisions=SPHERE_MESH_SUBDIVISIONS, radius=radius)
+    vertices, faces = _sphere_mesh(radius)
     return Body(
         "sphere",
         float(mass),
         float(restitution),
         float(radius),
         np.zeros(3),
-        np.asarray(mesh.vertices, dtype=np.float64),
-        np.asarray(mesh.faces, dtype=np.int64),
+        vertices,
+        faces,
         sphere_inertia(mass, radius),
         *_state(position, orientation, velocity, angular_velocity),
         name=name,
@@ -206,15 +280,15 @@ def box_body(
     half = np.array(half_extents, dtype=np.float64).reshape(3)
     if not np.all(half > 0.0):
         raise ValueError(f"box_body: half_extents must be > 0, got {half.tolist()}")
-    mesh = trimesh.creation.box(extents=2.0 * half)
+    vertices, faces = _box_mesh(half)
     return Body(
         "box",
         float(mass),
         float(restitution),
         0.0,
         half,
-        np.asarray(mesh.vertices, dtype=np.float64),
-        np.asarray(mesh.faces, dtype=np.int64),
+        vertices,
+        faces,
         box_inertia(mass, half),
         *_state(position, orientation, velocity, angular_velocity),
         name=name,

@@ -4,6 +4,22 @@ A ``WorldTrace`` collects one batch per table per step (plain dicts of numpy col
 concatenates them on demand. Rows carry their provenance: ``step`` (the step index),
 ``pair`` (the index of the body pair in that step's broad-phase list, so a pair can be
 followed from broad to mid to narrow phase to its impulses), ``body``, ``body_a``, ``body_b``.
+Every table is recorded in step order, so the rows of one step are one contiguous run.
+
+What a trace holds is enough to show and re-run it without the script that made it:
+
+    meta["bodies"]   every body's ``Body.describe()``: shape (mesh vertices and faces),
+                     mass properties, initial state; ``bodies()`` rebuilds them exactly
+    meta["settings"] the ``WorldSettings`` (``replay()`` rebuilds the world from both)
+    volumes          the world-space AABB and bounding sphere of every body at every step,
+                     as the broad and mid phases used them; the OBB is the body's pose
+                     (``poses(step)``) applied to its body-space OBB (``Body.local_obb``)
+    steps.dt         the time step of every step
+
+Replay is exact: the world is deterministic, so re-running the recorded steps gives equal
+tables. Wall times are not: they live in the ``timings`` table, which ``save`` leaves out
+unless asked (``timings=True``). A trace file is then a function of the world and its steps
+alone, and the same world saved twice gives the same bytes.
 
 Files use the frame traces' container (``rtgp_lab.trace.store``: a deterministic zip of
 ``meta.json`` and ``TABLE/COLUMN.npy``) with their own format name and schema, so a frame
@@ -13,14 +29,21 @@ trace is not mistaken for a collision trace or the other way round.
 from __future__ import annotations
 
 import os
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rtgp_lab.trace.store import read_trace, write_trace
+from rtgp_lab.collision.bodies import Body
+from rtgp_lab.trace.store import TraceError, read_trace, write_trace
+
+if TYPE_CHECKING:
+    from rtgp_lab.collision.world import WorldSettings
 
 FORMAT = "rtgp-collision-trace"
-SCHEMA_VERSION = 1
+#: 2: the ``volumes`` table, mesh shapes and inertia in ``meta["bodies"]``, wall times moved
+#: from ``steps`` to the optional ``timings`` table.
+SCHEMA_VERSION = 2
 
 
 def _xyz(prefix: str, space: str, what: str, comps: str = "xyz") -> dict[str, tuple[str, str, str]]:
@@ -50,12 +73,24 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "n_v": ("int64", "count", "bounding-volume tests: broad + mid + BVH"),
         "n_p": ("int64", "count", "primitive tests: triangle pairs + analytic pairs"),
         "n_u": ("int64", "count", "bodies whose bounding volumes were updated"),
+        "kinetic_energy": ("float64", "J", "Σ ½ m v² + ½ ω·I ω after the step"),
+        "potential_energy": ("float64", "J", "Σ −m g·x after the step"),
+    },
+    "timings": {
+        "step": ("int64", "id", "simulation step"),
         "time_v": ("float64", "s", "wall time of the broad and mid phases (n_v's term)"),
         "time_p": ("float64", "s", "wall time of the narrow phase (n_p's term, incl. BVH)"),
         "time_u": ("float64", "s", "wall time of the bounding-volume update (n_u's term)"),
         "time_response": ("float64", "s", "wall time of impulses, correction, integration"),
-        "kinetic_energy": ("float64", "J", "Σ ½ m v² + ½ ω·I ω after the step"),
-        "potential_energy": ("float64", "J", "Σ −m g·x after the step"),
+    },
+    "volumes": {
+        "step": ("int64", "id", "simulation step"),
+        "body": ("int64", "id", "body index"),
+        "updated": ("bool", "", "recomputed this step (one of the n_u updates)"),
+        **_xyz("aabb_lo", "world", "AABB minimum corner (m)"),
+        **_xyz("aabb_hi", "world", "AABB maximum corner (m)"),
+        **_xyz("sphere", "world", "bounding-sphere centre (m)"),
+        "sphere_radius": ("float64", "m", "bounding-sphere radius"),
     },
     "broad_pairs": dict(_PAIR),
     "mid_phase": {
@@ -109,6 +144,10 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 }
 
 
+#: Tables a file may leave out: wall times differ from run to run (module docstring).
+OPTIONAL_TABLES: tuple[str, ...] = ("timings",)
+
+
 def _empty(table: str) -> dict[str, np.ndarray]:
     return {col: np.zeros(0, dtype=spec[0]) for col, spec in TABLES[table].items()}
 
@@ -117,14 +156,18 @@ class WorldTrace:
     """Per-step batches of the collision tables, and their metadata.
 
     Args:
-        meta: JSON-ready description of the world (bodies, settings); format and schema
-            version are added.
+        meta: JSON-ready description of the world (``bodies``: ``Body.describe()`` of each,
+            ``settings``); format and schema version are added.
+        bodies: the bodies themselves when the caller has them (a World does), so that
+            ``bodies()`` need not rebuild them from ``meta``.
     """
 
-    def __init__(self, meta: dict[str, Any]) -> None:
+    def __init__(self, meta: dict[str, Any], bodies: Sequence[Body] | None = None) -> None:
         self.meta: dict[str, Any] = {**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION}
         self._batches: dict[str, list[dict[str, np.ndarray]]] = {t: [] for t in TABLES}
         self._cache: dict[str, dict[str, np.ndarray]] = {}
+        self._starts: dict[str, np.ndarray] = {}
+        self._bodies: tuple[Body, ...] | None = None if bodies is None else tuple(bodies)
 
     def record(self, table: str, batch: dict[str, np.ndarray]) -> None:
         """Append one batch (equal-length columns named as in TABLES[table])."""
@@ -138,6 +181,7 @@ class WorldTrace:
             {c: np.asarray(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
         )
         self._cache.pop(table, None)
+        self._starts.pop(table, None)
 
     def table(self, name: str) -> dict[str, np.ndarray]:
         """All rows of one table, concatenated over the steps."""
@@ -157,14 +201,92 @@ class WorldTrace:
         """Every table by name."""
         return {name: self.table(name) for name in TABLES}
 
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the trace (deterministic bytes, atomic) with ``trace.store.write_trace``."""
-        write_trace(path, self.meta, self.tables)
+    # Reading one step -----------------------------------------------------------------------
+    @property
+    def n_steps(self) -> int:
+        """Steps recorded."""
+        return len(self.table("steps")["step"])
+
+    @property
+    def has_timings(self) -> bool:
+        """Whether the wall times of the steps are here (not in a file saved without them)."""
+        return len(self.table("timings")["step"]) == self.n_steps > 0
+
+    def rows(self, name: str, step: int) -> slice:
+        """The rows of table ``name`` that belong to ``step`` (a contiguous run)."""
+        starts = self._starts.get(name)
+        if starts is None:
+            steps = self.table(name)["step"]
+            starts = np.searchsorted(steps, np.arange(self.n_steps + 1), side="left")
+            self._starts[name] = starts
+        if not 0 <= step < self.n_steps:
+            raise IndexError(f"step {step}: the trace has steps 0..{self.n_steps - 1}")
+        return slice(int(starts[step]), int(starts[step + 1]))
+
+    def step_table(self, name: str, step: int) -> dict[str, np.ndarray]:
+        """The rows of table ``name`` for one step (views, not copies)."""
+        rows = self.rows(name, step)
+        return {c: v[rows] for c, v in self.table(name).items()}
+
+    def bodies(self) -> tuple[Body, ...]:
+        """The bodies, rebuilt from ``meta["bodies"]`` (once) when the trace was loaded.
+
+        Raises:
+            ValueError: a description is malformed.
+        """
+        if self._bodies is None:
+            self._bodies = tuple(Body.from_description(d) for d in self.meta["bodies"])
+        return self._bodies
+
+    def poses(self, step: int) -> tuple[np.ndarray, np.ndarray]:
+        """(positions (n, 3), orientations (n, 4)) at the start of ``step``: the poses its
+        volumes, mid and narrow phase used (the initial state, then the previous step's end)."""
+        if step == 0:
+            bodies = self.bodies()
+            return (
+                np.array([b.position for b in bodies]).reshape(-1, 3),
+                np.array([b.orientation for b in bodies]).reshape(-1, 4),
+            )
+        b = self.step_table("bodies", step - 1)
+        return (
+            np.stack([b[f"position_{c}"] for c in "xyz"], axis=1),
+            np.stack([b[f"orientation_{c}"] for c in "wxyz"], axis=1),
+        )
+
+    def settings(self) -> WorldSettings:
+        """The world's settings, rebuilt from ``meta["settings"]``."""
+        from rtgp_lab.collision.world import WorldSettings
+
+        return WorldSettings.from_dict(self.meta["settings"])
+
+    def replay(self, steps: int | None = None) -> WorldTrace:
+        """Re-run the first ``steps`` recorded steps (default all) from the initial state
+        with their recorded dt; deterministic, so the tables equal these (timings aside)."""
+        from rtgp_lab.collision.world import World
+
+        world = World.from_trace(self)
+        dts = self.table("steps")["dt"]
+        for dt in dts[: len(dts) if steps is None else steps]:
+            world.step(float(dt))
+        return world.trace
+
+    # Files ------------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str], timings: bool = False) -> None:
+        """Write the trace (deterministic bytes, atomic) with ``trace.store.write_trace``.
+
+        Args:
+            path: the file (``.npz`` by convention).
+            timings: also store the wall times (the bytes then differ from run to run).
+        """
+        tables = self.tables
+        if not timings:
+            tables = {k: v for k, v in tables.items() if k not in OPTIONAL_TABLES}
+        write_trace(path, self.meta, tables)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> WorldTrace:
-        """Read a collision trace; a foreign, truncated or unknown-version file is a
-        ``TraceError``."""
+        """Read a collision trace; a foreign, truncated, unknown-version or inconsistent
+        file is a ``TraceError`` naming the file and the problem."""
         meta, tables = read_trace(
             path,
             file_format=FORMAT,
@@ -172,7 +294,21 @@ class WorldTrace:
             schema=TABLES,
             required_meta=("bodies", "settings"),
         )
+        missing = [t for t in TABLES if t not in tables and t not in OPTIONAL_TABLES]
+        if missing:
+            raise TraceError(f"{path}: lacks the tables {', '.join(missing)}")
         trace = cls({k: v for k, v in meta.items() if k not in ("format", "schema_version")})
         for name in TABLES:
             trace._batches[name] = [tables[name]] if name in tables else []
+        try:
+            trace.bodies()
+            trace.settings()
+        except (ValueError, TypeError, KeyError) as exc:
+            raise TraceError(f"{path}: meta.json: {exc}") from None
+        steps = trace.table("steps")["step"]
+        if not np.array_equal(steps, np.arange(len(steps))):
+            raise TraceError(f"{path}: table 'steps' is not one row per step 0..n−1")
+        n = len(trace.bodies())
+        if len(trace.table("volumes")["step"]) != n * len(steps):
+            raise TraceError(f"{path}: table 'volumes' does not hold {n} bodies per step")
         return trace

@@ -24,23 +24,28 @@ The cost model of the notes ("Collision Detection : Cost function"),
     t = n_v c_v + n_p c_p + n_u c_u,
 
 is recorded per step as its counts (n_v bounding-volume tests: broad, mid and BVH; n_p
-primitive tests: triangle pairs and analytic pairs; n_u volume updates) and the measured
-wall time of each term's stage (time_v: broad and mid phases; time_p: narrow phase, which
-includes its BVH traversal; time_u: the update), so c = time / n can be estimated.
+primitive tests: triangle pairs and analytic pairs; n_u volume updates; table ``steps``) and
+the measured wall time of each term's stage (time_v: broad and mid phases; time_p: narrow
+phase, which includes its BVH traversal; time_u: the update; table ``timings``), so
+c = time / n can be estimated.
+
+``World.from_trace(trace)`` rebuilds a recorded world at its initial state (bodies and
+settings from the trace's metadata); ``WorldTrace.replay`` steps it through the recorded dt.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
 from rtgp_lab import __version__
 from rtgp_lab.collision.bodies import Body
 from rtgp_lab.collision.boxes import BroadPhaseResult
-from rtgp_lab.collision.broad import BroadPhaseMethod, broad_phase
+from rtgp_lab.collision.broad import METHODS, BroadPhaseMethod, broad_phase
 from rtgp_lab.collision.mid import MidPhaseResult, WorldVolumes, mid_phase, world_volumes
 from rtgp_lab.collision.narrow import NarrowPhaseResult, narrow_phase
 from rtgp_lab.collision.record import WorldTrace
@@ -75,12 +80,43 @@ class WorldSettings:
     response: ResponseSettings = field(default_factory=ResponseSettings)
     record: bool = True
 
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> WorldSettings:
+        """The settings ``dataclasses.asdict`` wrote (trace metadata); ValueError if bad."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(f"settings: unknown keys {sorted(unknown)}")
+        values = dict(d)
+        if "gravity" in values:
+            gravity = tuple(float(g) for g in values["gravity"])
+            if len(gravity) != 3:
+                raise ValueError(f"settings: gravity must have 3 components, got {gravity}")
+            values["gravity"] = gravity
+        if "broad_phase" in values and values["broad_phase"] not in METHODS:
+            raise ValueError(
+                f"settings: broad_phase must be one of {', '.join(METHODS)}, "
+                f"got {values['broad_phase']!r}"
+            )
+        if "response" in values:
+            values["response"] = ResponseSettings(**values["response"])
+        return cls(**values)
+
 
 class World:
-    """Rigid bodies, their state and the collision pipeline (module docstring)."""
+    """Rigid bodies, their state and the collision pipeline (module docstring).
 
-    def __init__(self, bodies: Sequence[Body], settings: WorldSettings | None = None) -> None:
+    Args:
+        bodies: the bodies, at their initial state.
+        settings: how the world steps (default ``WorldSettings()``).
+        name: a label kept in the trace (the built-in worlds' names).
+    """
+
+    def __init__(
+        self, bodies: Sequence[Body], settings: WorldSettings | None = None, name: str = ""
+    ) -> None:
         self.bodies: tuple[Body, ...] = tuple(bodies)
+        self.name = name
         self.settings = WorldSettings() if settings is None else settings
         self.position = np.array([b.position for b in self.bodies], dtype=np.float64).reshape(-1, 3)
         self.orientation = np.array([b.orientation for b in self.bodies]).reshape(-1, 4)
@@ -106,10 +142,17 @@ class World:
         self.trace = WorldTrace(
             {
                 "package_version": __version__,
+                "name": name,
                 "bodies": [b.describe() for b in self.bodies],
                 "settings": asdict(self.settings),
-            }
+            },
+            self.bodies,
         )
+
+    @classmethod
+    def from_trace(cls, trace: WorldTrace) -> World:
+        """The world ``trace`` recorded, rebuilt at its initial state (nothing stepped)."""
+        return cls(trace.bodies(), trace.settings(), str(trace.meta.get("name", "")))
 
     # Derived quantities ---------------------------------------------------------------------
     def rotations(self) -> np.ndarray:
@@ -157,6 +200,7 @@ class World:
         # 1. Bounding volumes at the current poses.
         update = None if self._volumes is None else np.flatnonzero(~self.static)
         n_u = len(bodies) if update is None else len(update)
+        updated = np.ones(len(bodies), bool) if update is None else ~self.static
         volumes = world_volumes(bodies, self.position, self.rotations(), self._volumes, update)
         self._volumes = volumes
         t1 = time.perf_counter()
@@ -197,8 +241,9 @@ class World:
             "time_response": t4 - t3,
         }
         tables = self._tables(
-            s, dt, n_u, timings, broad, mid, narrow, impulses, restitution, corr, distance
-        )
+            s, dt, n_u, timings, volumes, updated, broad, mid, narrow, impulses, restitution,
+            corr, distance,
+        )  # fmt: skip
         if self.settings.record:
             for name, batch in tables.items():
                 self.trace.record(name, batch)
@@ -226,6 +271,8 @@ class World:
         dt: float,
         n_u: int,
         timings: dict[str, float],
+        volumes: WorldVolumes,
+        updated: np.ndarray,
         broad: BroadPhaseResult,
         mid: MidPhaseResult,
         narrow: NarrowPhaseResult,
@@ -236,6 +283,7 @@ class World:
     ) -> dict[str, dict[str, np.ndarray]]:
         """The step's batches, one per trace table (record.TABLES)."""
         k = len(broad.pairs)
+        n = len(self.bodies)
         c = narrow.contacts
         nc = len(c["pair"])
         tri = narrow.triangle_pairs
@@ -258,9 +306,21 @@ class World:
                 "n_v": np.array([broad.tests + mid.tests + narrow.bv_tests]),
                 "n_p": np.array([narrow.primitive_tests]),
                 "n_u": np.array([n_u]),
-                **{name: np.array([seconds]) for name, seconds in timings.items()},
                 "kinetic_energy": np.array([self.kinetic_energy()]),
                 "potential_energy": np.array([self.potential_energy()]),
+            },
+            "timings": {
+                "step": np.array([s]),
+                **{name: np.array([seconds]) for name, seconds in timings.items()},
+            },
+            "volumes": {
+                "step": steps(n),
+                "body": np.arange(n),
+                "updated": updated,
+                **{f"aabb_lo_{a}": volumes.aabb_lo[:, i] for i, a in enumerate("xyz")},
+                **{f"aabb_hi_{a}": volumes.aabb_hi[:, i] for i, a in enumerate("xyz")},
+                **{f"sphere_{a}": volumes.sphere_centre[:, i] for i, a in enumerate("xyz")},
+                "sphere_radius": volumes.sphere_radius,
             },
             "broad_pairs": {
                 "step": steps(k),
@@ -310,8 +370,8 @@ class World:
                 "distance": distance,
             },
             "bodies": {
-                "step": steps(len(self.bodies)),
-                "body": np.arange(len(self.bodies)),
+                "step": steps(n),
+                "body": np.arange(n),
                 **{f"position_{a}": self.position[:, i] for i, a in enumerate("xyz")},
                 **{f"orientation_{a}": self.orientation[:, i] for i, a in enumerate("wxyz")},
                 **{f"velocity_{a}": self.velocity[:, i] for i, a in enumerate("xyz")},
