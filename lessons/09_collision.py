@@ -35,10 +35,10 @@ from rtgp_lab.collision import (
 )
 from rtgp_lab.collision.mid import world_volumes
 from rtgp_lab.collision.response import ResponseSettings
+from rtgp_lab.collision.worlds import chain_bodies, ground
 from rtgp_lab.geometry import quat_from_axis_angle
 from rtgp_lab.lesson import lesson_main
 
-INF = math.inf
 SAP_BOXES = 1000  # part 2
 SAP_FRAMES = 20
 BALL_E = 0.8  # part 4
@@ -47,41 +47,10 @@ BALL_DT = 1.0 / 1000.0
 BALL_TIME = 2.4  # seconds: three full bounces (impacts near 0.45, 1.17, 1.75, 2.21 s)
 
 
-def _ground(restitution: float = 1.0) -> Body:
-    """A static 12 m × 1 m × 12 m slab whose top face is y = 0."""
-    return box_body([6, 0.5, 6], INF, [0, -0.5, 0], restitution=restitution, name="ground")
-
-
 def chain_scene() -> list[Body]:
-    """Part 1's bodies, each placed to show one outcome of the chain."""
-    plank_q = quat_from_axis_angle([0, 1, 0], math.pi / 4)
-    normal = np.array([1.0, 0.0, 1.0]) / math.sqrt(2.0)  # the planks' z axis, turned 45° about y
-    rock = trimesh.creation.icosphere(subdivisions=1, radius=1.0)
-    rock.apply_scale([0.4, 0.25, 0.3])
-    return [
-        _ground(),
-        # A crate sunk 2 cm into the ground, a ball sunk 1 cm into the crate: contacts.
-        box_body([0.3, 0.3, 0.3], 1.0, [0, 0.28, 0], name="crate"),
-        sphere_body(0.25, 1.0, [0.05, 0.82, 0], name="ball"),
-        # Two balls whose AABBs overlap but whose bounding spheres do not (diagonal).
-        sphere_body(0.3, 1.0, [2.0, 0.35, 2.0], name="ball-a"),
-        sphere_body(0.3, 1.0, [2.5, 0.35, 2.5], name="ball-b"),
-        # Two parallel planks turned 45°: boxes and spheres overlap, the OBBs do not.
-        box_body([1.0, 0.05, 0.1], 1.0, [-2.5, 1.5, 0], orientation=plank_q, name="plank-a"),
-        box_body(
-            [1.0, 0.05, 0.1],
-            1.0,
-            [-2.5, 1.5, 0] + 0.35 * normal,
-            orientation=plank_q,
-            name="plank-b",
-        ),
-        # A ball near a beam's edge: it passes spheres and OBBs, the exact test finds a gap.
-        box_body([0.6, 0.3, 0.3], 1.0, [0, 0.3, -2.5], name="beam"),
-        # Its centre is 0.2475 m beyond the top and the side: 0.35 m from the edge (r = 0.3).
-        sphere_body(0.3, 1.0, [0, 0.6 + 0.2475, -2.5 + 0.3 + 0.2475], name="ball-c"),
-        # A mesh rock sunk 2 cm into the ground: BVH + triangle tests.
-        mesh_body(rock.vertices, rock.faces, 1.0, [-1.5, 0.23, 1.5], name="rock"),
-    ]
+    """Part 1's bodies, each placed to show one outcome of the chain (the built-in world
+    ``chain``: ``rtgp collide chain`` steps through it on screen)."""
+    return chain_bodies()
 
 
 def broad_mid_narrow() -> dict[str, float]:
@@ -194,7 +163,7 @@ def pile_scene() -> list[Body]:
     """Part 3: crates, balls and mesh rocks dropped onto the ground."""
     rng = np.random.default_rng(3)
     rock = trimesh.creation.icosphere(subdivisions=1, radius=0.25)
-    bodies: list[Body] = [_ground(0.3)]
+    bodies: list[Body] = [ground(0.3)]
     for k in range(12):
         x, z = rng.uniform(-1.2, 1.2, 2)
         y = 0.4 + 0.45 * k
@@ -255,7 +224,7 @@ def bouncing_ball() -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Part 4: drop a ball of restitution e on a static ground (e = 1); measure e back."""
     r = 0.1
     ball = sphere_body(r, 1.0, [0, r + BALL_DROP, 0], restitution=BALL_E, name="ball")
-    world = World([_ground(1.0), ball])
+    world = World([ground(1.0), ball])
     heights, impacts, v_before, v_after = [], [], [], []
     for _ in range(int(BALL_TIME / BALL_DT)):
         tables = world.step(BALL_DT)
