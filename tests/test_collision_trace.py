@@ -128,6 +128,23 @@ def test_volumes_follow_the_poses(world: World) -> None:
             assert v["sphere_radius"][b] == body.local_sphere[1]
 
 
+def test_bodies_table_holds_the_state_at_the_end_of_each_step() -> None:
+    """Row s of the bodies table = the world's state right after step s, even though the
+    world later changes its state arrays in place (the trace keeps copies)."""
+    world = World(_bodies())
+    after = []
+    for _ in range(12):
+        world.step(DT)
+        after.append([a.copy() for a in (world.position, world.orientation, world.velocity,
+                                         world.omega)])  # fmt: skip
+    for s, (x, q, v, w) in enumerate(after):
+        b = world.trace.step_table("bodies", s)
+        for prefix, state, comps in (("position", x, "xyz"), ("orientation", q, "wxyz"),
+                                     ("velocity", v, "xyz"), ("omega", w, "xyz")):  # fmt: skip
+            got = np.stack([b[f"{prefix}_{c}"] for c in comps], axis=1)
+            np.testing.assert_array_equal(got, state, err_msg=f"step {s} {prefix}")
+
+
 def test_replay_of_a_saved_trace_equals_the_original(world: World, tmp_path) -> None:
     """Load the file, rebuild the world from it alone, re-run the recorded steps: every
     table equals the original's; half a replay equals the first half."""

@@ -170,15 +170,16 @@ class WorldTrace:
         self._bodies: tuple[Body, ...] | None = None if bodies is None else tuple(bodies)
 
     def record(self, table: str, batch: dict[str, np.ndarray]) -> None:
-        """Append one batch (equal-length columns named as in TABLES[table])."""
+        """Append a copy of one batch (equal-length columns named as in TABLES[table])."""
         expected = set(TABLES[table])
         if set(batch) != expected:
             raise ValueError(
                 f"WorldTrace.record({table!r}): columns {sorted(set(batch) ^ expected)} "
                 "missing or unknown"
             )
+        # Copies: a batch's columns may be views of state the world changes in place later.
         self._batches[table].append(
-            {c: np.asarray(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
+            {c: np.array(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
         )
         self._cache.pop(table, None)
         self._starts.pop(table, None)
