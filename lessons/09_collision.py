@@ -92,7 +92,8 @@ def broad_mid_narrow() -> dict[str, float]:
     pairs_with_contact = len(np.unique(contacts["pair"]))
     steps = tables["steps"]
     print(f"   mid phase: {int((outcomes == 1).sum())} dropped by the spheres, "
-          f"{int((outcomes == 2).sum())} by the OBBs, {int((outcomes == 0).sum())} kept "
+          f"{int((outcomes == 2).sum())} by the OBBs, {int((outcomes == 3).sum())} untested "
+          f"(both static), {int((outcomes == 0).sum())} kept "
           f"({int(steps['mid_tests'][0])} BV tests); narrow phase: {pairs_with_contact} pairs "
           f"in contact, {len(contacts['pair'])} contact points, "
           f"{int(steps['bvh_tests'][0])} BVH tests, {len(tri['pair'])} triangle pairs"
@@ -106,6 +107,7 @@ def broad_mid_narrow() -> dict[str, float]:
         "chain_grid_tests": float(tests["grid"]),
         "chain_dropped_sphere": float((outcomes == 1).sum()),
         "chain_dropped_obb": float((outcomes == 2).sum()),
+        "chain_dropped_static": float((outcomes == 3).sum()),
         "chain_kept": float((outcomes == 0).sum()),
         "chain_pairs_in_contact": float(pairs_with_contact),
         "chain_contact_points": float(len(contacts["pair"])),

@@ -26,13 +26,16 @@ def lesson09(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, float]
 
 
 def test_09_chain_counts(lesson09: tuple[dict[str, float], pathlib.Path]) -> None:
-    """10 bodies: 45 brute-force tests, 7 AABB pairs; one dropped by the spheres, one by the
-    OBBs; 5 kept, of which 4 touch (one ball is 5 cm from the beam's edge)."""
+    """11 bodies: 55 brute-force tests, 8 AABB pairs; one dropped by the spheres, one by the
+    OBBs, one untested (the static post on the static ground); 5 kept, of which 4 touch (one
+    ball is 5 cm from the beam's edge)."""
     f, _ = lesson09
-    assert f["chain_bodies"] == 10 and f["chain_brute_tests"] == 45
+    assert f["chain_bodies"] == 11 and f["chain_brute_tests"] == 55
     assert f["chain_sap_tests"] < f["chain_brute_tests"]
-    assert f["chain_broad_pairs"] == 7
-    assert (f["chain_dropped_sphere"], f["chain_dropped_obb"], f["chain_kept"]) == (1, 1, 5)
+    assert f["chain_broad_pairs"] == 8
+    assert (f["chain_dropped_sphere"], f["chain_dropped_obb"], f["chain_dropped_static"]) == (
+        1, 1, 1)  # fmt: skip
+    assert f["chain_kept"] == 5
     assert f["chain_pairs_in_contact"] == 4
     assert f["chain_crate_depth"] == pytest.approx(0.02, abs=1e-12)  # exact box–box
     # The rock mesh is sunk 2 cm; its pole vertex is a triangle corner, so the estimate is 2 cm.

@@ -1,10 +1,10 @@
 """Built-in collision worlds: small scenes that each show something of the chapter.
 
-    chain    ten bodies placed so that every outcome of broad → mid → narrow phase shows at
+    chain    eleven bodies placed so that every outcome of broad → mid → narrow phase shows at
              the first step (lesson 09, part 1): AABBs apart, spheres apart, OBBs apart, a
              gap only the exact test finds, box, sphere and mesh contacts, a static pair
-    pile     three dozen boxes, balls and two mesh rocks dropped in turn onto the ground:
-             contacts begin and end all along the timeline
+    pile     thirty boxes, balls and two mesh rocks dropped in layers into a bin of static
+             walls: impacts all along the timeline, then a resting pile (and static pairs)
     bounce   one ball of restitution e = 0.8 dropped from 1 m: its impulses and the
              bounce heights h = e² H of the notes
 
@@ -38,7 +38,7 @@ def ground(restitution: float = 1.0) -> Body:
 
 
 def chain_bodies() -> list[Body]:
-    """Ten bodies, each placed to show one outcome of the chain at the first step."""
+    """Eleven bodies, each placed to show one outcome of the chain at the first step."""
     plank_q = quat_from_axis_angle([0, 1, 0], math.pi / 4)
     normal = np.array([1.0, 0.0, 1.0]) / math.sqrt(2.0)  # the planks' z axis, turned 45° about y
     rock = trimesh.creation.icosphere(subdivisions=1, radius=1.0)
@@ -66,34 +66,57 @@ def chain_bodies() -> list[Body]:
         sphere_body(0.3, 1.0, [0, 0.6 + 0.2475, -2.5 + 0.3 + 0.2475], name="ball-c"),
         # A mesh rock sunk 2 cm into the ground: BVH + triangle tests.
         mesh_body(rock.vertices, rock.faces, 1.0, [-1.5, 0.23, 1.5], name="rock"),
+        # A static post standing on the static ground: the mid phase drops the pair untested.
+        box_body([0.1, 0.5, 0.1], INF, [2.5, 0.5, -2.0], name="post"),
     ]
 
 
-#: The pile: PILE_BODIES dynamic bodies (every PILE_ROCK_EVERY-th a mesh rock).
-PILE_BODIES = 36
-PILE_ROCK_EVERY = 18
+#: The pile: PILE_BODIES dynamic bodies in layers of six, every PILE_ROCK_EVERY-th a mesh
+#: rock, dropped into a bin of four static walls (the engine has no friction: without walls
+#: the pile would slide apart).
+PILE_BODIES = 30
+PILE_ROCK_EVERY = 15
+PILE_LAYER_GAP = 0.45  # metres between layers
+PILE_BIN = 1.5  # half width of the bin (m)
+
+
+def _bin_walls(half_width: float) -> list[Body]:
+    """Four static walls 0.8 m high around the square |x|, |z| ≤ half_width."""
+    w, t, h = half_width, 0.1, 0.4
+    walls = {
+        "wall-x−": ([-w - t, h, 0.0], [t, h, w + 2 * t]),
+        "wall-x+": ([w + t, h, 0.0], [t, h, w + 2 * t]),
+        "wall-z−": ([0.0, h, -w - t], [w, h, t]),
+        "wall-z+": ([0.0, h, w + t], [w, h, t]),
+    }
+    return [
+        box_body(half, INF, centre, restitution=0.3, name=name)
+        for name, (centre, half) in walls.items()
+    ]
 
 
 def pile_bodies() -> list[Body]:
-    """Boxes, balls and mesh rocks over a 2.4 m square, one layer every 20 cm upwards, so
-    that they land one after another."""
+    """Boxes, balls and mesh rocks in layers of six, PILE_LAYER_GAP apart, over a bin: the
+    lowest layer lands first, the others on top of it."""
     rng = np.random.default_rng(6)
     rock = trimesh.creation.icosphere(subdivisions=1, radius=0.22)
     rock.apply_scale([1.0, 0.7, 0.85])
-    bodies: list[Body] = [ground(0.3)]
+    cells = [(x, z) for z in (-0.55, 0.55) for x in (-0.8, 0.0, 0.8)]
+    bodies: list[Body] = [ground(0.3), *_bin_walls(PILE_BIN)]
     for k in range(PILE_BODIES):
-        x, z = rng.uniform(-1.2, 1.2, 2)
-        y = 0.35 + 0.2 * k
+        cx, cz = cells[k % len(cells)]
+        x, z = cx + rng.uniform(-0.2, 0.2), cz + rng.uniform(-0.2, 0.2)
+        y = 0.5 + PILE_LAYER_GAP * (k // len(cells))
         q = quat_from_axis_angle(rng.normal(size=3), float(rng.uniform(0, math.pi)))
         if k % PILE_ROCK_EVERY == PILE_ROCK_EVERY - 1:
             bodies.append(mesh_body(rock.vertices, rock.faces, 1.0, [x, y, z], orientation=q,
                                     restitution=0.3, name=f"rock-{k}"))  # fmt: skip
         elif k % 2 == 0:
-            half = rng.uniform(0.1, 0.22, 3)
+            half = rng.uniform(0.1, 0.2, 3)
             bodies.append(box_body(half, 1.0, [x, y, z], orientation=q, restitution=0.3,
                                    name=f"crate-{k}"))  # fmt: skip
         else:
-            r = float(rng.uniform(0.1, 0.2))
+            r = float(rng.uniform(0.1, 0.18))
             bodies.append(sphere_body(r, 1.0, [x, y, z], restitution=0.5, name=f"ball-{k}"))
     return bodies
 
@@ -138,7 +161,7 @@ _CHAIN = BuiltinWorld(
     120,
 )
 _PILE = BuiltinWorld(
-    "pile", f"{PILE_BODIES} boxes, balls and rocks dropped in turn", pile_bodies, 1 / 60, 150
+    "pile", f"{PILE_BODIES} boxes, balls and rocks dropped into a bin", pile_bodies, 1 / 60, 150
 )
 _BOUNCE = BuiltinWorld(
     "bounce",
