@@ -71,9 +71,21 @@ def test_bodies_rebuild_exactly_from_their_descriptions() -> None:
     for body in _bodies():
         again = Body.from_description(json.loads(json.dumps(body.describe())))
         assert (again.kind, again.name, again.mass, again.radius) == (
-            body.kind, body.name, body.mass, body.radius)  # fmt: skip
-        for attr in ("half_extents", "vertices", "faces", "inertia", "position",
-                     "orientation", "velocity", "angular_velocity"):  # fmt: skip
+            body.kind,
+            body.name,
+            body.mass,
+            body.radius,
+        )
+        for attr in (
+            "half_extents",
+            "vertices",
+            "faces",
+            "inertia",
+            "position",
+            "orientation",
+            "velocity",
+            "angular_velocity",
+        ):
             np.testing.assert_array_equal(getattr(again, attr), getattr(body, attr), attr)
         np.testing.assert_array_equal(again.local_sphere[0], body.local_sphere[0])
         assert again.local_sphere[1] == body.local_sphere[1]
@@ -135,12 +147,17 @@ def test_bodies_table_holds_the_state_at_the_end_of_each_step() -> None:
     after = []
     for _ in range(12):
         world.step(DT)
-        after.append([a.copy() for a in (world.position, world.orientation, world.velocity,
-                                         world.omega)])  # fmt: skip
+        after.append(
+            [a.copy() for a in (world.position, world.orientation, world.velocity, world.omega)]
+        )
     for s, (x, q, v, w) in enumerate(after):
         b = world.trace.step_table("bodies", s)
-        for prefix, state, comps in (("position", x, "xyz"), ("orientation", q, "wxyz"),
-                                     ("velocity", v, "xyz"), ("omega", w, "xyz")):  # fmt: skip
+        for prefix, state, comps in (
+            ("position", x, "xyz"),
+            ("orientation", q, "wxyz"),
+            ("velocity", v, "xyz"),
+            ("omega", w, "xyz"),
+        ):
             got = np.stack([b[f"{prefix}_{c}"] for c in comps], axis=1)
             np.testing.assert_array_equal(got, state, err_msg=f"step {s} {prefix}")
 

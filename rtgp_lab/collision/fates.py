@@ -41,10 +41,10 @@ FATE_BROAD, FATE_SPHERES, FATE_OBBS, FATE_STATIC, FATE_APART, FATE_CONTACT = ran
 FATES: dict[int, str] = {
     FATE_BROAD: "dropped by the broad phase: the AABBs are apart",
     FATE_SPHERES: "dropped by the mid phase: the bounding spheres are apart",
-    FATE_OBBS: "dropped by the mid phase: the OBBs are apart (a separating axis)",
+    FATE_OBBS: "dropped by the mid phase: the OBBs are apart",
     FATE_STATIC: "dropped by the mid phase: both bodies are static",
     FATE_APART: "no contact: the narrow phase's exact test found a gap",
-    FATE_CONTACT: "in contact: the response pushed the bodies apart",
+    FATE_CONTACT: "in contact: impulses push the bodies apart",
 }
 #: Fate code -> the phase that decided it.
 FATE_PHASE: dict[int, str] = {
@@ -236,3 +236,21 @@ def contact_changes(trace: WorldTrace) -> tuple[np.ndarray, np.ndarray]:
         began[s], ended[s] = len(now - previous), len(previous - now)
         previous = now
     return began, ended
+
+
+def new_contacts(trace: WorldTrace, window: int = 10) -> np.ndarray:
+    """(S,) int64: per step, the body pairs touching now that touched in none of the
+    ``window`` steps before (a landing or an impact, not a resting contact flickering on
+    and off by round-off and the correction's slop)."""
+    c = trace.table("contacts")
+    n = max(len(trace.meta["bodies"]), 1)
+    steps = trace.n_steps
+    out = np.zeros(steps, np.int64)
+    key = np.unique(c["step"].astype(np.int64) * n * n + c["body_a"] * n + c["body_b"])
+    step_of, pair_of = key // (n * n), key % (n * n)
+    last_seen: dict[int, int] = {}
+    for s, p in zip(step_of.tolist(), pair_of.tolist(), strict=True):
+        if s - last_seen.get(p, -window - 1) > window:
+            out[s] += 1
+        last_seen[p] = s
+    return out

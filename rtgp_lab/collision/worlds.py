@@ -9,8 +9,7 @@
              bounce heights h = e² H of the notes
 
     world = make_world("pile", WorldSettings(broad_phase="grid"))
-    for _ in range(WORLDS["pile"].steps):
-        world.step(WORLDS["pile"].dt)
+    simulate(world, WORLDS["pile"].steps, WORLDS["pile"].dt)   # world.trace holds it all
 
 Each world is rebuilt from scratch by its function (no state is kept between calls), so two
 calls give the same bodies bit for bit.
@@ -30,6 +29,8 @@ from rtgp_lab.collision.world import World, WorldSettings
 from rtgp_lab.geometry import quat_from_axis_angle
 
 INF = math.inf
+#: progress(message, done, total), called while a world is stepped.
+Progress = Callable[[str, int, int], None]
 
 
 def ground(restitution: float = 1.0) -> Body:
@@ -183,3 +184,21 @@ def make_world(name: str, settings: WorldSettings | None = None) -> World:
     if name not in WORLDS:
         raise KeyError(f"no built-in world {name!r}; the worlds are {', '.join(WORLDS)}")
     return World(WORLDS[name].bodies(), settings, name=name)
+
+
+def simulate(world: World, steps: int, dt: float, progress: Progress | None = None) -> World:
+    """Step ``world`` ``steps`` times by ``dt``, reporting to ``progress`` every few steps.
+
+    Raises:
+        ValueError: steps < 0 or dt ≤ 0.
+    """
+    if steps < 0:
+        raise ValueError(f"simulate: steps must be ≥ 0, got {steps}")
+    every = max(steps // 50, 1)
+    for k in range(steps):
+        if progress is not None and k % every == 0:
+            progress(f"step {k}/{steps}", k, steps)
+        world.step(dt)
+    if progress is not None:
+        progress(f"{steps} steps", steps, steps)
+    return world
