@@ -9,6 +9,7 @@
     rtgp scenes
     rtgp [tui [SCENE|TRACE] [--size WxH] [--stage KEY]]
     rtgp snapshot SCENE|TRACE --out FILE.png [--view world|ndc] [--prim N] [--vertex N]
+    rtgp collide [WORLD|TRACE] [--steps N] [--dt S] [--broad M] [--out DIR] [--list]
 
 Every error is one line naming the file, argument or value and what was expected, with exit
 status 2; nothing is written unless the whole command succeeds.
@@ -115,6 +116,10 @@ def _build_parser() -> argparse.ArgumentParser:
     add_tui_parser(sub)
     add_snapshot_parser(sub)
 
+    from rtgp_lab.commands.collide_cmd import add_parser as add_collide_parser
+
+    add_collide_parser(sub)
+
     sub.add_parser("scenes", help="list the built-in scenes")
     return parser
 
@@ -160,6 +165,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from rtgp_lab.snapshot.command import cmd_snapshot
 
             return cmd_snapshot(args)
+        if args.command == "collide":
+            from rtgp_lab.commands.collide_cmd import cmd_collide
+
+            return cmd_collide(args)
         if args.command == "scenes":
             from rtgp_lab.scene import builtin_names
 
