@@ -77,7 +77,7 @@ def chain_bodies() -> list[Body]:
 #: the pile would slide apart).
 PILE_BODIES = 30
 PILE_ROCK_EVERY = 15
-PILE_LAYER_GAP = 0.45  # metres between layers
+PILE_LAYER_GAP = 0.5  # metres between layers (no two bodies overlap at the start)
 PILE_BIN = 1.5  # half width of the bin (m)
 
 
