@@ -172,6 +172,20 @@ def _on_top(plotter, top, mesh, **kwargs) -> None:
     top.AddActor(actor)
 
 
+def pair_frame(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box a "pair" picture frames, from the pair's AABBs lo, hi (2, 3): both boxes;
+    or, when one dwarfs the other (the ground), the small one and the nearest point of the
+    big one to it (so the gap shows), grown by half the small one's size."""
+    edge = (hi - lo).max(axis=1)
+    small, big = (0, 1) if edge[0] <= edge[1] else (1, 0)
+    if edge[big] <= FRAME_OUTLIER * edge[small]:
+        return lo.min(axis=0), hi.max(axis=0)
+    centre = (lo[small] + hi[small]) / 2
+    nearest = np.clip(centre, lo[big], hi[big])
+    pad = 0.5 * (hi[small] - lo[small])
+    return np.minimum(lo[small], nearest) - pad, np.maximum(hi[small], nearest) + pad
+
+
 def pair_caption(trace: WorldTrace, pairs: StepPairs, row: int) -> str:
     """One line: the pair's bodies, what became of it and the number behind it."""
     names = [b.name or f"body {i}" for i, b in enumerate(trace.bodies())]
@@ -187,7 +201,8 @@ def pair_caption(trace: WorldTrace, pairs: StepPairs, row: int) -> str:
         axis = OBB_AXIS_NAMES[pairs.obb_axis[row]]
         text += f" (separating axis {axis}, gap {pairs.obb_gap[row]:.3f} m)"
     elif fate == FATE_CONTACT:
-        text += f" ({pairs.contacts[row]} points, depth {pairs.depth[row]:.4f} m)"
+        points = pairs.contacts[row]
+        text += f" ({points} point{'s' * int(points > 1)}, depth {pairs.depth[row]:.4f} m)"
     return text
 
 
@@ -272,12 +287,11 @@ def collision_picture(
     normals = np.stack([c[f"normal_{a}"] for a in "xyz"], axis=1)
     # Frame the picture (the arrows' length follows the framed size).
     if view == "pair":
-        keep = np.zeros(n, bool)
-        keep[list(chosen)] = True
+        lo_f, hi_f = pair_frame(lo[list(chosen)], hi[list(chosen)])
     else:
         edge = (hi - lo).max(axis=1)
         keep = edge <= FRAME_OUTLIER * float(np.median(edge))
-    lo_f, hi_f = lo[keep].min(axis=0), hi[keep].max(axis=0)
+        lo_f, hi_f = lo[keep].min(axis=0), hi[keep].max(axis=0)
     centre = (lo_f + hi_f) / 2
     radius = float(np.linalg.norm(hi_f - lo_f)) / 2 or 1.0
     if len(points):

@@ -286,7 +286,10 @@ class CollisionApp(App[None]):
         rows = binding_rows(
             [
                 ("everywhere", self.BINDINGS),
-                ("pair table", [b for b in RowTable.BINDINGS if "left" not in str(b)]),
+                (
+                    "pair table",
+                    [b for b in RowTable.BINDINGS if "column" not in str(getattr(b, "action", ""))],
+                ),
                 ("pair table", [Binding("h", "", "column left"), Binding("l", "", "column right")]),
                 ("text panels", TextView.BINDINGS),
                 ("3D snapshot", CollisionSnapshotScreen.BINDINGS),

@@ -6,7 +6,7 @@
     mid      kept, "d 0.707 > r 0.600" (bounding spheres apart), "OBB a2 gap 0.150"
              (a separating axis), "both static"; empty when the broad phase dropped it
     narrow   "4 pts 20.0 mm" (the deepest point's depth; + "tri 6/49": triangle pairs hit /
-             tested for meshes), "no contact: gap"
+             tested for meshes), "no contact: gap" (meshes: "no contact, tri 0/14")
     response "j 0.163 −0.08→+0.00" (Σ j of the pair's points; v_n of its fastest-approaching
              point before and after the impulses)
 
@@ -115,7 +115,7 @@ def narrow_cell(p: StepPairs, k: int) -> str:
     fate = p.fate[k]
     tri = f" tri {p.tri_hit[k]}/{p.tri_tested[k]}" if p.tri_tested[k] else ""
     if fate == FATE_APART:
-        return "no contact: gap" + tri
+        return "no contact," + tri if tri else "no contact: gap"
     if fate != FATE_CONTACT:
         return ""
     return f"{p.contacts[k]} pt{'s' * int(p.contacts[k] > 1)} {p.depth[k] * 1e3:.1f} mm" + tri
