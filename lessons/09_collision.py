@@ -11,6 +11,9 @@ Response").
 
 Run: ``python lessons/09_collision.py [--out DIR | --no-figures]``; the charts go to
 ``DIR/sap_coherence.png`` and ``DIR/bounce.png`` (default folder ``./out/lesson_09``).
+``rtgp collide chain`` steps through part 1's world on screen, pair by pair and phase by
+phase; ``rtgp collide pile`` and ``rtgp collide bounce`` show worlds like those of parts 3
+and 4.
 """
 
 from __future__ import annotations

@@ -4,11 +4,9 @@ filter, the table cursor following a pair, the timeline click, the counters togg
 
 from __future__ import annotations
 
-import asyncio
-from collections.abc import Awaitable, Callable
-
 import numpy as np
 import pytest
+from test_tui import drive
 from textual.pilot import Pilot
 
 from rtgp_lab.collision.worlds import WORLDS, make_world, simulate
@@ -20,7 +18,6 @@ from rtgp_lab.tui.widgets.step_strip import StepStrip
 from rtgp_lab.tui.widgets.text_view import TextView
 
 STEPS = 40
-Body = Callable[[Pilot, CollisionApp], Awaitable[None]]
 
 
 @pytest.fixture(scope="module")
@@ -28,16 +25,6 @@ def trace():
     world = make_world("chain")
     simulate(world, STEPS, WORLDS["chain"].dt)
     return world.trace
-
-
-def drive(app: CollisionApp, body: Body, size: tuple[int, int] = (80, 24)) -> None:
-    async def run() -> None:
-        async with app.run_test(size=size) as pilot:
-            await app.workers.wait_for_complete()
-            await pilot.pause()
-            await body(pilot, app)
-
-    asyncio.run(run())
 
 
 def detail(app: CollisionApp) -> str:
@@ -230,3 +217,20 @@ def test_loads_in_a_worker_and_reports_errors(trace):
         assert isinstance(app.screen, HelpScreen)
 
     drive(app, body2)
+
+
+def test_command_palette_runs_our_commands(trace):
+    app = CollisionApp(CollisionModel(trace))
+
+    async def body(pilot: Pilot, app: CollisionApp) -> None:
+        m = app.model
+        assert m is not None
+        await pilot.press("ctrl+p")
+        await pilot.pause()
+        await pilot.press(*"filter: pairs in contact")
+        await pilot.pause(0.3)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert m.filter == "contact"
+
+    drive(app, body)

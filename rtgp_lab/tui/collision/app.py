@@ -22,10 +22,10 @@ from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
 from textual.containers import Grid, Vertical
 from textual.screen import Screen
-from textual.widget import Widget
 from textual.widgets import Footer, Static
 
 from rtgp_lab.collision.record import WorldTrace
+from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
@@ -355,9 +355,3 @@ class CollisionApp(App[None]):
         yield SystemCommand("Step: previous contact event", "[", lambda: self.action_event(-1))
         yield SystemCommand("3D snapshot of the step", "s", self.action_snapshot)
         yield SystemCommand("Help: key bindings", "?", self.action_help)
-
-
-def _set_title(widget: Widget, title: str) -> None:
-    """Set a panel's border title only when it changes (each change redraws the panel)."""
-    if str(widget.border_title or "") != title:
-        widget.border_title = title
