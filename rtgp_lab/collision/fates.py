@@ -43,7 +43,7 @@ FATES: dict[int, str] = {
     FATE_SPHERES: "dropped by the mid phase: the bounding spheres are apart",
     FATE_OBBS: "dropped by the mid phase: the OBBs are apart",
     FATE_STATIC: "dropped by the mid phase: both bodies are static",
-    FATE_APART: "no contact: the narrow phase's exact test found a gap",
+    FATE_APART: "no contact: the narrow phase found a gap",
     FATE_CONTACT: "in contact: impulses push the bodies apart",
 }
 #: Fate code -> the phase that decided it.

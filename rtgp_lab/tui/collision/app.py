@@ -62,7 +62,9 @@ INTRO = (
     "step; n / N (or → / ←) step, ] / [ jump to the next / previous step where a pair starts "
     "touching after 10 or more steps apart (a landing, an impact). The pair table lists every "
     "pair of bodies (all of them for worlds of up to 64 bodies) with what each phase made of "
-    "it: kept, or the test and the numbers that dropped it. The panel beside it shows the "
+    "it: kept, or the test and the numbers that dropped it (pair: the index in the step's "
+    "broad-phase list, — when the broad phase dropped it; h / l move the column cursor over "
+    "the phases). The panel beside it shows the "
     "selected pair's tests as formulas; the one below, the step's counters and the cost "
     "model t = n_v c_v + n_p c_p + n_u c_u. s makes a 3D picture of the step (pyvista): "
     "AABBs, the pair's volumes, contacts and normals."
@@ -330,9 +332,9 @@ class CollisionApp(App[None]):
         self._apply(lambda m: m.move_row(message.delta, message.to))
 
     def on_row_table_column_moved(self, message: RowTable.ColumnMoved) -> None:
-        from rtgp_lab.tui.collision.pair_table import COLUMNS, FIXED
+        from rtgp_lab.tui.collision.pair_table import COLUMNS
 
-        self._apply(lambda m: m.move_column(message.delta, len(FIXED) + len(COLUMNS)))
+        self._apply(lambda m: m.move_column(message.delta, len(COLUMNS)))
 
     def on_step_strip_chosen(self, message: StepStrip.Chosen) -> None:
         self._apply(lambda m: m.step_to(message.step))

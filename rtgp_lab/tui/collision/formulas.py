@@ -87,7 +87,7 @@ def body_label(body: Body) -> str:
     elif body.kind == "box":
         shape = "box ½ " + "×".join(f"{h:.2f}" for h in body.half_extents) + " m"
     else:
-        shape = f"mesh {len(body.vertices)} vertices, {len(body.faces)} triangles"
+        shape = f"mesh of {len(body.faces)} triangles"
     mass = "static" if body.static else f"{body.mass:g} kg"
     return f"{shape}, {mass}, e {body.restitution:g}"
 

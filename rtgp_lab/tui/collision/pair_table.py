@@ -160,7 +160,8 @@ class PairSource:
 
     @property
     def column(self) -> int:
-        return self.model.column
+        """The column cursor, over the phase columns only (the model counts from 0)."""
+        return len(FIXED) + self.model.column
 
     def cells(self, column: object, rows: np.ndarray) -> list[str]:
         assert isinstance(column, PairColumn)
@@ -203,6 +204,5 @@ class PairSource:
         return f"pairs · {m.filter}: {rows} of {listing} · {where}"
 
     def column_help(self) -> str:
-        cols = (*FIXED, *COLUMNS)
-        c = cols[min(self.model.column, len(cols) - 1)]
-        return f"{c.header} · {c.help}"
+        c = COLUMNS[min(self.model.column, len(COLUMNS) - 1)]
+        return f"{c.group} · {c.help}"
