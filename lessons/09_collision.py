@@ -11,6 +11,9 @@ Response").
 
 Run: ``python lessons/09_collision.py [--out DIR | --no-figures]``; the charts go to
 ``DIR/sap_coherence.png`` and ``DIR/bounce.png`` (default folder ``./out/lesson_09``).
+``rtgp collide chain`` steps through part 1's world on screen, pair by pair and phase by
+phase; ``rtgp collide pile`` and ``rtgp collide bounce`` show worlds like those of parts 3
+and 4.
 """
 
 from __future__ import annotations
@@ -35,10 +38,10 @@ from rtgp_lab.collision import (
 )
 from rtgp_lab.collision.mid import world_volumes
 from rtgp_lab.collision.response import ResponseSettings
+from rtgp_lab.collision.worlds import chain_bodies, ground
 from rtgp_lab.geometry import quat_from_axis_angle
 from rtgp_lab.lesson import lesson_main
 
-INF = math.inf
 SAP_BOXES = 1000  # part 2
 SAP_FRAMES = 20
 BALL_E = 0.8  # part 4
@@ -47,41 +50,10 @@ BALL_DT = 1.0 / 1000.0
 BALL_TIME = 2.4  # seconds: three full bounces (impacts near 0.45, 1.17, 1.75, 2.21 s)
 
 
-def _ground(restitution: float = 1.0) -> Body:
-    """A static 12 m × 1 m × 12 m slab whose top face is y = 0."""
-    return box_body([6, 0.5, 6], INF, [0, -0.5, 0], restitution=restitution, name="ground")
-
-
 def chain_scene() -> list[Body]:
-    """Part 1's bodies, each placed to show one outcome of the chain."""
-    plank_q = quat_from_axis_angle([0, 1, 0], math.pi / 4)
-    normal = np.array([1.0, 0.0, 1.0]) / math.sqrt(2.0)  # the planks' z axis, turned 45° about y
-    rock = trimesh.creation.icosphere(subdivisions=1, radius=1.0)
-    rock.apply_scale([0.4, 0.25, 0.3])
-    return [
-        _ground(),
-        # A crate sunk 2 cm into the ground, a ball sunk 1 cm into the crate: contacts.
-        box_body([0.3, 0.3, 0.3], 1.0, [0, 0.28, 0], name="crate"),
-        sphere_body(0.25, 1.0, [0.05, 0.82, 0], name="ball"),
-        # Two balls whose AABBs overlap but whose bounding spheres do not (diagonal).
-        sphere_body(0.3, 1.0, [2.0, 0.35, 2.0], name="ball-a"),
-        sphere_body(0.3, 1.0, [2.5, 0.35, 2.5], name="ball-b"),
-        # Two parallel planks turned 45°: boxes and spheres overlap, the OBBs do not.
-        box_body([1.0, 0.05, 0.1], 1.0, [-2.5, 1.5, 0], orientation=plank_q, name="plank-a"),
-        box_body(
-            [1.0, 0.05, 0.1],
-            1.0,
-            [-2.5, 1.5, 0] + 0.35 * normal,
-            orientation=plank_q,
-            name="plank-b",
-        ),
-        # A ball near a beam's edge: it passes spheres and OBBs, the exact test finds a gap.
-        box_body([0.6, 0.3, 0.3], 1.0, [0, 0.3, -2.5], name="beam"),
-        # Its centre is 0.2475 m beyond the top and the side: 0.35 m from the edge (r = 0.3).
-        sphere_body(0.3, 1.0, [0, 0.6 + 0.2475, -2.5 + 0.3 + 0.2475], name="ball-c"),
-        # A mesh rock sunk 2 cm into the ground: BVH + triangle tests.
-        mesh_body(rock.vertices, rock.faces, 1.0, [-1.5, 0.23, 1.5], name="rock"),
-    ]
+    """Part 1's bodies, each placed to show one outcome of the chain (the built-in world
+    ``chain``: ``rtgp collide chain`` steps through it on screen)."""
+    return chain_bodies()
 
 
 def broad_mid_narrow() -> dict[str, float]:
@@ -123,7 +95,8 @@ def broad_mid_narrow() -> dict[str, float]:
     pairs_with_contact = len(np.unique(contacts["pair"]))
     steps = tables["steps"]
     print(f"   mid phase: {int((outcomes == 1).sum())} dropped by the spheres, "
-          f"{int((outcomes == 2).sum())} by the OBBs, {int((outcomes == 0).sum())} kept "
+          f"{int((outcomes == 2).sum())} by the OBBs, {int((outcomes == 3).sum())} untested "
+          f"(both static), {int((outcomes == 0).sum())} kept "
           f"({int(steps['mid_tests'][0])} BV tests); narrow phase: {pairs_with_contact} pairs "
           f"in contact, {len(contacts['pair'])} contact points, "
           f"{int(steps['bvh_tests'][0])} BVH tests, {len(tri['pair'])} triangle pairs"
@@ -137,6 +110,7 @@ def broad_mid_narrow() -> dict[str, float]:
         "chain_grid_tests": float(tests["grid"]),
         "chain_dropped_sphere": float((outcomes == 1).sum()),
         "chain_dropped_obb": float((outcomes == 2).sum()),
+        "chain_dropped_static": float((outcomes == 3).sum()),
         "chain_kept": float((outcomes == 0).sum()),
         "chain_pairs_in_contact": float(pairs_with_contact),
         "chain_contact_points": float(len(contacts["pair"])),
@@ -194,7 +168,7 @@ def pile_scene() -> list[Body]:
     """Part 3: crates, balls and mesh rocks dropped onto the ground."""
     rng = np.random.default_rng(3)
     rock = trimesh.creation.icosphere(subdivisions=1, radius=0.25)
-    bodies: list[Body] = [_ground(0.3)]
+    bodies: list[Body] = [ground(0.3)]
     for k in range(12):
         x, z = rng.uniform(-1.2, 1.2, 2)
         y = 0.4 + 0.45 * k
@@ -215,14 +189,14 @@ def cost_model(steps: int = 90) -> dict[str, float]:
     world = World(pile_scene(), WorldSettings(broad_phase="sap"))
     for _ in range(steps):
         world.step(1 / 60)
-    s = world.trace.table("steps")
+    s, timings = world.trace.table("steps"), world.trace.table("timings")
     n_v, n_p, n_u = (int(s[k].sum()) for k in ("n_v", "n_p", "n_u"))
-    t_v, t_p, t_u = (float(s[k].sum()) for k in ("time_v", "time_p", "time_u"))
+    t_v, t_p, t_u = (float(timings[k].sum()) for k in ("time_v", "time_p", "time_u"))
     total = t_v + t_p + t_u
     # Unit costs: each stage's total time over its total count.
     c_v, c_p, c_u = t_v / max(n_v, 1), t_p / max(n_p, 1), t_u / max(n_u, 1)
     model = s["n_v"] * c_v + s["n_p"] * c_p + s["n_u"] * c_u
-    measured = s["time_v"] + s["time_p"] + s["time_u"]
+    measured = timings["time_v"] + timings["time_p"] + timings["time_u"]
     busy, quiet = int(np.argmax(s["n_p"])), int(np.argmin(s["n_p"]))
     print(f"3. Cost model t = n_v c_v + n_p c_p + n_u c_u over {steps} steps of a falling pile"
           f" ({len(world.bodies)} bodies)")  # fmt: skip
@@ -255,7 +229,7 @@ def bouncing_ball() -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Part 4: drop a ball of restitution e on a static ground (e = 1); measure e back."""
     r = 0.1
     ball = sphere_body(r, 1.0, [0, r + BALL_DROP, 0], restitution=BALL_E, name="ball")
-    world = World([_ground(1.0), ball])
+    world = World([ground(1.0), ball])
     heights, impacts, v_before, v_after = [], [], [], []
     for _ in range(int(BALL_TIME / BALL_DT)):
         tables = world.step(BALL_DT)
