@@ -215,3 +215,21 @@ def test_trace_load_errors(sap_world: World, tmp_path) -> None:
 def test_step_rejects_a_bad_dt() -> None:
     with pytest.raises(ValueError, match="dt"):
         World([_ground()]).step(0.0)
+
+
+@pytest.mark.parametrize("dt", [1.0 / 60.0, 1.0 / 30.0])
+def test_a_resting_ball_does_not_hop_at_large_steps(dt: float) -> None:
+    """A bouncy ball (e = 0.8) resting on the ground stays at rest at 60 and 30 steps/s.
+
+    Each step gravity gives it |g| dt towards the ground (0.16 and 0.33 m/s: above the
+    0.1 m/s restitution threshold); with e applied to that it would hop (by 3 cm, at
+    0.76 m/s, at dt = 1/60 before World.step raised the threshold to 2 |g| dt)."""
+    ball = sphere_body(0.25, 1.0, [0.0, 0.25, 0.0], restitution=0.8)
+    world = World([_ground(1.0), ball])
+    heights, speeds = [], []
+    for _ in range(120):
+        world.step(dt)
+        heights.append(world.position[1, 1])
+        speeds.append(abs(world.velocity[1, 1]))
+    assert max(abs(h - 0.25) for h in heights) <= ResponseSettings().slop
+    assert max(speeds) <= 9.81 * dt

@@ -55,7 +55,9 @@ class ResponseSettings:
             single point; 10 settles a box resting on a face).
         restitution_threshold: approach speeds below this (m/s) get e = 0. 0.1 m/s is the
             speed gravity gives in ~10 ms, so resting bodies settle while any drop of more
-            than half a millimetre still bounces.
+            than half a millimetre still bounces. ``World.step`` raises it to 2 |g| dt when
+            that is larger (dt > 5 ms at 9.81 m/s²): a resting body approaches its support
+            at |g| dt every step, which must not count as an impact.
         slop: penetration (m) left uncorrected so that resting contacts persist from step
             to step instead of flickering (1 mm at metre scale).
         correction: fraction of the penetration beyond the slop removed per step (0.8: most

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -220,10 +220,16 @@ class World:
         dynamic = ~self.static
         self.velocity[dynamic] += gravity * dt
         restitution = np.minimum(self.restitution[c["body_a"]], self.restitution[c["body_b"]])
+        # A body resting on another approaches it at |g| dt every step (gravity was just
+        # applied): below twice that a contact rests, it is no impact to bounce from.
+        response = self.settings.response
+        resting = 2.0 * float(np.linalg.norm(gravity)) * dt
+        if resting > response.restitution_threshold:
+            response = replace(response, restitution_threshold=resting)
         impulses = resolve_contacts(
             self.position, self.velocity, self.omega, self.inv_mass,
             self.inverse_inertia_world(), c["body_a"], c["body_b"], c["point"], c["normal"],
-            restitution, self.settings.response,
+            restitution, response,
         )  # fmt: skip
         self.velocity, self.omega = impulses.velocity, impulses.omega
         corr = _manifolds(c)
