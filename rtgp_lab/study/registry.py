@@ -36,9 +36,16 @@ def _broad_phase(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _spatial(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.spatial import run
+
+    return run(out)
+
+
 STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "broad-phase": _broad_phase,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "spatial": _spatial,
     "texture-filtering": _texture_filtering,
 }
