@@ -220,7 +220,7 @@ def measure(settings: SpatialStudySettings = SpatialStudySettings()) -> dict[str
             sizes.append(len(tris))
             per_size.append(measure_scene(tris, o, d, settings.repeats))
         names = list(per_size[0])
-        table = {
+        table: dict[str, dict[str, Any]] = {
             name: {key: [row[name][key] for row in per_size] for key in per_size[0][name]}
             for name in names
         }
