@@ -30,6 +30,12 @@ def _texture_filtering(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _bounding_volumes(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.bounding_volumes import run
+
+    return run(out)
+
+
 def _broad_phase(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.broad_phase import run
 
@@ -43,6 +49,7 @@ def _spatial(out: Path | None) -> dict[str, Any]:
 
 
 STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
+    "bounding-volumes": _bounding_volumes,
     "broad-phase": _broad_phase,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
