@@ -12,6 +12,10 @@
 4. The scene graph is a logical hierarchy, not a spatial one: the notes' example of CTMs,
    and the different grouping a BVH finds for the same objects.
 
+The studies chart the same choices over sizes and layouts: ``rtgp study spatial`` (tests
+per ray and time against n, and the "teapot in a stadium" where the grid and the octree fail)
+and ``rtgp study bounding-volumes`` (false positives against update and test cost).
+
 Run: ``python lessons/05_spatial.py [--out DIR | --no-figures]``; charts go to
 ``DIR/bounding_volumes.png`` and ``DIR/ray_tests.png`` (default folder ``./out/lesson_05``).
 """
