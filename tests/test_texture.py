@@ -184,7 +184,9 @@ def test_quad_derivatives_affine_field_and_helpers() -> None:
 def test_anisotropic_probe_count() -> None:
     """N = min(⌈P_max / P_min⌉, A) where minified, and exact λ = log2(P_max / N)."""
     d = np.array([[16 / 256, 0, 0, 2 / 256], [40 / 256, 0, 0, 1 / 256], [0.5 / 256, 0, 0, 0]])
-    lod = compute_lod(d, 256, 256, 9, Sampler(max_anisotropy=16, lod="exact"))
+    lod = compute_lod(
+        d, 256, 256, 9, Sampler(max_anisotropy=16, lod="exact", aniso_filter="probes")
+    )
     assert lod.n_probes.tolist() == [8, 16, 1]  # magnified footprints take one probe
     np.testing.assert_allclose(lod.lam[:2], [1.0, math.log2(40 / 16)])
 

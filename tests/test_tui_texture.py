@@ -143,12 +143,17 @@ def test_sample_formula_shows_the_recorded_numbers(textured, levels):
     assert f"w = {table['weight'][minified]:.4f}" in text
     assert f"i0 {table['i0_a'][minified]}, i1 {table['i1_a'][minified]}" in text
     assert f"level {table['level_b'][minified]} (" in text and "(1 − w)·c_a + w·c_b" in text
-    lt = levels[1]
-    aniso = int(np.flatnonzero(lt["n_probes"] > 2)[0])
+    lt = levels[1]  # its right half: llvmpipe's EWA filter (8x anisotropy)
+    aniso = int(np.flatnonzero(lt["ewa_texels"] > 8)[0])
     model = DebuggerModel(levels[0])
     model.select(Selection("sample", aniso))
     text = explain(model).plain
-    assert f"→ {lt['n_probes'][aniso]} probes along" in text and "fastlog2(max(P_min²" in text
+    assert "λ = ½·fastlog2(P_min²)" in text and "EWA, elliptical weighted average" in text
+    for c in "abcf":
+        assert f"= {lt[f'ewa_{c}'][aniso]:.3f}" in text
+    assert f"{lt['ewa_texels'][aniso]} texels weighted" in text
+    assert f"Σ w = {lt['ewa_sum_w'][aniso]:.4f}" in text
+    assert f"wrapped i {lt['i0_a'][aniso]}..{lt['i1_a'][aniso]}" in text
     model = DebuggerModel(data)
     model.select(Selection("frag", int(table["frag_id"][5])))
     assert "texel = sample(texture, uv, ∂uv)" in explain(model).plain
@@ -240,6 +245,7 @@ def test_footprint_corners_equal_the_recorded_derivatives(textured, levels):
         rng = np.random.default_rng(3)
         picks = rng.choice(len(table["frag_id"]), 30, replace=False)
         picks = np.append(picks, np.flatnonzero(table["n_probes"] > 1)[:5])
+        picks = np.append(picks, np.flatnonzero(table["ewa_texels"] > 0)[:5])
         for i in picks:
             view = TextureView(data, int(i))
             tex, s = view.texture, view.sampler
@@ -263,6 +269,12 @@ def test_footprint_corners_equal_the_recorded_derivatives(textured, levels):
                         int(table[f"i0_{name}"][i]),
                         int(table[f"j0_{name}"][i]),
                     )
+                if fp.read and table["ewa_texels"][i] > 0:  # the EWA ellipse: pᵀ·M·p = F
+                    a, b, c, f = (table[f"ewa_{n}"][i] for n in "abcf")
+                    p = fp.ellipse - fp.centre
+                    q = a * p[:, 0] ** 2 + b * p[:, 0] * p[:, 1] + c * p[:, 1] ** 2
+                    np.testing.assert_allclose(q, f, rtol=1e-9)
+                    assert fp.span[0] >= 2 and fp.span[1] >= 2
                 n = int(table["n_probes"][i])
                 assert len(fp.probes) == n
                 if n > 1:  # evenly spaced, centred on uv, (N − 1)/N of the major axis long

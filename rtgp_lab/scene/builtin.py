@@ -19,9 +19,10 @@ Built in code (their arrays or textures are too big for a readable file):
         culled, sky-blue clear colour. Matches llvmpipe (tests/test_texture_pipeline.py).
     textured_levels: the same frame with every mip level of the floor tinted by its level's
         colour (``texture/patterns.LEVEL_RGB``, the λ overlay's palette), so the colour on
-        screen names the level each pixel read; the right half is trilinear with 8x
-        anisotropic filtering, which reads finer levels far away (llvmpipe's anisotropic
-        texel weights are not modelled: that half differs from it, the rest matches).
+        screen names the level each pixel read; the right half has 8x anisotropic
+        filtering, llvmpipe's EWA (``texture/ewa.py``: one level chosen by the footprint's
+        minor axis, so finer levels far away, and a Gaussian-weighted average of the texels
+        inside the footprint's ellipse).
 
 For benchmarks:
     icosphere: a lit 81920-triangle icosphere (subdivisions 6) filling most of the frame.

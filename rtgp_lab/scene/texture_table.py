@@ -12,7 +12,8 @@ The texels come from exactly one of
 
 and the sampler from ``min_filter``, ``mag_filter``, ``wrap_s``, ``wrap_t`` (or ``wrap``
 for both), ``border_color``, ``lod_bias``, ``min_lod``, ``max_lod``, ``anisotropy``
-(max_anisotropy, 1 = off), ``lod`` (exact | llvmpipe) and ``precision`` (llvmpipe | float).
+(max_anisotropy, 1 = off), ``aniso_filter`` (ewa | probes), ``lod`` (exact | llvmpipe) and
+``precision`` (llvmpipe | float).
 File paths are relative to the scene file's folder (a dict's: to the current folder).
 
 Round trip and replay: ``to_dict`` writes file textures as their resolved path plus
@@ -35,7 +36,7 @@ from rtgp_lab.scene import fields as f
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import MaterialTexture
 from rtgp_lab.texture.image import Texture
-from rtgp_lab.texture.sampler import MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
+from rtgp_lab.texture.sampler import ANISO_FILTERS, MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
 
 SOURCE_KEYS = ("image", "levels", "data")
 TEXTURE_KEYS = (
@@ -53,6 +54,7 @@ TEXTURE_KEYS = (
     "min_lod",
     "max_lod",
     "anisotropy",
+    "aniso_filter",
     "lod",
     "precision",
 )
@@ -151,6 +153,8 @@ def read_texture(value: Any, where: Where) -> MaterialTexture:
             lod=cast(Any, f.choice(t.get("lod", d.lod), where.at("lod"), ("exact", "llvmpipe"))),
             precision=cast(Any, f.choice(t.get("precision", d.precision), where.at("precision"),
                                          ("llvmpipe", "float"))),
+            aniso_filter=cast(Any, f.choice(t.get("aniso_filter", d.aniso_filter),
+                                            where.at("aniso_filter"), ANISO_FILTERS)),
         )  # fmt: skip
     except ValueError as error:
         where.fail("a consistent sampler (min_lod <= max_lod)", str(error))

@@ -13,17 +13,23 @@ dv/dy), as GLSL's dFdx(uv), dFdy(uv); they are scaled to level-0 texels here
 
 then λ' = clamp(λ + lod_bias, min_lod, max_lod); in llvmpipe mode the bias is first put on
 Mesa's grid, ⌊256·clamp(bias, −16, 16)⌋ / 256 (measured). Anisotropic filtering
-(EXT_texture_filter_anisotropic, max_anisotropy A > 1): P_max = max(P_x, P_y),
-P_min = min(P_x, P_y), N = min(⌈P_max / P_min⌉, A) probes along the major axis and
-λ = log2(P_max / N) (exact), or llvmpipe's λ = ½·fastlog2(max(P_min², P_max² / A²)); where
-λ' ≤ 0 (magnified) one probe is taken.
+(max_anisotropy A > 1), P_max = max(P_x, P_y), P_min = min(P_x, P_y):
+
+    probes (EXT_texture_filter_anisotropic)  N = min(⌈P_max / P_min⌉, A) probes along the
+        major axis, λ = log2(P_max / N) (exact) or ½·fastlog2(max(P_min², P_max² / A²))
+        (llvmpipe mode: the clamp Mesa's code intends); where λ' ≤ 0 one probe is taken
+    ewa (llvmpipe's filter, ``texture/ewa.py``)  λ = ½·fastlog2(P_min²) (exact: log2 P_min),
+        measured: no ratio cap (Mesa's clamp test never fires), one filter, N = 1
 
 Level selection (R10), q the last level: λ' ≤ 0 magnifies (mag_filter on level 0); else
     NEAREST, LINEAR                  level 0
     *_MIPMAP_NEAREST                 d = 0 if λ' ≤ ½ else ⌈λ' + ½⌉ − 1, clamped to q
     *_MIPMAP_LINEAR                  d1 = ⌊λ'⌋, d2 = d1 + 1 (both clamped to q),
                                      weight frac(λ') (0 when clamped)
-    llvmpipe with anisotropy         one level ⌊λ'⌋ (truncated), no blend between levels
+    probes, llvmpipe mode            one level ⌊λ'⌋ (truncated), no blend between levels
+    ewa (any filter)                 one level clamp(⌊λ'⌋, 0, q) (λ' ≤ 0: 0), no blend;
+                                     level 0 when min_filter = mag_filter without mipmaps
+                                     (llvmpipe computes no λ then), measured
 
 Shapes: F fragments; derivs (F, 4); every output (F,).
 """
@@ -56,7 +62,8 @@ class Lod:
 
     Attributes:
         rho: ρ (level-0 texels per pixel; P_max with anisotropy).
-        lam_raw: λ before bias and clamps (log2 ρ, or log2(P_max/N) with anisotropy).
+        lam_raw: λ before bias and clamps (log2 ρ; log2(P_max/N) with probes, log2 P_min
+            with EWA).
         lam: λ' after bias and clamps.
         magnified: λ' ≤ 0.
         level_a, level_b: the level(s) read (level_b = level_a without a blend).
@@ -106,7 +113,11 @@ def compute_lod(derivs: np.ndarray, width: int, height: int, n_levels: int, s: S
     pmin2 = np.minimum(px2, py2)
     n_probes = np.ones(len(d), dtype=np.int64)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        if s.max_anisotropy > 1.0:
+        if s.ewa:  # llvmpipe's EWA: λ from the minor axis, no cap (module docstring)
+            lam_raw = (
+                (fastlog2(pmin2) * F32(0.5)).astype(np.float64) if llvm else 0.5 * np.log2(pmin2)
+            )
+        elif s.probes:
             a = s.max_anisotropy
             ratio = np.sqrt(pmax2.astype(np.float64) / pmin2.astype(np.float64))
             ratio = np.where(np.isfinite(ratio), ratio, a)
@@ -144,15 +155,18 @@ def select_levels(
     q = n_levels - 1
     zeros = np.zeros(len(lam), dtype=np.int64)
     minified = lam > 0.0
-    if not s.mipmapped:
-        return zeros, zeros.copy(), np.zeros(len(lam))
     safe = np.where(minified & np.isfinite(lam), lam, 0.0)
-    if s.max_anisotropy > 1.0 and s.lod == "llvmpipe":
+    # One truncated level: EWA (unless llvmpipe computes no λ: no mipmaps, min = mag) and
+    # the probes in llvmpipe mode on a mipmapped texture.
+    ewa_levels = s.ewa and (s.mipmapped or s.min_filter != s.mag_filter)
+    if ewa_levels or (s.probes and s.lod == "llvmpipe" and s.mipmapped):
         level = np.clip(np.trunc(safe), 0, q).astype(np.int64)
         level = np.where(minified, level, 0)
         if np.isposinf(lam).any():
             level = np.where(np.isposinf(lam), q, level)
         return level, level.copy(), np.zeros(len(lam))
+    if not s.mipmapped:
+        return zeros, zeros.copy(), np.zeros(len(lam))
     big = np.isposinf(lam)
     if s.min_filter.endswith("mipmap_nearest"):
         d = np.where(safe <= 0.5, 0, np.ceil(safe + 0.5) - 1)

@@ -1,4 +1,4 @@
-"""Texture sampling: filters on one level, the blend between levels, anisotropic probes.
+"""Texture sampling: filters on one level, the blend between levels, anisotropic filters.
 
 For a level of size (w_k, h_k) and a sample at uv = (s, t) (CONFORMANCE R12):
 
@@ -19,9 +19,12 @@ measured bit-exact against it:
 
 Every other case (float textures, other wrap modes, ``precision = "float"``) is float64
 throughout (llvmpipe uses float32 there: within 1/255 after RGBA8 rounding, ~1e-5 of pixels
-differ by one). Anisotropic filtering averages N probes at uv + ((k + ½)/N − ½)·axis,
-k = 0 .. N − 1, along the major axis of the footprint (EXT_texture_filter_anisotropic; the
-texel weights of llvmpipe's own anisotropic filter are not modelled, its λ and level are).
+differ by one). Anisotropic filtering (max_anisotropy > 1) is one of
+
+    ewa     llvmpipe's filter (the default): a Gaussian-weighted average of the texels of
+            one level inside the footprint's ellipse (``texture/ewa.py``, bit-exact)
+    probes  N probes at uv + ((k + ½)/N − ½)·axis, k = 0 .. N − 1, along the major axis of
+            the footprint, averaged (EXT_texture_filter_anisotropic's description)
 
 Shapes: F fragments; uv (F, 2) and derivs (F, 4) in uv units per pixel (du/dx, dv/dx,
 du/dy, dv/dy); results (F, 4) float64 RGBA, texel values (RGBA8 divided by 255).
@@ -33,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rtgp_lab.texture.ewa import Ellipses, ewa_filter
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.lod import Lod, compute_lod
 from rtgp_lab.texture.sampler import Sampler, wrap
@@ -45,6 +49,7 @@ SAMPLE_COLUMNS: tuple[str, ...] = (
     "i0_a", "j0_a", "i1_a", "j1_a", "alpha_a", "beta_a",
     "i0_b", "j0_b", "i1_b", "j1_b", "alpha_b", "beta_b",
     "r", "g", "b", "a",
+    "ewa_a", "ewa_b", "ewa_c", "ewa_f", "ewa_texels", "ewa_sum_w",
 )  # fmt: skip
 
 
@@ -53,7 +58,8 @@ class LevelTaps:
     """Where one level was read, per fragment (−1 rows where the level was not read).
 
     i0, j0, i1, j1 are wrapped texel indices (−1 also marks the border colour); alpha,
-    beta the bilinear weights actually used (w/256 on the 8-bit path, 0 for NEAREST).
+    beta the bilinear weights actually used (w/256 on the 8-bit path, 0 for NEAREST). With
+    the EWA filter they are the corners of the ellipse's bounding box, wrapped, and α = β = 0.
     """
 
     i0: np.ndarray
@@ -80,6 +86,7 @@ class Samples:
     taps_a: LevelTaps
     taps_b: LevelTaps
     eight_bit: bool  # the llvmpipe 8-bit path was used
+    ellipses: Ellipses  # the EWA filter's record (zeros where it did not run)
 
     def columns(self) -> dict[str, np.ndarray]:
         """The record as named columns (SAMPLE_COLUMNS), ready for a trace table."""
@@ -97,6 +104,10 @@ class Samples:
                 cols[f"{name}_{suffix}"] = getattr(t, name)
         for k, c in enumerate("rgba"):
             cols[c] = self.rgba[:, k]
+        e = self.ellipses
+        for k, c in enumerate("abcf"):
+            cols[f"ewa_{c}"] = e.coefficients[:, k]
+        cols["ewa_texels"], cols["ewa_sum_w"] = e.texels, e.sum_w
         return {k: np.ascontiguousarray(v) for k, v in cols.items()}
 
 
@@ -226,10 +237,13 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
         raise ValueError(f"sample: derivs must be ({len(uv)}, 4), got {derivs.shape}")
     lod = compute_lod(derivs, texture.width, texture.height, texture.n_levels, sampler)
     eight_bit = uses_eight_bit(texture, sampler)
+    none = Ellipses.empty(len(uv))
+    if sampler.ewa:
+        return _sample_ewa(texture, sampler, uv, derivs, lod)
     probes = lod.n_probes
     if probes.max(initial=1) <= 1:
         rgba, ta, tb = _sample_levels(texture, sampler, uv, lod, eight_bit)
-        return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit)
+        return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit, none)
     # Anisotropic: N probes along the major axis, averaged; the taps recorded are those of
     # the probe nearest the centre.
     rgba = np.zeros((len(uv), 4))
@@ -247,7 +261,30 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
                 for dst, src in ((ta, pa), (tb, pb)):
                     for name in ("i0", "j0", "i1", "j1", "alpha", "beta"):
                         getattr(dst, name)[sel] = getattr(src, name)
-    return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit)
+    return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit, none)
+
+
+def _sample_ewa(
+    texture: Texture, s: Sampler, uv: np.ndarray, derivs: np.ndarray, lod: Lod
+) -> Samples:
+    """llvmpipe's EWA filter on level_a (``texture/ewa.py``); its taps are the ellipse's
+    bounding box. Footprints it refuses (not finite, huge) take LINEAR on the level."""
+    rgba, ellipses = ewa_filter(texture, s, uv, derivs, lod.level_a)
+    box = ellipses.box
+    taps = LevelTaps.empty(len(uv))
+    for k in np.unique(lod.level_a):
+        sel = np.flatnonzero(lod.level_a == k)
+        h, w = texture.levels[k].shape[:2]
+        taps.i0[sel], taps.i1[sel] = wrap(box[sel, 0], w, s.wrap_s), wrap(box[sel, 2], w, s.wrap_s)
+        taps.j0[sel], taps.j1[sel] = wrap(box[sel, 1], h, s.wrap_t), wrap(box[sel, 3], h, s.wrap_t)
+        fallback = sel[ellipses.texels[sel] == 0]
+        if len(fallback):
+            values, tp = filter_level(texture, int(k), uv[fallback], True, s, False)
+            rgba[fallback] = values
+            for name in ("i0", "j0", "i1", "j1", "alpha", "beta"):
+                getattr(taps, name)[fallback] = getattr(tp, name)
+    tb = LevelTaps(*(getattr(taps, f).copy() for f in LevelTaps.__dataclass_fields__))
+    return Samples(rgba, uv, derivs, lod, taps, tb, False, ellipses)
 
 
 def probe_offsets(n: int) -> np.ndarray:

@@ -2,8 +2,11 @@
 
 A :class:`Sampler` is the state of a GL sampler object: wrap mode per axis, the magnification
 and minification filters, LOD bias and clamps, the anisotropy cap, and the choice of how λ
-is computed (``lod = "exact"`` or ``"llvmpipe"``, R9) and how RGBA8 texels are blended
-(``precision = "llvmpipe"`` 8-bit weights and lerps, or ``"float"``, R12).
+is computed (``lod = "exact"`` or ``"llvmpipe"``, R9), how RGBA8 texels are blended
+(``precision = "llvmpipe"`` 8-bit weights and lerps, or ``"float"``, R12) and which
+anisotropic filter runs when max_anisotropy > 1 (``aniso_filter = "ewa"``: llvmpipe's
+elliptical weighted average, ``texture/ewa.py``; ``"probes"``: N probes along the major
+axis as EXT_texture_filter_anisotropic describes it, ``texture/sample.py``).
 
 Wrap functions map integer texel coordinates i (any int64 array) of a level of size n to
 [0, n − 1], or to −1 for "the border colour" (CLAMP_TO_BORDER only):
@@ -35,6 +38,8 @@ MinFilter = Literal[
     "linear_mipmap_linear",
 ]
 
+AnisoFilter = Literal["ewa", "probes"]
+
 WRAP_MODES: tuple[str, ...] = (
     "repeat",
     "mirrored_repeat",
@@ -43,6 +48,7 @@ WRAP_MODES: tuple[str, ...] = (
     "mirror_clamp_to_edge",
 )
 MAG_FILTERS: tuple[str, ...] = ("nearest", "linear")
+ANISO_FILTERS: tuple[str, ...] = ("ewa", "probes")
 MIN_FILTERS: tuple[str, ...] = (
     "nearest",
     "linear",
@@ -59,7 +65,7 @@ BORDER = -1
 
 @dataclass(frozen=True)
 class Sampler:
-    """GL sampler state; defaults are OpenGL's except the LOD choice, which follows llvmpipe.
+    """GL sampler state; defaults are OpenGL's, the implementation choices follow llvmpipe.
 
     Attributes:
         wrap_s, wrap_t: wrap mode along u and v (WRAP_MODES; GL default ``repeat``).
@@ -69,10 +75,15 @@ class Sampler:
         lod_bias: added to log2 ρ before clamping (GL_TEXTURE_LOD_BIAS).
         min_lod, max_lod: clamp of λ (GL defaults −1000, 1000).
         max_anisotropy: 1 disables anisotropic filtering; otherwise the cap of the probe
-            count N (EXT_texture_filter_anisotropic; llvmpipe allows up to 16).
+            count N (EXT_texture_filter_anisotropic; llvmpipe allows up to 16). llvmpipe's
+            EWA filter uses it only as a switch (``texture/ewa.py``).
         lod: ``exact`` λ = log2 ρ; ``llvmpipe`` λ = ½·fastlog2(ρ²) (R9).
         precision: ``llvmpipe``: RGBA8 texels are blended with 8-bit weights and 8-bit
-            rounding lerps (R12); ``float``: every texture in float64.
+            rounding lerps (R12), the EWA filter runs in float32; ``float``: every texture
+            in float64.
+        aniso_filter: the anisotropic filter when max_anisotropy > 1: ``ewa`` llvmpipe's
+            elliptical weighted average on one level (λ from P_min), ``probes`` the EXT
+            model (N probes along the major axis, λ = log2(P_max/N)).
     """
 
     wrap_s: WrapMode = "repeat"
@@ -86,6 +97,7 @@ class Sampler:
     max_anisotropy: float = 1.0
     lod: Literal["exact", "llvmpipe"] = "llvmpipe"
     precision: Literal["llvmpipe", "float"] = "llvmpipe"
+    aniso_filter: AnisoFilter = "ewa"
 
     def __post_init__(self) -> None:
         for name in ("wrap_s", "wrap_t"):
@@ -107,6 +119,10 @@ class Sampler:
             raise ValueError(f"Sampler.lod must be exact or llvmpipe, got {self.lod!r}")
         if self.precision not in ("llvmpipe", "float"):
             raise ValueError(f"Sampler.precision must be llvmpipe or float, got {self.precision!r}")
+        if self.aniso_filter not in ANISO_FILTERS:
+            raise ValueError(
+                f"Sampler.aniso_filter must be ewa or probes, got {self.aniso_filter!r}"
+            )
         if not self.max_anisotropy >= 1.0:
             raise ValueError(f"Sampler.max_anisotropy must be >= 1, got {self.max_anisotropy!r}")
         if not self.min_lod <= self.max_lod:
@@ -120,6 +136,16 @@ class Sampler:
     def mipmapped(self) -> bool:
         """The minification filter reads more than the base level."""
         return "mipmap" in self.min_filter
+
+    @property
+    def ewa(self) -> bool:
+        """llvmpipe's EWA anisotropic filter replaces the min and mag filters."""
+        return self.max_anisotropy > 1.0 and self.aniso_filter == "ewa"
+
+    @property
+    def probes(self) -> bool:
+        """The EXT-style anisotropic probes run (where the texture is minified)."""
+        return self.max_anisotropy > 1.0 and self.aniso_filter == "probes"
 
 
 def mirror(a: np.ndarray) -> np.ndarray:

@@ -9,8 +9,9 @@ image row counted from the top.
 from __future__ import annotations
 
 #: 2: mesh arrays of the scene stored as .npy members beside meta.json (1: as JSON lists;
-#: a version-1 reader would misread them, so the version says so).
-SCHEMA_VERSION = 2
+#: a version-1 reader would misread them, so the version says so). 3: texture_samples has
+#: the EWA filter's columns (ewa_a .. ewa_sum_w); a version-2 trace lacks them.
+SCHEMA_VERSION = 3
 FORMAT = "rtgp-trace"
 
 LEVELS: tuple[str, ...] = ("off", "counters", "primitives", "fragments")
@@ -53,11 +54,22 @@ def _texture_samples() -> dict[str, tuple[str, str, str]]:
     for lv in "ab":
         for name, what in (("i0", "texel column i0"), ("j0", "texel row j0"),
                            ("i1", "texel column i1"), ("j1", "texel row j1")):  # fmt: skip
-            cols[f"{name}_{lv}"] = ("int64", "texel", f"{what} on level_{lv}, wrapped (−1 border)")
+            cols[f"{name}_{lv}"] = (
+                "int64", "texel",
+                f"{what} on level_{lv}, wrapped (−1 border; EWA: its bounding box's corner)",
+            )  # fmt: skip
         cols[f"alpha_{lv}"] = ("float64", "", f"bilinear weight α along u on level_{lv}")
         cols[f"beta_{lv}"] = ("float64", "", f"bilinear weight β along v on level_{lv}")
     for c in "rgba":
         cols[c] = ("float64", "texel", f"sampled value, {c}")
+    # llvmpipe's anisotropic EWA filter (texture/ewa.py); 0 where it did not run.
+    ellipse = "of the ellipse A·U² + B·U·V + C·V² ≤ F in level texels"
+    cols["ewa_a"] = ("float64", "", f"A = v_x² + v_y² + 1 {ellipse}")
+    cols["ewa_b"] = ("float64", "", "B = −2·(u_x·v_x + u_y·v_y)")
+    cols["ewa_c"] = ("float64", "", "C = u_x² + u_y² + 1")
+    cols["ewa_f"] = ("float64", "", "F = A·C − B²/4")
+    cols["ewa_texels"] = ("int64", "", "texels with a weight w = LUT[⌊1023·Q/F⌋] > 0")
+    cols["ewa_sum_w"] = ("float64", "", "Σ w, the normalization of Σ w·τ / Σ w")
     return cols
 
 

@@ -3,7 +3,9 @@
     uv, the quad derivatives, ρ = max(P_x, P_y) in level-0 texels (R9), λ (exact or
     llvmpipe's ½·fastlog2 ρ²), anisotropic probes, λ' = clamp(λ + bias, min, max), the
     level(s) (R10), per level read: u·w_k − ½ → i0, wrap (R11), α, likewise j0, β, the four
-    texels and the filtered value (R12), then the blend between the levels.
+    texels and the filtered value (R12), then the blend between the levels. With llvmpipe's
+    EWA filter (``texture/ewa.py``) instead of the taps: the footprint in level texels, the
+    ellipse A, B, C, F, its centre and box, the weight rule, the texels weighted and Σ w.
 
 Every number shown is a column of ``texture_samples`` except the intermediate steps the
 table does not keep (P_x, P_y, the unwrapped i0, the texel values), which are recomputed
@@ -21,7 +23,7 @@ from rtgp_lab.texture.lod import footprint
 from rtgp_lab.texture.sample import filter_level, uses_eight_bit
 from rtgp_lab.texture.sampler import Sampler
 from rtgp_lab.tui.formulas import _EQ, _HEAD, _NUM, _OK
-from rtgp_lab.tui.texture_view import level_is_linear, tap_uv
+from rtgp_lab.tui.texture_view import ewa_box, level_is_linear, tap_uv
 
 if TYPE_CHECKING:
     from rtgp_lab.tui.formulas import _Lines
@@ -53,7 +55,7 @@ def sampler_lines(s: Sampler) -> tuple[str, str]:
     first = f"min {s.min_filter} · mag {s.mag_filter} · wrap {s.wrap_s} × {s.wrap_t}"
     parts = [f"lod {s.lod}", f"precision {s.precision}"]
     if s.max_anisotropy > 1.0:
-        parts.append(f"anisotropy {s.max_anisotropy:g}")
+        parts.append(f"anisotropy {s.max_anisotropy:g} ({s.aniso_filter})")
     if s.lod_bias:
         parts.append(f"bias {s.lod_bias:g}")
     return first, " · ".join(parts)
@@ -94,10 +96,15 @@ def explain_sample(model: DebuggerModel, i: int, out: _Lines) -> None:
     levels = [int(t["level_a"][i])]
     if int(t["level_b"][i]) != levels[0]:
         levels.append(int(t["level_b"][i]))
-    for lv, name in zip(levels, "ab", strict=False):
-        _taps(model, i, lv, name, out)
     rgba = [float(t[c][i]) for c in "rgba"]
     result = f"({', '.join(_f(c, 3) for c in rgba)})"
+    if s.ewa and int(t["ewa_texels"][i]) > 0:
+        _ellipse(t, i, tex, s, out)
+        out.add(("texel = Σ w·τ / Σ w", _EQ), " = ", (result, _NUM))
+        out.add(("colour = (Σ p_k c_k) · texel", _EQ), "  (fragment shading; GL's MODULATE)")
+        return
+    for lv, name in zip(levels, "ab", strict=False):
+        _taps(model, i, lv, name, out)
     if probes > 1:
         out.add(("texel = (1/N)·Σ_k sample(uv_k)", _EQ), f"  over the N = {probes} probes")
         out.add("      = ", (result, _NUM))
@@ -123,7 +130,19 @@ def _lod(t: dict[str, np.ndarray], i: int, w: int, h: int, s: Sampler, out: _Lin
     out.add(f"  = max({_f(px, 3)}, {_f(py, 3)}) = ", (_f(float(t["rho"][i])), _NUM), " texels/px")
     lam_raw = float(t["lam_raw"][i])
     n = int(t["n_probes"][i])
-    if s.max_anisotropy > 1.0:
+    if s.ewa:
+        pmin2 = min(px2, py2)
+        if s.lod == "llvmpipe":
+            out.add(("λ = ½·fastlog2(P_min²)", _EQ), f" = ½·fastlog2({_f(pmin2, 3)}) = ",
+                    (_f(lam_raw), _NUM))  # fmt: skip
+        else:
+            out.add(("λ = log2 P_min", _EQ), f" = log2 {_f(float(np.sqrt(pmin2)), 3)} = ",
+                    (_f(lam_raw), _NUM))  # fmt: skip
+        out.add(
+            f"  EWA (llvmpipe): the minor axis picks the level; anisotropy "
+            f"{s.max_anisotropy:g} only switches it on (no cap on P_max/P_min)"
+        )
+    elif s.max_anisotropy > 1.0:
         pmax, pmin, a = max(px, py), min(px, py), s.max_anisotropy
         along = (
             "1 probe: magnified"
@@ -176,7 +195,13 @@ def _levels(t: dict[str, np.ndarray], i: int, n_levels: int, s: Sampler, out: _L
     lam = float(t["lam"][i])
     a, b, w = int(t["level_a"][i]), int(t["level_b"][i]), float(t["weight"][i])
     q = n_levels - 1
-    if bool(t["magnified"][i]):
+    if s.ewa:
+        if not s.mipmapped and s.min_filter == s.mag_filter:
+            rule = "d = 0 (llvmpipe computes no λ: no mipmaps, min = mag filter)"
+        else:
+            rule = "d = clamp(⌊λ'⌋, 0, q)"
+        out.add((rule, _EQ), f" = {a} (EWA: one level, min / mag filters unused; q = {q})")
+    elif bool(t["magnified"][i]):
         out.add(("magnification (λ' ≤ 0)", _EQ), f": mag_filter {s.mag_filter} on level 0")
     elif not s.mipmapped:
         out.add(("minification (λ' > 0)", _EQ), f": min_filter {s.min_filter}, level 0 only")
@@ -188,6 +213,46 @@ def _levels(t: dict[str, np.ndarray], i: int, n_levels: int, s: Sampler, out: _L
         past = ", λ' past the chain: w = 0" if lam >= q else ""
         out.add(("d1 = ⌊λ'⌋, d2 = d1 + 1 (clamped to q), w = frac(λ')", _EQ))
         out.add(f"   d1 = {a}, d2 = {b}, w = ", (_f(w), _NUM), f" (q = {q}{past})")
+
+
+def _ellipse(t: dict[str, np.ndarray], i: int, tex: Texture, s: Sampler, out: _Lines) -> None:
+    """llvmpipe's EWA filter on level_a with the recorded ellipse (``texture/ewa.py``)."""
+    k = int(t["level_a"][i])
+    lh, lw = tex.levels[k].shape[:2]
+    sw, sh = tex.width / 2.0**k, tex.height / 2.0**k  # llvmpipe's level size W·2^−k
+    d = [float(t[c][i]) for c in ("dudx", "dvdx", "dudy", "dvdy")]
+    ux, vx, uy, vy = d[0] * sw, d[1] * sh, d[2] * sw, d[3] * sh
+    a, b, c, f = (float(t[f"ewa_{n}"][i]) for n in "abcf")
+    out.add((f"level {k} ({lw}×{lh}) · EWA, elliptical weighted average", _HEAD), " (llvmpipe)")
+    out.add(
+        f"  (u_x, v_x) = ({_f(ux, 3)}, {_f(vx, 3)})  (u_y, v_y) = ({_f(uy, 3)}, {_f(vy, 3)})"
+        f"  level-{k} texels/px"
+    )
+    out.add(("  A = v_x² + v_y² + 1", _EQ), " = ", (_f(a, 3), _NUM), "   ",
+            ("B = −2·(u_x·v_x + u_y·v_y)", _EQ), " = ", (_f(b, 3), _NUM))  # fmt: skip
+    out.add(("  C = u_x² + u_y² + 1", _EQ), " = ", (_f(c, 3), _NUM), "   ",
+            ("F = A·C − B²/4", _EQ), " = ", (_f(f, 3), _NUM))  # fmt: skip
+    x, y = float(t["u"][i]) * sw - 0.5, float(t["v"][i]) * sh - 0.5
+    i_lo, j_lo, i_hi, j_hi = ewa_box(np.array([a, b, c, f]), x, y)
+    out.add(
+        f"  centre (u·W·2^−{k} − ½, v·H·2^−{k} − ½) = ({_f(x, 3)}, {_f(y, 3)}); box "
+        f"i {i_lo}..{i_hi}, j {j_lo}..{j_hi} → wrapped ",
+        (f"i {int(t['i0_a'][i])}..{int(t['i1_a'][i])}, j {int(t['j0_a'][i])}..{int(t['j1_a'][i])}",
+         _NUM),
+    )  # fmt: skip
+    out.add(
+        ("  w = LUT[⌊1023·Q/F⌋] ≈ exp(−2·Q/F)", _EQ),
+        ", Q = A·U² + B·U·V + C·V² ≤ F, (U, V) = texel − centre",
+    )
+    out.add(
+        "  ",
+        (f"{int(t['ewa_texels'][i])} texels", _NUM),
+        " weighted, ",
+        ("Σ w", _EQ),
+        " = ",
+        (_f(float(t["ewa_sum_w"][i])), _NUM),
+        f" · each fetched NEAREST at (i/{lw}, j/{lh}), wrap {s.wrap_s} × {s.wrap_t}",
+    )
 
 
 def _tap(t: dict[str, np.ndarray], i: int, tex: Texture, s: Sampler) -> np.ndarray:

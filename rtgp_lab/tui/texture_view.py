@@ -17,6 +17,10 @@ sampler reads them (drawn dimmed).
     taps        the 2 × 2 bilinear texels (NEAREST: 1) of the level: their lower-left texel
                 ⌊tap − ½⌋ in view coordinates (tap: the centre, or with probes the probe
                 ⌊N/2⌋, whose taps the trace records), and the recorded wrapped i0, j0, i1, j1
+    ellipse     llvmpipe's EWA filter (``texture/ewa.py``): the outline c + p of
+                pᵀ·[[A, B/2], [B/2, C]]·p = F from the recorded coefficients, and as taps
+                the texels it visits, its bounding box ⌊x − b_u⌋ .. ⌈x + b_u⌉ (likewise j),
+                x = c_X − ½
 
 Pictures are (2·rows, cols, 3) uint8 for half-block cells, row 0 at the top (highest Y).
 """
@@ -39,6 +43,7 @@ FOOTPRINT_RGB = (40, 230, 250)
 TAP_RGB = (255, 60, 200)
 CENTRE_RGB = (255, 255, 60)
 PROBE_RGB = (60, 255, 90)
+ELLIPSE_RGB = (255, 160, 40)
 #: Whole-level display needs at least this many terminal pixels per texel, else it zooms.
 MIN_WHOLE_SCALE = 6.0
 
@@ -54,7 +59,8 @@ class Footprint:
         probes: (N, 2) anisotropic probe positions (N = 1: the centre).
         tap: (2,) where the recorded taps were read.
         cell: (i0, j0) lower-left tap texel in view coordinates; ``linear``: 2 × 2 taps,
-            else 1.
+            else 1; ``span``: the taps' width and height in texels (EWA: its box).
+        ellipse: (K, 2) the EWA ellipse's outline (empty without EWA).
         read: ``a`` or ``b`` when the sample read this level (its recorded taps in
             ``wrapped``: i0, j0, i1, j1), else "".
         wrapped: the recorded (i0, j0, i1, j1) of the level read, or None.
@@ -71,6 +77,8 @@ class Footprint:
     linear: bool
     read: str
     wrapped: tuple[int, int, int, int] | None
+    span: tuple[int, int]
+    ellipse: np.ndarray
 
 
 def period_shift(x: float, n: int, mode: str) -> float:
@@ -98,6 +106,28 @@ def probe_uvs(
 def tap_uv(uv: np.ndarray, derivs: np.ndarray, n: int, texture: Texture, s: Sampler) -> np.ndarray:
     """(2,) uv where the recorded taps were read: the probe ⌊N/2⌋ (the centre if N = 1)."""
     return probe_uvs(uv, derivs, n, texture, s)[n // 2 if n > 1 else 0]
+
+
+def ellipse_outline(coefficients: np.ndarray, centre: np.ndarray, k: int = 48) -> np.ndarray:
+    """(k, 2) points c + p with pᵀ·M·p = F, M = [[A, B/2], [B/2, C]] (A, B, C, F given)."""
+    a, b, c, f = (float(x) for x in coefficients)
+    m = np.array([[a, b / 2.0], [b / 2.0, c]])
+    eig, vec = np.linalg.eigh(m)  # M = R·diag(λ)·Rᵀ, λ > 0 for a real ellipse
+    t = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
+    radii = np.sqrt(f / eig)
+    local = np.stack([radii[0] * np.cos(t), radii[1] * np.sin(t)], axis=1)
+    return np.asarray(centre, dtype=np.float64) + local @ vec.T
+
+
+def ewa_box(coefficients: np.ndarray, x: float, y: float) -> tuple[int, int, int, int]:
+    """(i_lo, j_lo, i_hi, j_hi): the texels the EWA filter visits around (x, y), the
+    centre with texel centres at integers (``texture/ewa.py``; float64 here)."""
+    a, b, c, f = (float(v) for v in coefficients)
+    delta = 4.0 * a * c - b * b
+    box_u = 2.0 / delta * np.sqrt(delta * c * f)
+    box_v = 2.0 / delta * np.sqrt(a * delta * f)
+    return (int(np.floor(x - box_u)), int(np.floor(y - box_v)),
+            int(np.ceil(x + box_u)), int(np.ceil(y + box_v)))  # fmt: skip
 
 
 def level_is_linear(sampler: Sampler, magnified: bool) -> bool:
@@ -194,13 +224,21 @@ class TextureView:
         tap = tap_uv(uv, d, n, tex, s) * size - shift
         linear = level_is_linear(s, bool(t["magnified"][i]))
         cell = np.floor(tap - (0.5 if linear else 0.0)).astype(np.int64)
+        span = (2, 2) if linear else (1, 1)
         read = self.levels_read().get(k, "")
         wrapped = None
         if read:
             wrapped = tuple(int(t[f"{c}_{read}"][i]) for c in ("i0", "j0", "i1", "j1"))
+        ellipse = np.zeros((0, 2))
+        coefficients = np.array([float(t[f"ewa_{c}"][i]) for c in "abcf"])
+        if s.ewa and read and coefficients[3] > 0:
+            ellipse = ellipse_outline(coefficients, centre)
+            lo_i, lo_j, hi_i, hi_j = ewa_box(coefficients, centre[0] - 0.5, centre[1] - 0.5)
+            cell, span = np.array([lo_i, lo_j]), (hi_i - lo_i + 1, hi_j - lo_j + 1)
         return Footprint(
             k, (w, h), centre, corners, np.stack([a, b]), probes, tap,
             (int(cell[0]), int(cell[1])), linear, read, wrapped,  # type: ignore[arg-type]
+            span, ellipse,
         )  # fmt: skip
 
     # Pictures -----------------------------------------------------------------------------
@@ -220,7 +258,7 @@ class TextureView:
         fp = self.footprint()
         w, h = fp.size
         if self.zoomed(cols, rows2):
-            extent = np.abs(fp.corners - fp.centre).max() * 2.0
+            extent = np.abs(np.concatenate([fp.corners, fp.ellipse]) - fp.centre).max() * 2.0
             span = max(extent * 1.6, 4.0, float(np.abs(fp.probes - fp.centre).max()) * 2.4)
             scale = min(cols, rows2) / span
             cx, cy = fp.centre
@@ -252,11 +290,13 @@ class TextureView:
             return np.stack([(p[..., 0] - x0) * scale, (y_top - p[..., 1]) * scale], axis=-1)
 
         i0, j0 = fp.cell
-        span = 2 if fp.linear else 1
-        box = np.array([[i0, j0], [i0 + span, j0], [i0 + span, j0 + span], [i0, j0 + span]])
+        sw, sh = fp.span
+        box = np.array([[i0, j0], [i0 + sw, j0], [i0 + sw, j0 + sh], [i0, j0 + sh]])
         if fp.read:
             _polygon(img, to_px(box.astype(np.float64)), TAP_RGB)
         _polygon(img, to_px(fp.corners), FOOTPRINT_RGB)
+        if len(fp.ellipse):
+            _polygon(img, to_px(fp.ellipse), ELLIPSE_RGB)
         if len(fp.probes) > 1:
             for p in to_px(fp.probes):
                 _dot(img, p, PROBE_RGB)

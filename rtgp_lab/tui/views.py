@@ -266,6 +266,17 @@ VIEWS: dict[str, View] = {
                 *_taps("a"),
                 *_taps("b"),
                 *(Column(c, c, 6, "float", "result (texel)") for c in "rgba"),
+                *(
+                    Column(name, head, width, kind, "EWA ellipse (llvmpipe anisotropic)")
+                    for name, head, width, kind in (
+                        ("ewa_a", "A", 8, "sig"),
+                        ("ewa_b", "B", 8, "sig"),
+                        ("ewa_c", "C", 8, "sig"),
+                        ("ewa_f", "F", 8, "sig"),
+                        ("ewa_texels", "n", 4, "int"),
+                        ("ewa_sum_w", "Σw", 7, "float"),
+                    )
+                ),
             ),
         ),
         View(

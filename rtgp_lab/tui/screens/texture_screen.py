@@ -2,7 +2,7 @@
 
     ┌ caption: the sample, its fragment and draw, the level shown ───────────────────────┐
     │ mip chain (every level,  │ the level around the footprint:   │ the sample's numbers │
-    │ sizes, memory, Σ vs L0)  │ parallelogram, 2 × 2 taps, probes │ (formula panel text) │
+    │ sizes, memory, Σ vs L0)  │ parallelogram, taps, probes, EWA  │ (formula panel text) │
     └ footer: keys ──────────────────────────────────────────────────────────────────────┘
 
 Below 120 columns the numbers go under the chain and the level. ← → (or [ ]) change the
@@ -32,7 +32,8 @@ if TYPE_CHECKING:
 
 LEGEND = (
     "[#28e6fa]▬[/] footprint (the pixel in texel space)  [#ff3cc8]▬[/] taps read  "
-    "[#ffff3c]●[/] uv  [#3cff5a]●[/] probes  dimmed: outside the level (wrapped)"
+    "[#ffff3c]●[/] uv  [#3cff5a]●[/] probes  [#ffa028]▬[/] EWA ellipse  "
+    "dimmed: outside the level (wrapped)"
 )
 
 

@@ -1,6 +1,6 @@
 """LevelView: one mip level around a texture sample's footprint, in half-block cells.
 
-The picture (texels, footprint, taps, centre, probes) comes from
+The picture (texels, footprint, taps, centre, probes, EWA ellipse) comes from
 ``TextureView.picture``; this widget only asks for it at its own size and paints it.
 """
 
