@@ -276,3 +276,22 @@ def dyadic_rays(draw: st.DrawFn, count: int = 6) -> tuple[np.ndarray, np.ndarray
     dirs = draw(arrays(np.int64, (count, 3), elements=st.integers(-8, 8))) / 4.0
     dirs[~dirs.any(axis=1)] = [1.0, 0.0, 0.0]
     return origins, dirs
+
+
+#: Texture footprints: derivatives (du/dx, dv/dx, du/dy, dv/dy) in uv units per pixel. Each
+#: axis is 1/64 .. 1/4 of the texture per pixel (on an 8-texel texture 1/8 .. 2 texels: from
+#: magnified to a few texels, so the EWA's box stays small), in any direction, the y axis
+#: up to 60° off perpendicular (anisotropy up to 4 · 1/sin 30° = 8, never degenerate).
+FOOTPRINT_LENGTH = (1.0 / 64.0, 1.0 / 4.0)
+FOOTPRINT_SHEAR = math.pi / 3.0
+
+
+@st.composite
+def footprints(draw: st.DrawFn) -> np.ndarray:
+    lo, hi = FOOTPRINT_LENGTH
+    rx = draw(st.floats(lo, hi))
+    ry = draw(st.floats(lo, hi))
+    theta = draw(st.floats(0.0, 2.0 * math.pi))
+    phi = theta + math.pi / 2.0 + draw(st.floats(-FOOTPRINT_SHEAR, FOOTPRINT_SHEAR))
+    return np.array([rx * math.cos(theta), rx * math.sin(theta),
+                     ry * math.cos(phi), ry * math.sin(phi)])  # fmt: skip

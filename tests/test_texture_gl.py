@@ -189,7 +189,8 @@ def test_trilinear_eight_bit_exact() -> None:
 
 @pytest.mark.parametrize("aniso", [4.0, 16.0])
 def test_anisotropic_level_matches_gl(aniso: float) -> None:
-    """With anisotropy llvmpipe reads one level ⌊½·fastlog2(max(P_min², P_max²/A²))⌋."""
+    """With anisotropy llvmpipe reads one level ⌊½·fastlog2(P_min²)⌋ (its EWA filter; no
+    cap by A: test_texture_ewa.test_level_from_the_minor_axis_without_cap)."""
     tex = level_texture()
     s = Sampler(mag_filter="linear", min_filter="linear_mipmap_linear", max_anisotropy=aniso)
     ref = gl(tex, s, ROTATED)
