@@ -6,7 +6,8 @@ Six small experiments, each printing its numbers with the formula behind them:
 2. Mip chains cost 4/3 of the base level; gamma-correct filtering keeps a checker's mean.
 3. Coloured mip levels: the pipeline's texture_samples trace tells which level each pixel
    read; every pixel of the grazing plane is within 2/255 of what llvmpipe draws.
-4. Aliasing without mipmaps: the study's grazing checkerboard, error against 16x SSAA.
+4. Aliasing without mipmaps: the study's grazing checkerboard, error against 16x SSAA, for
+   nearest, bilinear, trilinear, anisotropic probes and llvmpipe's anisotropic EWA.
 5. Wrap modes: which texel each mode reads for i = −5 .. 8 on a 4-texel row (R11).
 6. The mapping techniques: projectors, tangent frames, bump, normal, parallax, displacement.
 
@@ -140,7 +141,13 @@ def aliasing(out: pathlib.Path | None) -> dict[str, float]:
     result = run_study(out, FilteringSettings(width=96, height=72, repeats=1))
     m = result["methods"]
     print("   without mipmaps the far rows alias; trilinear blurs along the short axis;")
-    print("   anisotropic probes recover the detail\n")
+    print("   anisotropic probes recover the detail; llvmpipe's anisotropic filter, an EWA")
+    print("   (every texel in the footprint's ellipse, weighted by exp(−2r²), the level from")
+    print("   the minor axis), never aliases but blurs more than the pixel's box: near the")
+    print(f"   camera RMSE {m['ewa llvmpipe']['rmse_bands'][0]:.1f} against the probes' "
+          f"{m['anisotropic x4']['rmse_bands'][0]:.1f}, at the horizon "
+          f"{m['ewa llvmpipe']['rmse_bands'][3]:.1f} against trilinear's "
+          f"{m['trilinear']['rmse_bands'][3]:.1f}\n")  # fmt: skip
     return {f"rmse_{k.replace(' ', '_')}": float(v["rmse"]) for k, v in m.items()}
 
 

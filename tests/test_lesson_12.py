@@ -45,6 +45,7 @@ def test_aliasing_ordering(lesson12: tuple[dict[str, float], pathlib.Path]) -> N
     f, out = lesson12
     assert f["rmse_nearest"] > f["rmse_bilinear"] > f["rmse_trilinear"]
     assert f["rmse_trilinear"] > f["rmse_anisotropic_x4"]
+    assert f["rmse_bilinear"] > f["rmse_ewa_llvmpipe"]  # the EWA does not alias
     assert (out / "texture_filtering.png").is_file()
 
 
@@ -74,4 +75,8 @@ def test_study_registered_and_where_filters_fail() -> None:
     m = measure(FilteringSettings(width=64, height=48, repeats=1))["methods"]
     assert m["nearest"]["rmse_bands"][3] > 2 * m["trilinear"]["rmse_bands"][3]
     assert m["anisotropic x4"]["rmse_bands"][3] < m["trilinear"]["rmse_bands"][3]
+    # llvmpipe's EWA: no aliasing at the horizon, but blurrier than the box near the camera.
+    ewa = m["ewa llvmpipe"]["rmse_bands"]
+    assert ewa[3] < m["trilinear"]["rmse_bands"][3] and ewa[3] < m["bilinear"]["rmse_bands"][3]
+    assert ewa[0] > 2 * m["anisotropic x4"]["rmse_bands"][0]
     assert all(r["time_s"] > 0 for r in m.values())

@@ -17,7 +17,15 @@ Theory: without mipmaps NEAREST and LINEAR point-sample a signal far above the p
 Nyquist rate, so far rows alias (error ~ the checker's contrast / √2 once a pixel spans
 several squares); trilinear filtering removes the aliasing but blurs along the short axis
 of the footprint because λ follows the longer one (ρ = max); anisotropic probes along the
-major axis keep λ at log2(P_max/N) and recover detail until N hits the cap.
+major axis keep λ at log2(P_max/N) and recover detail until N hits the cap. llvmpipe's
+EWA (``texture/ewa.py``) takes λ from the minor axis without a cap and averages every texel
+inside the footprint's ellipse with Gaussian weights exp(−2r²): it never aliases (better
+than trilinear toward the horizon) but it is blurrier than the pixel's box, since its
+ellipse is the image of the unit circle around the pixel (2 px across, σ ≈ ½ px against
+the box's 0.29 px) widened by a texel, so near the camera its error is the largest of
+the mipmapped filters. Its cost is the texels in the ellipse, ~P_max/P_min per pixel
+(hundreds at the horizon). Times are not comparable across rows: EWA is a numba kernel,
+the others numpy.
 """
 
 from __future__ import annotations
@@ -40,8 +48,13 @@ METHODS: dict[str, Sampler] = {
     "nearest": Sampler(mag_filter="nearest", min_filter="nearest"),
     "bilinear": Sampler(mag_filter="linear", min_filter="linear"),
     "trilinear": Sampler(mag_filter="linear", min_filter="linear_mipmap_linear"),
-    "anisotropic x4": Sampler(min_filter="linear_mipmap_linear", max_anisotropy=4.0),
-    "anisotropic x16": Sampler(min_filter="linear_mipmap_linear", max_anisotropy=16.0),
+    "anisotropic x4": Sampler(
+        min_filter="linear_mipmap_linear", max_anisotropy=4.0, aniso_filter="probes"
+    ),
+    "anisotropic x16": Sampler(
+        min_filter="linear_mipmap_linear", max_anisotropy=16.0, aniso_filter="probes"
+    ),
+    "ewa llvmpipe": Sampler(min_filter="linear_mipmap_linear", max_anisotropy=16.0),
 }
 
 
