@@ -22,11 +22,12 @@ import pytest
 from hypothesis import assume, example, given, note
 from hypothesis import strategies as st
 from strategies import footprints
+from texturing import gl_quad, sample_uv_image
 
 import rtgp_lab
 from rtgp_lab.reference.gl import GLUnavailable
-from rtgp_lab.reference.gl_texture import GLSamples, render_textured_gl, sample_gl
-from rtgp_lab.texture import Sampler, Samples, Texture, quad_derivatives, sample
+from rtgp_lab.reference.gl_texture import GLSamples, render_textured_gl
+from rtgp_lab.texture import Sampler, Samples, Texture, sample
 from rtgp_lab.texture import ewa as ewa_module
 from rtgp_lab.texture.lod import fastlog2, footprint
 from rtgp_lab.texture.sampler import WRAP_MODES, MagFilter, MinFilter, WrapMode
@@ -57,25 +58,13 @@ def random_texture(width: int, height: int, fmt: str = "rgba8", seed: int = 5) -
 
 
 def gl(tex: Texture, s: Sampler, m: np.ndarray, w: int = W, h: int = H) -> GLSamples:
-    try:
-        return sample_gl(tex, s, w, h, m)
-    except GLUnavailable as exc:
-        pytest.fail(f"the OpenGL reference is unavailable (EGL / llvmpipe): {exc}")
+    return gl_quad(tex, s, m, w, h)
 
 
 def ours(tex: Texture, s: Sampler, ref: GLSamples) -> tuple[np.ndarray, Samples]:
     """Our sampler on llvmpipe's uvs (y-up images), derivatives per 2 × 2 quad."""
-    uv_image = ref.uv[::-1]
-    h, w = uv_image.shape[:2]
-    y, x = np.mgrid[0:h, 0:w]
-    x, y = x.reshape(-1), y.reshape(-1)
-
-    def uv_at(piece: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        return uv_image[(py - 0.5).astype(int), (px - 0.5).astype(int)].astype(np.float64)
-
-    derivs, _ = quad_derivatives(x, y, np.zeros_like(x), uv_at)
-    samples = sample(tex, s, uv_image[y, x].astype(np.float64), derivs)
-    return samples.rgba.reshape(h, w, 4), samples
+    samples = sample_uv_image(tex, s, ref.uv[::-1])
+    return samples.rgba.reshape(*ref.uv.shape[:2], 4), samples
 
 
 def assert_bit_exact(tex: Texture, s: Sampler, m: np.ndarray) -> Samples:

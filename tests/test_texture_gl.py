@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from texturing import gl_quad, sample_uv_image
 
-from rtgp_lab.reference.gl import GLUnavailable
-from rtgp_lab.reference.gl_texture import GLSamples, sample_gl, uv_at_pixels
-from rtgp_lab.texture import WRAP_MODES, Sampler, Texture, quad_derivatives, sample
+from rtgp_lab.reference.gl_texture import GLSamples, uv_at_pixels
+from rtgp_lab.texture import WRAP_MODES, Sampler, Texture
 from rtgp_lab.texture.sampler import MinFilter, WrapMode
 
 W, H = 64, 48
@@ -26,10 +26,7 @@ ISOTROPIC = np.array([[0.021, 0.0, 0.0], [0.0, 0.021, 0.0], [0.0, 0.0, 1.0]])
 
 def gl(texture: Texture, sampler: Sampler, m: np.ndarray, w: int = W, h: int = H) -> GLSamples:
     """sample_gl, turning a missing context into a test failure (never a skip)."""
-    try:
-        return sample_gl(texture, sampler, w, h, m)
-    except GLUnavailable as exc:
-        pytest.fail(f"the OpenGL reference is unavailable (EGL / llvmpipe): {exc}")
+    return gl_quad(texture, sampler, m, w, h)
 
 
 def ours(texture: Texture, sampler: Sampler, uv_image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -39,14 +36,7 @@ def ours(texture: Texture, sampler: Sampler, uv_image: np.ndarray) -> tuple[np.n
         (rgba (H, W, 4) y-up, λ' (H, W) y-up).
     """
     h, w = uv_image.shape[:2]
-    y, x = np.mgrid[0:h, 0:w]
-    x, y = x.reshape(-1), y.reshape(-1)
-
-    def uv_at(piece: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        return uv_image[(py - 0.5).astype(int), (px - 0.5).astype(int)].astype(np.float64)
-
-    derivs, _ = quad_derivatives(x, y, np.zeros_like(x), uv_at)
-    s = sample(texture, sampler, uv_image[y, x].astype(np.float64), derivs)
+    s = sample_uv_image(texture, sampler, uv_image)
     return s.rgba.reshape(h, w, 4), s.lod.lam.reshape(h, w)
 
 

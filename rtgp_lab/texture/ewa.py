@@ -4,8 +4,8 @@ Mesa 22.3.6 llvmpipe (gallivm ``lp_build_sample_aniso``, after Heckbert's EWA fi
 does not take probes along the major axis: it weights every texel of one level that lies
 inside the pixel's footprint ellipse by a Gaussian of the elliptical radius. Measured
 against it with ``reference/gl_texture.sample_gl`` on textures of random texels (RGBA8 and
-float32, 8² to 128², square and not), affine, rotated and projective maps, anisotropy 2, 4,
-8 and 16, every min / mag filter and wrap mode: **bit-exact** in float32 (the sampled
+float32, 5 × 3 to 128², square and not), affine, rotated and projective maps, anisotropy
+2, 4, 8 and 16, every min / mag filter and wrap mode: **bit-exact** in float32 (the sampled
 float value equals llvmpipe's on every pixel; tests/test_texture_ewa.py). The rule, for a
 sampler with max_anisotropy A > 1 and ``aniso_filter = "ewa"``:
 
