@@ -264,10 +264,15 @@ def summary(trace) -> str:
             "narrow": "time_p",
             "response": "time_response",
         }
-        total = sum(float(t[c].sum()) for c in parts.values())
+        # Step 0 also loads (or, on a first run, compiles) the numba kernels: apart.
+        later = slice(1, None) if len(t["step"]) > 1 else slice(None)
+        total = sum(float(t[c][later].sum()) for c in parts.values())
+        first = sum(float(t[c][0]) for c in parts.values()) if len(t["step"]) > 1 else 0.0
         lines.append(
             "time      "
-            + " · ".join(f"{k} {float(t[c].sum()) * 1e3:.1f} ms" for k, c in parts.items())
-            + f" (total {total * 1e3:.1f} ms)"
-        )
+            + " · ".join(f"{k} {float(t[c][later].sum()) * 1e3:.1f} ms" for k, c in parts.items())
+            + f" (total {total * 1e3:.1f} ms"
+            + (f" over steps 1–{len(t['step']) - 1}; step 0, which also loads or compiles "
+               f"the numba kernels: {first * 1e3:.1f} ms)" if first else ")")
+        )  # fmt: skip
     return "\n".join(lines)
