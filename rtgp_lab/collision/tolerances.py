@@ -29,12 +29,18 @@ class CollisionTolerances:
         flat_half_extent: an open mesh gets the inertia of its bounding box; a flat one
             (a single quad) would have a zero edge and a singular inertia tensor, so each half
             edge is at least this (1 µm: far below any body of a lesson, far above zero).
+        stick_speed: a contact point whose friction impulse ends on the cone's edge slides
+            only if it still slips faster than this (m/s) after the impulses; slower, the
+            body's other points hold it and it sticks. Ten sweeps leave ~1e-6 m/s of slip
+            on a box at rest on a slope (the sweeps' residue, not sliding); 0.1 mm/s is well
+            above that and below any sliding a lesson shows (μ g dt ≈ 4 cm/s per step).
     """
 
     parallel: float = 1e-9
     zero_length: float = 1e-12
     plane_side: float = 1e-10
     flat_half_extent: float = 1e-6
+    stick_speed: float = 1e-4
 
 
 TOLERANCES = CollisionTolerances()
