@@ -39,7 +39,7 @@ def _bodies() -> list[Body]:
     return [
         box_body([4, 0.5, 4], math.inf, [0, -0.5, 0], name="ground"),
         box_body([0.2, 0.3, 0.25], 1.5, [0.1, 0.5, 0], orientation=q, name="crate"),
-        sphere_body(0.2, 0.8, [0.15, 1.2, 0.05], restitution=0.7, name="ball"),
+        sphere_body(0.2, 0.8, [0.15, 1.2, 0.05], restitution=0.7, friction=0.3, name="ball"),
         mesh_body(rock.vertices, rock.faces, 2.0, [-1.0, 0.4, 0.3], orientation=q, name="rock"),
         sphere_body(0.15, 1.0, [2.5, 2.5, 2.5], velocity=[-1, 0, 0], name="far"),
     ]
@@ -70,11 +70,12 @@ def test_bodies_rebuild_exactly_from_their_descriptions() -> None:
     for bit, also through JSON."""
     for body in _bodies():
         again = Body.from_description(json.loads(json.dumps(body.describe())))
-        assert (again.kind, again.name, again.mass, again.radius) == (
+        assert (again.kind, again.name, again.mass, again.radius, again.friction) == (
             body.kind,
             body.name,
             body.mass,
             body.radius,
+            body.friction,
         )
         for attr in (
             "half_extents",
@@ -99,6 +100,10 @@ def test_bad_descriptions_are_value_errors() -> None:
         Body.from_description({k: v for k, v in d.items() if k != "faces"})
     with pytest.raises(ValueError, match="kind"):
         Body.from_description({**d, "kind": "torus"})
+    with pytest.raises(ValueError, match="lacks 'friction'"):
+        Body.from_description({k: v for k, v in d.items() if k != "friction"})
+    with pytest.raises(ValueError, match="friction must be finite"):
+        Body.from_description({**d, "friction": -1.0})
     with pytest.raises(ValueError, match="index the vertices"):
         Body.from_description({**d, "faces": [[0, 1, 999]]})
     with pytest.raises(ValueError, match="position must have shape"):
@@ -230,6 +235,10 @@ def test_old_foreign_and_corrupt_files_are_trace_errors(world: World, tmp_path) 
     _rewrite(path, old, lambda m: m.update(schema_version=1))
     with pytest.raises(TraceError, match="schema version 1 is not supported"):
         WorldTrace.load(old)
+    before_friction = tmp_path / "v2.npz"
+    _rewrite(path, before_friction, lambda m: m.update(schema_version=2))
+    with pytest.raises(TraceError, match="schema version 2 is not supported"):
+        WorldTrace.load(before_friction)
     no_volumes = tmp_path / "no_volumes.npz"
     _rewrite(path, no_volumes, drop=("volumes/",))
     with pytest.raises(TraceError, match="lacks the tables volumes"):

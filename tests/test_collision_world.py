@@ -25,8 +25,9 @@ from rtgp_lab.trace.store import TraceError
 GROUND_TOP = 0.0
 
 
-def _ground(restitution: float = 1.0):
-    return box_body([10, 0.5, 10], math.inf, [0, GROUND_TOP - 0.5, 0], restitution=restitution)
+def _ground(restitution: float = 1.0, friction: float = 0.5):
+    return box_body([10, 0.5, 10], math.inf, [0, GROUND_TOP - 0.5, 0], restitution=restitution,
+                    friction=friction)  # fmt: skip
 
 
 def bounce(e: float, drop: float, dt: float, radius: float = 0.1) -> tuple[float, float, float]:
@@ -70,11 +71,13 @@ def test_restitution_measured_back_from_a_bounce(e: float) -> None:
 
 
 def test_elastic_spheres_conserve_momentum_and_energy() -> None:
-    """No gravity, e = 1, an off-centre hit between spheres: Σ m v and the energy are kept."""
+    """No gravity, e = 1, μ = 0, an off-centre hit between spheres: Σ m v and the energy are
+    kept (with friction the hit would also spin them up and dissipate some energy)."""
     settings = WorldSettings(gravity=(0.0, 0.0, 0.0), response=ResponseSettings(
         restitution_threshold=0.0))  # fmt: skip
-    a = sphere_body(0.5, 2.0, [0, 0, 0], restitution=1.0, velocity=[1.0, 0, 0])
-    b = sphere_body(0.3, 0.5, [2.0, 0.4, 0.1], restitution=1.0, velocity=[-2.0, 0, 0])
+    a = sphere_body(0.5, 2.0, [0, 0, 0], restitution=1.0, friction=0.0, velocity=[1.0, 0, 0])
+    b = sphere_body(0.3, 0.5, [2.0, 0.4, 0.1], restitution=1.0, friction=0.0,
+                    velocity=[-2.0, 0, 0])  # fmt: skip
     world = World([a, b], settings)
     p0 = (world.mass[:, None] * world.velocity).sum(axis=0)
     e0 = world.kinetic_energy()
@@ -98,15 +101,24 @@ def test_free_spin_keeps_angular_momentum() -> None:
     assert not np.allclose(world.omega[0], [0.3, 2.0, 0.5])  # ω itself precesses
 
 
-def test_box_settles_on_the_ground() -> None:
-    """A box dropped flat with e = 0 comes to rest on its face, within the slop."""
-    box = box_body([0.5, 0.25, 0.5], 2.0, [0.1, 0.6, 0.0], restitution=0.0)
-    world = World([_ground(0.0), box])
+@pytest.mark.parametrize(
+    ("friction", "iterations", "tilt"), [(0.0, 10, 1e-9), (0.5, 10, 1e-7), (0.5, 30, 1e-9)]
+)
+def test_box_settles_on_the_ground(friction: float, iterations: int, tilt: float) -> None:
+    """A box dropped flat with e = 0 comes to rest on its face, within the slop.
+
+    Frictionless it stays square (tilt 1e-9). With friction the sweeps couple the four
+    corners (a normal impulse at one corner turns the box, the others slip, friction answers):
+    10 sweeps, started from zero every step, leave ω ~ 1e-8 rad/s, which turns the box by
+    ~1e-8 rad in the 2 s; 30 sweeps converge (ω ~ 1e-17)."""
+    box = box_body([0.5, 0.25, 0.5], 2.0, [0.1, 0.6, 0.0], restitution=0.0, friction=friction)
+    settings = WorldSettings(response=ResponseSettings(iterations=iterations))
+    world = World([_ground(0.0, friction), box], settings)
     for _ in range(240):
         world.step(1.0 / 120.0)
     assert abs(world.position[1, 1] - 0.25) < 2 * ResponseSettings().slop
     np.testing.assert_allclose(world.velocity[1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(np.abs(world.orientation[1]), [1, 0, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(np.abs(world.orientation[1]), [1, 0, 0, 0], atol=tilt)
 
 
 def _scene() -> list:

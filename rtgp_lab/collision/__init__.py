@@ -4,7 +4,8 @@
     SweepAndPrune                   sorted endpoint lists kept between frames (sap.py)
     mid_phase(volumes, pairs)       bounding spheres, then OBBs (mid.py)
     narrow_phase(...)               exact sphere/box contacts, meshes by BVH + tri_tri
-    resolve_contacts(...)           impulses with restitution and rotation (response.py)
+    resolve_contacts(...)           impulses with restitution, Coulomb friction and rotation
+                                    (response.py)
     World, WorldSettings            bodies stepped through all of it, traced (world.py)
     WorldTrace                      the per-step tables, save/load (record.py)
 
@@ -18,6 +19,7 @@ from rtgp_lab.collision.analytic import (
     sphere_sphere_contact,
 )
 from rtgp_lab.collision.bodies import (
+    DEFAULT_FRICTION,
     Body,
     box_body,
     box_inertia,
@@ -43,6 +45,7 @@ from rtgp_lab.collision.world import World, WorldSettings
 
 __all__ = [
     "CONTACT_KINDS",
+    "DEFAULT_FRICTION",
     "METHODS",
     "MID_OUTCOMES",
     "TOLERANCES",

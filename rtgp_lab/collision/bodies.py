@@ -33,6 +33,12 @@ from rtgp_lab.spatial import obb_pca, sphere_welzl
 
 BodyKind = Literal["sphere", "box", "mesh"]
 
+#: Coulomb friction coefficient of a body unless given: a dry, everyday contact (wood on wood
+#: is about 0.25–0.5, rubber on concrete 0.6–0.85; PhysX's default material has 0.5, Box2D's
+#: 0.6). A box then stays put on slopes up to atan 0.5 ≈ 26.6° and a sliding body stops
+#: within v0² / (2 · 0.5 · g), about 10 cm from 1 m/s.
+DEFAULT_FRICTION = 0.5
+
 #: Subdivisions of the icosphere that stands for a sphere against a mesh (320 triangles; the
 #: inscribed polyhedron's faces lie within r (1 − cos 10.8°) ≈ 0.018 r of the sphere).
 SPHERE_MESH_SUBDIVISIONS = 2
@@ -47,6 +53,8 @@ class Body:
         mass: kilograms; ``math.inf`` for a static body.
         restitution: coefficient of restitution in [0, 1] (a contact uses the smaller of the
             two bodies' values).
+        friction: Coulomb friction coefficient μ ≥ 0, static and kinetic alike (a contact
+            uses √(μ_a μ_b): ``response`` module docstring).
         radius: sphere radius (metres), 0 for other kinds.
         half_extents: (3,) box half edges along the body axes (metres), zeros for other kinds.
         vertices, faces: the collision mesh in body space: the mesh itself for a mesh body,
@@ -60,6 +68,7 @@ class Body:
     kind: BodyKind
     mass: float
     restitution: float
+    friction: float
     radius: float
     half_extents: np.ndarray
     vertices: np.ndarray
@@ -81,6 +90,10 @@ class Body:
         if not (0.0 <= self.restitution <= 1.0):
             raise ValueError(
                 f"Body {self.name!r}: restitution must be in [0, 1], got {self.restitution}"
+            )
+        if not (0.0 <= self.friction < math.inf):
+            raise ValueError(
+                f"Body {self.name!r}: friction must be finite and ≥ 0, got {self.friction}"
             )
         # Body-space bounding volumes, computed once (the mid phase moves them each step):
         # exact for spheres and boxes; for a mesh the smallest enclosing sphere (Welzl) and
@@ -123,6 +136,7 @@ class Body:
             "kind": self.kind,
             "mass": None if self.static else self.mass,
             "restitution": self.restitution,
+            "friction": self.friction,
             "radius": self.radius,
             "half_extents": self.half_extents.tolist(),
             "inertia": self.inertia.tolist(),
@@ -163,6 +177,7 @@ class Body:
                 kind,  # type: ignore[arg-type]
                 mass,
                 float(d["restitution"]),
+                float(d["friction"]),
                 radius,
                 half,
                 vertices,
@@ -242,6 +257,7 @@ def sphere_body(
     position: ArrayLike,
     *,
     restitution: float = 0.5,
+    friction: float = DEFAULT_FRICTION,
     orientation: ArrayLike | None = None,
     velocity: ArrayLike | None = None,
     angular_velocity: ArrayLike | None = None,
@@ -255,6 +271,7 @@ def sphere_body(
         "sphere",
         float(mass),
         float(restitution),
+        float(friction),
         float(radius),
         np.zeros(3),
         vertices,
@@ -271,6 +288,7 @@ def box_body(
     position: ArrayLike,
     *,
     restitution: float = 0.5,
+    friction: float = DEFAULT_FRICTION,
     orientation: ArrayLike | None = None,
     velocity: ArrayLike | None = None,
     angular_velocity: ArrayLike | None = None,
@@ -285,6 +303,7 @@ def box_body(
         "box",
         float(mass),
         float(restitution),
+        float(friction),
         0.0,
         half,
         vertices,
@@ -302,6 +321,7 @@ def mesh_body(
     position: ArrayLike,
     *,
     restitution: float = 0.5,
+    friction: float = DEFAULT_FRICTION,
     orientation: ArrayLike | None = None,
     velocity: ArrayLike | None = None,
     angular_velocity: ArrayLike | None = None,
@@ -329,6 +349,7 @@ def mesh_body(
         "mesh",
         float(mass),
         float(restitution),
+        float(friction),
         0.0,
         np.zeros(3),
         v - centre,

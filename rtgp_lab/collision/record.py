@@ -42,8 +42,10 @@ if TYPE_CHECKING:
 
 FORMAT = "rtgp-collision-trace"
 #: 2: the ``volumes`` table, mesh shapes and inertia in ``meta["bodies"]``, wall times moved
-#: from ``steps`` to the optional ``timings`` table.
-SCHEMA_VERSION = 2
+#: from ``steps`` to the optional ``timings`` table. 3: Coulomb friction: ``friction`` in
+#: ``meta["bodies"]``; ``friction``, ``vt_before``, ``vt_after``, ``jt_*``, ``jt``,
+#: ``sliding`` in ``impulses``.
+SCHEMA_VERSION = 3
 
 
 def _xyz(prefix: str, space: str, what: str, comps: str = "xyz") -> dict[str, tuple[str, str, str]]:
@@ -127,6 +129,16 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "vn_before": ("float64", "m/s", "relative normal velocity before (< 0 approaching)"),
         "vn_after": ("float64", "m/s", "relative normal velocity after the impulses"),
         "impulse": ("float64", "N s", "accumulated impulse j: +j n on body_b, −j n on body_a"),
+        "friction": ("float64", "", "μ = √(μ_a μ_b)"),
+        "vt_before": ("float64", "m/s", "slip speed |v_t| = |v_rel − v_n n| before"),
+        "vt_after": ("float64", "m/s", "slip speed |v_t| after the impulses"),
+        **_xyz("jt", "world", "friction impulse j_t ⊥ n (N s): +j_t on body_b, −j_t on body_a"),
+        "jt": ("float64", "N s", "|j_t| ≤ μ j (the friction cone)"),
+        "sliding": (
+            "bool",
+            "",
+            "slides: |j_t| = μ j (the cone's edge) and it still slips; else sticks",
+        ),
     },
     "corrections": {
         **_PAIR,

@@ -14,7 +14,8 @@ One step of length dt (the stages compute, ``step`` times them and records their
     2. broad       AABB pairs by brute force, sweep-and-prune (kept between steps) or grid
     3. mid         bounding spheres, then OBBs, per pair
     4. narrow      contacts: exact for spheres and boxes, BVH + tri_tri for meshes
-    5. response    gravity v ← v + g dt; impulses with restitution at the contacts;
+    5. response    gravity v ← v + g dt; impulses with restitution and Coulomb friction
+                   at the contacts (a pair's e = min(e_a, e_b), μ = √(μ_a μ_b));
                    positional correction; semi-implicit Euler x ← x + v dt, with
                    q ← normalize(q + ½ dt [0, ω] q) and ω = I_w⁻¹ L re-evaluated for the new
                    orientation (angular momentum L = I_w ω is kept between collisions).
@@ -128,6 +129,7 @@ class World:
         self.inv_mass = np.array([b.inverse_mass for b in self.bodies])
         self.mass = np.array([0.0 if b.static else b.mass for b in self.bodies])
         self.restitution = np.array([b.restitution for b in self.bodies])
+        self.friction = np.array([b.friction for b in self.bodies])
         self._inv_inertia_body = np.array([b.inverse_inertia for b in self.bodies]).reshape(
             -1, 3, 3
         )
@@ -220,6 +222,8 @@ class World:
         dynamic = ~self.static
         self.velocity[dynamic] += gravity * dt
         restitution = np.minimum(self.restitution[c["body_a"]], self.restitution[c["body_b"]])
+        # The pair's friction: the geometric mean (0 if either surface is frictionless).
+        friction = np.sqrt(self.friction[c["body_a"]] * self.friction[c["body_b"]])
         # A body resting on another approaches it at |g| dt every step (gravity was just
         # applied): below twice that a contact rests, it is no impact to bounce from.
         response = self.settings.response
@@ -229,7 +233,7 @@ class World:
         impulses = resolve_contacts(
             self.position, self.velocity, self.omega, self.inv_mass,
             self.inverse_inertia_world(), c["body_a"], c["body_b"], c["point"], c["normal"],
-            restitution, response,
+            restitution, response, friction=friction,
         )  # fmt: skip
         self.velocity, self.omega = impulses.velocity, impulses.omega
         corr = _manifolds(c)
@@ -248,7 +252,7 @@ class World:
         }
         tables = self._tables(
             s, dt, n_u, timings, volumes, updated, broad, mid, narrow, impulses, restitution,
-            corr, distance,
+            friction, corr, distance,
         )  # fmt: skip
         if self.settings.record:
             for name, batch in tables.items():
@@ -284,6 +288,7 @@ class World:
         narrow: NarrowPhaseResult,
         impulses: ImpulseResult,
         restitution: np.ndarray,
+        friction: np.ndarray,
         corr: dict[str, np.ndarray],
         distance: np.ndarray,
     ) -> dict[str, dict[str, np.ndarray]]:
@@ -366,6 +371,12 @@ class World:
                 "vn_before": impulses.vn_before,
                 "vn_after": impulses.vn_after,
                 "impulse": impulses.impulse,
+                "friction": friction,
+                "vt_before": impulses.vt_before,
+                "vt_after": impulses.vt_after,
+                **{f"jt_{a}": impulses.tangent_impulse[:, i] for i, a in enumerate("xyz")},
+                "jt": np.linalg.norm(impulses.tangent_impulse, axis=1),
+                "sliding": impulses.sliding,
             },
             "corrections": {
                 "step": steps(len(corr["pair"])),

@@ -4,7 +4,8 @@
              the first step (lesson 09, part 1): AABBs apart, spheres apart, OBBs apart, a
              gap only the exact test finds, box, sphere and mesh contacts, a static pair
     pile     thirty boxes, balls and two mesh rocks dropped in layers into a bin of static
-             walls: impacts all along the timeline, then a resting pile (and static pairs)
+             walls: impacts all along the timeline, then a pile that friction brings to rest
+             (and static pairs)
     bounce   one ball of restitution e = 0.8 dropped from 1 m: its impulses and the
              bounce heights h = e² H of the notes
 
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from rtgp_lab.collision.bodies import Body, box_body, mesh_body, sphere_body
+from rtgp_lab.collision.bodies import DEFAULT_FRICTION, Body, box_body, mesh_body, sphere_body
 from rtgp_lab.collision.world import World, WorldSettings
 from rtgp_lab.geometry import quat_from_axis_angle
 
@@ -33,9 +34,10 @@ INF = math.inf
 Progress = Callable[[str, int, int], None]
 
 
-def ground(restitution: float = 1.0) -> Body:
+def ground(restitution: float = 1.0, friction: float = DEFAULT_FRICTION) -> Body:
     """A static 12 m × 1 m × 12 m slab whose top face is y = 0."""
-    return box_body([6, 0.5, 6], INF, [0, -0.5, 0], restitution=restitution, name="ground")
+    return box_body([6, 0.5, 6], INF, [0, -0.5, 0], restitution=restitution, friction=friction,
+                    name="ground")  # fmt: skip
 
 
 def chain_bodies() -> list[Body]:
@@ -73,8 +75,10 @@ def chain_bodies() -> list[Body]:
 
 
 #: The pile: PILE_BODIES dynamic bodies in layers of six, every PILE_ROCK_EVERY-th a mesh
-#: rock, dropped into a bin of four static walls (the engine has no friction: without walls
-#: the pile would slide apart).
+#: rock, dropped into a bin of four static walls. Every body has the default friction
+#: (bodies.DEFAULT_FRICTION): the boxes stop sliding and the pile settles, but Coulomb
+#: friction does not stop a ball that rolls without slipping (there is no rolling
+#: resistance), so without the walls the balls would roll off the ground.
 PILE_BODIES = 30
 PILE_ROCK_EVERY = 15
 PILE_LAYER_GAP = 0.5  # metres between layers (no two bodies overlap at the start)
