@@ -39,6 +39,11 @@ def test_out_writes_the_trace_and_a_summary_of_its_tables(tmp_path, capsys):
     assert _row(text, "mid") == [s["broad_pairs"].sum(), (mid == 0).sum(), (mid != 0).sum()]
     assert _row(text, "narrow") == [(mid == 0).sum(), touching, (mid == 0).sum() - touching]
     assert f"{len(c['pair'])} contact points" in text
+    imp = trace.table("impulses")
+    assert (
+        f"Σ |j_t| = {imp['jt'].sum():.3f} N s, {imp['sliding'].sum()} of {len(imp['jt'])} "
+        "points sliding" in text
+    )
     assert f"{(mid == 1).sum()} spheres apart, {(mid == 2).sum()} OBBs apart" in text
     assert re.search(r"time +update [0-9.]+ ms", text)  # measured, printed, not saved
     # The same command again: the same bytes.

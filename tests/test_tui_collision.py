@@ -237,8 +237,9 @@ def test_command_palette_runs_our_commands(trace):
 
 
 def test_column_cursor_scrolls_the_phases_into_view(trace):
-    """At 80 columns the narrow and response columns are off screen; l brings them in,
-    h goes back, and the help line under the table names the phase under the cursor."""
+    """At 80 columns the narrow and response columns are off screen; l brings them in (the
+    impulse, then friction), h goes back, and the help line under the table names the phase
+    under the cursor."""
     app = CollisionApp(CollisionModel(trace))
 
     async def body(pilot: Pilot, app: CollisionApp) -> None:
@@ -247,7 +248,10 @@ def test_column_cursor_scrolls_the_phases_into_view(trace):
         await pilot.press("l", "l", "l")
         assert "impulse" in table.render_line(1).text
         assert str(app.query_one("#column-help").render()).startswith("response ·")
-        await pilot.press("h", "h", "h", "h")
+        await pilot.press("l")
+        assert "friction" in table.render_line(1).text
+        assert "|j_t| ≤ μ j" in str(app.query_one("#column-help").render())
+        await pilot.press("h", "h", "h", "h", "h")
         assert "AABBs" in table.render_line(1).text
 
     drive(app, body)

@@ -15,7 +15,13 @@ from rtgp_lab.collision.fates import FATE_BROAD, FATE_CONTACT, FATE_OBBS, FATE_S
 from rtgp_lab.collision.worlds import WORLDS, make_world, simulate
 from rtgp_lab.tui.collision.formulas import pair_text, step_text
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
-from rtgp_lab.tui.collision.pair_table import COLUMNS, FIXED, PairSource, broad_cell
+from rtgp_lab.tui.collision.pair_table import (
+    COLUMNS,
+    FIXED,
+    PairSource,
+    broad_cell,
+    friction_cell,
+)
 from rtgp_lab.tui.widgets.step_strip import bar_levels, cell_steps
 
 STEPS = 60
@@ -226,3 +232,38 @@ def test_strip_cells_cover_every_step():
     values = np.array([0, 0, 3, 9, 1, 0], dtype=float)
     first, stop = cell_steps(6, 6)
     assert bar_levels(values, first, stop).tolist() == [0, 0, 3, 8, 1, 0]
+
+
+def test_friction_cells_and_panels_show_the_impulses_table(model, trace):
+    """The friction cell is Σ |j_t| and how many points slide, recounted from the impulses
+    table; the pair's panel gives μ = √(μ_a μ_b), each point's v_t, |j_t| against μ j and
+    stick / slide; the counters give the step's Σ |j_t| and sliding points."""
+    seen = set()
+    for step in (0, 5, 15, 17, 20, 40):
+        model.step_to(step)
+        p = model.pairs
+        imp = trace.step_table("impulses", step)
+        for k in np.flatnonzero(p.fate == FATE_CONTACT):
+            mine = imp["pair"] == p.pair[k]
+            n, sliding = int(mine.sum()), int(imp["sliding"][mine].sum())
+            state = "slide" if sliding == n else "stick" if sliding == 0 else f"{sliding}/{n} slide"
+            assert friction_cell(p, int(k)) == f"jt {imp['jt'][mine].sum():.3f} {state}"
+            seen.add(state.split()[-1])
+        assert (
+            f"Σ |j_t| {imp['jt'].sum():.3f} N s · {int(imp['sliding'].sum())}/{len(imp['jt'])}"
+            " points slide"
+        ) in step_text(model).plain
+    assert seen == {"stick", "slide"}  # ball-c knocks the beam: it slides on steps 15–18
+    model.step_to(16)
+    text = _text_of(model, "ground", "beam")
+    imp = trace.step_table("impulses", 16)
+    mine = np.flatnonzero(imp["pair"] == model.pairs.pair[model.current])
+    assert imp["sliding"][mine].all()
+    assert "friction μ = √(μ_a μ_b) = √(0.5·0.5) = 0.5" in text
+    assert "cone |j_t| ≤ μ j" in text
+    for r in mine:
+        state = "slide" if imp["sliding"][r] else "stick"
+        assert f"#{imp['contact'][r]} v_t {imp['vt_before'][r]:.3f}" in text
+        assert f"j_t {imp['jt'][r]:.4f}" in text
+        assert f"μj {0.5 * imp['impulse'][r]:.4f} {state}" in text
+    assert f"Σ |j_t| {imp['jt'][mine].sum():.4f}" in text

@@ -30,6 +30,12 @@ SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...]]] = {
         ("right_square_bracket", "right_square_bracket", "f", "f", "f", "c"),
         ((80, 24), (160, 48)),
     ),
+    # Step 16: ball-c has knocked the beam, which slides on the ground: the friction column
+    # (l: four phase columns to the right) and the pair's friction lines (Tab, page down).
+    "friction": (
+        ("n",) * 16 + ("f", "f", "f", "down", "l", "l", "l", "l", "tab", *("pagedown",) * 3),
+        ((160, 48),),
+    ),
 }
 CASES = [(name, size) for name, (_, sizes) in SCREENS.items() for size in sizes]
 

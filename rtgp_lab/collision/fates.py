@@ -19,7 +19,10 @@ Shapes (k listed pairs, in lexicographic (body_a, body_b) order, body_a < body_b
     contacts, kind (k,) (kind −1: no contact), depth (k,) the deepest point's;
         tri_tested, tri_hit (k,) triangle pairs of mesh pairs;
     impulse (k,) Σ j over the pair's points, vn_before (k,) the fastest approach,
-        vn_after (k,) at that point, restitution (k,), correction (k,) metres.
+        vn_after (k,) at that point, restitution (k,), correction (k,) metres;
+    friction (k,) the pair's μ, tangent_impulse (k,) Σ |j_t| over its points, vt_before,
+        vt_after (k,) the fastest slip before and after, sliding (k,) int64 points that
+        slide (the others stick).
 """
 
 from __future__ import annotations
@@ -88,6 +91,11 @@ class StepPairs:
     vn_after: np.ndarray
     restitution: np.ndarray
     correction: np.ndarray
+    friction: np.ndarray
+    tangent_impulse: np.ndarray
+    vt_before: np.ndarray
+    vt_after: np.ndarray
+    sliding: np.ndarray
 
     def __len__(self) -> int:
         return len(self.body_a)
@@ -204,6 +212,16 @@ def step_pairs(trace: WorldTrace, step: int, limit: int = ALL_PAIRS_LIMIT) -> St
     vn_before[rows[keep]] = imp["vn_before"][order][keep]
     vn_after[rows[keep]] = imp["vn_after"][order][keep]
     restitution[rows[keep]] = imp["restitution"][order][keep]
+    # Friction: the cone's μ, Σ |j_t|, the fastest slip, the points that slide.
+    tangent_impulse = _per_pair(c_row, k, imp["jt"], "sum", 0.0)
+    sliding = _per_pair(c_row, k, imp["sliding"].astype(np.float64), "sum", 0.0).astype(np.int64)
+    friction, vt_before, vt_after = np.full(k, np.nan), np.full(k, np.nan), np.full(k, np.nan)
+    friction[c_row[c_row >= 0]] = imp["friction"][c_row >= 0]
+    order = np.lexsort((imp["vt_before"], c_row))
+    rows = c_row[order]
+    keep = rows >= 0
+    vt_before[rows[keep]] = imp["vt_before"][order][keep]
+    vt_after[rows[keep]] = imp["vt_after"][order][keep]
     corr = trace.step_table("corrections", step)
     r_row = row_of[corr["pair"]] if len(row_of) else np.zeros(0, np.int64)
     correction = _per_pair(r_row, k, corr["distance"], "sum", 0.0)
@@ -216,7 +234,8 @@ def step_pairs(trace: WorldTrace, step: int, limit: int = ALL_PAIRS_LIMIT) -> St
     return StepPairs(
         step, n, listing, a, b, pair, fate, gaps, broad_axis, broad_gap, mid_outcome,
         centre_distance, radius_sum, obb_axis, obb_gap, obb_direction, contacts, kind, depth,
-        tri_tested, tri_hit, impulse, vn_before, vn_after, restitution, correction,
+        tri_tested, tri_hit, impulse, vn_before, vn_after, restitution, correction, friction,
+        tangent_impulse, vt_before, vt_after, sliding,
     )  # fmt: skip
 
 

@@ -255,6 +255,9 @@ def summary(trace) -> str:
         f"{int((impulses['impulse'] > 0).sum())} impulses > 0, Σ j = "
         f"{float(impulses['impulse'].sum()):.3f} N s, "
         f"{len(trace.table('corrections')['pair'])} position corrections",
+        f"{'friction':<9} {'':>9}  Σ |j_t| = {float(impulses['jt'].sum()):.3f} N s, "
+        f"{int(impulses['sliding'].sum())} of {len(impulses['jt'])} points sliding, the "
+        "others sticking",
     ]
     if trace.has_timings:
         t = trace.table("timings")

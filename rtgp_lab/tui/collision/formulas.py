@@ -5,7 +5,8 @@ step's counters with the notes' cost model.
                         against r_a + r_b, the OBBs' separating axis; narrow: the contact
                         points, normals, depths (triangle pairs for meshes); response: e,
                         v_n, the impulse j (the notes' two-body formula beside the rigid-body
-                        one the world uses), the positional correction
+                        one the world uses); friction: μ, the slip v_t, j_t against the cone
+                        μ j, stick or slide; the positional correction
     step_text(model)    n_u, broad tests, SAP swaps, mid and narrow counts, and
                         t = n_v c_v + n_p c_p + n_u c_u with the measured times
 
@@ -237,12 +238,48 @@ def _response(text: Text, model: CollisionModel, p: StepPairs, k: int) -> None:
                 "dim",
             ),
         )
+    _friction(text, imp, mine, ba, bb)
     if p.correction[k] > 0:
         r = model.trace.settings().response
         _add(
             text,
             f"  correction {p.correction[k]:.5f} m = {r.correction:g} (depth − slop {r.slop:g})",
         )
+
+
+def _friction(text: Text, imp: dict[str, np.ndarray], mine: np.ndarray, ba: Body, bb: Body) -> None:
+    """The Coulomb friction lines of the response (collision.response module docstring)."""
+    mu = float(imp["friction"][mine[0]])
+    combined = f"μ = √(μ_a μ_b) = √({ba.friction:g}·{bb.friction:g}) = {mu:g}"
+    _add(text, ("  friction ", HEAD), combined)
+    if mu == 0.0:
+        _add(text, ("  (μ = 0: no friction impulse, the points slide)", "dim"))
+        return
+    _add(text, ("  v_t = v_rel − v_n n (the slip), t = v_t/|v_t|", EQ))
+    _add(text, ("  Δj_t = −v_t / k(t), k(t) = 1/m_a + 1/m_b", EQ))
+    _add(text, ("      + t·[(I_a⁻¹(r_a×t))×r_a + (I_b⁻¹(r_b×t))×r_b]", EQ))
+    _add(text, ("  cone |j_t| ≤ μ j · inside: stick · edge: slide", EQ))
+    _add(text, ("  (on the edge but no longer slipping: held, sticks)", "dim"))
+    for r in mine[:MAX_POINTS]:
+        slides = bool(imp["sliding"][r])
+        cone = mu * float(imp["impulse"][r])
+        edge = float(imp["jt"][r]) >= cone * (1 - 1e-9)  # on the cone's edge, up to round-off
+        _add(
+            text,
+            f"  #{imp['contact'][r]} v_t {_n(imp['vt_before'][r], 3)}→{_n(imp['vt_after'][r], 3)}"
+            f" j_t {imp['jt'][r]:.4f} {'=' if edge else '<'} μj {cone:.4f} ",
+            ("slide", BAD) if slides else ("stick", OK),
+        )
+    if len(mine) > MAX_POINTS:
+        _add(text, (f"  … {len(mine) - MAX_POINTS} more points", "dim"))
+    total = float(imp["jt"][mine].sum())
+    net = float(np.linalg.norm([imp[f"jt_{x}"][mine].sum() for x in "xyz"]))
+    _add(text, f"  Σ |j_t| {total:.4f} · net |Σ j_t| {net:.4f} N s")
+    _add(text, f"  {int(imp['sliding'][mine].sum())} of {_count(len(mine), 'point')} slide")
+    if len(mine) > 1 and net < 0.5 * total:
+        _add(text, ("  (most j_t cancel between the points: the sweeps", "dim"))
+        _add(text, ("   leave balanced friction inside a resting face)", "dim"))
+    _add(text, ("  the notes' F_k = μ_k F_⊥ → sliding: |j_t| = μ j", "dim"))
 
 
 def step_text(model: CollisionModel) -> Text:
@@ -293,6 +330,11 @@ def step_text(model: CollisionModel) -> Text:
         ("resp.  ", HEAD),
         f"Σ j {imp['impulse'].sum():.3f} N s · KE "
         f"{st['kinetic_energy']:.2f} J · PE {st['potential_energy']:.2f} J",
+    )
+    _add(
+        text,
+        f"       Σ |j_t| {imp['jt'].sum():.3f} N s · "
+        f"{int(imp['sliding'].sum())}/{len(imp['jt'])} points slide",
     )
     _add(text, ("events ", HEAD), model.event_text(s))
     _add(text, ("cost   ", HEAD), ("t = n_v c_v + n_p c_p + n_u c_u", EQ))

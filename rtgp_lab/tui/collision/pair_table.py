@@ -8,7 +8,8 @@
     narrow   "4 pts 20.0 mm" (the deepest point's depth; + "tri 6/49": triangle pairs hit /
              tested for meshes), "no contact: gap" (meshes: "no contact, tri 0/14")
     response "j 0.163 −0.08→+0.00" (Σ j of the pair's points; v_n of its fastest-approaching
-             point before and after the impulses)
+             point before and after the impulses), then friction "jt 0.041 slide" (Σ |j_t|
+             of its points; all slide, all stick, or "1/4 slide": how many slide)
 
 Cells are formatted only for the rows on screen. ● marks pairs in contact, ▶ the followed
 pair.
@@ -80,6 +81,14 @@ COLUMNS: tuple[PairColumn, ...] = (
         "response",
         "Σ j (N s) over the pair's points; v_n before → after of its fastest point",
     ),
+    PairColumn(
+        "friction",
+        "friction",
+        18,
+        "response",
+        "Σ |j_t| (N s) over the pair's points, |j_t| ≤ μ j; slide: at the cone's edge, "
+        "stick: inside it (v_t → 0)",
+    ),
 )
 
 
@@ -128,11 +137,20 @@ def response_cell(p: StepPairs, k: int) -> str:
     return f"j {p.impulse[k]:.3f} {before:+.2f}→{after:+.2f}"
 
 
+def friction_cell(p: StepPairs, k: int) -> str:
+    if p.fate[k] != FATE_CONTACT:
+        return ""
+    n, sliding = int(p.contacts[k]), int(p.sliding[k])
+    state = "slide" if sliding == n else "stick" if sliding == 0 else f"{sliding}/{n} slide"
+    return f"jt {p.tangent_impulse[k]:.3f} {state}"
+
+
 CELLS: dict[str, Callable[[StepPairs, int], str]] = {
     "broad": broad_cell,
     "mid": mid_cell,
     "narrow": narrow_cell,
     "response": response_cell,
+    "friction": friction_cell,
 }
 
 
