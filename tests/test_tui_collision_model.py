@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtgp_lab.collision import WorldTrace
+from rtgp_lab.collision import World, WorldTrace, sphere_body
 from rtgp_lab.collision.fates import FATE_BROAD, FATE_CONTACT, FATE_OBBS, FATE_SPHERES
-from rtgp_lab.collision.worlds import WORLDS, make_world, simulate
+from rtgp_lab.collision.worlds import WORLDS, ground, make_world, simulate
 from rtgp_lab.tui.collision.formulas import pair_text, step_text
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
 from rtgp_lab.tui.collision.pair_table import (
@@ -267,3 +267,17 @@ def test_friction_cells_and_panels_show_the_impulses_table(model, trace):
         assert f"j_t {imp['jt'][r]:.4f}" in text
         assert f"μj {0.5 * imp['impulse'][r]:.4f} {state}" in text
     assert f"Σ |j_t| {imp['jt'][mine].sum():.4f}" in text
+
+
+def test_the_response_panel_names_the_threshold_the_step_used():
+    """At dt = 1/60 World.step raises the restitution threshold from 0.1 m/s to 2 |g| dt =
+    0.327 m/s: a ball resting on the ground approaches at |g| dt = 0.164 m/s, gets e' = 0,
+    and the panel says so with that threshold."""
+    world = World([ground(1.0), sphere_body(0.2, 1.0, [0, 0.2 - 1e-6, 0], restitution=0.8)])
+    for _ in range(3):
+        world.step(1 / 60)
+    model = CollisionModel(world.trace)
+    model.step_to(2)
+    text = _text_of(model, "ground", "body 1")
+    assert world.trace.settings().restitution_threshold(1 / 60) == pytest.approx(2 * 9.81 / 60)
+    assert "target v_n = −e' v_n = +0.0000 (e' = 0: |v_n| < 0.327 m/s, resting)" in text

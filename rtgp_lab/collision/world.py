@@ -103,6 +103,13 @@ class WorldSettings:
             values["response"] = ResponseSettings(**values["response"])
         return cls(**values)
 
+    def restitution_threshold(self, dt: float) -> float:
+        """The approach speed (m/s) below which a step of ``dt`` gives e = 0: the response's
+        threshold, raised to 2 |g| dt (a body resting on another approaches it at |g| dt
+        every step, gravity having just been applied: that is no impact to bounce from)."""
+        resting = 2.0 * float(np.linalg.norm(self.gravity)) * dt
+        return max(self.response.restitution_threshold, resting)
+
 
 class World:
     """Rigid bodies, their state and the collision pipeline (module docstring).
@@ -224,12 +231,11 @@ class World:
         restitution = np.minimum(self.restitution[c["body_a"]], self.restitution[c["body_b"]])
         # The pair's friction: the geometric mean (0 if either surface is frictionless).
         friction = np.sqrt(self.friction[c["body_a"]] * self.friction[c["body_b"]])
-        # A body resting on another approaches it at |g| dt every step (gravity was just
-        # applied): below twice that a contact rests, it is no impact to bounce from.
+        # Below twice the |g| dt gravity just gave, a contact rests (no bounce).
         response = self.settings.response
-        resting = 2.0 * float(np.linalg.norm(gravity)) * dt
-        if resting > response.restitution_threshold:
-            response = replace(response, restitution_threshold=resting)
+        threshold = self.settings.restitution_threshold(dt)
+        if threshold > response.restitution_threshold:
+            response = replace(response, restitution_threshold=threshold)
         impulses = resolve_contacts(
             self.position, self.velocity, self.omega, self.inv_mass,
             self.inverse_inertia_world(), c["body_a"], c["body_b"], c["point"], c["normal"],

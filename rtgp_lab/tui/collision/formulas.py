@@ -197,7 +197,9 @@ def _response(text: Text, model: CollisionModel, p: StepPairs, k: int) -> None:
     bodies = model.trace.bodies()
     ba, bb = bodies[int(p.body_a[k])], bodies[int(p.body_b[k])]
     e = float(imp["restitution"][mine[0]])
-    threshold = model.trace.settings().response.restitution_threshold
+    # The threshold the step used (World.step raises the settings' to 2 |g| dt).
+    dt = float(model.trace.table("steps")["dt"][model.step])
+    threshold = model.trace.settings().restitution_threshold(dt)
     _add(text, ("4 response · ", HEAD), f"e = min(e_a, e_b) = {e:g}")
     _add(text, ("  v_n = (v_b + ω_b×r_b − v_a − ω_a×r_a)·n", EQ))
     _add(text, ("  j = −(1 + e') v_n / (1/m_a + 1/m_b", EQ))
@@ -214,7 +216,7 @@ def _response(text: Text, model: CollisionModel, p: StepPairs, k: int) -> None:
     vn = float(p.vn_before[k])
     resting = vn >= -threshold
     e_eff = 0.0 if resting else e
-    why = f"e' = 0: |v_n| < {threshold:g} m/s, resting" if resting else "e' = e: an impact"
+    why = f"e' = 0: |v_n| < {threshold:.3g} m/s, resting" if resting else "e' = e: an impact"
     _add(text, f"  Σ j = {p.impulse[k]:.4f} N s (sequential impulses)")
     _add(text, f"  target v_n = −e' v_n = {_n(-e_eff * vn, 4, '+')} ({why})")
     # The notes' two-body formula, for point masses (no rotation, one point).
