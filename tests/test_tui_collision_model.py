@@ -10,12 +10,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtgp_lab.collision import WorldTrace
+from rtgp_lab.collision import World, WorldTrace, sphere_body
 from rtgp_lab.collision.fates import FATE_BROAD, FATE_CONTACT, FATE_OBBS, FATE_SPHERES
-from rtgp_lab.collision.worlds import WORLDS, make_world, simulate
+from rtgp_lab.collision.worlds import WORLDS, ground, make_world, simulate
 from rtgp_lab.tui.collision.formulas import pair_text, step_text
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
-from rtgp_lab.tui.collision.pair_table import COLUMNS, FIXED, PairSource, broad_cell
+from rtgp_lab.tui.collision.pair_table import (
+    COLUMNS,
+    FIXED,
+    PairSource,
+    broad_cell,
+    friction_cell,
+)
 from rtgp_lab.tui.widgets.step_strip import bar_levels, cell_steps
 
 STEPS = 60
@@ -226,3 +232,52 @@ def test_strip_cells_cover_every_step():
     values = np.array([0, 0, 3, 9, 1, 0], dtype=float)
     first, stop = cell_steps(6, 6)
     assert bar_levels(values, first, stop).tolist() == [0, 0, 3, 8, 1, 0]
+
+
+def test_friction_cells_and_panels_show_the_impulses_table(model, trace):
+    """The friction cell is Σ |j_t| and how many points slide, recounted from the impulses
+    table; the pair's panel gives μ = √(μ_a μ_b), each point's v_t, |j_t| against μ j and
+    stick / slide; the counters give the step's Σ |j_t| and sliding points."""
+    seen = set()
+    for step in (0, 5, 15, 17, 20, 40):
+        model.step_to(step)
+        p = model.pairs
+        imp = trace.step_table("impulses", step)
+        for k in np.flatnonzero(p.fate == FATE_CONTACT):
+            mine = imp["pair"] == p.pair[k]
+            n, sliding = int(mine.sum()), int(imp["sliding"][mine].sum())
+            state = "slide" if sliding == n else "stick" if sliding == 0 else f"{sliding}/{n} slide"
+            assert friction_cell(p, int(k)) == f"jt {imp['jt'][mine].sum():.3f} {state}"
+            seen.add(state.split()[-1])
+        assert (
+            f"Σ |j_t| {imp['jt'].sum():.3f} N s · {int(imp['sliding'].sum())}/{len(imp['jt'])}"
+            " points slide"
+        ) in step_text(model).plain
+    assert seen == {"stick", "slide"}  # ball-c knocks the beam: it slides on steps 15–18
+    model.step_to(16)
+    text = _text_of(model, "ground", "beam")
+    imp = trace.step_table("impulses", 16)
+    mine = np.flatnonzero(imp["pair"] == model.pairs.pair[model.current])
+    assert imp["sliding"][mine].all()
+    assert "friction μ = √(μ_a μ_b) = √(0.5·0.5) = 0.5" in text
+    assert "cone |j_t| ≤ μ j" in text
+    for r in mine:
+        state = "slide" if imp["sliding"][r] else "stick"
+        assert f"#{imp['contact'][r]} v_t {imp['vt_before'][r]:.3f}" in text
+        assert f"j_t {imp['jt'][r]:.4f}" in text
+        assert f"μj {0.5 * imp['impulse'][r]:.4f} {state}" in text
+    assert f"Σ |j_t| {imp['jt'][mine].sum():.4f}" in text
+
+
+def test_the_response_panel_names_the_threshold_the_step_used():
+    """At dt = 1/60 World.step raises the restitution threshold from 0.1 m/s to 2 |g| dt =
+    0.327 m/s: a ball resting on the ground approaches at |g| dt = 0.164 m/s, gets e' = 0,
+    and the panel says so with that threshold."""
+    world = World([ground(1.0), sphere_body(0.2, 1.0, [0, 0.2 - 1e-6, 0], restitution=0.8)])
+    for _ in range(3):
+        world.step(1 / 60)
+    model = CollisionModel(world.trace)
+    model.step_to(2)
+    text = _text_of(model, "ground", "body 1")
+    assert world.trace.settings().restitution_threshold(1 / 60) == pytest.approx(2 * 9.81 / 60)
+    assert "target v_n = −e' v_n = +0.0000 (e' = 0: |v_n| < 0.327 m/s, resting)" in text
