@@ -405,8 +405,10 @@ def cameras(draw: st.DrawFn) -> np.ndarray:
     assume(np.linalg.norm(look) > 1e-2)
     up = draw(unit_axes())
     assume(np.linalg.norm(np.cross(look / np.linalg.norm(look), up)) > 1e-2)
-    fovy, aspect, near, far = draw(perspective_params())
-    assume(far / near < 1e4)
+    fovy, aspect, near, _ = draw(perspective_params())
+    # far/near below 1e4, drawn so rather than filtered: perspective_params goes to 1e5, and
+    # rejecting the rest discarded ~80% of the draws, at the edge of hypothesis' health check.
+    far = near * draw(st.floats(1.01, 1e4, exclude_max=True))
     return perspective(fovy, aspect, near, far) @ look_at(eye, target, up)
 
 
