@@ -40,6 +40,7 @@ import numpy as np
 
 from rtgp_lab.collision import SweepAndPrune, broad_phase
 from rtgp_lab.collision.boxes import BroadPhaseResult
+from rtgp_lab.study.fit import slope
 
 CASES: tuple[str, ...] = ("brute", "sap", "sap-corridor", "sap-clustered", "sap-auto", "grid")
 SCENE_OF: dict[str, str] = {
@@ -156,14 +157,6 @@ def first_calls() -> dict[str, float]:
         call()
         out[name] = time.perf_counter() - start
     return out
-
-
-def slope(sizes: list[int], values: list[float]) -> float:
-    """Least-squares slope of log(value) against log(n) (NaN if any value is not positive)."""
-    y = np.asarray(values, dtype=np.float64)
-    if len(y) < 2 or np.any(y <= 0):
-        return float("nan")
-    return float(np.polyfit(np.log(np.asarray(sizes, dtype=np.float64)), np.log(y), 1)[0])
 
 
 def measure(settings: BroadPhaseStudySettings = BroadPhaseStudySettings()) -> dict[str, Any]:

@@ -50,6 +50,7 @@ from rtgp_lab.geometry import transform_points, translate
 from rtgp_lab.geometry.intersect import ray_triangle_watertight
 from rtgp_lab.scene.meshes import icosphere, plane
 from rtgp_lab.spatial import BVH, BoxTree, HashGrid, KdTree, Octree
+from rtgp_lab.study.fit import slope
 
 Structure = BoxTree | HashGrid
 BUILDERS: dict[str, Callable[[np.ndarray], Structure]] = {
@@ -182,14 +183,6 @@ def first_casts() -> dict[str, float]:
         build(tris).ray_cast(o, d)
         out[name] = time.perf_counter() - start
     return out
-
-
-def slope(sizes: list[int], values: list[float]) -> float:
-    """Least-squares slope of log(value) against log(n) (NaN if a value is not positive)."""
-    y = np.asarray(values, dtype=np.float64)
-    if len(y) < 2 or not np.all(y > 0):
-        return float("nan")
-    return float(np.polyfit(np.log(np.asarray(sizes, dtype=np.float64)), np.log(y), 1)[0])
 
 
 def measure(settings: SpatialStudySettings = SpatialStudySettings()) -> dict[str, Any]:
