@@ -559,7 +559,6 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
 
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)
         _uniform(program, "tex", np.int32(0))
-        make_current(ref.ctx)
 
     buffers = []
     content = []
