@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.pipeline.vertex import Vertices
 from rtgp_lab.scene.model import Scene
@@ -34,6 +35,7 @@ STATUS: dict[str, int] = {
     "culled_eye": 4,
 }
 STATUS_NAMES: dict[int, str] = {v: k for k, v in STATUS.items()}
+STATUS_ACCEPTED, STATUS_CLIPPED, STATUS_REJECTED, STATUS_NONFINITE, STATUS_CULLED_EYE = range(5)
 
 
 @dataclass(frozen=True)
@@ -49,19 +51,61 @@ class Primitives:
     eye_facing: np.ndarray  # (M,) float64 dot(face normal, eye - p0) in eye space
 
 
-def outcodes(clip: np.ndarray, guard_band: float = 1.0) -> np.ndarray:
-    """(n, 4) clip positions -> (n,) uint8 outcodes against -gw <= x, y <= gw, -w <= z <= w."""
-    x, y, z, w = (clip[:, k].astype(np.float64) for k in range(4))
-    gw = guard_band * w
-    bits = (
-        (x > gw).astype(np.uint8)
-        | ((x < -gw).astype(np.uint8) << 1)
-        | ((y > gw).astype(np.uint8) << 2)
-        | ((y < -gw).astype(np.uint8) << 3)
-        | ((z < -w).astype(np.uint8) << 4)
-        | ((z > w).astype(np.uint8) << 5)
-    )
-    return bits.astype(np.uint8)
+@njit(cache=True, error_model="numpy")
+def outcode(x, y, z, w, g):  # pragma: no cover - numba
+    """Bit k set when the corner is outside plane k of PLANES; x and y against ±g·w."""
+    x, y, z, w = np.float64(x), np.float64(y), np.float64(z), np.float64(w)
+    gw = g * w
+    code = 0
+    if x > gw:
+        code |= 1
+    if x < -gw:
+        code |= 2
+    if y > gw:
+        code |= 4
+    if y < -gw:
+        code |= 8
+    if z < -w:
+        code |= 16
+    if z > w:
+        code |= 32
+    return np.uint8(code)
+
+
+@njit(cache=True, error_model="numpy")
+def _classify(  # pragma: no cover - numba
+    clip, view, vertex_ids, draw_of_prim, cull_eye, g, outcodes, status, eye_facing
+):
+    """Outcodes, trivial accept / reject and the eye-space facing of every triangle."""
+    for t in range(vertex_ids.shape[0]):
+        finite = True
+        real_and = np.uint8(0xFF)
+        guarded_or = np.uint8(0)
+        for k in range(3):
+            c = clip[vertex_ids[t, k]]
+            finite = finite and np.isfinite(c[0]) and np.isfinite(c[1])
+            finite = finite and np.isfinite(c[2]) and np.isfinite(c[3])
+            real = outcode(c[0], c[1], c[2], c[3], 1.0)
+            outcodes[t, k] = real
+            real_and &= real
+            guarded_or |= outcode(c[0], c[1], c[2], c[3], g)
+        st = STATUS_ACCEPTED if guarded_or == 0 else STATUS_CLIPPED
+        if real_and != 0:  # all corners outside the same plane of the real clip volume
+            st = STATUS_REJECTED
+        if not finite:
+            st = STATUS_NONFINITE
+        # Eye-space facing: (p1 − p0) × (p2 − p0) · (0 − p0), positive when front-facing.
+        p0, p1, p2 = view[vertex_ids[t, 0]], view[vertex_ids[t, 1]], view[vertex_ids[t, 2]]
+        ax, ay, az = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+        bx, by, bz = p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]
+        nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        facing = -(nx * p0[0] + ny * p0[1] + nz * p0[2])
+        eye_facing[t] = facing
+        mode = cull_eye[draw_of_prim[t]]
+        culled = (mode == 1 and facing <= 0) or (mode == 2 and facing > 0)
+        if culled and st < STATUS_REJECTED:
+            st = STATUS_CULLED_EYE
+        status[t] = st
 
 
 def assemble(
@@ -89,30 +133,20 @@ def assemble(
         local_ids.append(np.arange(len(idx), dtype=np.int64))
     vertex_ids = np.concatenate(chunks) if chunks else np.zeros((0, 3), dtype=np.int64)
     m = len(vertex_ids)
-    clip = vertices.clip[vertex_ids.reshape(-1)].reshape(m, 3, 4)
-    finite = np.isfinite(clip).all(axis=(1, 2))
-    real = outcodes(clip.reshape(-1, 4)).reshape(m, 3)
-    guarded = outcodes(clip.reshape(-1, 4), guard_band).reshape(m, 3)
-    status = np.full(m, STATUS["accepted"], dtype=np.int8)
-    status[(guarded != 0).any(axis=1)] = STATUS["clipped"]
-    # Trivial reject: all corners outside the same plane of the real clip volume.
-    status[(real[:, 0] & real[:, 1] & real[:, 2]) != 0] = STATUS["rejected"]
-    status[~finite] = STATUS["nonfinite"]
-    # Eye-space facing: (p1 - p0) x (p2 - p0) · (0 - p0), positive when front-facing (CCW).
-    view = vertices.view[vertex_ids.reshape(-1)].reshape(m, 3, 4)[:, :, :3]
-    with np.errstate(invalid="ignore", over="ignore"):
-        face_n = np.cross(view[:, 1] - view[:, 0], view[:, 2] - view[:, 0])
-        eye_facing = -np.einsum("ij,ij->i", face_n, view[:, 0])
     draw_of_prim = np.concatenate(draw_ids) if draw_ids else np.zeros(0, dtype=np.int32)
-    mode = cull_eye[draw_of_prim] if len(cull_eye) else np.zeros(0, dtype=np.int8)
-    culled = ((mode == 1) & (eye_facing <= 0)) | ((mode == 2) & (eye_facing > 0))
-    status[culled & (status < STATUS["rejected"])] = STATUS["culled_eye"]
+    outcodes = np.empty((m, 3), dtype=np.uint8)
+    status = np.empty(m, dtype=np.int8)
+    eye_facing = np.empty(m, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        _classify(vertices.clip, np.ascontiguousarray(vertices.view), vertex_ids, draw_of_prim,
+                  np.ascontiguousarray(cull_eye, dtype=np.int8).reshape(-1),
+                  np.float64(guard_band), outcodes, status, eye_facing)  # fmt: skip
     return Primitives(
         prim_id=np.arange(m, dtype=np.int64),
         draw_id=draw_of_prim,
         local_id=np.concatenate(local_ids) if local_ids else np.zeros(0, dtype=np.int64),
         vertex_ids=vertex_ids,
-        outcode=real,
+        outcode=outcodes,
         status=status,
         eye_facing=eye_facing,
     )

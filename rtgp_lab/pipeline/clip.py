@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from rtgp_lab.pipeline.assemble import STATUS, Primitives
+from rtgp_lab.pipeline.assemble import STATUS_ACCEPTED, STATUS_CLIPPED, Primitives
 from rtgp_lab.pipeline.vertex import Vertices
 
 MAX_POLY = 16  # 3 corners + at most one new vertex per plane, with room to spare
@@ -117,15 +117,74 @@ def _new_vertex(  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy")
-def clip_polygons(corners, bary0, prim_ids, vertex_ids, g):  # pragma: no cover - numba
-    """Clip each triangle of ``corners`` (C, 3, 4) float32 against the clip planes.
+def _clip_triangle(  # pragma: no cover - numba
+    corners, prim, vids, g, cur, nxt, v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v
+):
+    """Clip one triangle (3, 4) float32 against the planes its corners are outside of.
 
-    Only planes that an original corner is outside of are clipped against (the clip mask).
-    Returns the polygon vertices (clip, bary, bary_np, plane, t, prim, vertex_id) and the
-    fan pieces as index triples into them, with the number of each actually used.
+    Appends its polygon vertices from index ``n_v``; leaves the convex polygon's vertex
+    indices in ``cur`` and returns (their number, the new n_v).
     """
-    c = corners.shape[0]
-    cap_v = c * MAX_POLY
+    # Start from the three original corners; the clip mask comes from them alone.
+    mask = 0
+    for k in range(3):
+        for j in range(4):
+            v_clip[n_v, j] = corners[k, j]
+        for j in range(3):
+            v_bary[n_v, j] = 1.0 if j == k else 0.0
+            v_bnp[n_v, j] = 1.0 if j == k else 0.0
+        v_plane[n_v] = -1
+        v_t[n_v] = np.nan
+        v_prim[n_v] = prim
+        v_vid[n_v] = vids[k]
+        for plane in range(6):
+            if _plane_distance(v_clip[n_v], plane, g) < 0:
+                mask |= 1 << plane
+        cur[k] = n_v
+        n_v += 1
+    n_cur = 3
+    for plane in range(6):
+        if n_cur < 3:
+            break
+        if not mask & (1 << plane):
+            continue
+        # Sutherland–Hodgman: for each edge a→b keep a if inside, then the crossing.
+        n_nxt = 0
+        for k in range(n_cur):
+            a = cur[k]
+            b = cur[(k + 1) % n_cur]
+            da = _plane_distance(v_clip[a], plane, g)
+            db = _plane_distance(v_clip[b], plane, g)
+            if da >= 0 and n_nxt < MAX_POLY:
+                nxt[n_nxt] = a
+                n_nxt += 1
+            if (da >= 0) != (db >= 0) and n_nxt < MAX_POLY:
+                nxt[n_nxt] = _new_vertex(a, b, da, db, plane, prim, v_clip, v_bary, v_bnp,
+                                         v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
+                n_nxt += 1
+                n_v += 1
+        for k in range(n_nxt):
+            cur[k] = nxt[k]
+        n_cur = n_nxt
+    return n_cur, n_v
+
+
+@njit(cache=True, error_model="numpy")
+def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
+    """Pieces of every primitive in primitive order: accepted triangles whole, clipped ones
+    cut (``_clip_triangle``) and split into a fan (p[k−1], p[k], p[0]) as Mesa emits it.
+
+    Returns the pieces (prim, clip, bary, bary_np, cv) and the polygon vertices (clip, bary,
+    bary_np, plane, t, prim, vertex_id), each with the number actually used.
+    """
+    n_acc = 0
+    n_clip = 0
+    for t in range(status.shape[0]):
+        if status[t] == STATUS_ACCEPTED:
+            n_acc += 1
+        elif status[t] == STATUS_CLIPPED:
+            n_clip += 1
+    cap_v = n_clip * MAX_POLY
     v_clip = np.empty((cap_v, 4), dtype=np.float32)
     v_bary = np.empty((cap_v, 3), dtype=np.float64)
     v_bnp = np.empty((cap_v, 3), dtype=np.float64)
@@ -133,72 +192,47 @@ def clip_polygons(corners, bary0, prim_ids, vertex_ids, g):  # pragma: no cover 
     v_t = np.empty(cap_v, dtype=np.float64)
     v_prim = np.empty(cap_v, dtype=np.int64)
     v_vid = np.empty(cap_v, dtype=np.int64)
-    pieces = np.empty((c * (MAX_POLY - 2), 3), dtype=np.int64)
-    n_v = 0
-    n_p = 0
+    cap_p = n_acc + n_clip * (MAX_POLY - 2)
+    p_prim = np.empty(cap_p, dtype=np.int64)
+    p_clip = np.empty((cap_p, 3, 4), dtype=np.float32)
+    p_bary = np.zeros((cap_p, 3, 3), dtype=np.float64)
+    p_bnp = np.zeros((cap_p, 3, 3), dtype=np.float64)
+    p_cv = np.empty((cap_p, 3), dtype=np.int64)
+    corners = np.empty((3, 4), dtype=np.float32)
     cur = np.empty(MAX_POLY, dtype=np.int64)
     nxt = np.empty(MAX_POLY, dtype=np.int64)
-    for tri in range(c):
-        # Start from the three original corners; the clip mask comes from them alone.
-        mask = 0
-        for k in range(3):
-            v_clip[n_v] = corners[tri, k]
-            v_bary[n_v] = bary0[k]
-            v_bnp[n_v] = bary0[k]
-            v_plane[n_v] = -1
-            v_t[n_v] = np.nan
-            v_prim[n_v] = prim_ids[tri]
-            v_vid[n_v] = vertex_ids[tri, k]
-            for plane in range(6):
-                if _plane_distance(v_clip[n_v], plane, g) < 0:
-                    mask |= 1 << plane
-            cur[k] = n_v
-            n_v += 1
-        n_cur = 3
-        for plane in range(6):
-            if n_cur < 3:
-                break
-            if not mask & (1 << plane):
-                continue
-            # Sutherland–Hodgman: for each edge a→b keep a if inside, then the crossing.
-            n_nxt = 0
-            for k in range(n_cur):
-                a = cur[k]
-                b = cur[(k + 1) % n_cur]
-                da = _plane_distance(v_clip[a], plane, g)
-                db = _plane_distance(v_clip[b], plane, g)
-                if da >= 0 and n_nxt < MAX_POLY:
-                    nxt[n_nxt] = a
-                    n_nxt += 1
-                if (da >= 0) != (db >= 0) and n_nxt < MAX_POLY:
-                    nxt[n_nxt] = _new_vertex(
-                        a,
-                        b,
-                        da,
-                        db,
-                        plane,
-                        prim_ids[tri],
-                        v_clip,
-                        v_bary,
-                        v_bnp,
-                        v_plane,
-                        v_t,
-                        v_prim,
-                        v_vid,
-                        n_v,
-                    )
-                    n_nxt += 1
-                    n_v += 1
-            for k in range(n_nxt):
-                cur[k] = nxt[k]
-            n_cur = n_nxt
-        # Fan triangulation of the convex polygon, as Mesa emits it: (p[k−1], p[k], p[0]).
-        for k in range(2, n_cur):
-            pieces[n_p, 0] = cur[k - 1]
-            pieces[n_p, 1] = cur[k]
-            pieces[n_p, 2] = cur[0]
+    n_v = 0
+    n_p = 0
+    for t in range(status.shape[0]):
+        if status[t] == STATUS_ACCEPTED:
+            for k in range(3):
+                for j in range(4):
+                    p_clip[n_p, k, j] = clip[vertex_ids[t, k], j]
+                p_bary[n_p, k, k] = 1.0
+                p_bnp[n_p, k, k] = 1.0
+                p_cv[n_p, k] = -1
+            p_prim[n_p] = t
             n_p += 1
-    return v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, pieces, n_v, n_p
+        elif status[t] == STATUS_CLIPPED:
+            for k in range(3):
+                for j in range(4):
+                    corners[k, j] = clip[vertex_ids[t, k], j]
+            n_cur, n_v = _clip_triangle(corners, t, vertex_ids[t], g, cur, nxt, v_clip, v_bary,
+                                        v_bnp, v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
+            for k in range(2, n_cur):
+                fan = (cur[k - 1], cur[k], cur[0])
+                for i in range(3):
+                    c = fan[i]
+                    for j in range(4):
+                        p_clip[n_p, i, j] = v_clip[c, j]
+                    for j in range(3):
+                        p_bary[n_p, i, j] = v_bary[c, j]
+                        p_bnp[n_p, i, j] = v_bnp[c, j]
+                    p_cv[n_p, i] = c
+                p_prim[n_p] = t
+                n_p += 1
+    return (p_prim, p_clip, p_bary, p_bnp, p_cv, n_p,
+            v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
 
 
 def clip(
@@ -208,43 +242,26 @@ def clip(
 
     Pieces come out in primitive order (the order merge must respect).
     """
-    status = primitives.status
-    accepted = np.flatnonzero(status == STATUS["accepted"])
-    to_clip = np.flatnonzero(status == STATUS["clipped"])
-    corners = vertices.clip[primitives.vertex_ids[to_clip].reshape(-1)].reshape(-1, 3, 4)
-    eye3 = np.eye(3)
-    (v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, tri, n_v, n_p) = clip_polygons(
-        np.ascontiguousarray(corners, dtype=np.float32),
-        eye3,
-        to_clip.astype(np.int64),
-        np.ascontiguousarray(primitives.vertex_ids[to_clip]),
+    (p_prim, p_clip, p_bary, p_bnp, p_cv, n_p,
+     v_clip, v_bary, _, v_plane, v_t, v_prim, v_vid, n_v) = _clip_in_order(
+        vertices.clip, np.ascontiguousarray(primitives.vertex_ids), primitives.status,
         np.float32(guard_band),
-    )
-    tri = tri[:n_p]
+    )  # fmt: skip
     polygon = PolygonVertices(
         cv_id=np.arange(n_v, dtype=np.int64),
-        prim_id=v_prim[:n_v].copy(),
-        vertex_id=v_vid[:n_v].copy(),
-        plane=v_plane[:n_v].copy(),
-        t=v_t[:n_v].copy(),
-        clip=v_clip[:n_v].copy(),
-        bary=v_bary[:n_v].copy(),
+        prim_id=v_prim[:n_v],
+        vertex_id=v_vid[:n_v],
+        plane=v_plane[:n_v],
+        t=v_t[:n_v],
+        clip=v_clip[:n_v],
+        bary=v_bary[:n_v],
     )
-    # Merge accepted triangles and clipped pieces back into primitive order.
-    whole_clip = vertices.clip[primitives.vertex_ids[accepted].reshape(-1)].reshape(-1, 3, 4)
-    prim = np.concatenate([accepted.astype(np.int64), v_prim[tri[:, 0]]])
-    order = np.argsort(prim, kind="stable")
-    n_whole = len(accepted)
-    clip_all = np.concatenate([whole_clip, v_clip[tri]])[order]
-    bary = np.concatenate([np.broadcast_to(eye3, (n_whole, 3, 3)), v_bary[tri]])[order]
-    bary_np = np.concatenate([np.broadcast_to(eye3, (n_whole, 3, 3)), v_bnp[tri]])[order]
-    cv = np.concatenate([np.full((n_whole, 3), -1, dtype=np.int64), tri])[order]
     pieces = Pieces(
-        piece_id=np.arange(len(prim), dtype=np.int64),
-        prim_id=prim[order],
-        clip=np.ascontiguousarray(clip_all, dtype=np.float32),
-        bary=np.ascontiguousarray(bary),
-        bary_np=np.ascontiguousarray(bary_np),
-        cv=np.ascontiguousarray(cv),
+        piece_id=np.arange(n_p, dtype=np.int64),
+        prim_id=p_prim[:n_p],
+        clip=p_clip[:n_p],
+        bary=p_bary[:n_p],
+        bary_np=p_bnp[:n_p],
+        cv=p_cv[:n_p],
     )
     return pieces, polygon

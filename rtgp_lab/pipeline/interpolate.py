@@ -40,59 +40,87 @@ class Fragments:
 
 
 @njit(cache=True, error_model="numpy")
+def edge_planes(window, k):  # pragma: no cover - numba
+    """The float edge functions of piece k, E_e(P) = a_e·P_x + b_e·P_y + c_e, from its float32
+    window corners (edge e opposite corner e, from corner e+1 to corner e+2).
+
+    Returns (a0, b0, c0, a1, b1, c1, 1 / (2·area)) and ``exact``: True when the float area
+    vanished although the snapped one did not (then ``screen_weights`` uses the integer
+    edge functions instead).
+    """
+    x0, y0 = np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1])
+    x1, y1 = np.float64(window[k, 1, 0]), np.float64(window[k, 1, 1])
+    x2, y2 = np.float64(window[k, 2, 0]), np.float64(window[k, 2, 1])
+    a0, b0 = -(y2 - y1), x2 - x1
+    c0 = (y2 - y1) * x1 - (x2 - x1) * y1
+    a1, b1 = -(y0 - y2), x0 - x2
+    c1 = (y0 - y2) * x2 - (x0 - x2) * y2
+    # 2·area: the sum of the three edge functions at any point (corner 0 here).
+    total = a0 * x0 + b0 * y0 + c0
+    exact = total == 0.0
+    inv_total = 1.0 / total if not exact else 0.0
+    return (a0, b0, c0, a1, b1, c1, inv_total), exact
+
+
+@njit(cache=True, error_model="numpy")
+def screen_weights(plane, exact, A, B, C, s, k, x, y):  # pragma: no cover - numba
+    """λ_k = E_k(P) / (2·area) at the centre P = (x + ½, y + ½) of window pixel (x, y)."""
+    if not exact:
+        a0, b0, c0, a1, b1, c1, inv_total = plane
+        px = x + 0.5
+        py = y + 0.5
+        l0 = (a0 * px + b0 * py + c0) * inv_total
+        l1 = (a1 * px + b1 * py + c1) * inv_total
+        return l0, l1, 1.0 - l0 - l1
+    e0 = np.float64(A[k, 0] * s * x + B[k, 0] * s * y + C[k, 0])
+    e1 = np.float64(A[k, 1] * s * x + B[k, 1] * s * y + C[k, 1])
+    e2 = np.float64(A[k, 2] * s * x + B[k, 2] * s * y + C[k, 2])
+    t = e0 + e1 + e2
+    return e0 / t, e1 / t, e2 / t
+
+
+@njit(cache=True, error_model="numpy")
+def window_depth(l0, l1, l2, window, k):  # pragma: no cover - numba
+    """z_w = Σ λ_k z_k, rounded to float32 (window depth is linear on screen)."""
+    return np.float32(l0 * window[k, 0, 2] + l1 * window[k, 1, 2] + l2 * window[k, 2, 2])
+
+
+@njit(cache=True, error_model="numpy")
+def perspective_weights(l0, l1, l2, inv_w, k, perspective):  # pragma: no cover - numba
+    """ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j); the screen weights themselves when affine."""
+    if not perspective:
+        return l0, l1, l2
+    q0, q1, q2 = l0 * inv_w[k, 0], l1 * inv_w[k, 1], l2 * inv_w[k, 2]
+    qs = q0 + q1 + q2
+    return q0 / qs, q1 / qs, q2 / qs
+
+
+@njit(cache=True, error_model="numpy")
+def against_original(w0, w1, w2, bary, k, j):  # pragma: no cover - numba
+    """Component j of Σ_k w_k β_k: a piece's weights against the ORIGINAL triangle."""
+    return w0 * bary[k, 0, j] + w1 * bary[k, 1, j] + w2 * bary[k, 2, j]
+
+
+@njit(cache=True, error_model="numpy")
 def _barycentrics(  # pragma: no cover - numba
     piece, x, y, window, inv_w, bary, bary_np, A, B, C, s, perspective, z, lam, b, p
 ):
-    """Fill z, lam, b, p for every fragment (the equations of the module docstring).
-
-    The float edge functions are planes E_k(P) = a_k·P_x + b_k·P_y + c_k set up once per
-    piece (fragments of a piece are consecutive); λ_k = E_k(P) / (2·area).
-    """
-    coef = np.zeros((3, 3))
-    inv_total = 0.0
-    exact = False
+    """Fill z, lam, b, p for every fragment (the equations of the module docstring); the
+    planes are set up once per piece (fragments of a piece are consecutive)."""
+    plane, exact = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), True
     last = -1
     for f in range(piece.shape[0]):
         k = piece[f]
         if k != last:
             last = k
-            for e in range(3):  # edge e opposite corner e, from corner a to corner b
-                ia, ib = (e + 1) % 3, (e + 2) % 3
-                xa, ya = np.float64(window[k, ia, 0]), np.float64(window[k, ia, 1])
-                xb, yb = np.float64(window[k, ib, 0]), np.float64(window[k, ib, 1])
-                coef[e, 0] = -(yb - ya)
-                coef[e, 1] = xb - xa
-                coef[e, 2] = (yb - ya) * xa - (xb - xa) * ya
-            # 2·area: the sum of the three edge functions at any point (corner 0 here).
-            x0, y0 = np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1])
-            total = coef[0, 0] * x0 + coef[0, 1] * y0 + coef[0, 2]
-            # A float area that vanished although the snapped one did not: use the exact
-            # integer edge functions at the lattice point instead.
-            exact = total == 0.0
-            inv_total = 1.0 / total if not exact else 0.0
-        px = x[f] + 0.5
-        py = y[f] + 0.5
-        if not exact:
-            l0 = (coef[0, 0] * px + coef[0, 1] * py + coef[0, 2]) * inv_total
-            l1 = (coef[1, 0] * px + coef[1, 1] * py + coef[1, 2]) * inv_total
-            l2 = 1.0 - l0 - l1
-        else:
-            e0 = np.float64(A[k, 0] * s * x[f] + B[k, 0] * s * y[f] + C[k, 0])
-            e1 = np.float64(A[k, 1] * s * x[f] + B[k, 1] * s * y[f] + C[k, 1])
-            e2 = np.float64(A[k, 2] * s * x[f] + B[k, 2] * s * y[f] + C[k, 2])
-            t = e0 + e1 + e2
-            l0, l1, l2 = e0 / t, e1 / t, e2 / t
+            plane, exact = edge_planes(window, k)
+        l0, l1, l2 = screen_weights(plane, exact, A, B, C, s, k, x[f], y[f])
         lam[f, 0], lam[f, 1], lam[f, 2] = l0, l1, l2
-        z[f] = np.float32(l0 * window[k, 0, 2] + l1 * window[k, 1, 2] + l2 * window[k, 2, 2])
-        if perspective:
-            q0, q1, q2 = l0 * inv_w[k, 0], l1 * inv_w[k, 1], l2 * inv_w[k, 2]
-            qs = q0 + q1 + q2
-            w0, w1, w2 = q0 / qs, q1 / qs, q2 / qs
-        else:
-            w0, w1, w2 = l0, l1, l2
+        z[f] = window_depth(l0, l1, l2, window, k)
+        w0, w1, w2 = perspective_weights(l0, l1, l2, inv_w, k, perspective)
         for j in range(3):
-            p[f, j] = w0 * bary[k, 0, j] + w1 * bary[k, 1, j] + w2 * bary[k, 2, j]
-            b[f, j] = l0 * bary_np[k, 0, j] + l1 * bary_np[k, 1, j] + l2 * bary_np[k, 2, j]
+            p[f, j] = against_original(w0, w1, w2, bary, k, j)
+            b[f, j] = against_original(l0, l1, l2, bary_np, k, j)
 
 
 def interpolate(

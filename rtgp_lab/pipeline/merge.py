@@ -77,11 +77,17 @@ def draw_state_table(states: Sequence[State]) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def fixed_depth(z, scale, nearest):  # pragma: no cover - numba
+    """d = round(clamp(z, 0, 1)·(2^b − 1)) (R13); NaN counts as 0; ``scale`` = 2^b − 1."""
+    v = float(z)
+    v = 0.0 if v != v else min(max(v, 0.0), 1.0)
+    return np.uint32(np.rint(v * scale) if nearest else np.floor(v * scale))
+
+
+@njit(cache=True, error_model="numpy")
 def _quantize_depth(z, scale, nearest, out):  # pragma: no cover - numba
     for f in range(z.shape[0]):
-        v = float(z[f])
-        v = 0.0 if v != v else min(max(v, 0.0), 1.0)  # NaN -> 0, then clamp to [0, 1]
-        out[f] = np.uint32(np.rint(v * scale) if nearest else np.floor(v * scale))
+        out[f] = fixed_depth(z[f], scale, nearest)
 
 
 def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
@@ -93,12 +99,18 @@ def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def unorm8(c):  # pragma: no cover - numba
+    """round(clamp(c, 0, 1)·255) in float32 (R13); NaN counts as 0."""
+    v = np.float32(c)
+    v = np.float32(0.0) if v != v else min(max(v, np.float32(0.0)), np.float32(1.0))
+    return np.uint8(np.rint(v * np.float32(255.0)))
+
+
+@njit(cache=True, error_model="numpy")
 def _to_unorm8(c, out):  # pragma: no cover - numba
     for f in range(c.shape[0]):
         for k in range(c.shape[1]):
-            v = np.float32(c[f, k])
-            v = np.float32(0.0) if v != v else min(max(v, np.float32(0.0)), np.float32(1.0))
-            out[f, k] = np.uint8(np.rint(v * np.float32(255.0)))
+            out[f, k] = unorm8(c[f, k])
 
 
 def to_unorm8(c: np.ndarray) -> np.ndarray:
@@ -154,6 +166,79 @@ def _mul8(a, b):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy")
+def depth_stencil(pix, dq, ds, depth, stencil, counters):  # pragma: no cover - numba
+    """Stencil test → depth test → stencil op → depth write of one fragment (GL §17.3).
+
+    ``dq`` is the fragment's fixed-point depth, ``ds`` its draw's state row
+    (DRAW_STATE_COLUMNS). Updates the stencil and depth buffers and the counters.
+
+    Returns:
+        (stencil passed, depth passed, the stencil value after, masked and wrapped).
+    """
+    depth_func = ds[S_DEPTH_FUNC]
+    st_enabled = ds[S_ST_ENABLED] != 0
+    st_ref, st_mask, st_wmask = ds[S_ST_REF], ds[S_ST_MASK], ds[S_ST_WMASK]
+    s_before = np.int64(stencil[pix])
+    # Stencil test: func(ref & mask, stencil & mask).
+    s_pass = True
+    if st_enabled:
+        s_pass = _compare(ds[S_ST_FUNC], st_ref & st_mask, s_before & st_mask)
+    d_pass = False
+    if not s_pass:
+        counters[C_STENCIL_FAIL] += 1
+        s_new = _stencil_op(ds[S_ST_FAIL], s_before, st_ref)
+    else:
+        # Depth test on the fixed-point values.
+        d_pass = depth_func == DEPTH_DISABLED or _compare(depth_func, dq, depth[pix])
+        if d_pass:
+            counters[C_DEPTH_PASS] += 1
+            s_new = _stencil_op(ds[S_ST_ZPASS], s_before, st_ref)
+        else:
+            counters[C_DEPTH_FAIL] += 1
+            s_new = _stencil_op(ds[S_ST_ZFAIL], s_before, st_ref)
+    if st_enabled:
+        s_new = (s_before & ~st_wmask) | (s_new & st_wmask)
+        stencil[pix] = np.uint8(s_new & 0xFF)
+        s_new = s_new & 0xFF
+    else:
+        s_new = s_before
+    if d_pass and ds[S_DEPTH_WRITE] != 0 and depth_func != DEPTH_DISABLED:
+        depth[pix] = dq
+    return s_pass, d_pass, s_new
+
+
+@njit(cache=True, error_model="numpy")
+def blend_write(  # pragma: no cover - numba
+    pix, s8, sf, blend, float_blend, prim, color, prim_image, overdraw, counters
+):
+    """Blend the source colour into pixel ``pix`` and write it (R15).
+
+    ``s8`` (4,) is the source as unorm8, ``sf`` (4,) as float (the float-blend variant reads
+    it); ``blend`` is a BLEND code.
+    """
+    if blend == 0:
+        for c in range(4):
+            color[pix, c] = s8[c]
+    elif not float_blend:
+        a = np.int64(s8[3])
+        for c in range(4):
+            s = np.int64(s8[c])
+            d = np.int64(color[pix, c])
+            v = _mul8(s, a) + _mul8(d, 255 - a) if blend == 1 else s + d
+            color[pix, c] = np.uint8(min(v, 255))
+    else:
+        af = min(max(sf[3], 0.0), 1.0)
+        for c in range(4):
+            s_c = min(max(sf[c], 0.0), 1.0)
+            d_c = color[pix, c] / 255.0
+            vf = s_c * af + d_c * (1.0 - af) if blend == 1 else s_c + d_c
+            color[pix, c] = np.uint8(np.rint(min(max(vf, 0.0), 1.0) * 255.0))
+    prim_image[pix] = prim
+    overdraw[pix] += 1
+    counters[C_WRITTEN] += 1
+
+
+@njit(cache=True, error_model="numpy")
 def merge_fragments(  # pragma: no cover - numba
     pixel,
     depth_q,
@@ -187,74 +272,19 @@ def merge_fragments(  # pragma: no cover - numba
     for f in range(pixel.shape[0]):
         pix = pixel[f]
         ds = draw_state[draw[f]]
-        depth_func = ds[S_DEPTH_FUNC]
-        blend = ds[S_BLEND]
-        st_enabled = ds[S_ST_ENABLED] != 0
-        st_ref, st_mask, st_wmask = ds[S_ST_REF], ds[S_ST_MASK], ds[S_ST_WMASK]
-        s_before = np.int64(stencil[pix])
-        d_before = depth[pix]
         if record:
-            rec_depth_before[f] = d_before
-            rec_stencil_before[f] = s_before
+            rec_depth_before[f] = depth[pix]
+            rec_stencil_before[f] = stencil[pix]
             for c in range(4):
                 rec_color_before[f, c] = color[pix, c]
-        # Stencil test: func(ref & mask, stencil & mask).
-        s_pass = True
-        if st_enabled:
-            s_pass = _compare(ds[S_ST_FUNC], st_ref & st_mask, s_before & st_mask)
-        d_pass = False
-        written = False
-        s_new = s_before
-        if not s_pass:
-            counters[C_STENCIL_FAIL] += 1
-            s_new = _stencil_op(ds[S_ST_FAIL], s_before, st_ref)
-        else:
-            # Depth test on the fixed-point values.
-            if depth_func == DEPTH_DISABLED:
-                d_pass = True
-            else:
-                d_pass = _compare(depth_func, depth_q[f], d_before)
-            if d_pass:
-                counters[C_DEPTH_PASS] += 1
-                s_new = _stencil_op(ds[S_ST_ZPASS], s_before, st_ref)
-            else:
-                counters[C_DEPTH_FAIL] += 1
-                s_new = _stencil_op(ds[S_ST_ZFAIL], s_before, st_ref)
-        if st_enabled:
-            s_new = (s_before & ~st_wmask) | (s_new & st_wmask)
-            stencil[pix] = np.uint8(s_new & 0xFF)
+        s_pass, d_pass, s_after = depth_stencil(pix, depth_q[f], ds, depth, stencil, counters)
         if d_pass:
-            if ds[S_DEPTH_WRITE] != 0 and depth_func != DEPTH_DISABLED:
-                depth[pix] = depth_q[f]
-            # Blend and write the colour.
-            if blend == 0:
-                for c in range(4):
-                    color[pix, c] = src8[f, c]
-            elif not float_blend:
-                a = np.int64(src8[f, 3])
-                for c in range(4):
-                    s = np.int64(src8[f, c])
-                    d = np.int64(color[pix, c])
-                    if blend == 1:
-                        v = _mul8(s, a) + _mul8(d, 255 - a)
-                    else:
-                        v = s + d
-                    color[pix, c] = np.uint8(min(v, 255))
-            else:
-                af = min(max(src_f[f, 3], 0.0), 1.0)
-                for c in range(4):
-                    sf = min(max(src_f[f, c], 0.0), 1.0)
-                    df = color[pix, c] / 255.0
-                    vf = sf * af + df * (1.0 - af) if blend == 1 else sf + df
-                    color[pix, c] = np.uint8(np.rint(min(max(vf, 0.0), 1.0) * 255.0))
-            prim_image[pix] = prim[f]
-            overdraw[pix] += 1
-            written = True
-            counters[C_WRITTEN] += 1
+            blend_write(pix, src8[f], src_f[f], ds[S_BLEND], float_blend, prim[f], color,
+                        prim_image, overdraw, counters)  # fmt: skip
         if record:
             rec_depth_pass[f] = d_pass
             rec_stencil_pass[f] = s_pass
-            rec_stencil_after[f] = s_new & 0xFF if st_enabled else s_before
-            rec_written[f] = written
+            rec_stencil_after[f] = s_after
+            rec_written[f] = d_pass
             for c in range(4):
                 rec_color_after[f, c] = color[pix, c]

@@ -24,10 +24,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.pipeline.clip import Pieces
 from rtgp_lab.pipeline.rules import Rules
-from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 
 #: Cull modes as per-piece codes.
 CULL_CODES: dict[str, int] = {"none": 0, "back": 1, "front": 2}
@@ -58,22 +58,101 @@ class Setup:
     cv: np.ndarray  # (P, 3) polygon-vertex ids (-1 for unclipped triangles)
 
 
-def snap(coord: np.ndarray, subpixel_bits: int) -> np.ndarray:
-    """X = round_half_even(2^b·(x_w − ½)) as int64 (R6); coord is float32 window x or y."""
-    scale = np.float32(1 << subpixel_bits)
-    shifted = (np.asarray(coord, dtype=np.float32) - np.float32(0.5)) * scale
-    return np.rint(shifted).astype(np.int64)
+#: Tie rules as kernel codes.
+TIE_RULES: dict[str, int] = {"none": 0, "gl": 1, "d3d": 2}
 
 
-def tie_bias(dx: np.ndarray, dy: np.ndarray, tie_rule: str) -> np.ndarray:
-    """bias = 0 on edges that own the samples exactly on them, −1 elsewhere (R7)."""
-    if tie_rule == "none":
-        return np.zeros_like(dx)
-    if tie_rule == "gl":  # left or bottom edges of a counter-clockwise y-up triangle
-        owns = (dy < 0) | ((dy == 0) & (dx > 0))
-    else:  # d3d top-left rule, expressed in GL's y-up window coordinates
-        owns = (dy < 0) | ((dy == 0) & (dx < 0))
-    return np.where(owns, 0, -1).astype(np.int64)
+@njit(cache=True, error_model="numpy")
+def snap(coord, scale):  # pragma: no cover - numba
+    """X = round_half_even(2^b·(x_w − ½)) (R6): ``coord`` float32 window x or y, scale 2^b
+    as float32; a non-finite coordinate snaps as x_w = 0 (its piece is degenerate anyway)."""
+    if not np.isfinite(coord):
+        coord = np.float32(0.0)
+    return np.int64(np.rint((coord - np.float32(0.5)) * scale))
+
+
+@njit(cache=True, error_model="numpy")
+def owns_ties(dx, dy, tie_rule):  # pragma: no cover - numba
+    """True when the edge (dx, dy) owns the samples exactly on it (R7): GL's left and bottom
+    edges of a counter-clockwise y-up triangle, or D3D's top-left rule in the same terms."""
+    if tie_rule == 0:
+        return True
+    if tie_rule == 1:
+        return dy < 0 or (dy == 0 and dx > 0)
+    return dy < 0 or (dy == 0 and dx < 0)
+
+
+@njit(cache=True, error_model="numpy")
+def _ceil_div(a, s):  # pragma: no cover - numba
+    return -((-a) // s)
+
+
+@njit(cache=True, error_model="numpy")
+def _setup_pieces(  # pragma: no cover - numba
+    clip, bary_in, bary_np_in, cv_in, cull, half_w, half_h, bits, tie_rule, rect,
+    status, facing, area2, window, inv_w, X, Y, A, B, C, bias, bbox, bary, bary_np, cv,
+):  # fmt: skip
+    """The equations of the module docstring for every piece, in one readable loop."""
+    scale = np.float32(1 << bits)
+    s = np.int64(1) << bits
+    wx = np.empty(3, np.float32)
+    wy = np.empty(3, np.float32)
+    wz = np.empty(3, np.float32)
+    xs = np.empty(3, np.int64)
+    ys = np.empty(3, np.int64)
+    for k in range(clip.shape[0]):
+        # Perspective divide and viewport transform in float32 (R4), then snap (R6).
+        ok = True
+        for i in range(3):
+            w = clip[k, i, 3]
+            r = np.float32(1.0) / w
+            wx[i] = clip[k, i, 0] * r * half_w + half_w
+            wy[i] = clip[k, i, 1] * r * half_h + half_h
+            wz[i] = clip[k, i, 2] * r * np.float32(0.5) + np.float32(0.5)
+            ok = ok and np.isfinite(wx[i]) and np.isfinite(wy[i]) and np.isfinite(wz[i])
+            ok = ok and w > 0
+            xs[i] = snap(wx[i], scale)
+            ys[i] = snap(wy[i], scale)
+        a2 = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0])
+        f = 1 if a2 > 0 else (-1 if a2 < 0 else 0)
+        facing[k] = f
+        st = 0
+        if (cull[k] == 1 and f < 0) or (cull[k] == 2 and f > 0):
+            st = 1
+        # Zero snapped area, or a corner at w <= 0 (the eye point survives every clip
+        # plane) with no window position: degenerate.
+        if a2 == 0 or not ok:
+            st = 2
+        area2[k] = abs(a2)
+        # Reorder clockwise corners to counter-clockwise: swap corners 1 and 2.
+        for i in range(3):
+            src = i if f >= 0 or i == 0 else 3 - i
+            window[k, i, 0], window[k, i, 1], window[k, i, 2] = wx[src], wy[src], wz[src]
+            inv_w[k, i] = 1.0 / np.float64(clip[k, src, 3])
+            X[k, i], Y[k, i] = xs[src], ys[src]
+            cv[k, i] = cv_in[k, src]
+            for j in range(3):
+                bary[k, i, j] = bary_in[k, src, j]
+                bary_np[k, i, j] = bary_np_in[k, src, j]
+        # Edge e is opposite corner e: from corner a = e+1 to corner b = e+2.
+        for e in range(3):
+            a, b = (e + 1) % 3, (e + 2) % 3
+            dx = X[k, b] - X[k, a]
+            dy = Y[k, b] - Y[k, a]
+            A[k, e] = -dy
+            B[k, e] = dx
+            C[k, e] = dy * X[k, a] - dx * Y[k, a]
+            bias[k, e] = 0 if owns_ties(dx, dy, tie_rule) else -1
+        # Bounding box of the lattice points 2^b·i inside [min X, max X], clipped to the
+        # viewport (or the scissor).
+        x0 = max(_ceil_div(min(X[k, 0], X[k, 1], X[k, 2]), s), rect[0])
+        y0 = max(_ceil_div(min(Y[k, 0], Y[k, 1], Y[k, 2]), s), rect[1])
+        x1 = min(max(X[k, 0], X[k, 1], X[k, 2]) // s, rect[2])
+        y1 = min(max(Y[k, 0], Y[k, 1], Y[k, 2]) // s, rect[3])
+        bbox[k, 0], bbox[k, 1], bbox[k, 2], bbox[k, 3] = x0, y0, x1, y1
+        if st == 0 and (x1 < x0 or y1 < y0):
+            st = 3
+        status[k] = st
 
 
 def setup(
@@ -96,75 +175,33 @@ def setup(
             the bounding boxes (replay uses it to recompute one pixel exactly).
     """
     p = len(pieces.piece_id)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        window = viewport_transform(perspective_divide(pieces.clip), width, height)
-    with np.errstate(divide="ignore"):
-        inv_w = 1.0 / pieces.clip[:, :, 3].astype(np.float64)
-    finite = np.isfinite(window[:, :, :2])
-    X = snap(np.where(finite[:, :, 0], window[:, :, 0], 0), rules.subpixel_bits)
-    Y = snap(np.where(finite[:, :, 1], window[:, :, 1], 0), rules.subpixel_bits)
-    area2 = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
-    facing = np.sign(area2).astype(np.int8)
-    status = np.full(p, SETUP_STATUS["raster"], dtype=np.int8)
-    status[((cull == CULL_CODES["back"]) & (facing < 0))
-           | ((cull == CULL_CODES["front"]) & (facing > 0))] = SETUP_STATUS["culled"]  # fmt: skip
-    status[area2 == 0] = SETUP_STATUS["degenerate"]
-    # A corner at w = 0 (the eye point itself survives every clip plane) has no window
-    # position: the piece is degenerate.
-    status[~(np.isfinite(window).all(axis=(1, 2)) & (pieces.clip[:, :, 3] > 0).all(axis=1))] = (
-        SETUP_STATUS["degenerate"]
-    )
-    # Reorder clockwise corners to counter-clockwise: swap corners 1 and 2.
-    order = np.where((facing < 0)[:, None], [0, 2, 1], [0, 1, 2])
-    rows = np.arange(p)[:, None]
-    X, Y, window, inv_w = X[rows, order], Y[rows, order], window[rows, order], inv_w[rows, order]
-    bary, bary_np, cv = (
-        pieces.bary[rows, order],
-        pieces.bary_np[rows, order],
-        pieces.cv[rows, order],
-    )
-    area2 = np.abs(area2)
-    # Edge k is opposite corner k: from corner a = k+1 to corner b = k+2.
-    a_idx, b_idx = np.array([1, 2, 0]), np.array([2, 0, 1])
-    dx = X[:, b_idx] - X[:, a_idx]
-    dy = Y[:, b_idx] - Y[:, a_idx]
-    A, B = -dy, dx
-    C = -A * X[:, a_idx] - B * Y[:, a_idx]
-    bias = tie_bias(dx, dy, rules.tie_rule)
-    # Bounding box of the lattice points 2^b·i inside [min X, max X], clipped to the viewport.
-    s = 1 << rules.subpixel_bits
-    x0 = -((-X.min(axis=1)) // s)
-    y0 = -((-Y.min(axis=1)) // s)
-    x1 = X.max(axis=1) // s
-    y1 = Y.max(axis=1) // s
-    sx0, sy0, sx1, sy1 = scissor if scissor is not None else (0, 0, width - 1, height - 1)
-    bbox = np.stack(
-        [
-            np.maximum(x0, max(sx0, 0)),
-            np.maximum(y0, max(sy0, 0)),
-            np.minimum(x1, min(sx1, width - 1)),
-            np.minimum(y1, min(sy1, height - 1)),
-        ],
-        axis=1,
-    ).astype(np.int64)
-    empty = (bbox[:, 2] < bbox[:, 0]) | (bbox[:, 3] < bbox[:, 1])
-    status[empty & (status == SETUP_STATUS["raster"])] = SETUP_STATUS["offscreen"]
-    return Setup(
+    rect = np.array(scissor if scissor is not None else (0, 0, width - 1, height - 1))
+    rect = np.array([max(rect[0], 0), max(rect[1], 0), min(rect[2], width - 1),
+                     min(rect[3], height - 1)], dtype=np.int64)  # fmt: skip
+    out = Setup(
         piece_id=pieces.piece_id,
         prim_id=pieces.prim_id,
-        status=status,
-        facing=facing,
-        area2=area2,
-        window=window,
-        inv_w=inv_w,
-        X=X,
-        Y=Y,
-        A=A,
-        B=B,
-        C=C,
-        bias=bias,
-        bbox=bbox,
-        bary=bary,
-        bary_np=bary_np,
-        cv=cv,
+        status=np.empty(p, np.int8),
+        facing=np.empty(p, np.int8),
+        area2=np.empty(p, np.int64),
+        window=np.empty((p, 3, 3), np.float32),
+        inv_w=np.empty((p, 3), np.float64),
+        X=np.empty((p, 3), np.int64),
+        Y=np.empty((p, 3), np.int64),
+        A=np.empty((p, 3), np.int64),
+        B=np.empty((p, 3), np.int64),
+        C=np.empty((p, 3), np.int64),
+        bias=np.empty((p, 3), np.int64),
+        bbox=np.empty((p, 4), np.int64),
+        bary=np.empty((p, 3, 3), np.float64),
+        bary_np=np.empty((p, 3, 3), np.float64),
+        cv=np.empty((p, 3), np.int64),
     )
+    _setup_pieces(
+        pieces.clip, pieces.bary, pieces.bary_np, pieces.cv, np.ascontiguousarray(cull, np.int8),
+        np.float32(width / 2), np.float32(height / 2), np.int64(rules.subpixel_bits),
+        TIE_RULES[rules.tie_rule], rect, out.status, out.facing, out.area2, out.window,
+        out.inv_w, out.X, out.Y, out.A, out.B, out.C, out.bias, out.bbox, out.bary,
+        out.bary_np, out.cv,
+    )  # fmt: skip
+    return out
