@@ -15,21 +15,23 @@ Stages are pure; only this module owns the framebuffer and the recorder.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from rtgp_lab.pipeline import merge as mg
+from rtgp_lab.pipeline import stream
 from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer
-from rtgp_lab.pipeline.interpolate import interpolate, interpolate_varying
+from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
 from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 from rtgp_lab.pipeline.setup import CULL_CODES, SETUP_STATUS, setup
-from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, shade_fragments
+from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, light_table, shade_fragments
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import Scene
@@ -115,6 +117,166 @@ def _check_rect(name: str, rect: Any, width: int, height: int) -> tuple[int, int
     return x0, y0, x1, y1
 
 
+@dataclass(frozen=True)
+class _DrawTables:
+    """Per-draw constants both drivers read, computed once per frame."""
+
+    modes: list[str]  # resolved shading mode of every draw
+    state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
+    shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
+    const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
+    textured: np.ndarray  # (D,) bool
+    n_lights: int
+    lights: np.ndarray  # (MAX_LIGHTS, 7) float64 (shade.LIGHT_COLUMNS)
+
+    @classmethod
+    def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
+        modes = resolve_shading(scene)
+        n = len(scene.meshes)
+        shade = np.zeros((n, 5))
+        const8 = np.zeros((n, 4), dtype=np.uint8)
+        for d, (mesh, mode) in enumerate(zip(scene.meshes, modes, strict=True)):
+            m = mesh.material
+            shade[d, stream.SHADE_MODE] = SHADING_CODES[mode]
+            shade[d, stream.SHADE_AMBIENT] = m.ambient
+            shade[d, stream.SHADE_SPECULAR] = m.specular
+            shade[d, stream.SHADE_SHININESS] = m.shininess
+            if mode == "unlit" and rules.blend_math != "float":  # float blend reads the float
+                colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
+                          else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
+                c8 = stream.constant_colour(colors)
+                if c8 is not None:
+                    shade[d, stream.SHADE_CONSTANT] = 1.0
+                    const8[d] = c8
+        n_lights, lights = light_table(scene.lights)
+        return cls(
+            modes=modes,
+            state=mg.draw_state_table([scene.draw_state(d) for d in range(n)]),
+            shade=shade,
+            const8=const8,
+            textured=np.array([m.material.texture is not None for m in scene.meshes], dtype=bool),
+            n_lights=n_lights,
+            lights=lights,
+        )
+
+
+def _segments(textured: np.ndarray, draw_of_piece: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Runs of consecutive pieces whose draws are all textured or all not: (start, stop,
+    textured). Pieces are in primitive order, so each draw's pieces are contiguous."""
+    if len(draw_of_piece) == 0:
+        return []
+    kind = textured[draw_of_piece]
+    cuts = np.flatnonzero(kind[1:] != kind[:-1]) + 1
+    bounds = [0, *cuts.tolist(), len(kind)]
+    return [(a, b, bool(kind[a])) for a, b in itertools.pairwise(bounds)]
+
+
+def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye) -> np.ndarray:
+    """The streaming driver over pieces start..stop (pipeline/stream.py); returns its
+    counters summed over the bands."""
+    n_bands = -(-fb.height // stream.BAND_ROWS)
+    band_start, entries = stream.bin_pieces(st.status, st.bbox, start, stop,
+                                            stream.BAND_ROWS, n_bands)  # fmt: skip
+    counters = np.zeros((n_bands, stream.N_COUNTERS), dtype=np.int64)
+    stream.stream_bands(
+        band_start, entries, stream.BAND_ROWS, fb.height,
+        (st.A, st.B, st.C, st.bias, st.bbox, st.window, st.inv_w, st.bary, st.prim_id),
+        (prims.vertex_ids, prims.draw_id, vertices.color, vertices.normal, vertices.position),
+        (draws.state, draws.shade, draws.const8, np.int64(draws.n_lights), draws.lights,
+         np.asarray(eye, np.float64)),
+        (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw, reached),
+        (np.int64(1 << rules.subpixel_bits), rules.interpolation == "perspective",
+         np.float64((1 << rules.depth_bits) - 1), rules.depth_rounding == "nearest",
+         rules.blend_math == "float", np.int64(fb.width)),
+        counters,
+    )  # fmt: skip
+    return counters.sum(axis=0)
+
+
+@dataclass(frozen=True)
+class _Staged:
+    """What the recording driver computed for a run of pieces."""
+
+    frags: Fragments
+    color: np.ndarray  # (F, 4) float64 shaded colour
+    depth_q: np.ndarray  # (F,) uint32
+    src8: np.ndarray  # (F, 4) uint8
+    rec: dict[str, np.ndarray]  # merge records (empty columns unless recorded)
+    texture_records: list[Any]
+    texture_samples: int
+    counters: np.ndarray  # (stream.N_COUNTERS,) int64
+
+
+def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record):
+    """The recording driver: the stages over columnar batches of the pieces ``pieces``
+    (start, stop), merged into ``fb``; with ``record``, the merge's per-fragment records."""
+    piece, fx, fy = rasterize(st, rules.subpixel_bits, pieces)
+    frags = interpolate(
+        st, piece, fx, fy, rules.interpolation == "perspective", rules.subpixel_bits
+    )
+    n = len(frags.frag_id)
+    # Fragment shading per draw. Fragments are in primitive order, so each draw's fragments
+    # are one contiguous run.
+    draw_of_frag = prims.draw_id[frags.prim_id]
+    bounds = np.searchsorted(draw_of_frag, np.arange(len(scene.meshes) + 1))
+    color = np.empty((n, 4))
+    eye = scene.camera.eye
+    texture_records: list[Any] = []
+    texture_samples = 0
+    for draw_id, mode in enumerate(draws.modes):
+        run = slice(bounds[draw_id], bounds[draw_id + 1])
+        if run.start == run.stop:
+            continue
+        prim, weights = frags.prim_id[run], frags.p[run]
+        if SHADING_CODES[mode] == SHADING_CODES["flat"]:
+            c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
+        else:
+            c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        texture = scene.meshes[draw_id].material.texture
+        if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
+            samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
+                                           run, rules.interpolation == "perspective")  # fmt: skip
+            c = c * samples.rgba
+            texture_samples += len(helpers)
+            if record:
+                texture_records.append((run, draw_id, samples, helpers))
+        if mode in ("lambert", "blinn_phong"):
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
+            material = scene.meshes[draw_id].material
+            c = shade_fragments(
+                DrawShading.of(material, mode), c, normal, position, scene.lights, eye
+            )
+        color[run] = c
+
+    # Merge into the framebuffer, in primitive order.
+    depth_q = mg.quantize_depth(frags.z, rules.depth_bits, rules.depth_rounding)
+    src8 = mg.to_unorm8(color)
+    n_rec = n if record else 0
+    rec = {
+        "depth_before": np.zeros(n_rec, np.uint32),
+        "depth_pass": np.zeros(n_rec, np.bool_),
+        "stencil_pass": np.zeros(n_rec, np.bool_),
+        "stencil_before": np.zeros(n_rec, np.int64),
+        "stencil_after": np.zeros(n_rec, np.int64),
+        "color_before": np.zeros((n_rec, 4), np.uint8),
+        "color_after": np.zeros((n_rec, 4), np.uint8),
+        "written": np.zeros(n_rec, np.bool_),
+    }
+    counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
+    pixel = fy.astype(np.int64) * fb.width + fx
+    mg.merge_fragments(
+        pixel, depth_q, src8, color, frags.prim_id, draw_of_frag.astype(np.int64), fb.back,
+        fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
+        rules.blend_math == "float", record, rec["depth_before"], rec["depth_pass"],
+        rec["stencil_pass"], rec["stencil_before"], rec["stencil_after"], rec["color_before"],
+        rec["color_after"], rec["written"], counters,
+    )  # fmt: skip
+    counters[stream.K_FRAGMENTS] = n
+    reached[pixel] = 1
+    return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters)
+
+
 def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
     """Render one frame of ``scene`` and record it at ``settings.trace``."""
     width, height = _check_size(width, height)
@@ -159,100 +321,59 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     counters["triangles_degenerate"] = int((st.status == SETUP_STATUS["degenerate"]).sum())
     counters["triangles_offscreen"] = int((st.status == SETUP_STATUS["offscreen"]).sum())
     counters["triangles_rasterized"] = int((st.status == SETUP_STATUS["raster"]).sum())
-    piece, fx, fy = rasterize(st, rules.subpixel_bits)
-    frags = interpolate(
-        st, piece, fx, fy, rules.interpolation == "perspective", rules.subpixel_bits
-    )
-    counters["fragments"] = len(frags.frag_id)
 
-    # Pixel processing: fragment shading per draw. Fragments are in primitive order, so each
-    # draw's fragments are one contiguous run.
-    draw_of_frag = prims.draw_id[frags.prim_id]
-    bounds = np.searchsorted(draw_of_frag, np.arange(len(scene.meshes) + 1))
-    color = np.empty((len(frags.frag_id), 4))
-    modes = resolve_shading(scene)
-    eye = scene.camera.eye
-    texture_records: list[Any] = []
-    for draw_id, mode in enumerate(modes):
-        run = slice(bounds[draw_id], bounds[draw_id + 1])
-        if run.start == run.stop:
-            continue
-        prim, weights = frags.prim_id[run], frags.p[run]
-        if SHADING_CODES[mode] == SHADING_CODES["flat"]:
-            c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
-        else:
-            c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
-        texture = scene.meshes[draw_id].material.texture
-        if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
-            samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
-                                           run, rules.interpolation == "perspective")  # fmt: skip
-            c = c * samples.rgba
-            counters["texture_samples"] = counters.get("texture_samples", 0) + len(helpers)
-            if level >= level_index("fragments"):
-                texture_records.append((run, draw_id, samples, helpers))
-        if mode in ("lambert", "blinn_phong"):
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
-            position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
-            material = scene.meshes[draw_id].material
-            c = shade_fragments(
-                DrawShading.of(material, mode), c, normal, position, scene.lights, eye
-            )
-        color[run] = c
-
-    # Merge into the framebuffer, in primitive order.
+    # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits)
-    depth_q = mg.quantize_depth(frags.z, rules.depth_bits, rules.depth_rounding)
-    src8 = mg.to_unorm8(color)
+    per_draw = _DrawTables.of(scene, rules)
+    reached = np.zeros(width * height, dtype=np.uint8)
+    merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
+    texture_samples = 0
     record = level >= level_index("fragments")
-    n_rec = len(frags.frag_id) if record else 0
-    rec = {
-        "depth_before": np.zeros(n_rec, np.uint32),
-        "depth_pass": np.zeros(n_rec, np.bool_),
-        "stencil_pass": np.zeros(n_rec, np.bool_),
-        "stencil_before": np.zeros(n_rec, np.int64),
-        "stencil_after": np.zeros(n_rec, np.int64),
-        "color_before": np.zeros((n_rec, 4), np.uint8),
-        "color_after": np.zeros((n_rec, 4), np.uint8),
-        "written": np.zeros(n_rec, np.bool_),
-    }
-    merge_counters = np.zeros(mg.N_MERGE_COUNTERS, dtype=np.int64)
-    draw_states = mg.draw_state_table([scene.draw_state(d) for d in range(len(scene.meshes))])
-    mg.merge_fragments(
-        fy.astype(np.int64) * width + fx, depth_q, src8, color, frags.prim_id,
-        draw_of_frag.astype(np.int64), fb.back, fb.depth, fb.stencil, fb.prim_image,
-        fb.overdraw, draw_states, rules.blend_math == "float",
-        record, rec["depth_before"], rec["depth_pass"], rec["stencil_pass"],
-        rec["stencil_before"], rec["stencil_after"], rec["color_before"], rec["color_after"],
-        rec["written"], merge_counters,
-    )  # fmt: skip
+    staged: _Staged | None = None
+    if record:  # the recording driver over every piece: it stores every fragment
+        staged = _staged_fragments(scene, vertices, prims, st, rules, per_draw, fb, reached,
+                                   (0, len(st.piece_id)), record=True)  # fmt: skip
+        merge_counters += staged.counters
+        texture_samples += staged.texture_samples
+    else:  # the streaming driver; textured draws through the recording driver's batches
+        for first, stop, textured in _segments(per_draw.textured, prims.draw_id[st.prim_id]):
+            if textured:
+                part = _staged_fragments(scene, vertices, prims, st, rules, per_draw, fb, reached,
+                                         (first, stop), record=False)  # fmt: skip
+                merge_counters += part.counters
+                texture_samples += part.texture_samples
+            else:
+                merge_counters += _stream(st, first, stop, vertices, prims, per_draw, rules, fb,
+                                          reached, scene.camera.eye)  # fmt: skip
+    counters["fragments"] = int(merge_counters[stream.K_FRAGMENTS])
     counters["stencil_fail"] = int(merge_counters[mg.C_STENCIL_FAIL])
     counters["depth_pass"] = int(merge_counters[mg.C_DEPTH_PASS])
     counters["depth_fail"] = int(merge_counters[mg.C_DEPTH_FAIL])
     counters["fragments_written"] = int(merge_counters[mg.C_WRITTEN])
+    if texture_samples:
+        counters["texture_samples"] = texture_samples
     # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
     # that any fragment reached (it counts the depth-test failures too).
-    covered = int((fb.overdraw > 0).sum())
-    reached = int(np.count_nonzero(np.bincount(fy.astype(np.int64) * width + fx,
-                                               minlength=width * height)))  # fmt: skip
+    covered = int(np.count_nonzero(fb.overdraw))
+    n_reached = int(np.count_nonzero(reached))
     counters["pixels_covered"] = covered
     counters["overdraw"] = float(counters["fragments_written"] / covered) if covered else 0.0
     counters["overdraw_max"] = int(fb.overdraw.max()) if fb.overdraw.size else 0
-    counters["depth_complexity"] = float(counters["fragments"] / reached) if reached else 0.0
+    counters["depth_complexity"] = float(counters["fragments"] / n_reached) if n_reached else 0.0
     fb.swap()
     counters["buffer_swaps"] = len(fb.swaps)
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if level >= level_index("primitives"):
         tables.update(_geometry_tables(vertices, prims, polygon, st, width, height, settings.prims))
-    if record:
+    if staged is not None:
         tables.update(
-            _fragment_tables(
-                frags, prims.draw_id, color, depth_q, src8, rec, width, height, roi, settings.prims
-            )
-        )
-        if texture_records:
+            _fragment_tables(staged.frags, prims.draw_id, staged.color, staged.depth_q,
+                             staged.src8, staged.rec, width, height, roi, settings.prims)
+        )  # fmt: skip
+        if staged.texture_records:
             tables["texture_samples"] = samples_table(
-                texture_records, frags, height, roi, settings.prims
+                staged.texture_records, staged.frags, height, roi, settings.prims
             )
     trace = None
     if level >= level_index("counters"):

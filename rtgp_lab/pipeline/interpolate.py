@@ -39,7 +39,7 @@ class Fragments:
     p: np.ndarray  # (F, 3) perspective-correct barycentrics against the original triangle
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def edge_planes(window, k):  # pragma: no cover - numba
     """The float edge functions of piece k, E_e(P) = a_e·P_x + b_e·P_y + c_e, from its float32
     window corners (edge e opposite corner e, from corner e+1 to corner e+2).
@@ -62,8 +62,25 @@ def edge_planes(window, k):  # pragma: no cover - numba
     return (a0, b0, c0, a1, b1, c1, inv_total), exact
 
 
-@njit(cache=True, error_model="numpy")
-def screen_weights(plane, exact, A, B, C, s, k, x, y):  # pragma: no cover - numba
+@njit(cache=True, error_model="numpy", inline="always")
+def piece_scalars(A, B, C, inv_w, bary, window, k):  # pragma: no cover - numba
+    """What the per-fragment equations read of piece k, as scalars (so that a kernel keeps
+    them in registers instead of reloading them past every framebuffer write).
+
+    Returns:
+        (edges: A_e, B_e, C_e of the three integer edges, z: the corners' float32 window z,
+        iw: their 1/w, beta: β_ij = bary[k, i, j] row-major).
+    """
+    edges = (A[k, 0], B[k, 0], C[k, 0], A[k, 1], B[k, 1], C[k, 1], A[k, 2], B[k, 2], C[k, 2])
+    z = (window[k, 0, 2], window[k, 1, 2], window[k, 2, 2])
+    iw = (inv_w[k, 0], inv_w[k, 1], inv_w[k, 2])
+    beta = (bary[k, 0, 0], bary[k, 0, 1], bary[k, 0, 2], bary[k, 1, 0], bary[k, 1, 1],
+            bary[k, 1, 2], bary[k, 2, 0], bary[k, 2, 1], bary[k, 2, 2])  # fmt: skip
+    return edges, z, iw, beta
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def screen_weights(plane, exact, edges, s, x, y):  # pragma: no cover - numba
     """λ_k = E_k(P) / (2·area) at the centre P = (x + ½, y + ½) of window pixel (x, y)."""
     if not exact:
         a0, b0, c0, a1, b1, c1, inv_total = plane
@@ -72,33 +89,33 @@ def screen_weights(plane, exact, A, B, C, s, k, x, y):  # pragma: no cover - num
         l0 = (a0 * px + b0 * py + c0) * inv_total
         l1 = (a1 * px + b1 * py + c1) * inv_total
         return l0, l1, 1.0 - l0 - l1
-    e0 = np.float64(A[k, 0] * s * x + B[k, 0] * s * y + C[k, 0])
-    e1 = np.float64(A[k, 1] * s * x + B[k, 1] * s * y + C[k, 1])
-    e2 = np.float64(A[k, 2] * s * x + B[k, 2] * s * y + C[k, 2])
+    e0 = np.float64(edges[0] * s * x + edges[1] * s * y + edges[2])
+    e1 = np.float64(edges[3] * s * x + edges[4] * s * y + edges[5])
+    e2 = np.float64(edges[6] * s * x + edges[7] * s * y + edges[8])
     t = e0 + e1 + e2
     return e0 / t, e1 / t, e2 / t
 
 
-@njit(cache=True, error_model="numpy")
-def window_depth(l0, l1, l2, window, k):  # pragma: no cover - numba
+@njit(cache=True, error_model="numpy", inline="always")
+def window_depth(l0, l1, l2, z):  # pragma: no cover - numba
     """z_w = Σ λ_k z_k, rounded to float32 (window depth is linear on screen)."""
-    return np.float32(l0 * window[k, 0, 2] + l1 * window[k, 1, 2] + l2 * window[k, 2, 2])
+    return np.float32(l0 * z[0] + l1 * z[1] + l2 * z[2])
 
 
-@njit(cache=True, error_model="numpy")
-def perspective_weights(l0, l1, l2, inv_w, k, perspective):  # pragma: no cover - numba
+@njit(cache=True, error_model="numpy", inline="always")
+def perspective_weights(l0, l1, l2, iw, perspective):  # pragma: no cover - numba
     """ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j); the screen weights themselves when affine."""
     if not perspective:
         return l0, l1, l2
-    q0, q1, q2 = l0 * inv_w[k, 0], l1 * inv_w[k, 1], l2 * inv_w[k, 2]
+    q0, q1, q2 = l0 * iw[0], l1 * iw[1], l2 * iw[2]
     qs = q0 + q1 + q2
     return q0 / qs, q1 / qs, q2 / qs
 
 
-@njit(cache=True, error_model="numpy")
-def against_original(w0, w1, w2, bary, k, j):  # pragma: no cover - numba
+@njit(cache=True, error_model="numpy", inline="always")
+def against_original(w0, w1, w2, beta, j):  # pragma: no cover - numba
     """Component j of Σ_k w_k β_k: a piece's weights against the ORIGINAL triangle."""
-    return w0 * bary[k, 0, j] + w1 * bary[k, 1, j] + w2 * bary[k, 2, j]
+    return w0 * beta[j] + w1 * beta[3 + j] + w2 * beta[6 + j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -107,20 +124,22 @@ def _barycentrics(  # pragma: no cover - numba
 ):
     """Fill z, lam, b, p for every fragment (the equations of the module docstring); the
     planes are set up once per piece (fragments of a piece are consecutive)."""
-    plane, exact = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), True
-    last = -1
-    for f in range(piece.shape[0]):
+    n = piece.shape[0]
+    f = 0
+    while f < n:
         k = piece[f]
-        if k != last:
-            last = k
-            plane, exact = edge_planes(window, k)
-        l0, l1, l2 = screen_weights(plane, exact, A, B, C, s, k, x[f], y[f])
-        lam[f, 0], lam[f, 1], lam[f, 2] = l0, l1, l2
-        z[f] = window_depth(l0, l1, l2, window, k)
-        w0, w1, w2 = perspective_weights(l0, l1, l2, inv_w, k, perspective)
-        for j in range(3):
-            p[f, j] = against_original(w0, w1, w2, bary, k, j)
-            b[f, j] = against_original(l0, l1, l2, bary_np, k, j)
+        plane, exact = edge_planes(window, k)
+        edges, zs, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
+        beta_np = piece_scalars(A, B, C, inv_w, bary_np, window, k)[3]
+        while f < n and piece[f] == k:
+            l0, l1, l2 = screen_weights(plane, exact, edges, s, x[f], y[f])
+            lam[f, 0], lam[f, 1], lam[f, 2] = l0, l1, l2
+            z[f] = window_depth(l0, l1, l2, zs)
+            w0, w1, w2 = perspective_weights(l0, l1, l2, iw, perspective)
+            for j in range(3):
+                p[f, j] = against_original(w0, w1, w2, beta, j)
+                b[f, j] = against_original(l0, l1, l2, beta_np, j)
+            f += 1
 
 
 def interpolate(

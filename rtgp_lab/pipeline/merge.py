@@ -76,7 +76,7 @@ def draw_state_table(states: Sequence[State]) -> np.ndarray:
     return np.asarray(rows, dtype=np.int64).reshape(-1, len(DRAW_STATE_COLUMNS))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def fixed_depth(z, scale, nearest):  # pragma: no cover - numba
     """d = round(clamp(z, 0, 1)·(2^b − 1)) (R13); NaN counts as 0; ``scale`` = 2^b − 1."""
     v = float(z)
@@ -98,7 +98,7 @@ def quantize_depth(z: np.ndarray, bits: int, rounding: str) -> np.ndarray:
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def unorm8(c):  # pragma: no cover - numba
     """round(clamp(c, 0, 1)·255) in float32 (R13); NaN counts as 0."""
     v = np.float32(c)
@@ -121,7 +121,7 @@ def to_unorm8(c: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _compare(func, a, b):  # pragma: no cover - numba
     if func == 0:
         return False
@@ -140,7 +140,7 @@ def _compare(func, a, b):  # pragma: no cover - numba
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _stencil_op(op, s, ref):  # pragma: no cover - numba
     if op == 0:
         return s
@@ -159,83 +159,106 @@ def _stencil_op(op, s, ref):  # pragma: no cover - numba
     return (~s) & 0xFF
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mul8(a, b):  # pragma: no cover - numba
     t = a * b
     return (t + (t >> 8) + 0x80) >> 8
 
 
-@njit(cache=True, error_model="numpy")
-def depth_stencil(pix, dq, ds, depth, stencil, counters):  # pragma: no cover - numba
+@njit(cache=True, error_model="numpy", inline="always")
+def state_scalars(draw_state, draw):  # pragma: no cover - numba
+    """Row ``draw`` of the (D, 11) state table as a tuple (kernels keep it in registers)."""
+    r = draw_state[draw]
+    return (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def depth_stencil(ds, dq, d_before, s_before):  # pragma: no cover - numba
     """Stencil test → depth test → stencil op → depth write of one fragment (GL §17.3).
 
-    ``dq`` is the fragment's fixed-point depth, ``ds`` its draw's state row
-    (DRAW_STATE_COLUMNS). Updates the stencil and depth buffers and the counters.
+    Args:
+        ds: the draw's state (``state_scalars``).
+        dq: the fragment's fixed-point depth.
+        d_before, s_before: the pixel's stored depth and stencil (int64).
 
     Returns:
-        (stencil passed, depth passed, the stencil value after, masked and wrapped).
+        (stencil passed, depth passed, the stencil value after (masked, wrapped; stored
+        only when the stencil test is enabled), whether the depth buffer takes dq).
+
+    Equations take and return scalars; the drivers read and write the buffers. (An array
+    handed to an inlined function costs a reference-count call per fragment, and a counter
+    kept in an array a store per fragment: 20 ns each on this path.)
     """
     depth_func = ds[S_DEPTH_FUNC]
     st_enabled = ds[S_ST_ENABLED] != 0
-    st_ref, st_mask, st_wmask = ds[S_ST_REF], ds[S_ST_MASK], ds[S_ST_WMASK]
-    s_before = np.int64(stencil[pix])
+    st_ref = ds[S_ST_REF]
     # Stencil test: func(ref & mask, stencil & mask).
     s_pass = True
     if st_enabled:
-        s_pass = _compare(ds[S_ST_FUNC], st_ref & st_mask, s_before & st_mask)
+        s_pass = _compare(ds[S_ST_FUNC], st_ref & ds[S_ST_MASK], s_before & ds[S_ST_MASK])
     d_pass = False
     if not s_pass:
-        counters[C_STENCIL_FAIL] += 1
-        s_new = _stencil_op(ds[S_ST_FAIL], s_before, st_ref)
+        op = ds[S_ST_FAIL]
     else:
         # Depth test on the fixed-point values.
-        d_pass = depth_func == DEPTH_DISABLED or _compare(depth_func, dq, depth[pix])
-        if d_pass:
-            counters[C_DEPTH_PASS] += 1
-            s_new = _stencil_op(ds[S_ST_ZPASS], s_before, st_ref)
+        if depth_func == DEPTH_DISABLED:
+            d_pass = True
         else:
-            counters[C_DEPTH_FAIL] += 1
-            s_new = _stencil_op(ds[S_ST_ZFAIL], s_before, st_ref)
+            d_pass = _compare(depth_func, dq, d_before)
+        op = ds[S_ST_ZPASS] if d_pass else ds[S_ST_ZFAIL]
+    s_after = s_before
     if st_enabled:
-        s_new = (s_before & ~st_wmask) | (s_new & st_wmask)
-        stencil[pix] = np.uint8(s_new & 0xFF)
-        s_new = s_new & 0xFF
-    else:
-        s_new = s_before
-    if d_pass and ds[S_DEPTH_WRITE] != 0 and depth_func != DEPTH_DISABLED:
-        depth[pix] = dq
-    return s_pass, d_pass, s_new
+        wmask = ds[S_ST_WMASK]
+        s_after = ((s_before & ~wmask) | (_stencil_op(op, s_before, st_ref) & wmask)) & 0xFF
+    write_depth = d_pass and ds[S_DEPTH_WRITE] != 0 and depth_func != DEPTH_DISABLED
+    return s_pass, d_pass, s_after, write_depth
 
 
-@njit(cache=True, error_model="numpy")
-def blend_write(  # pragma: no cover - numba
-    pix, s8, sf, blend, float_blend, prim, color, prim_image, overdraw, counters
-):
-    """Blend the source colour into pixel ``pix`` and write it (R15).
+@njit(cache=True, error_model="numpy", inline="always")
+def blend(s8, sf, d8, mode, float_blend):  # pragma: no cover - numba
+    """The colour written for source s8 (unorm8 RGBA) over destination d8 (R15).
 
-    ``s8`` (4,) is the source as unorm8, ``sf`` (4,) as float (the float-blend variant reads
-    it); ``blend`` is a BLEND code.
+    ``sf`` is the source as float (the float-blend variant reads it); ``mode`` a BLEND
+    code. Returns four uint8.
     """
-    if blend == 0:
-        for c in range(4):
-            color[pix, c] = s8[c]
-    elif not float_blend:
+    if mode == 0:
+        return s8
+    if not float_blend:
         a = np.int64(s8[3])
-        for c in range(4):
-            s = np.int64(s8[c])
-            d = np.int64(color[pix, c])
-            v = _mul8(s, a) + _mul8(d, 255 - a) if blend == 1 else s + d
-            color[pix, c] = np.uint8(min(v, 255))
-    else:
-        af = min(max(sf[3], 0.0), 1.0)
-        for c in range(4):
-            s_c = min(max(sf[c], 0.0), 1.0)
-            d_c = color[pix, c] / 255.0
-            vf = s_c * af + d_c * (1.0 - af) if blend == 1 else s_c + d_c
-            color[pix, c] = np.uint8(np.rint(min(max(vf, 0.0), 1.0) * 255.0))
-    prim_image[pix] = prim
-    overdraw[pix] += 1
-    counters[C_WRITTEN] += 1
+        if mode == 1:
+            return (_lerp8(s8[0], d8[0], a), _lerp8(s8[1], d8[1], a), _lerp8(s8[2], d8[2], a),
+                    _lerp8(s8[3], d8[3], a))  # fmt: skip
+        return (_add8(s8[0], d8[0]), _add8(s8[1], d8[1]), _add8(s8[2], d8[2]), _add8(s8[3], d8[3]))
+    af = min(max(sf[3], 0.0), 1.0)
+    return (
+        _float_blend(sf[0], d8[0], af, mode),
+        _float_blend(sf[1], d8[1], af, mode),
+        _float_blend(sf[2], d8[2], af, mode),
+        _float_blend(sf[3], d8[3], af, mode),
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lerp8(s, d, a):  # pragma: no cover - numba
+    """min(255, mul8(S, A) + mul8(D, 255 − A)): SRC_ALPHA, ONE_MINUS_SRC_ALPHA in 8 bits."""
+    v = _mul8(np.int64(s), a) + _mul8(np.int64(d), 255 - a)
+    return np.uint8(v if v < 255 else 255)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _add8(s, d):  # pragma: no cover - numba
+    """min(255, S + D): ONE, ONE in 8 bits."""
+    v = np.int64(s) + np.int64(d)
+    return np.uint8(v if v < 255 else 255)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _float_blend(s, d8, af, mode):  # pragma: no cover - numba
+    """The ``float-blend`` variant: blend in float, then round to unorm8."""
+    s_c = min(max(s, 0.0), 1.0)
+    d_c = d8 / 255.0
+    vf = s_c * af + d_c * (1.0 - af) if mode == 1 else s_c + d_c
+    return np.uint8(np.rint(min(max(vf, 0.0), 1.0) * 255.0))
 
 
 @njit(cache=True, error_model="numpy")
@@ -269,18 +292,36 @@ def merge_fragments(  # pragma: no cover - numba
     ``draw_state`` (D, 11) holds each draw's state (DRAW_STATE_COLUMNS); ``draw`` (F,) says
     which draw a fragment belongs to.
     """
+    n_stencil_fail = n_depth_pass = n_depth_fail = 0
     for f in range(pixel.shape[0]):
         pix = pixel[f]
-        ds = draw_state[draw[f]]
+        ds = state_scalars(draw_state, draw[f])
         if record:
             rec_depth_before[f] = depth[pix]
             rec_stencil_before[f] = stencil[pix]
             for c in range(4):
                 rec_color_before[f, c] = color[pix, c]
-        s_pass, d_pass, s_after = depth_stencil(pix, depth_q[f], ds, depth, stencil, counters)
-        if d_pass:
-            blend_write(pix, src8[f], src_f[f], ds[S_BLEND], float_blend, prim[f], color,
-                        prim_image, overdraw, counters)  # fmt: skip
+        s_pass, d_pass, s_after, write_depth = depth_stencil(
+            ds, depth_q[f], depth[pix], np.int64(stencil[pix])
+        )
+        if ds[S_ST_ENABLED] != 0:
+            stencil[pix] = np.uint8(s_after)
+        if write_depth:
+            depth[pix] = depth_q[f]
+        if not s_pass:
+            n_stencil_fail += 1
+        elif not d_pass:
+            n_depth_fail += 1
+        else:
+            n_depth_pass += 1
+            s8 = (src8[f, 0], src8[f, 1], src8[f, 2], src8[f, 3])
+            sf = (src_f[f, 0], src_f[f, 1], src_f[f, 2], src_f[f, 3])
+            d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+            color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = blend(
+                s8, sf, d8, ds[S_BLEND], float_blend
+            )
+            prim_image[pix] = prim[f]
+            overdraw[pix] += 1
         if record:
             rec_depth_pass[f] = d_pass
             rec_stencil_pass[f] = s_pass
@@ -288,3 +329,7 @@ def merge_fragments(  # pragma: no cover - numba
             rec_written[f] = d_pass
             for c in range(4):
                 rec_color_after[f, c] = color[pix, c]
+    counters[C_STENCIL_FAIL] += n_stencil_fail
+    counters[C_DEPTH_PASS] += n_depth_pass
+    counters[C_DEPTH_FAIL] += n_depth_fail
+    counters[C_WRITTEN] += n_depth_pass  # every fragment that passes is written

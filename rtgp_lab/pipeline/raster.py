@@ -17,15 +17,17 @@ from rtgp_lab.pipeline.setup import SETUP_STATUS, Setup
 
 
 @njit(cache=True, error_model="numpy")
-def traverse(A, B, C, bias, bbox, status, s, start, out_piece, out_x, out_y):  # pragma: no cover
-    """Fill ``out_*`` with the covered pixels of pieces ``start..``; stop when full.
+def traverse(  # pragma: no cover - numba
+    A, B, C, bias, bbox, status, s, start, stop, out_piece, out_x, out_y
+):
+    """Fill ``out_*`` with the covered pixels of pieces ``start..stop``; stop when full.
 
     Returns (number of fragments written, index of the first piece not finished). A piece
     is never split between two calls: when it does not fit, the call returns before it.
     """
     n = 0
     cap = out_piece.shape[0]
-    for p in range(start, A.shape[0]):
+    for p in range(start, stop):
         if status[p] != 0:
             continue
         x0, y0, x1, y1 = bbox[p, 0], bbox[p, 1], bbox[p, 2], bbox[p, 3]
@@ -50,25 +52,29 @@ def traverse(A, B, C, bias, bbox, status, s, start, out_piece, out_x, out_y):  #
             r0 += B[p, 0] * s
             r1 += B[p, 1] * s
             r2 += B[p, 2] * s
-    return n, A.shape[0]
+    return n, stop
 
 
-def rasterize(setup: Setup, subpixel_bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All fragments of the frame: (piece, x, y) arrays in primitive order."""
+def rasterize(
+    setup: Setup, subpixel_bits: int, pieces: tuple[int, int] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All fragments of the pieces ``start..stop`` (default: the frame's): (piece, x, y)
+    arrays in primitive order."""
     s = np.int64(1 << subpixel_bits)
-    kept = setup.status == SETUP_STATUS["raster"]
+    start, stop = pieces if pieces is not None else (0, len(setup.piece_id))
+    kept = np.zeros(len(setup.piece_id), dtype=bool)
+    kept[start:stop] = setup.status[start:stop] == SETUP_STATUS["raster"]
     box = setup.bbox[kept]
     box_area = int(((box[:, 2] - box[:, 0] + 1) * (box[:, 3] - box[:, 1] + 1)).sum())
     chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    start = 0
-    n_pieces = len(setup.piece_id)
+
     # Capacity: the covered pixels are at most the bounding boxes' area; a chunk never needs
     # more than the largest box, so memory stays bounded for huge frames.
     largest = (
         int(((box[:, 2] - box[:, 0] + 1) * (box[:, 3] - box[:, 1] + 1)).max()) if len(box) else 0
     )
     cap = max(min(box_area, 1 << 24), largest, 1)
-    while start < n_pieces:
+    while start < stop:
         piece = np.empty(cap, dtype=np.int64)
         xs = np.empty(cap, dtype=np.int32)
         ys = np.empty(cap, dtype=np.int32)
@@ -81,6 +87,7 @@ def rasterize(setup: Setup, subpixel_bits: int) -> tuple[np.ndarray, np.ndarray,
             setup.status,
             s,
             start,
+            stop,
             piece,
             xs,
             ys,

@@ -62,7 +62,7 @@ class Setup:
 TIE_RULES: dict[str, int] = {"none": 0, "gl": 1, "d3d": 2}
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def snap(coord, scale):  # pragma: no cover - numba
     """X = round_half_even(2^b·(x_w − ½)) (R6): ``coord`` float32 window x or y, scale 2^b
     as float32; a non-finite coordinate snaps as x_w = 0 (its piece is degenerate anyway)."""
@@ -71,7 +71,7 @@ def snap(coord, scale):  # pragma: no cover - numba
     return np.int64(np.rint((coord - np.float32(0.5)) * scale))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def owns_ties(dx, dy, tie_rule):  # pragma: no cover - numba
     """True when the edge (dx, dy) owns the samples exactly on it (R7): GL's left and bottom
     edges of a counter-clockwise y-up triangle, or D3D's top-left rule in the same terms."""
@@ -82,9 +82,22 @@ def owns_ties(dx, dy, tie_rule):  # pragma: no cover - numba
     return dy < 0 or (dy == 0 and dx < 0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _ceil_div(a, s):  # pragma: no cover - numba
     return -((-a) // s)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def window_corner(clip, k, i, half_w, half_h, scale):  # pragma: no cover - numba
+    """Corner i of piece k: perspective divide and viewport transform in float32 (R4), then
+    the snap (R6). Returns (x_w, y_w, z_w, X, Y, has a window position)."""
+    w = clip[k, i, 3]
+    r = np.float32(1.0) / w
+    wx = clip[k, i, 0] * r * half_w + half_w
+    wy = clip[k, i, 1] * r * half_h + half_h
+    wz = clip[k, i, 2] * r * np.float32(0.5) + np.float32(0.5)
+    ok = np.isfinite(wx) and np.isfinite(wy) and np.isfinite(wz) and w > 0
+    return wx, wy, wz, snap(wx, scale), snap(wy, scale), ok
 
 
 @njit(cache=True, error_model="numpy")
@@ -95,25 +108,11 @@ def _setup_pieces(  # pragma: no cover - numba
     """The equations of the module docstring for every piece, in one readable loop."""
     scale = np.float32(1 << bits)
     s = np.int64(1) << bits
-    wx = np.empty(3, np.float32)
-    wy = np.empty(3, np.float32)
-    wz = np.empty(3, np.float32)
-    xs = np.empty(3, np.int64)
-    ys = np.empty(3, np.int64)
     for k in range(clip.shape[0]):
-        # Perspective divide and viewport transform in float32 (R4), then snap (R6).
-        ok = True
-        for i in range(3):
-            w = clip[k, i, 3]
-            r = np.float32(1.0) / w
-            wx[i] = clip[k, i, 0] * r * half_w + half_w
-            wy[i] = clip[k, i, 1] * r * half_h + half_h
-            wz[i] = clip[k, i, 2] * r * np.float32(0.5) + np.float32(0.5)
-            ok = ok and np.isfinite(wx[i]) and np.isfinite(wy[i]) and np.isfinite(wz[i])
-            ok = ok and w > 0
-            xs[i] = snap(wx[i], scale)
-            ys[i] = snap(wy[i], scale)
-        a2 = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0])
+        c0 = window_corner(clip, k, 0, half_w, half_h, scale)
+        c1 = window_corner(clip, k, 1, half_w, half_h, scale)
+        c2 = window_corner(clip, k, 2, half_w, half_h, scale)
+        a2 = (c1[3] - c0[3]) * (c2[4] - c0[4]) - (c2[3] - c0[3]) * (c1[4] - c0[4])
         f = 1 if a2 > 0 else (-1 if a2 < 0 else 0)
         facing[k] = f
         st = 0
@@ -121,34 +120,38 @@ def _setup_pieces(  # pragma: no cover - numba
             st = 1
         # Zero snapped area, or a corner at w <= 0 (the eye point survives every clip
         # plane) with no window position: degenerate.
-        if a2 == 0 or not ok:
+        if a2 == 0 or not (c0[5] and c1[5] and c2[5]):
             st = 2
         area2[k] = abs(a2)
         # Reorder clockwise corners to counter-clockwise: swap corners 1 and 2.
+        corners = (c0, c2, c1) if f < 0 else (c0, c1, c2)
+        order = (0, 2, 1) if f < 0 else (0, 1, 2)
         for i in range(3):
-            src = i if f >= 0 or i == 0 else 3 - i
-            window[k, i, 0], window[k, i, 1], window[k, i, 2] = wx[src], wy[src], wz[src]
+            c, src = corners[i], order[i]
+            window[k, i, 0], window[k, i, 1], window[k, i, 2] = c[0], c[1], c[2]
             inv_w[k, i] = 1.0 / np.float64(clip[k, src, 3])
-            X[k, i], Y[k, i] = xs[src], ys[src]
+            X[k, i], Y[k, i] = c[3], c[4]
             cv[k, i] = cv_in[k, src]
             for j in range(3):
                 bary[k, i, j] = bary_in[k, src, j]
                 bary_np[k, i, j] = bary_np_in[k, src, j]
+        xs = (corners[0][3], corners[1][3], corners[2][3])
+        ys = (corners[0][4], corners[1][4], corners[2][4])
         # Edge e is opposite corner e: from corner a = e+1 to corner b = e+2.
         for e in range(3):
             a, b = (e + 1) % 3, (e + 2) % 3
-            dx = X[k, b] - X[k, a]
-            dy = Y[k, b] - Y[k, a]
+            dx = xs[b] - xs[a]
+            dy = ys[b] - ys[a]
             A[k, e] = -dy
             B[k, e] = dx
-            C[k, e] = dy * X[k, a] - dx * Y[k, a]
+            C[k, e] = dy * xs[a] - dx * ys[a]
             bias[k, e] = 0 if owns_ties(dx, dy, tie_rule) else -1
         # Bounding box of the lattice points 2^b·i inside [min X, max X], clipped to the
         # viewport (or the scissor).
-        x0 = max(_ceil_div(min(X[k, 0], X[k, 1], X[k, 2]), s), rect[0])
-        y0 = max(_ceil_div(min(Y[k, 0], Y[k, 1], Y[k, 2]), s), rect[1])
-        x1 = min(max(X[k, 0], X[k, 1], X[k, 2]) // s, rect[2])
-        y1 = min(max(Y[k, 0], Y[k, 1], Y[k, 2]) // s, rect[3])
+        x0 = max(_ceil_div(min(xs[0], xs[1], xs[2]), s), rect[0])
+        y0 = max(_ceil_div(min(ys[0], ys[1], ys[2]), s), rect[1])
+        x1 = min(max(xs[0], xs[1], xs[2]) // s, rect[2])
+        y1 = min(max(ys[0], ys[1], ys[2]) // s, rect[3])
         bbox[k, 0], bbox[k, 1], bbox[k, 2], bbox[k, 3] = x0, y0, x1, y1
         if st == 0 and (x1 < x0 or y1 < y0):
             st = 3

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.scene.model import Light, Material
 
@@ -48,9 +49,91 @@ class DrawShading:
         return cls(mode, material.ambient, material.specular, material.shininess)
 
 
-def _normalize(v: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+#: Columns of the (MAX_LIGHTS, 7) float64 light table the kernels read: kind (0 directional,
+#: 1 point), the vector (direction travelled, or world position) and colour·intensity.
+LIGHT_COLUMNS: tuple[str, ...] = ("kind", "vx", "vy", "vz", "ir", "ig", "ib")
+#: Lights a draw is lit by at most (the GL reference's uniform arrays have as many).
+MAX_LIGHTS = 8
+
+
+def light_table(lights: Sequence[Light]) -> tuple[int, np.ndarray]:
+    """(number of lights, the (MAX_LIGHTS, 7) float64 table, zero-padded; LIGHT_COLUMNS)."""
+    if len(lights) > MAX_LIGHTS:
+        raise ValueError(f"a scene has at most {MAX_LIGHTS} lights, got {len(lights)}")
+    table = np.zeros((MAX_LIGHTS, len(LIGHT_COLUMNS)))
+    for i, light in enumerate(lights):
+        table[i, 0] = 0.0 if light.kind == "directional" else 1.0
+        table[i, 1:4] = light.vector
+        table[i, 4:7] = np.asarray(light.color, dtype=np.float64) * light.intensity
+    return len(lights), table
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def light_scalars(table):  # pragma: no cover - numba
+    """The light table as a tuple of MAX_LIGHTS rows (kernels read it once, not per fragment)."""
+    return (_row7(table, 0), _row7(table, 1), _row7(table, 2), _row7(table, 3),
+            _row7(table, 4), _row7(table, 5), _row7(table, 6), _row7(table, 7))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _row7(t, i):  # pragma: no cover - numba
+    return (t[i, 0], t[i, 1], t[i, 2], t[i, 3], t[i, 4], t[i, 5], t[i, 6])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def normalize3(x, y, z):  # pragma: no cover - numba
+    """v / |v|, and 0 for the zero vector."""
+    length = np.sqrt(x * x + y * y + z * z)
+    if length > 0:
+        return x / length, y / length, z / length
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lit_rgb(  # pragma: no cover - numba
+    nx, ny, nz, px, py, pz, br, bg, bb, n_lights, lights, eye, ambient, specular, shininess,
+    with_spec,
+):  # fmt: skip
+    """lit(N, X, base) of the module docstring at one point: (r, g, b), unclamped.
+
+    ``lights`` are ``light_scalars`` (the first ``n_lights`` used), ``eye`` (x, y, z).
+    """
+    nx, ny, nz = normalize3(nx, ny, nz)
+    vx, vy, vz = normalize3(eye[0] - px, eye[1] - py, eye[2] - pz)
+    dr = dg = db = ambient
+    sr = sg = sb = 0.0
+    for i in range(n_lights):
+        li = lights[i]
+        if li[0] == 0.0:
+            lx, ly, lz = normalize3(-li[1], -li[2], -li[3])
+        else:
+            lx, ly, lz = normalize3(li[1] - px, li[2] - py, li[3] - pz)
+        n_dot_l = nx * lx + ny * ly + nz * lz
+        d = max(n_dot_l, 0.0)
+        dr += d * li[4]
+        dg += d * li[5]
+        db += d * li[6]
+        if with_spec:
+            hx, hy, hz = normalize3(lx + vx, ly + vy, lz + vz)
+            n_dot_h = max(nx * hx + ny * hy + nz * hz, 0.0)
+            spec = n_dot_h**shininess if n_dot_l > 0.0 else 0.0
+            sr += spec * li[4]
+            sg += spec * li[5]
+            sb += spec * li[6]
+    return br * dr + specular * sr, bg * dg + specular * sg, bb * db + specular * sb
+
+
+@njit(cache=True, error_model="numpy")
+def _lit_all(  # pragma: no cover - numba
+    normal, position, base, n_lights, table, eye, ambient, specular, shininess, with_spec, out
+):
+    lights = light_scalars(table)
+    e = (eye[0], eye[1], eye[2])
+    for f in range(normal.shape[0]):
+        r, g, b = lit_rgb(normal[f, 0], normal[f, 1], normal[f, 2], position[f, 0],
+                          position[f, 1], position[f, 2], base[f, 0], base[f, 1], base[f, 2],
+                          n_lights, lights, e, ambient, specular, shininess, with_spec)  # fmt: skip
+        out[f, 0], out[f, 1], out[f, 2], out[f, 3] = r, g, b, base[f, 3]
 
 
 def lit_color(
@@ -62,28 +145,15 @@ def lit_color(
     eye: np.ndarray,
 ) -> np.ndarray:
     """lit(N, X, base) of the module docstring; returns (k, 4) RGBA."""
-    n = _normalize(normal)
-    v = _normalize(eye[None, :] - position)
-    diffuse = np.full((len(n), 3), shading.ambient)
-    specular = np.zeros((len(n), 3))
-    for light in lights:
-        intensity = np.asarray(light.color, dtype=np.float64) * light.intensity
-        vec = np.asarray(light.vector, dtype=np.float64)
-        l_dir = _normalize(
-            np.broadcast_to(-vec, n.shape)
-            if light.kind == "directional"
-            else vec[None, :] - position
-        )
-        n_dot_l = np.einsum("ij,ij->i", n, l_dir)
-        diffuse += np.maximum(n_dot_l, 0.0)[:, None] * intensity
-        if shading.mode != "lambert":
-            h = _normalize(l_dir + v)
-            n_dot_h = np.maximum(np.einsum("ij,ij->i", n, h), 0.0)
-            spec = np.where(n_dot_l > 0.0, n_dot_h**shading.shininess, 0.0)
-            specular += spec[:, None] * intensity
-    out = np.empty((len(n), 4))
-    out[:, :3] = base[:, :3] * diffuse + shading.specular * specular
-    out[:, 3] = base[:, 3]
+    out = np.empty((len(normal), 4))
+    f64 = np.float64
+
+    def c(a: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(a, dtype=f64)
+
+    _lit_all(c(normal), c(position), c(base), *light_table(lights), c(eye),
+             f64(shading.ambient), f64(shading.specular), f64(shading.shininess),
+             shading.mode != "lambert", out)  # fmt: skip
     return out
 
 

@@ -1,0 +1,299 @@
+"""The streaming driver: pieces flow through traversal, interpolation, shading and merge
+straight into the framebuffer, band by band, with no per-fragment arrays.
+
+What an untraced or ``counters`` frame runs. It calls the same scalar equations as the
+recording driver (``frame._staged_fragments``): the edge tests with the tie rule
+(setup.py), λ, z, the perspective weights (interpolate.py), the lighting (shade.py), the
+depth quantization, unorm8 conversion, tests and blend (merge.py), in the same order and
+without fastmath, so both produce the same bits.
+
+    bins     = bin_pieces(setup, start, stop)      pieces per band of BAND_ROWS rows, in order
+    for every band, in parallel:                   bands share no pixel
+        for every piece of the band, in primitive order:
+            for every covered pixel of its rows:   exact spans from the integer edges
+                λ -> z -> depth and stencil test -> (passed) shade -> blend -> write
+
+Bands run in parallel (numba ``prange``); each pixel still sees its fragments in primitive
+order, so the output and counters are the same with 1 or 2 threads. Shading is per draw:
+``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel;
+textured draws go through the recording driver's batches (texture/sample.py is vectorized).
+
+Shapes: pieces P as in setup.py; draws D; counters (bands, N_COUNTERS) int64.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from rtgp_lab.pipeline import merge as mg
+from rtgp_lab.pipeline.interpolate import (
+    against_original,
+    edge_planes,
+    perspective_weights,
+    piece_scalars,
+    screen_weights,
+    window_depth,
+)
+from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
+
+# A parallel region per frame under the OpenMP layer cost up to 10 ms when the other core
+# was busy (llvmpipe's threads, a test run); the workqueue layer does not spin. A user's
+# NUMBA_THREADING_LAYER wins.
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
+
+#: Rows of the framebuffer per band (the unit of parallel work).
+BAND_ROWS = 8
+#: Pieces at most this many pixels wide are traversed by testing every pixel of the bounding
+#: box; wider ones by the exact span of each row (three integer divisions per row).
+NARROW = 8
+#: Indices into a band's counters row; N_COUNTERS of them.
+K_FRAGMENTS = mg.N_MERGE_COUNTERS
+N_COUNTERS = mg.N_MERGE_COUNTERS + 1
+#: Columns of the (D, 5) float64 per-draw shading table: SHADING_CODES, ambient, specular,
+#: shininess, and 1 where the draw's colour is one constant whose unorm8 value the
+#: interpolation cannot change (``constant_colour``).
+SHADE_MODE, SHADE_AMBIENT, SHADE_SPECULAR, SHADE_SHININESS, SHADE_CONSTANT = range(5)
+
+_FLAT = SHADING_CODES["flat"]
+_LAMBERT = SHADING_CODES["lambert"]
+_BLINN = SHADING_CODES["blinn_phong"]
+
+
+def constant_colour(colors: np.ndarray) -> np.ndarray | None:
+    """The unorm8 colour every fragment of an unlit draw with these vertex colours gets, or None.
+
+    With equal corner colours c, Σ p_i c differs from c by a few ulps (Σ p_i = 1 up to
+    rounding; the kernel checks |λ| per fragment so that the p_i stay bounded). The unorm8
+    conversion rounds c to float32 first, so the result is c's unorm8 value whenever c·(1 ± δ)
+    round to the same float32 — checked here with δ = 1e-9, far above those ulps.
+
+    Args:
+        colors: (n, 4) float64 vertex colours of the draw.
+    """
+    if len(colors) == 0 or not (colors == colors[0]).all() or not np.isfinite(colors).all():
+        return None
+    c = colors[0]
+    lo, mid, hi = (np.float32(v) for v in (c * (1 - 1e-9), c, c * (1 + 1e-9)))
+    if not ((lo == mid).all() and (hi == mid).all()):
+        return None
+    return mg.to_unorm8(c[None, :])[0]
+
+
+@njit(cache=True, error_model="numpy")
+def bin_pieces(status, bbox, start, stop, band_rows, n_bands):  # pragma: no cover - numba
+    """The rasterized pieces of ``start..stop`` that reach each band, in primitive order.
+
+    Returns:
+        (band_start (n_bands + 1,), entries): band b's pieces are
+        entries[band_start[b]:band_start[b + 1]].
+    """
+    band_start = np.zeros(n_bands + 1, dtype=np.int64)
+    for k in range(start, stop):
+        if status[k] == 0:
+            for b in range(bbox[k, 1] // band_rows, bbox[k, 3] // band_rows + 1):
+                band_start[b + 1] += 1
+    for b in range(n_bands):
+        band_start[b + 1] += band_start[b]
+    fill = band_start[:-1].copy()
+    entries = np.empty(band_start[n_bands], dtype=np.int64)
+    for k in range(start, stop):
+        if status[k] == 0:
+            for b in range(bbox[k, 1] // band_rows, bbox[k, 3] // band_rows + 1):
+                entries[fill[b]] = k
+                fill[b] += 1
+    return band_start, entries
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _ceil_div(a, b):  # pragma: no cover - numba
+    return -((-a) // b)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def row_span(r0, r1, r2, a0, a1, a2, x0, x1):  # pragma: no cover - numba
+    """The covered pixels xs..xe of a row whose biased edge values at x0 are r_e and that
+    grow by a_e per pixel: e_e(x) = r_e + a_e·(x − x0) ≥ 0 for every edge (exact)."""
+    xs, xe = x0, x1
+    for r, a in ((r0, a0), (r1, a1), (r2, a2)):
+        if a > 0:
+            xs = max(xs, x0 + _ceil_div(-r, a))
+        elif a < 0:
+            xe = min(xe, x0 + r // (-a))
+        elif r < 0:
+            return x0, x0 - 1
+    return xs, xe
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _corners(values, vertex_ids, prim, width):  # pragma: no cover - numba
+    """The varying ``values`` (N, ≥ width) at the primitive's three corners, row-major."""
+    c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
+    if width == 3:
+        return (values[c0, 0], values[c0, 1], values[c0, 2], 0.0, values[c1, 0], values[c1, 1],
+                values[c1, 2], 0.0, values[c2, 0], values[c2, 1], values[c2, 2], 0.0)  # fmt: skip
+    return (values[c0, 0], values[c0, 1], values[c0, 2], values[c0, 3], values[c1, 0],
+            values[c1, 1], values[c1, 2], values[c1, 3], values[c2, 0], values[c2, 1],
+            values[c2, 2], values[c2, 3])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mix(p0, p1, p2, corners, j):  # pragma: no cover - numba
+    """f_j = Σ_i p_i f_ij of a varying's corner values (``_corners``), as interpolate.py."""
+    return p0 * corners[j] + p1 * corners[4 + j] + p2 * corners[8 + j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _shade(  # pragma: no cover - numba
+    mode, l0, l1, l2, iw, beta, colors, normals, positions, material, n_lights, lights, eye,
+    perspective,
+):  # fmt: skip
+    """The fragment shader of a draw at the piece's (λ0, λ1, λ2): RGBA, unclamped.
+
+    ``colors``, ``normals``, ``positions`` are the primitive's corner values
+    (``_corners``); ``material`` (ambient, specular, shininess).
+    """
+    if mode == _FLAT:  # the provoking (last) vertex
+        return colors[8], colors[9], colors[10], colors[11]
+    w0, w1, w2 = perspective_weights(l0, l1, l2, iw, perspective)
+    p0 = against_original(w0, w1, w2, beta, 0)
+    p1 = against_original(w0, w1, w2, beta, 1)
+    p2 = against_original(w0, w1, w2, beta, 2)
+    r, g, b, a = (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
+                  _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
+    if mode == _LAMBERT or mode == _BLINN:
+        r, g, b = lit_rgb(
+            _mix(p0, p1, p2, normals, 0), _mix(p0, p1, p2, normals, 1),
+            _mix(p0, p1, p2, normals, 2), _mix(p0, p1, p2, positions, 0),
+            _mix(p0, p1, p2, positions, 1), _mix(p0, p1, p2, positions, 2), r, g, b, n_lights,
+            lights, eye, material[0], material[1], material[2], mode == _BLINN,
+        )  # fmt: skip
+    return r, g, b, a
+
+
+@njit(cache=True, error_model="numpy")
+def _band(  # pragma: no cover - numba
+    b, band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers, params,
+    counters,
+):  # fmt: skip
+    """Every fragment of band b, piece by piece in primitive order, row by row: for each,
+    λ -> z -> depth and stencil test -> (passed) shade -> blend -> write.
+
+    Arrays are unpacked once here and what a piece's fragments read is loaded into scalars
+    once per piece: an array taken out of a tuple or handed to a function inside the
+    per-fragment code costs a reference-count call each time, and a value read from an
+    array is read again after every framebuffer write (the compiler cannot rule out that
+    they overlap).
+    """
+    A, B, C, bias, bbox, window, inv_w, bary, piece_prim = geometry
+    vertex_ids, draw_of_prim, color_v, normal_v, position_v = varyings
+    draw_state, draw_shade, draw_const8, n_lights, light_table, eye_xyz = per_draw
+    lights = light_scalars(light_table)
+    eye = (eye_xyz[0], eye_xyz[1], eye_xyz[2])
+    color, depth, stencil, prim_image, overdraw, reached = buffers
+    s, perspective, depth_scale, nearest, float_blend, width = params
+    y_lo = b * band_rows
+    y_hi = min(y_lo + band_rows, height) - 1
+    n_stencil_fail = n_depth_fail = n_written = 0
+    for e in range(band_start[b], band_start[b + 1]):
+        k = entries[e]
+        prim = piece_prim[k]
+        draw = draw_of_prim[prim]
+        ds = mg.state_scalars(draw_state, draw)
+        stencil_on = ds[mg.S_ST_ENABLED] != 0
+        mode = int(draw_shade[draw, SHADE_MODE])
+        material = (draw_shade[draw, SHADE_AMBIENT], draw_shade[draw, SHADE_SPECULAR],
+                    draw_shade[draw, SHADE_SHININESS])  # fmt: skip
+        plane, exact = edge_planes(window, k)
+        edges, zs, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
+        colors = _corners(color_v, vertex_ids, prim, 4)
+        lit = mode == _LAMBERT or mode == _BLINN
+        normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
+        positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
+        # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece).
+        constant = (
+            draw_shade[draw, SHADE_CONSTANT] != 0.0
+            and iw[0] == iw[1] == iw[2]
+            and beta[0] == 1.0 and beta[4] == 1.0 and beta[8] == 1.0
+        )  # fmt: skip
+        c8 = (draw_const8[draw, 0], draw_const8[draw, 1], draw_const8[draw, 2],
+              draw_const8[draw, 3])  # fmt: skip
+        x0, x1 = bbox[k, 0], bbox[k, 2]
+        a0, a1, a2 = edges[0] * s, edges[3] * s, edges[6] * s
+        for y in range(max(bbox[k, 1], y_lo), min(bbox[k, 3], y_hi) + 1):
+            # Biased edge values at the row's first pixel (the tie rule is in the bias).
+            r0 = edges[0] * s * x0 + edges[1] * s * y + edges[2] + bias[k, 0]
+            r1 = edges[3] * s * x0 + edges[4] * s * y + edges[5] + bias[k, 1]
+            r2 = edges[6] * s * x0 + edges[7] * s * y + edges[8] + bias[k, 2]
+            if x1 - x0 < NARROW:
+                xs, xe = x0, x1
+            else:
+                xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
+            for x in range(xs, xe + 1):
+                d = x - x0
+                if r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0:
+                    continue
+                l0, l1, l2 = screen_weights(plane, exact, edges, s, x, y)
+                dq = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+                pix = y * width + x
+                reached[pix] = 1
+                s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
+                    ds, dq, depth[pix], np.int64(stencil[pix])
+                )
+                if stencil_on:
+                    stencil[pix] = np.uint8(s_after)
+                if write_depth:
+                    depth[pix] = dq
+                if not d_pass:
+                    if s_pass:
+                        n_depth_fail += 1
+                    else:
+                        n_stencil_fail += 1
+                    continue
+                d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+                if constant and abs(l0) + abs(l1) <= 4.0:
+                    out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, ds[mg.S_BLEND], float_blend)
+                else:
+                    sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
+                                material, n_lights, lights, eye, perspective)  # fmt: skip
+                    s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                          mg.unorm8(sf[3]))  # fmt: skip
+                    out = mg.blend(s8, sf, d8, ds[mg.S_BLEND], float_blend)
+                color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
+                prim_image[pix] = prim
+                overdraw[pix] += 1
+                n_written += 1
+    counters[b, mg.C_STENCIL_FAIL] = n_stencil_fail
+    counters[b, mg.C_DEPTH_FAIL] = n_depth_fail
+    counters[b, mg.C_DEPTH_PASS] = n_written
+    counters[b, mg.C_WRITTEN] = n_written
+    counters[b, K_FRAGMENTS] = n_stencil_fail + n_depth_fail + n_written
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def stream_bands(  # pragma: no cover - numba
+    band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers, params,
+    counters,
+):  # fmt: skip
+    """Run every band (in parallel); band b counts into counters[b].
+
+    Args:
+        band_start, entries: ``bin_pieces``' output.
+        band_rows, height: rows per band, of the framebuffer.
+        geometry: the setup arrays (A, B, C, bias, bbox, window, inv_w, bary, prim_id).
+        varyings: (vertex_ids, draw_of_prim, colour, normal, position) of the frame.
+        per_draw: (merge state, shading table, constant colours, number of lights, light
+            table, eye).
+        buffers: the framebuffer (colour, depth, stencil, prim_image, overdraw) and the
+            per-pixel ``reached`` flags, flat, window y up.
+        params: (2^subpixel_bits, perspective, 2^depth_bits − 1, round to nearest,
+            float blend, width).
+        counters: (bands, N_COUNTERS) int64.
+    """
+    for b in prange(band_start.shape[0] - 1):
+        _band(b, band_start, entries, band_rows, height, geometry, varyings, per_draw,
+              buffers, params, counters)  # fmt: skip
