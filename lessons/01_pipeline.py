@@ -128,7 +128,7 @@ def stack_scene(lights: int, back_to_front: bool = True) -> dict:
 
 
 def _render(d: dict, trace: str = "counters") -> rtgp_lab.Frame:
-    return rtgp_lab.render(rtgp_lab.Scene.from_dict(d), WIDTH, HEIGHT, trace=trace)
+    return rtgp_lab.render(rtgp_lab.load_scene(d), WIDTH, HEIGHT, trace=trace)
 
 
 def _fmt(v) -> str:

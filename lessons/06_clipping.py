@@ -132,7 +132,7 @@ def _fmt(v, digits: int = 4) -> str:
 
 def near_plane() -> tuple[dict[str, float], rtgp_lab.Frame]:
     """Part 1: distances, t, new vertices and fan pieces of the near-crossing triangle."""
-    scene = rtgp_lab.Scene.from_dict(triangle_scene(NEAR_TRIANGLE))
+    scene = rtgp_lab.load_scene(triangle_scene(NEAR_TRIANGLE))
     frame = rtgp_lab.render(scene, WIDTH, HEIGHT, trace="fragments")
     cv = frame.trace.table("clip_vertices")
     clip = np.stack([cv[f"clip_{c}"] for c in "xyzw"], axis=1).astype(np.float64)
@@ -203,7 +203,7 @@ def _fragment_map(frame: rtgp_lab.Frame) -> dict[tuple[int, int], np.ndarray]:
 
 def guard_band() -> tuple[dict[str, float], np.ndarray]:
     """Part 2: the same triangle whole (guard band 2) and clipped at x = ±w (guard band 1)."""
-    scene = rtgp_lab.Scene.from_dict(triangle_scene(WIDE_TRIANGLE))
+    scene = rtgp_lab.load_scene(triangle_scene(WIDE_TRIANGLE))
     whole = rtgp_lab.render(
         scene, WIDTH, HEIGHT, trace="fragments", rules=rtgp_lab.Rules(guard_band=2.0)
     )
@@ -248,7 +248,7 @@ def guard_band() -> tuple[dict[str, float], np.ndarray]:
 
 def divide_first() -> tuple[dict[str, float], np.ndarray, np.ndarray]:
     """Part 3: what a naive divide does to a vertex behind the camera."""
-    scene = rtgp_lab.Scene.from_dict(triangle_scene(BEHIND_TRIANGLE))
+    scene = rtgp_lab.load_scene(triangle_scene(BEHIND_TRIANGLE))
     right = rtgp_lab.render(scene, WIDTH, HEIGHT, trace="primitives")
     v = right.trace.table("vertices")
     clip = np.stack([v[f"clip_{c}"] for c in "xyzw"], axis=1).astype(np.float64)
@@ -274,7 +274,7 @@ def divide_first() -> tuple[dict[str, float], np.ndarray, np.ndarray]:
         ],
         "state": {"clear_color": [0.12, 0.12, 0.15, 1.0]},
     }
-    wrong = rtgp_lab.render(rtgp_lab.Scene.from_dict(naive_scene), WIDTH, HEIGHT)
+    wrong = rtgp_lab.render(rtgp_lab.load_scene(naive_scene), WIDTH, HEIGHT)
     covered_right = right.overdraw > 0
     covered_wrong = wrong.overdraw > 0
     differ = int((covered_right != covered_wrong).sum())
@@ -305,12 +305,12 @@ def divide_first() -> tuple[dict[str, float], np.ndarray, np.ndarray]:
 
 def culling() -> tuple[dict[str, float], rtgp_lab.Frame, rtgp_lab.Frame]:
     """Part 4: window-space vs eye-space back-face culling on a closed icosphere."""
-    scene = rtgp_lab.Scene.from_dict(sphere_scene())
+    scene = rtgp_lab.load_scene(sphere_scene())
     frames = {
         test: rtgp_lab.render(scene, WIDTH, HEIGHT, rules=rtgp_lab.Rules(cull_test=test))
         for test in ("window", "eye")
     }
-    naive = rtgp_lab.render(rtgp_lab.Scene.from_dict(sphere_scene(naive=True)), WIDTH, HEIGHT)
+    naive = rtgp_lab.render(rtgp_lab.load_scene(sphere_scene(naive=True)), WIDTH, HEIGHT)
     _, front, naive_front = sphere_faces()
     dropped = int((front & ~naive_front).sum())
     kept = int((~front & naive_front).sum())

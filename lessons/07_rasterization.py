@@ -82,7 +82,7 @@ def flat_scene(triangles, size: tuple[int, int], state: dict | None = None,
 
 
 def _render(d: dict, size: tuple[int, int], rules: rtgp_lab.Rules = rtgp_lab.GL, trace="off"):
-    return rtgp_lab.render(rtgp_lab.Scene.from_dict(d), size[0], size[1], trace=trace, rules=rules)
+    return rtgp_lab.render(rtgp_lab.load_scene(d), size[0], size[1], trace=trace, rules=rules)
 
 
 # --------------------------------------------------------------------------------------
@@ -259,7 +259,7 @@ def checker(uv: np.ndarray) -> np.ndarray:
 
 def perspective_vs_affine() -> tuple[dict[str, float], dict[str, np.ndarray]]:
     """Interpolate uv with both rules; compare with the ray-cast uv and with each other."""
-    scene = rtgp_lab.Scene.from_dict(floor_scene())
+    scene = rtgp_lab.load_scene(floor_scene())
     w, h = PERSP_SIZE
     out: dict[str, float] = {}
     images: dict[str, np.ndarray] = {}

@@ -25,7 +25,7 @@ _EXPORTS: dict[str, str] = {
     "render": "rtgp_lab.pipeline.frame",
     "Scene": "rtgp_lab.scene.model",
     "SceneError": "rtgp_lab.scene.errors",
-    "load_scene": "rtgp_lab.scene.loader",
+    "load_scene": "rtgp_lab.scene.load",
     "PixelEvent": "rtgp_lab.trace.trace",
     "Trace": "rtgp_lab.trace.trace",
     "TraceError": "rtgp_lab.trace.store",
@@ -51,7 +51,7 @@ if TYPE_CHECKING:
     from rtgp_lab.pipeline.frame import Frame, RenderError, render
     from rtgp_lab.pipeline.rules import GL, RULES, Rules
     from rtgp_lab.scene.errors import SceneError
-    from rtgp_lab.scene.loader import load_scene
+    from rtgp_lab.scene.load import load_scene
     from rtgp_lab.scene.model import Scene
     from rtgp_lab.trace.store import TraceError
     from rtgp_lab.trace.trace import PixelEvent, Trace

@@ -29,6 +29,7 @@ from hypothesis.extra import numpy as hnp
 import rtgp_lab
 from rtgp_lab.reference import CONFORMANCE, GLFrame, GLUnavailable, render_gl
 from rtgp_lab.reference.compare import float32_slack, last_written
+from rtgp_lab.scene.loader import scene_to_dict
 from rtgp_lab.scene.model import Camera, Mesh, Scene, State
 
 TOL = CONFORMANCE
@@ -77,7 +78,7 @@ def clip_scene(
     d: dict[str, Any] = {"camera": {"view": I4, "projection": I4}, "mesh": meshes}
     if state:
         d["state"] = state
-    return rtgp_lab.Scene.from_dict(d)
+    return rtgp_lab.load_scene(d)
 
 
 def ndc_triangles(ndc: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -468,7 +469,7 @@ def test_perspective_camera_scene() -> None:
         "far": 20.0,
         "aspect": W / H,
     }
-    scene = rtgp_lab.Scene.from_dict({"camera": camera, "mesh": quads})
+    scene = rtgp_lab.load_scene({"camera": camera, "mesh": quads})
     assert_conformant(scene)
 
 
@@ -499,7 +500,7 @@ def test_lit_shading_modes(shading: str) -> None:
         {"kind": "directional", "direction": [-0.4, -0.6, -0.7], "color": [1.0, 0.9, 0.8]},
         {"kind": "point", "position": [1.5, 1.0, 2.0], "intensity": 0.8},
     ]
-    scene = rtgp_lab.Scene.from_dict(
+    scene = rtgp_lab.load_scene(
         {"camera": camera, "mesh": [mesh], "light": lights, "state": {"cull": "back"}}
     )
     assert_conformant(scene)
@@ -522,12 +523,12 @@ def test_stencil() -> None:
 
 def _with_draw_states(scene: Scene, states: list[dict[str, Any] | None]) -> Scene:
     """The same scene with a ``state`` table on each mesh (None: the scene's)."""
-    d = scene.to_dict()
+    d = scene_to_dict(scene)
     for mesh, state in zip(d["mesh"], states, strict=True):
         mesh.pop("state", None)
         if state is not None:
             mesh["state"] = state
-    return rtgp_lab.Scene.from_dict(d)
+    return rtgp_lab.load_scene(d)
 
 
 def test_per_draw_state_opaque_then_transparent() -> None:

@@ -102,7 +102,7 @@ def lesson01(tmp_path_factory):
 def test_lesson01_counters_equal_brute_force(lesson01):
     """vertices, rejects, culls, fragments, depth tests and coverage from the scene alone."""
     module, fig, _ = lesson01
-    scene = rtgp_lab.Scene.from_dict(module.pipeline_scene())
+    scene = rtgp_lab.load_scene(module.pipeline_scene())
     w, h = module.WIDTH, module.HEIGHT
     assert fig["vertices_shaded"] == sum(len(m.positions) for m in scene.meshes)
     assert fig["triangles"] == sum(len(m.indices) for m in scene.meshes)
@@ -139,7 +139,7 @@ def test_lesson01_vertex_journey(lesson01):
     cam = d["camera"]
     proj = perspective(math.radians(cam["fovy"]), cam["aspect"], cam["near"], cam["far"])
     view = look_at(cam["eye"], cam["target"], cam["up"])
-    mesh = rtgp_lab.Scene.from_dict(d).meshes[0]
+    mesh = rtgp_lab.load_scene(d).meshes[0]
     p = np.append(mesh.positions[module.JOURNEY_VERTEX], 1.0)
     clip = proj @ view @ mesh.world_from_model @ p
     window = to_window(clip, module.WIDTH, module.HEIGHT)
@@ -186,7 +186,7 @@ def test_lesson01_draw_order_and_swap(lesson01):
 def test_lesson01_forward_deferred_cost(lesson01):
     """Quads facing the camera are window rectangles: count their pixel centres directly."""
     module, fig, _ = lesson01
-    scene = rtgp_lab.Scene.from_dict(module.stack_scene(1))
+    scene = rtgp_lab.load_scene(module.stack_scene(1))
     w, h = module.WIDTH, module.HEIGHT
     masks = []
     for tris in clip_coords(scene):
@@ -350,7 +350,7 @@ def test_lesson07_tie_rule_counts_the_diagonal(lesson07):
 def test_lesson07_perspective_vs_affine(lesson07):
     """Perspective-correct uv equals the ray-cast uv; affine does not; GL is deterministic."""
     module, fig, _ = lesson07
-    scene = rtgp_lab.Scene.from_dict(module.floor_scene())
+    scene = rtgp_lab.load_scene(module.floor_scene())
     w, h = module.PERSP_SIZE
     # The ray through NDC (0, 0) goes from the eye (0, 1, 0) to the target (0, 0, -3).
     uv = module.exact_floor_uv(scene, np.array([w / 2 - 0.5]), np.array([h / 2 - 0.5]))[0]
@@ -368,7 +368,7 @@ def test_lesson07_subpixel_changes_only_edge_pixels(lesson07):
     module, fig, _ = lesson07
     scene = module.flat_scene(module.fan_triangles(), module.FAN_SIZE)
     w, h = module.FAN_SIZE
-    ids = [rtgp_lab.render(rtgp_lab.Scene.from_dict(scene), w, h, rules=r).prim_id
+    ids = [rtgp_lab.render(rtgp_lab.load_scene(scene), w, h, rules=r).prim_id
            for r in (rtgp_lab.GL, rtgp_lab.RULES["low-subpixel"])]  # fmt: skip
     rows, cols = np.nonzero(ids[0] != ids[1])
     assert fig["subpixel_differ"] == len(rows) > 0

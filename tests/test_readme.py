@@ -15,7 +15,7 @@ def test_readme_scene_example_renders():
     """The TOML scene of the README loads and both meshes draw (the glass one blended)."""
     toml = re.search(r"```toml\n(.*?)```", README.read_text(), re.S)
     assert toml is not None
-    scene = rtgp_lab.Scene.from_dict(tomllib.loads(toml.group(1)))
+    scene = rtgp_lab.load_scene(tomllib.loads(toml.group(1)))
     frame = rtgp_lab.render(scene, 64, 48)
     assert [m.name for m in scene.meshes] == ["tri", "glass"]
     assert scene.draw_state(1).blend == "alpha"

@@ -70,6 +70,15 @@ def test_names() -> None:
     assert all(name in caught.value.expected for name in names)
 
 
+def test_catalog_lists_the_scenes_builtin_builds() -> None:
+    """scene.catalog names the code-built scenes without building them: the same ones."""
+    from rtgp_lab.scene import builtin
+    from rtgp_lab.scene.catalog import CODE_SCENES
+
+    assert sorted(builtin._BUILDERS) == sorted(CODE_SCENES)
+    assert not set(CODE_SCENES) & {"default", "triangles"}  # those are the TOML files
+
+
 @pytest.mark.parametrize("name", builtin_names())
 def test_every_builtin_loads_as_a_scene(name: str) -> None:
     scene = builtin_scene(name)

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from rtgp_lab.scene import Scene, SceneError
+from rtgp_lab.scene import Scene, SceneError, scene_from_dict, scene_to_dict
 
 TRI = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
 
@@ -18,7 +18,7 @@ def _scene(mesh_state: dict | None, scene_state: dict | None = None) -> Scene:
     d: dict = {"mesh": [mesh, {"name": "b", "positions": TRI}]}
     if scene_state is not None:
         d["state"] = scene_state
-    return Scene.from_dict(d)
+    return scene_from_dict(d)
 
 
 def test_mesh_state_overrides_only_the_keys_it_sets():
@@ -35,7 +35,7 @@ def test_mesh_state_overrides_only_the_keys_it_sets():
 
 def test_mesh_state_round_trips_through_json():
     s = _scene({"depth_write": False, "cull": "front"}, {"clear_color": [0.1, 0.2, 0.3, 1]})
-    back = Scene.from_dict(json.loads(json.dumps(s.to_dict())))
+    back = scene_from_dict(json.loads(json.dumps(scene_to_dict(s))))
     assert back.draw_state(0) == s.draw_state(0)
     assert back.draw_state(1) == s.draw_state(1)
     assert back.state == s.state

@@ -263,5 +263,5 @@ def test_load_scene_names_and_paths(tmp_path: Path) -> None:
         load_scene(tmp_path / "missing.toml")
 
 
-def test_scene_from_dict_method_is_the_loader() -> None:
-    assert_same_scene(Scene.from_dict(SCENE_DICT), scene_from_dict(SCENE_DICT))
+def test_load_scene_takes_a_dict_as_the_loader_does() -> None:
+    assert_same_scene(load_scene(SCENE_DICT), scene_from_dict(SCENE_DICT))

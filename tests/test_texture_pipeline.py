@@ -13,6 +13,7 @@ from rtgp_lab.pipeline.frame import render
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.reference.gl_texture import GLSamples, render_textured_gl
 from rtgp_lab.scene.errors import SceneError
+from rtgp_lab.scene.loader import scene_from_dict, scene_to_dict
 from rtgp_lab.scene.model import Camera, Material, MaterialTexture, Mesh, Scene
 from rtgp_lab.texture import Sampler, Texture, write_image
 from rtgp_lab.trace.schema import TABLES
@@ -88,26 +89,26 @@ def test_texture_samples_table_and_replay(tmp_path: pathlib.Path) -> None:
 def test_scene_dict_round_trip_embedded_and_files(tmp_path: pathlib.Path) -> None:
     """to_dict → from_dict → to_dict is exact: embedded texels, image files with sha256."""
     scene = ground(checker(), Sampler(wrap_s="mirrored_repeat", lod_bias=0.25))
-    d = scene.to_dict()
-    assert Scene.from_dict(json.loads(json.dumps(d))).to_dict() == d
+    d = scene_to_dict(scene)
+    assert scene_to_dict(scene_from_dict(json.loads(json.dumps(d)))) == d
     image = tmp_path / "checker.png"
     write_image(image, checker().levels[0])
     mesh = d["meshes"][0] if "meshes" in d else d["mesh"][0]
     mesh["material"]["texture"] = {"image": str(image), "min_filter": "nearest"}
-    from_file = Scene.from_dict(d)
+    from_file = scene_from_dict(d)
     mt = from_file.meshes[0].material.texture
     assert mt is not None and mt.texture.n_levels == 7 and mt.sampler.min_filter == "nearest"
     assert (mt.texture.levels[0] == checker().levels[0]).all()
-    d2 = from_file.to_dict()
-    assert Scene.from_dict(d2).to_dict() == d2
+    d2 = scene_to_dict(from_file)
+    assert scene_to_dict(scene_from_dict(d2)) == d2
     # The recorded digest refuses a changed file.
     write_image(image, checker(32).levels[0])
     with pytest.raises(SceneError, match="sha256"):
-        Scene.from_dict(d2)
+        scene_from_dict(d2)
 
 
 def test_toml_levels_and_errors(tmp_path: pathlib.Path) -> None:
-    from rtgp_lab.scene.loader import load_scene
+    from rtgp_lab.scene.load import load_scene
 
     tex = coloured_levels(8)
     names = []

@@ -42,6 +42,7 @@ import numpy as np
 from rtgp_lab.geometry.camera import look_at, perspective
 from rtgp_lab.geometry.transforms import rotate_y, translate
 from rtgp_lab.scene import meshes
+from rtgp_lab.scene.catalog import builtin_names, toml_names
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.loader import DEFAULT_ASPECT, load_toml
 from rtgp_lab.scene.model import Camera, Light, Material, MaterialTexture, Mesh, Scene, State
@@ -199,6 +200,8 @@ def textured_scene(levels: bool = False) -> Scene:
     )
 
 
+#: The builders of ``catalog.CODE_SCENES``, by name (tests/test_scene_builtin.py checks that
+#: the two list the same scenes).
 _BUILDERS: dict[str, Callable[[], Scene]] = {
     "icosphere": icosphere_scene,
     "layers": layers_scene,
@@ -206,16 +209,6 @@ _BUILDERS: dict[str, Callable[[], Scene]] = {
     "textured": textured_scene,
     "textured_levels": lambda: textured_scene(levels=True),
 }
-
-
-def _toml_names() -> list[str]:
-    folder = resources.files("rtgp_lab.scene").joinpath("builtin")
-    return [p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml")]
-
-
-def builtin_names() -> list[str]:
-    """The names of the built-in scenes, sorted."""
-    return sorted({*_toml_names(), *_BUILDERS})
 
 
 def builtin_scene(name: str) -> Scene:
@@ -226,7 +219,7 @@ def builtin_scene(name: str) -> Scene:
     """
     if name in _BUILDERS:
         return _BUILDERS[name]()
-    if name in _toml_names():
+    if name in toml_names():
         file = resources.files("rtgp_lab.scene").joinpath("builtin", f"{name}.toml")
         with resources.as_file(file) as path:
             return load_toml(path)

@@ -480,22 +480,3 @@ def load_toml(path: str | os.PathLike[str]) -> Scene:
     except tomllib.TOMLDecodeError as error:
         raise SceneError(source, _toml_position(error, text), "valid TOML", str(error)) from error
     return scene_from_dict(d, source=source)
-
-
-def load_scene(path_or_name: str | os.PathLike[str]) -> Scene:
-    """A scene from a TOML file path or a built-in scene name.
-
-    A path-like object, or a string ending in ``.toml`` or containing a path separator, is a
-    file; any other string is a built-in name (see :func:`builtin_names`).
-
-    Raises:
-        SceneError: a missing or invalid file, or an unknown built-in name.
-    """
-    from rtgp_lab.scene.builtin import builtin_scene
-
-    if isinstance(path_or_name, os.PathLike):
-        return load_toml(path_or_name)
-    text = str(path_or_name)
-    if text.endswith(".toml") or "/" in text or os.sep in text:
-        return load_toml(text)
-    return builtin_scene(text)

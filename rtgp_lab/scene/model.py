@@ -203,20 +203,6 @@ class Scene:
     lights: tuple[Light, ...] = ()
     state: State = field(default_factory=State)
 
-    @classmethod
-    def from_dict(cls, d: dict[str, Any], source: str = "<dict>") -> Scene:
-        """Build a scene from the same structure the TOML files use (see ``scene/loader.py``)."""
-        from rtgp_lab.scene.loader import scene_from_dict
-
-        return scene_from_dict(d, source=source)
-
     def draw_state(self, draw_id: int) -> State:
         """The fixed-function state of draw ``draw_id``."""
         return self.meshes[draw_id].state or self.state
-
-    def to_dict(self, arrays: bool = False) -> dict[str, Any]:
-        """A plain, JSON-ready dict that ``from_dict`` turns back into an equal scene
-        (``arrays``: mesh data as numpy arrays, see ``loader.scene_to_dict``)."""
-        from rtgp_lab.scene.loader import scene_to_dict
-
-        return scene_to_dict(self, arrays)

@@ -61,7 +61,9 @@ class Trace:
     def meta(self) -> dict[str, Any]:
         """Format, versions, sizes, level, scope, rules, counters and the serialized scene."""
         if "scene" not in self._meta:
-            self._meta["scene"] = self._scene.to_dict(arrays=True)
+            from rtgp_lab.scene.loader import scene_to_dict
+
+            self._meta["scene"] = scene_to_dict(self._scene, arrays=True)
         return self._meta
 
     @classmethod
@@ -109,9 +111,9 @@ class Trace:
     def scene(self):
         """The traced scene (rebuilt exactly from the trace's metadata, once)."""
         if self._scene is None:
-            from rtgp_lab.scene.model import Scene
+            from rtgp_lab.scene.loader import scene_from_dict
 
-            self._scene = Scene.from_dict(self.meta["scene"], source="trace metadata")
+            self._scene = scene_from_dict(self.meta["scene"], source="trace metadata")
         return self._scene
 
     # Files --------------------------------------------------------------------------------
