@@ -19,10 +19,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import runpy
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.files import write_files
+from rtgp_lab.png import encode_png
 from rtgp_lab.trace.schema import LEVELS
 
 
@@ -219,12 +219,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     files = {
-        "color.png": lambda p: _save_png(frame.color, p),
+        "color.png": lambda p: encode_png(frame.color, p),
         "depth.npy": lambda p: np.save(p, frame.depth),
     }
     if frame.trace is not None:
         files["trace.npz"] = frame.trace.save
-    _write_all(out, files)
+    write_files(out, files)
     c = frame.counters
     print(
         f"{scene.name}: {width}x{height} in {elapsed * 1000:.1f} ms at trace level {args.trace} "
@@ -234,28 +234,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     )
     print(f"wrote {', '.join(str(out / name) for name in files)}")
     return 0
-
-
-def _save_png(color: np.ndarray, path: str) -> None:
-    from PIL import Image
-
-    Image.fromarray(color, mode="RGBA").save(path, format="PNG")
-
-
-def _write_all(out: Path, files: dict[str, Any]) -> None:
-    """Write every file under a temporary name first; rename only when all succeeded."""
-    temps: list[tuple[Path, Path]] = []
-    try:
-        for name, write in files.items():
-            fd, tmp_name = tempfile.mkstemp(prefix=".tmp-", suffix=f"-{name}", dir=out)
-            os.close(fd)
-            temps.append((Path(tmp_name), out / name))
-            write(tmp_name)
-        for tmp, final in temps:
-            os.replace(tmp, final)
-    finally:
-        for tmp, _ in temps:
-            tmp.unlink(missing_ok=True)
 
 
 def cmd_trace(args: argparse.Namespace) -> int:

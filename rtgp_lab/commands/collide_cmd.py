@@ -25,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from rtgp_lab.cli import UsageError, _write_all, parse_size
+from rtgp_lab.cli import UsageError, parse_size
 from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
+from rtgp_lab.files import write_files
 
 #: The world the screen opens on: every outcome of the chain shows at its first step.
 DEFAULT_WORLD = "chain"
@@ -199,7 +200,7 @@ def cmd_collide(args: argparse.Namespace) -> int:
         files[f"step_{options['snapshot']}.png"] = lambda p: picture(trace, p)
     out: Path = options["out"]
     out.mkdir(parents=True, exist_ok=True)
-    _write_all(out, files)
+    write_files(out, files)
     print(summary(trace))
     note = "" if args.timings else " (without wall times: the same world gives the same bytes)"
     print(f"wrote {', '.join(str(out / name) for name in files)}{note}")
@@ -216,10 +217,10 @@ def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: 
         raise UsageError("--view pair: needs --pair A,B")
 
     def write(trace, path: str) -> None:
-        from rtgp_lab.snapshot import save_png
+        from rtgp_lab.png import encode_png
         from rtgp_lab.snapshot.collision import collision_picture
 
-        save_png(collision_picture(trace, step, pair, args.view, options["size"]).image, path)
+        encode_png(collision_picture(trace, step, pair, args.view, options["size"]).image, path)
 
     return write
 

@@ -22,14 +22,16 @@ A percentile gate on n values allows at most ⌈(1 − 0.999)·n⌉ values above
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from rtgp_lab.files import write_files
 from rtgp_lab.pipeline.frame import Frame, render
 from rtgp_lab.pipeline.rules import GL, RULES, Rules
+from rtgp_lab.png import encode_png
 from rtgp_lab.reference.gl import render_gl
 from rtgp_lab.reference.tolerances import CONFORMANCE, Tolerances
 from rtgp_lab.scene.model import Scene
@@ -463,27 +465,13 @@ def _diff_image(
 def write_images(cmp: Comparison, out_dir: str | os.PathLike[str]) -> list[Path]:
     """Write ours.png, opengl.png and diff.png into ``out_dir`` (created if needed).
 
-    Every file is written under a temporary name first and renamed only when all three
-    succeeded, so the folder never holds a partial set.
+    All three or none (``rtgp_lab.files.write_files``): the folder never holds a partial
+    set.
 
     Returns:
         The three paths written.
     """
-    from PIL import Image
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     images = {"ours.png": cmp.ours, "opengl.png": cmp.opengl, "diff.png": cmp.diff_image}
-    temps: list[tuple[Path, Path]] = []
-    try:
-        for name, image in images.items():
-            fd, tmp_name = tempfile.mkstemp(prefix=".tmp-", suffix=f"-{name}", dir=out)
-            os.close(fd)
-            temps.append((Path(tmp_name), out / name))
-            Image.fromarray(np.ascontiguousarray(image), mode="RGBA").save(tmp_name, format="PNG")
-        for tmp, final in temps:
-            os.replace(tmp, final)
-    finally:
-        for tmp, _ in temps:
-            tmp.unlink(missing_ok=True)
-    return [out / name for name in images]
+    return write_files(out, {name: partial(encode_png, image) for name, image in images.items()})

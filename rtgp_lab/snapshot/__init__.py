@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rtgp_lab.png import write_png
+
 if TYPE_CHECKING:
     from rtgp_lab.trace.trace import Trace
 
@@ -48,10 +50,8 @@ def snapshot(
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
-    """Write an (H, W, 3) uint8 image as PNG."""
-    from PIL import Image
-
-    Image.fromarray(np.ascontiguousarray(image), mode="RGB").save(path, format="PNG")
+    """Write an (H, W, 3) uint8 image as PNG, atomically (``rtgp_lab.files``)."""
+    write_png(image, path)
 
 
 __all__ = ["SNAPSHOT_VIEWS", "save_png", "snapshot"]

@@ -9,8 +9,6 @@ in NDC). The PNG is written to a temporary name first and renamed when complete.
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -74,12 +72,6 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     if args.vertex is not None and not 0 <= args.vertex < n_vertices:
         raise UsageError(f"--vertex {args.vertex}: the frame has vertices 0..{n_vertices - 1}")
     image = snapshot(trace, args.view, prim=args.prim, vertex=args.vertex, size=size)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=out.parent or ".")
-    os.close(fd)
-    try:
-        save_png(image, tmp)
-        os.replace(tmp, out)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+    save_png(image, out)
     print(f"wrote {out} ({args.view} view, {size[0]}x{size[1]})")
     return 0

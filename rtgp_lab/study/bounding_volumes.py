@@ -44,6 +44,7 @@ import trimesh
 from rtgp_lab.geometry import quat_to_matrix
 from rtgp_lab.geometry.intersect import aabb_aabb, obb_obb, sphere_sphere, tri_tri_batch
 from rtgp_lab.spatial import BVH, aabb, bvh_pairs, convex_hull, kdop_normals, obb_pca, sphere_welzl
+from rtgp_lab.study.figures import save_figure
 
 VOLUMES: tuple[str, ...] = ("sphere", "AABB box", "AABB tight", "OBB", "14-DOP", "26-DOP")
 SHAPES: tuple[str, ...] = ("rock", "plank")
@@ -277,9 +278,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
         ax.grid(True, which="both", linewidth=0.3)
     fig.tight_layout()
     path = out / "bounding_volumes.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(

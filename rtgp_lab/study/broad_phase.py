@@ -40,6 +40,7 @@ import numpy as np
 
 from rtgp_lab.collision import SweepAndPrune, broad_phase
 from rtgp_lab.collision.boxes import BroadPhaseResult
+from rtgp_lab.study.figures import save_figure
 from rtgp_lab.study.fit import slope
 
 CASES: tuple[str, ...] = ("brute", "sap", "sap-corridor", "sap-clustered", "sap-auto", "grid")
@@ -229,9 +230,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
         ax.grid(True, which="both", linewidth=0.3)
     fig.tight_layout()
     path = out / "broad_phase.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.geometry.rays import ray_sphere_algebraic, ray_sphere_geometric, ray_sphere_stable
+from rtgp_lab.study.figures import save_figure
 
 FORMS = {
     "algebraic": ray_sphere_algebraic,
@@ -188,9 +189,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
     ax.legend(fontsize=8)
     fig.tight_layout()
     path = out / "ray_sphere.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(out: Path | None, settings: RaySphereSettings = RaySphereSettings()) -> dict[str, Any]:

@@ -32,6 +32,7 @@ import numpy as np
 
 from rtgp_lab.geometry.rays import ray_triangle_mt, ray_triangle_watertight
 from rtgp_lab.geometry.transforms import rotate_axis
+from rtgp_lab.study.figures import save_figure
 
 TESTS: dict[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
     "moller_trumbore": ray_triangle_mt,
@@ -217,9 +218,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
     ax.legend(fontsize=8)
     fig.tight_layout()
     path = out / "ray_triangle.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(out: Path | None, settings: RayTriangleSettings = RayTriangleSettings()) -> dict[str, Any]:

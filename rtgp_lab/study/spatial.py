@@ -50,6 +50,7 @@ from rtgp_lab.geometry import transform_points, translate
 from rtgp_lab.geometry.intersect import ray_triangle_watertight
 from rtgp_lab.scene.meshes import icosphere, plane
 from rtgp_lab.spatial import BVH, BoxTree, HashGrid, KdTree, Octree
+from rtgp_lab.study.figures import save_figure
 from rtgp_lab.study.fit import slope
 
 Structure = BoxTree | HashGrid
@@ -277,9 +278,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
             ax.grid(True, which="both", linewidth=0.3)
     fig.tight_layout()
     path = out / "spatial.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(

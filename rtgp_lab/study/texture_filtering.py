@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.study.figures import save_figure
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.quad import quad_derivatives
 from rtgp_lab.texture.sample import sample
@@ -187,9 +188,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
     bx.legend(fontsize=8)
     fig.tight_layout()
     path = out / "texture_filtering.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run(out: Path | None, settings: FilteringSettings = FilteringSettings()) -> dict[str, Any]:

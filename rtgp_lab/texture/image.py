@@ -28,6 +28,8 @@ from typing import Literal
 
 import numpy as np
 
+from rtgp_lab.files import write_file
+
 TextureFormat = Literal["rgba8", "float32"]
 
 
@@ -285,10 +287,12 @@ def read_image(path: str | pathlib.Path) -> np.ndarray:
 
 
 def write_image(path: str | pathlib.Path, level: np.ndarray) -> None:
-    """Write an (h, w, 4) level (row 0 = v = 0) as a picture (flipped back, row 0 at top)."""
+    """Write an (h, w, 4) level (row 0 = v = 0) as a picture (flipped back, row 0 at top),
+    in the format of the file name's suffix, atomically (``rtgp_lab.files``)."""
     from PIL import Image
 
     a = np.asarray(level)
     if a.dtype != np.uint8:
         a = np.clip(np.rint(np.asarray(a, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
-    Image.fromarray(np.ascontiguousarray(a[::-1]), "RGBA").save(path)
+    picture = Image.fromarray(np.ascontiguousarray(a[::-1]), "RGBA")
+    write_file(path, picture.save)

@@ -15,7 +15,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import tempfile
 import zipfile
 import zlib
 from collections.abc import Mapping
@@ -24,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.files import write_file
 from rtgp_lab.trace.schema import FORMAT, SCHEMA_VERSION, TABLES
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
@@ -38,8 +38,7 @@ class TraceError(ValueError):
 def write_trace(
     path: str | os.PathLike[str], meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]
 ) -> None:
-    """Write atomically: a temporary file in the same folder, then rename."""
-    path = Path(path)
+    """Write atomically (``rtgp_lab.files.write_file``)."""
     arrays: dict[str, np.ndarray] = {}
     text = json.dumps(_split_arrays(meta, "meta", arrays), sort_keys=True, indent=1)
     members: list[tuple[str, bytes]] = [("meta.json", text.encode())]
@@ -47,18 +46,16 @@ def write_trace(
     for table in sorted(tables):
         for column in sorted(tables[table]):
             members.append((f"{table}/{column}.npy", _npy(tables[table][column])))
-    fd, tmp = tempfile.mkstemp(prefix=".trace-", suffix=".tmp", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "wb") as fh, zipfile.ZipFile(fh, "w") as zf:
+
+    def write(tmp: str) -> None:
+        with zipfile.ZipFile(tmp, "w") as zf:
             for name, data in members:
                 info = zipfile.ZipInfo(name, date_time=_EPOCH)
                 info.compress_type = zipfile.ZIP_DEFLATED
                 info.external_attr = 0o644 << 16
                 zf.writestr(info, data, compresslevel=_COMPRESS_LEVEL)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    write_file(path, write)
 
 
 def _npy(array: np.ndarray) -> bytes:

@@ -99,5 +99,9 @@ class SnapshotScreen(Screen[None]):
             self.notify("the picture is not ready yet")
             return
         path = Path(f"rtgp-{self.scene_name}-{self.view}.png")
-        save_png(image, path)
+        try:
+            save_png(image, path)
+        except OSError as exc:
+            self.notify(f"{exc.filename}: {exc.strerror}", severity="error")
+            return
         self.notify(f"wrote {path}")
