@@ -134,6 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.print_help()
             return 0
         args = parser.parse_args(["tui"])  # bare `rtgp` opens the debugger on `default`
+    from rtgp_lab.limits import LimitError
     from rtgp_lab.pipeline.frame import RenderError
     from rtgp_lab.scene import SceneError
     from rtgp_lab.trace.store import TraceError
@@ -174,7 +175,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             print("\n".join(builtin_names()))
             return 0
-    except (UsageError, SceneError, TraceError, RenderError) as exc:
+    except (UsageError, SceneError, TraceError, RenderError, LimitError) as exc:
         print(f"rtgp {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyError as exc:

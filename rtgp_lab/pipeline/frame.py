@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.limits import check_frame_memory
 from rtgp_lab.pipeline import merge as mg
 from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
@@ -118,6 +119,7 @@ def _check_rect(name: str, rect: Any, width: int, height: int) -> tuple[int, int
 def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
     """Render one frame of ``scene`` and record it at ``settings.trace``."""
     width, height = _check_size(width, height)
+    check_frame_memory(width, height, settings.trace)
     if settings.trace not in LEVELS:
         raise RenderError(
             f"render: trace level must be one of {', '.join(LEVELS)}, got {settings.trace!r}"

@@ -1,0 +1,80 @@
+"""Limits that say so (rtgp_lab/limits.py): a frame or picture too large for the memory is
+refused before anything large is allocated, with one line naming the size, the estimate and
+the memory available; snapshot sizes have render's cap. The available memory is
+monkeypatched to a small value: no test allocates more than a few megabytes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rtgp_lab
+from rtgp_lab import limits
+from rtgp_lab.limits import LimitError, frame_bytes
+from rtgp_lab.pipeline.framebuffer import Framebuffer
+from rtgp_lab.scene.model import State
+from rtgp_lab.trace.schema import TABLES
+
+TWO_MB = 2_000_000
+
+
+@pytest.fixture
+def little_memory(monkeypatch):
+    """The machine has 2 MB available."""
+    monkeypatch.setattr(limits, "memory_available", lambda: TWO_MB)
+
+
+def test_memory_available_is_a_positive_number_of_bytes() -> None:
+    available = limits.memory_available()
+    assert available is not None and available > 0
+
+
+def test_the_estimate_counts_the_framebuffer_and_the_images() -> None:
+    """frame_bytes("off") is the framebuffer's and the returned images' bytes (plus the
+    documented float64 transients of the depth image): checked against the real arrays."""
+    w, h = 16, 8
+    fb = Framebuffer.cleared(w, h, State(), 24)
+    buffers = sum(a.nbytes for a in (fb.front, fb.back, fb.depth, fb.stencil, fb.prim_image,
+                                     fb.overdraw))  # fmt: skip
+    frame = rtgp_lab.render(rtgp_lab.load_scene("triangles"), w, h)
+    images = sum(a.nbytes for a in (frame.color, frame.depth, frame.stencil, frame.prim_id,
+                                    frame.overdraw))  # fmt: skip
+    transients = w * h * limits.IMAGE_BYTES["depth as float64, twice"]
+    assert frame_bytes(w, h, "off") == buffers + images + transients
+    assert frame_bytes(w, h, "counters") == frame_bytes(w, h, "primitives") == frame_bytes(w, h)
+
+
+def test_the_fragments_allowance_is_the_recorded_tables_twice() -> None:
+    """At level fragments, one full-screen layer records fragments + merge rows whose bytes
+    are the allowance / TRACE_COPIES per pixel."""
+    w, h = 32, 16
+    quad = {"mesh": [{"positions": [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+                      "indices": [[0, 1, 2], [0, 2, 3]]}]}  # fmt: skip
+    trace = rtgp_lab.render(rtgp_lab.load_scene(quad), w, h, trace="fragments").trace
+    recorded = sum(
+        np.asarray(column).nbytes
+        for table in ("fragments", "merge")
+        for column in trace.table(table).values()
+    )
+    assert len(trace.table("fragments")["frag_id"]) == w * h  # one layer
+    per_pixel = (frame_bytes(w, h, "fragments") - frame_bytes(w, h)) / (w * h)
+    assert per_pixel == limits.TRACE_COPIES * recorded / (w * h)
+    assert set(limits.TRACE_TABLES["fragments"]) <= set(TABLES)
+
+
+def test_render_refuses_a_frame_larger_than_the_memory(little_memory) -> None:
+    scene = rtgp_lab.load_scene("triangles")
+    with pytest.raises(LimitError) as caught:
+        rtgp_lab.render(scene, 8000, 6000)
+    message = str(caught.value)
+    assert message.startswith("render: 8000x6000 needs about ")
+    assert f"{frame_bytes(8000, 6000) / 1e9:.1f} GB for its buffers;" in message
+    assert message.endswith("2.0 MB is available")
+    rtgp_lab.render(scene, 64, 48)  # 190 kB fits
+
+
+def test_the_trace_level_is_in_the_estimate_and_the_message(little_memory) -> None:
+    scene = rtgp_lab.load_scene("triangles")
+    rtgp_lab.render(scene, 160, 120)  # 1.2 MB: fits without a trace
+    with pytest.raises(LimitError, match=r"for its buffers and its fragments trace; 2\.0 MB"):
+        rtgp_lab.render(scene, 160, 120, trace="fragments")  # 9 MB with the trace
