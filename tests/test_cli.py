@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -91,3 +92,31 @@ def test_console_entry_point_runs():
         [sys.executable, "-m", "rtgp_lab.cli", "scenes"], capture_output=True, text=True, check=True
     )
     assert {"default", "triangles"} <= set(done.stdout.split())
+
+
+@pytest.mark.parametrize(
+    ("out", "message"),
+    [
+        ("file", "exists and is not a folder"),
+        ("file/sub", "is a file, not a folder"),
+        ("locked/sub", "cannot write there (its parent"),
+    ],
+)
+def test_compare_checks_out_before_it_renders(tmp_path, capsys, monkeypatch, out, message):
+    """A bad --out is refused before anything is drawn (drawing would fail the test)."""
+
+    def must_not_draw(*args, **kwargs):
+        raise AssertionError("compare rendered before checking --out")
+
+    monkeypatch.setattr("rtgp_lab.commands.compare_cmd.compare", must_not_draw)
+    monkeypatch.setattr("rtgp_lab.commands.compare_cmd.resolve_scene", must_not_draw)
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "locked").mkdir()
+    real_access = os.access
+    monkeypatch.setattr(  # as root, chmod does not stop writes: say the folder is locked
+        "rtgp_lab.commands.args.os.access",
+        lambda p, mode: p != tmp_path / "locked" and real_access(p, mode),
+    )
+    assert main(["compare", "default", "--size", "64x48", "--out", str(tmp_path / out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err and str(tmp_path / out) in err

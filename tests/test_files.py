@@ -138,3 +138,49 @@ def test_no_module_writes_files_around_the_helper() -> None:
         if p.name != "files.py" and pattern.search(p.read_text())
     ]
     assert offenders == []
+
+
+# The commands ---------------------------------------------------------------------------
+
+
+def render(out: Path, *extra: str) -> int:
+    from rtgp_lab.cli import main
+
+    return main(["render", "triangles", "--size", "32x24", "--out", str(out), *extra])
+
+
+def test_cli_render_files_get_the_users_umask(tmp_path: Path, umask) -> None:
+    umask(0o022)
+    assert render(tmp_path / "o", "--trace", "counters") == 0
+    modes = {p.name: mode(p) for p in (tmp_path / "o").iterdir()}
+    assert modes == {"color.png": 0o644, "depth.npy": 0o644, "trace.npz": 0o644}
+
+
+def test_cli_full_disk_is_one_line_naming_the_file(tmp_path: Path, capsys, monkeypatch) -> None:
+    def no_space(image, path) -> None:
+        Path(path).write_bytes(b"\x89PNG")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr("rtgp_lab.commands.render_cmd.encode_png", no_space)
+    out = tmp_path / "o"
+    assert render(out) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (
+        f"rtgp render: error: {out / 'color.png'}: could not write the file: "
+        "No space left on device"
+    )
+    assert list(out.iterdir()) == []
+
+
+def test_cli_interrupted_write_leaves_nothing(tmp_path: Path, capsys, monkeypatch) -> None:
+    """Ctrl+C while depth.npy is written: exit 130, one line, no file and no temporary."""
+
+    def interrupted(path, array) -> None:
+        Path(path).write_bytes(b"\x93NUMPY")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("rtgp_lab.commands.render_cmd.np.save", interrupted)
+    out = tmp_path / "o"
+    assert render(out) == 130
+    assert capsys.readouterr().err.strip() == "rtgp render: interrupted"
+    assert list(out.iterdir()) == []

@@ -5,12 +5,16 @@ monkeypatched to a small value: no test allocates more than a few megabytes."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
 import rtgp_lab
 from rtgp_lab import limits
-from rtgp_lab.limits import LimitError, frame_bytes
+from rtgp_lab.cli import main
+from rtgp_lab.limits import LimitError, frame_bytes, picture_bytes
+from rtgp_lab.pipeline.frame import MAX_SIZE
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.scene.model import State
 from rtgp_lab.trace.schema import TABLES
@@ -22,6 +26,12 @@ TWO_MB = 2_000_000
 def little_memory(monkeypatch):
     """The machine has 2 MB available."""
     monkeypatch.setattr(limits, "memory_available", lambda: TWO_MB)
+
+
+def one_error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    return err
 
 
 def test_memory_available_is_a_positive_number_of_bytes() -> None:
@@ -78,3 +88,47 @@ def test_the_trace_level_is_in_the_estimate_and_the_message(little_memory) -> No
     rtgp_lab.render(scene, 160, 120)  # 1.2 MB: fits without a trace
     with pytest.raises(LimitError, match=r"for its buffers and its fragments trace; 2\.0 MB"):
         rtgp_lab.render(scene, 160, 120, trace="fragments")  # 9 MB with the trace
+
+
+def test_cli_render_refusal_is_one_line_and_writes_nothing(tmp_path, capsys, little_memory):
+    out = tmp_path / "o"
+    assert main(["render", "triangles", "--size", "16384x16384", "--out", str(out)]) == 2
+    err = one_error_line(capsys)
+    assert re.search(r"16384x16384 needs about \d+\.\d GB for its buffers; 2\.0 MB is", err)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["snapshot", "triangles", "--size", "20000x600"],
+        ["collide", "bounce", "--snapshot", "0", "--size", "640x16385"],
+    ],
+)
+def test_snapshot_sizes_have_renders_cap(tmp_path, capsys, args) -> None:
+    """Beyond the cap VTK aborts the process; the command refuses first, naming --size and
+    the maximum, and writes nothing."""
+    out = tmp_path / ("pic.png" if args[0] == "snapshot" else "o")
+    assert main([*args, "--out", str(out)]) == 2
+    err = one_error_line(capsys)
+    assert f"--size {args[-1]!r}" in err and f"at most {MAX_SIZE} pixels" in err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("args", "what"),
+    [
+        (["snapshot", "triangles", "--size", "800x600"], "snapshot: 800x600"),
+        (["collide", "bounce", "--snapshot", "0", "--size", "800x600"],
+         "collide --snapshot: 800x600"),
+    ],
+)  # fmt: skip
+def test_snapshot_refuses_a_picture_larger_than_the_memory(
+    tmp_path, capsys, little_memory, args, what
+) -> None:
+    out = tmp_path / ("pic.png" if args[0] == "snapshot" else "o")
+    assert main([*args, "--out", str(out)]) == 2
+    err = one_error_line(capsys)
+    expected = f"{what} needs about {picture_bytes(800, 600) / 1e6:.1f} MB for the picture"
+    assert expected in err and "2.0 MB is available" in err
+    assert list(tmp_path.iterdir()) == []

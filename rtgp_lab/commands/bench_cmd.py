@@ -11,10 +11,23 @@ import json
 import sys
 from typing import Any
 
-from rtgp_lab.cli import UsageError, parse_size
+from rtgp_lab.commands.args import UsageError, parse_size
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.study.bench import BenchSettings, run_bench, scene_names
 from rtgp_lab.trace.schema import LEVELS
+
+
+def add_arguments(b: argparse.ArgumentParser) -> None:
+    """The ``bench`` command's arguments."""
+    b.add_argument(
+        "--scene",
+        action="extend",
+        nargs="+",
+        help="scenes to measure (default: icosphere layers near_plane default)",
+    )
+    b.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    b.add_argument("--repeats", default="5", help="timed warm runs per measurement (default 5)")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

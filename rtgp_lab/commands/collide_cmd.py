@@ -25,19 +25,19 @@ from typing import Any
 
 import numpy as np
 
-from rtgp_lab.cli import UsageError, parse_size
 from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
+from rtgp_lab.commands.args import UsageError, out_folder, parse_size
 from rtgp_lab.files import write_files
+from rtgp_lab.limits import check_picture_memory
 
 #: The world the screen opens on: every outcome of the chain shows at its first step.
 DEFAULT_WORLD = "chain"
 MAX_STEPS = 100_000
 
 
-def add_parser(sub: Any) -> None:
-    """Add the ``collide`` subcommand to the ``rtgp`` parser's subparsers."""
-    c = sub.add_parser("collide", help="a collision world step by step (screen or --out DIR)")
+def add_arguments(c: argparse.ArgumentParser) -> None:
+    """The ``collide`` command's arguments."""
     c.add_argument(
         "source",
         nargs="?",
@@ -105,9 +105,7 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
                 )
     if args.broad is not None and args.broad not in METHODS:
         raise UsageError(f"--broad {args.broad!r}: expected one of {', '.join(METHODS)}")
-    out = Path(args.out) if args.out else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a folder")
+    out = out_folder(args.out) if args.out else None
     if args.snapshot is not None and out is None:
         raise UsageError("--snapshot: needs --out DIR (the screen makes pictures with s)")
     if args.view not in COLLISION_VIEWS:
@@ -125,7 +123,6 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
         "broad": args.broad or "sap",
         "out": out,
         "snapshot": snapshot,
-        "size": parse_size(args.size),
     }
 
 
@@ -208,7 +205,12 @@ def cmd_collide(args: argparse.Namespace) -> int:
 
 
 def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: dict[str, Any]):
-    """Check the snapshot's step, pair and view; return picture(trace, path) writing the PNG."""
+    """Check the snapshot's step, pair, view and size; return picture(trace, path) writing
+    the PNG."""
+    from rtgp_lab.pipeline.frame import MAX_SIZE
+
+    size = parse_size(args.size, maximum=MAX_SIZE)
+    check_picture_memory(*size, what="collide --snapshot")
     step = options["snapshot"]
     if not 0 <= step < n_steps:
         raise UsageError(f"--snapshot {step}: the world has steps 0..{n_steps - 1}")
@@ -220,7 +222,7 @@ def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: 
         from rtgp_lab.png import encode_png
         from rtgp_lab.snapshot.collision import collision_picture
 
-        encode_png(collision_picture(trace, step, pair, args.view, options["size"]).image, path)
+        encode_png(collision_picture(trace, step, pair, args.view, size).image, path)
 
     return write
 

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from rtgp_lab.cli import UsageError, parse_size
+from rtgp_lab.commands.args import UsageError, out_folder, parse_size
 from rtgp_lab.pipeline.rules import RULES
 from rtgp_lab.reference.compare import (
     DIFF_COLORS,
@@ -26,14 +25,20 @@ from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.reference.scenes import resolve_scene
 
 
+def add_arguments(c: argparse.ArgumentParser) -> None:
+    """The ``compare`` command's arguments."""
+    c.add_argument("scene", help="a built-in scene, `lattice` (for the rules) or a .toml file")
+    c.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    c.add_argument("--out", help="folder for ours.png, opengl.png and diff.png")
+    c.add_argument("--rules", default="gl", help="our rasterization rules (default gl)")
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     """Run ``rtgp compare``; the exit status says whether the frame is within tolerance."""
     width, height = parse_size(args.size)
     if args.rules not in RULES:
         raise UsageError(f"--rules {args.rules!r}: expected one of {', '.join(RULES)}")
-    out = Path(args.out) if args.out else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a folder")
+    out = out_folder(args.out) if args.out else None  # checked before anything is drawn
     scene = resolve_scene(args.scene, width, height)
     try:
         cmp = compare(scene, width, height, RULES[args.rules])

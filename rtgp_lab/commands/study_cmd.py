@@ -7,15 +7,13 @@ The studies are those of ``rtgp_lab.study.registry.STUDIES``; charts go to ``DIR
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from rtgp_lab.cli import UsageError
+from rtgp_lab.commands.args import UsageError, out_folder
 from rtgp_lab.study.registry import STUDIES
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register the ``study`` subcommand on the ``rtgp`` parser."""
-    s = sub.add_parser("study", help="run a speed-versus-accuracy study (see --list)")
+def add_arguments(s: argparse.ArgumentParser) -> None:
+    """The ``study`` command's arguments."""
     s.add_argument("name", nargs="?", help=f"one of: {', '.join(STUDIES)}")
     s.add_argument("--out", help="folder for the charts (default ./out/study_NAME)")
     s.add_argument("--no-figures", action="store_true", help="print only, write no files")
@@ -29,8 +27,6 @@ def cmd_study(args: argparse.Namespace) -> int:
         return 0
     if args.name not in STUDIES:
         raise UsageError(f"study {args.name!r}: expected one of {', '.join(STUDIES)}")
-    out = None if args.no_figures else Path(args.out or f"out/study_{args.name}")
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a folder")
+    out = None if args.no_figures else out_folder(args.out or f"out/study_{args.name}")
     STUDIES[args.name](out)
     return 0

@@ -11,14 +11,14 @@ from __future__ import annotations
 import argparse
 import zipfile
 from pathlib import Path
-from typing import Any
 
+from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.limits import check_picture_memory
 from rtgp_lab.snapshot import SNAPSHOT_VIEWS
 
 
-def add_parser(sub: Any) -> None:
-    """Add the ``snapshot`` subcommand to the ``rtgp`` parser's subparsers."""
-    s = sub.add_parser("snapshot", help="a 3D picture (pyvista, off-screen) of a scene or trace")
+def add_arguments(s: argparse.ArgumentParser) -> None:
+    """The ``snapshot`` command's arguments."""
     s.add_argument("scene", help="a scene file (.toml), a built-in name or a trace (.npz)")
     s.add_argument("--out", required=True, help="the PNG file to write")
     s.add_argument(
@@ -43,13 +43,14 @@ def _is_trace(text: str) -> bool:
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
     """Run ``rtgp snapshot``."""
-    from rtgp_lab.cli import UsageError, parse_size
+    from rtgp_lab.pipeline.frame import MAX_SIZE
     from rtgp_lab.snapshot import save_png, snapshot
     from rtgp_lab.trace.schema import level_index
     from rtgp_lab.trace.trace import Trace
 
-    size = parse_size(args.size)
-    frame_size = parse_size(args.frame_size)
+    size = parse_size(args.size, maximum=MAX_SIZE)
+    check_picture_memory(*size)
+    frame_size = parse_size(args.frame_size, "--frame-size")
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise UsageError(f"--out {out}: expected a .png file name")
@@ -61,7 +62,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
             trace = trace.replay(level="primitives")
     else:
         from rtgp_lab.pipeline.frame import render
-        from rtgp_lab.scene import load_scene
+        from rtgp_lab.scene.load import load_scene
 
         scene = load_scene(args.scene)
         trace = render(scene, *frame_size, trace="primitives").trace

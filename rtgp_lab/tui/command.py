@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
 
+from rtgp_lab.commands.args import UsageError, parse_size
 from rtgp_lab.tui.stages import STAGE_KEYS
 
 
-def add_parser(sub: Any) -> None:
-    """Add the ``tui`` subcommand to the ``rtgp`` parser's subparsers."""
-    t = sub.add_parser("tui", help="the step-through debugger (also: rtgp with no arguments)")
+def add_arguments(t: argparse.ArgumentParser) -> None:
+    """The ``tui`` command's arguments."""
     t.add_argument(
         "source",
         nargs="?",
@@ -30,7 +29,6 @@ def interactive() -> bool:
 
 def cmd_tui(args: argparse.Namespace) -> int:
     """Run ``rtgp tui``; a bad scene or trace shows on screen and exits with status 1."""
-    from rtgp_lab.cli import UsageError, parse_size
     from rtgp_lab.tui import run
 
     size = parse_size(args.size)
