@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.study.bench import BenchSettings, run_bench, scene_names
 from rtgp_lab.trace.schema import LEVELS
@@ -41,7 +42,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"--repeats {args.repeats!r}: expected at least 1")
     settings = BenchSettings(scene_names(args.scene), width, height, repeats)
     try:
-        result = run_bench(settings)
+        with compile_notice():
+            result = run_bench(settings)
     except GLUnavailable as exc:
         print(f"rtgp bench: error: {exc}", file=sys.stderr)
         return 2

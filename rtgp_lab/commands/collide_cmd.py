@@ -29,6 +29,7 @@ from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
 from rtgp_lab.commands.args import UsageError, out_folder, parse_size
 from rtgp_lab.files import write_files
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.limits import check_picture_memory
 
 #: The world the screen opens on: every outcome of the chain shows at its first step.
@@ -191,7 +192,8 @@ def cmd_collide(args: argparse.Namespace) -> int:
         bodies = tuple(WORLDS[args.source].bodies())
     names = [b.name or f"body {i}" for i, b in enumerate(bodies)]
     picture = _picture(n_steps, names, args, options) if options["snapshot"] is not None else None
-    trace = load(args.source, options, trace=saved)
+    with compile_notice():
+        trace = load(args.source, options, trace=saved)
     files: dict[str, Any] = {"world.npz": lambda p: trace.save(p, timings=args.timings)}
     if picture is not None:
         files[f"step_{options['snapshot']}.png"] = lambda p: picture(trace, p)

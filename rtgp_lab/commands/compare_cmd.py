@@ -11,6 +11,7 @@ import argparse
 import sys
 
 from rtgp_lab.commands.args import UsageError, out_folder, parse_size
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.pipeline.rules import RULES
 from rtgp_lab.reference.compare import (
     DIFF_COLORS,
@@ -41,7 +42,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = out_folder(args.out) if args.out else None  # checked before anything is drawn
     scene = resolve_scene(args.scene, width, height)
     try:
-        cmp = compare(scene, width, height, RULES[args.rules])
+        with compile_notice():
+            cmp = compare(scene, width, height, RULES[args.rules])
     except GLUnavailable as exc:
         print(f"rtgp compare: error: {exc}", file=sys.stderr)
         return 2

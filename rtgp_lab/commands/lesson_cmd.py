@@ -8,6 +8,7 @@ import runpy
 from pathlib import Path
 
 from rtgp_lab.commands.args import UsageError
+from rtgp_lab.jit_notice import compile_notice
 
 
 def add_arguments(lesson: argparse.ArgumentParser) -> None:
@@ -32,5 +33,6 @@ def cmd_lesson(args: argparse.Namespace) -> int:
             f"lesson {args.number!r}: no lessons/{number}_*.py; lessons are "
             f"{', '.join(have) or 'not installed (run from a source checkout)'}"
         )
-    namespace = runpy.run_path(str(matches[0]), run_name="rtgp_lesson")
-    return int(namespace["main"](args.args))
+    with compile_notice():
+        namespace = runpy.run_path(str(matches[0]), run_name="rtgp_lesson")
+        return int(namespace["main"](args.args))

@@ -13,6 +13,7 @@ import numpy as np
 
 from rtgp_lab.commands.args import UsageError, out_folder, parse_ints, parse_size
 from rtgp_lab.files import Writer, write_files
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.png import encode_png
 from rtgp_lab.trace.schema import LEVELS
 
@@ -41,7 +42,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise UsageError(f"--rules {args.rules!r}: expected one of {', '.join(RULES)}")
     out = out_folder(args.out)
     scene = load_scene(args.scene)
-    jit = warm_up()
+    with compile_notice():
+        jit = warm_up()
     start = time.perf_counter()
     frame = render(
         scene,

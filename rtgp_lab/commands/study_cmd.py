@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 
 from rtgp_lab.commands.args import UsageError, out_folder
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.study.registry import STUDIES
 
 
@@ -28,5 +29,6 @@ def cmd_study(args: argparse.Namespace) -> int:
     if args.name not in STUDIES:
         raise UsageError(f"study {args.name!r}: expected one of {', '.join(STUDIES)}")
     out = None if args.no_figures else out_folder(args.out or f"out/study_{args.name}")
-    STUDIES[args.name](out)
+    with compile_notice():
+        STUDIES[args.name](out)
     return 0

@@ -13,6 +13,7 @@ import zipfile
 from pathlib import Path
 
 from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.limits import check_picture_memory
 from rtgp_lab.snapshot import SNAPSHOT_VIEWS
 
@@ -59,13 +60,15 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     if _is_trace(args.scene):
         trace = Trace.load(args.scene)
         if level_index(trace.level) < level_index("primitives") or trace.meta.get("prims"):
-            trace = trace.replay(level="primitives")
+            with compile_notice():
+                trace = trace.replay(level="primitives")
     else:
         from rtgp_lab.pipeline.frame import render
         from rtgp_lab.scene.load import load_scene
 
         scene = load_scene(args.scene)
-        trace = render(scene, *frame_size, trace="primitives").trace
+        with compile_notice():
+            trace = render(scene, *frame_size, trace="primitives").trace
     n_prims = len(trace.table("primitives")["prim_id"])
     n_vertices = len(trace.table("vertices")["vertex_id"])
     if args.prim is not None and not 0 <= args.prim < n_prims:
