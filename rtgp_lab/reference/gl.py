@@ -45,6 +45,9 @@ import moderngl
 import numpy as np
 
 from rtgp_lab.reference import _glraw as glr
+from rtgp_lab.reference import gl_texture
+from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
+from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import Mesh, Scene, State
 
@@ -204,10 +207,6 @@ void main() {
 )
 
 
-class GLUnavailable(RuntimeError):
-    """The headless EGL context on Mesa llvmpipe could not be created."""
-
-
 @dataclass(frozen=True, eq=False)
 class GLFrame:
     """What the reference read back; every image has row 0 = the top row.
@@ -245,43 +244,12 @@ class _Reference:
     gl: glr.GLRaw
 
 
-@functools.lru_cache(maxsize=1)
-def gl_context() -> moderngl.Context:
-    """The process's standalone EGL context on Mesa llvmpipe, created on first call.
-
-    Raises:
-        GLUnavailable: EGL could not create a context, or it is not llvmpipe (the reference is
-            defined as llvmpipe; on a machine with a GPU driver set LIBGL_ALWAYS_SOFTWARE=1).
-    """
-    try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
-    except Exception as exc:
-        raise GLUnavailable(
-            f"could not create a headless EGL OpenGL context on Mesa llvmpipe: "
-            f"{type(exc).__name__}: {exc}"
-        ) from exc
-    make_current(ctx)
-    renderer = str(ctx.info["GL_RENDERER"])
-    if "llvmpipe" not in renderer:
-        ctx.release()
-        raise GLUnavailable(
-            f"the EGL context is {renderer!r}, not Mesa llvmpipe, so it could not serve as the "
-            "reference; set LIBGL_ALWAYS_SOFTWARE=1 to get llvmpipe"
-        )
-    return ctx
-
-
 def _reference() -> _Reference:
     """The cached reference, with its context made current: another EGL user in the process
     (pyvista's VTK renders off-screen through EGL too) may have made its own current."""
     ref = _create_reference()
     make_current(ref.ctx)
     return ref
-
-
-def make_current(ctx: moderngl.Context) -> None:
-    """Make ``ctx`` the thread's current context (raw GL calls go to the current one)."""
-    ctx.__enter__()
 
 
 @functools.lru_cache(maxsize=1)
@@ -555,8 +523,6 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
     _uniform(program, "textured", np.int32(mt is not None))
     texture = None
     if mt is not None:
-        from rtgp_lab.reference import gl_texture  # it imports this module
-
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)
         _uniform(program, "tex", np.int32(0))
 

@@ -29,7 +29,7 @@ import moderngl
 import numpy as np
 
 from rtgp_lab.reference import _glraw as glr
-from rtgp_lab.reference.gl import gl_context, make_current
+from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.scene.model import Mesh, Scene
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.sampler import Sampler
@@ -174,7 +174,7 @@ class _TexReference:
 
 
 def _reference() -> _TexReference:
-    """The cached texture reference, its context made current (see gl.make_current)."""
+    """The cached texture reference, its context made current (see context.make_current)."""
     ref = _create_reference()
     make_current(ref.ctx)
     return ref
