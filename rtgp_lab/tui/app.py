@@ -458,6 +458,8 @@ class DebuggerApp(App[None]):
 
     # Command palette ----------------------------------------------------------------------
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        # Imported here: the palette's overlays import the pipeline (numba), which the first
+        # screen must not wait for.
         from rtgp_lab.tui.palette import debugger_commands
 
         yield from super().get_system_commands(screen)

@@ -26,13 +26,9 @@ from rich.text import Text
 from rtgp_lab.pipeline.assemble import PLANES, STATUS_NAMES
 from rtgp_lab.pipeline.setup import SETUP_STATUS_NAMES
 from rtgp_lab.tui.data import DECISIONS
+from rtgp_lab.tui.formula_text import BAD, EQ, HEAD, NUM, OK, Lines
 from rtgp_lab.tui.model import DebuggerModel
-
-_HEAD = "bold"
-_EQ = "cyan"
-_NUM = "yellow"
-_OK = "green"
-_BAD = "red"
+from rtgp_lab.tui.texture_formulas import explain_sample
 
 
 def _v(values: Sequence[float] | np.ndarray, digits: int = 4) -> str:
@@ -44,25 +40,12 @@ def _matrix(name: str, m: np.ndarray) -> list[str]:
     return [f"{name} =", *rows]
 
 
-class _Lines:
-    def __init__(self) -> None:
-        self.text = Text()
-
-    def add(self, *parts: str | tuple[str, str]) -> None:
-        for part in parts:
-            if isinstance(part, tuple):
-                self.text.append(part[0], style=part[1])
-            else:
-                self.text.append(part)
-        self.text.append("\n")
-
-
 def explain(model: DebuggerModel) -> Text:
     """The formula text for the model's selection (or a hint when nothing is selected)."""
     sel = model.selection
-    out = _Lines()
+    out = Lines()
     if sel is None:
-        out.add(("Nothing selected.", _HEAD))
+        out.add(("Nothing selected.", HEAD))
         out.add(
             "Move in a table (↑ ↓) or step (n) to select a row: its equation appears here "
             "with the actual numbers, and ● marks the rows linked to it in every stage's "
@@ -83,15 +66,13 @@ def explain(model: DebuggerModel) -> Text:
     return out.text
 
 
-def _sample(model: DebuggerModel, i: int, out: _Lines) -> None:
-    from rtgp_lab.tui.texture_formulas import explain_sample
-
+def _sample(model: DebuggerModel, i: int, out: Lines) -> None:
     explain_sample(model, i, out)
 
 
-def _draw(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _draw(model: DebuggerModel, i: int, out: Lines) -> None:
     d = model.data.tables["draws"]
-    out.add((f"draw {i} · {d['name'][i]}", _HEAD))
+    out.add((f"draw {i} · {d['name'][i]}", HEAD))
     out.add(f"vertices {d['first_vertex'][i]}..{d['first_vertex'][i] + d['vertices'][i] - 1}")
     out.add(f"triangles {d['first_prim'][i]}..{d['first_prim'][i] + d['triangles'][i] - 1}")
     out.add(f"shading {d['shading'][i]} · cull {d['cull'][i]} · depth {d['depth_test'][i]}")
@@ -102,30 +83,30 @@ def _draw(model: DebuggerModel, i: int, out: _Lines) -> None:
         out.add(line)
 
 
-def _vertex(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _vertex(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     v = data.tables["vertices"]
     draw = int(v["draw_id"][i])
-    out.add((f"vertex {i} · draw {draw} {data.draw_name(draw)} · local {v['local_id'][i]}", _HEAD))
+    out.add((f"vertex {i} · draw {draw} {data.draw_name(draw)} · local {v['local_id'][i]}", HEAD))
     model_p = [v[f"model_{c}"][i] for c in "xyzw"]
     clip = [float(v[f"clip_{c}"][i]) for c in "xyzw"]
-    out.add("model  = ", (_v(model_p), _NUM))
-    out.add(("world  = world_from_model · model", _EQ))
-    out.add("       = ", (_v([v[f"world_{c}"][i] for c in "xyz"]), _NUM))
-    out.add(("view   = view_from_world · world", _EQ))
-    out.add("       = ", (_v([v[f"view_{c}"][i] for c in "xyz"]), _NUM))
-    out.add(("clip   = clip_from_model · model", _EQ), "  (float32, like the GPU)")
-    out.add("       = ", (_v(clip), _NUM))
+    out.add("model  = ", (_v(model_p), NUM))
+    out.add(("world  = world_from_model · model", EQ))
+    out.add("       = ", (_v([v[f"world_{c}"][i] for c in "xyz"]), NUM))
+    out.add(("view   = view_from_world · world", EQ))
+    out.add("       = ", (_v([v[f"view_{c}"][i] for c in "xyz"]), NUM))
+    out.add(("clip   = clip_from_model · model", EQ), "  (float32, like the GPU)")
+    out.add("       = ", (_v(clip), NUM))
     w = clip[3]
-    out.add(("ndc    = clip.xyz / w", _EQ), f"   w = {w:.4f}")
+    out.add(("ndc    = clip.xyz / w", EQ), f"   w = {w:.4f}")
     if w > 0:
-        out.add("       = ", (_v([v[f"ndc_{c}"][i] for c in "xyz"]), _NUM))
+        out.add("       = ", (_v([v[f"ndc_{c}"][i] for c in "xyz"]), NUM))
     else:
-        out.add(("       w ≤ 0: behind the eye, meaningless until clipped", _BAD))
+        out.add(("       w ≤ 0: behind the eye, meaningless until clipped", BAD))
     W, H = data.width, data.height
-    out.add(("window = (W/2·(x+1), H/2·(y+1), (z+1)/2)", _EQ), f"  W={W} H={H}")
+    out.add(("window = (W/2·(x+1), H/2·(y+1), (z+1)/2)", EQ), f"  W={W} H={H}")
     if w > 0:
-        out.add("       = ", (_v([v[f"window_{c}"][i] for c in "xyz"], 3), _NUM))
+        out.add("       = ", (_v([v[f"window_{c}"][i] for c in "xyz"], 3), NUM))
         px, py = float(v["window_x"][i]), float(v["window_y"][i])
         out.add(
             f"         pixel ({int(np.floor(px))}, {int(np.floor(py))}) y up, "
@@ -159,36 +140,34 @@ def _bits(code: int) -> str:
     return "".join("RLTBNF"[k] if code >> k & 1 else "·" for k in range(6))
 
 
-def _triangle(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _triangle(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     p, s = data.tables["primitives"], data.tables["setup"]
     draw = int(p["draw_id"][i])
     status = STATUS_NAMES[int(p["status"][i])]
     decision = DECISIONS[int(p["decision"][i])]
-    out.add(
-        (f"triangle {i} · draw {draw} {data.draw_name(draw)} · local {p['local_id'][i]}", _HEAD)
-    )
+    out.add((f"triangle {i} · draw {draw} {data.draw_name(draw)} · local {p['local_id'][i]}", HEAD))
     ids = [int(p[f"v{k}"][i]) for k in range(3)]
     codes = [int(p[f"outcode{k}"][i]) for k in range(3)]
     out.add(f"vertices v{ids[0]} v{ids[1]} v{ids[2]}")
-    out.add(("outcode bit k: outside plane k (R L T B N F)", _EQ))
+    out.add(("outcode bit k: outside plane k (R L T B N F)", EQ))
     out.add("  " + "  ".join(f"v{ids[k]} {_bits(codes[k])}" for k in range(3)))
     both = codes[0] & codes[1] & codes[2]
     out.add(
-        ("reject ⇔ o0 & o1 & o2 ≠ 0", _EQ),
+        ("reject ⇔ o0 & o1 & o2 ≠ 0", EQ),
         f": {_bits(both)} → ",
-        ("rejected" if both else "not rejected", _BAD if both else _OK),
+        ("rejected" if both else "not rejected", BAD if both else OK),
     )
     out.add(f"assembly status: {status}")
     eye = float(p["eye_facing"][i])
-    out.add(("eye facing = (p1 − p0) × (p2 − p0) · (eye − p0)", _EQ))
-    out.add("           = ", (f"{eye:.6g}", _NUM), f" → {'front' if eye > 0 else 'back'}")
+    out.add(("eye facing = (p1 − p0) × (p2 − p0) · (eye − p0)", EQ))
+    out.add("           = ", (f"{eye:.6g}", NUM), f" → {'front' if eye > 0 else 'back'}")
     pieces = np.flatnonzero(s["prim_id"] == i)
     if len(pieces):
         k = int(pieces[0])
         facing = int(s["facing"][k])
         a2 = facing * int(s["area2"][k])
-        out.add(("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", _EQ), f"  snapped, piece {k}")
+        out.add(("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", EQ), f"  snapped, piece {k}")
         if facing >= 0:
             X = [int(s[f"X{j}"][k]) for j in range(3)]
             Y = [int(s[f"Y{j}"][k]) for j in range(3)]
@@ -196,14 +175,14 @@ def _triangle(model: DebuggerModel, i: int, out: _Lines) -> None:
         else:
             out.add("   (setup stored the corners reordered 0, 2, 1: a2 = −|a2|)")
         side = "counter-clockwise (front)" if a2 > 0 else "clockwise (back)"
-        out.add("   = ", (str(a2), _NUM), f" → {side if a2 else 'degenerate'}")
+        out.add("   = ", (str(a2), NUM), f" → {side if a2 else 'degenerate'}")
     cull = data.tables["draws"]["cull"][draw]
-    out.add(f"cull {cull} → ", (decision, _OK if decision == "raster" else _BAD))
+    out.add(f"cull {cull} → ", (decision, OK if decision == "raster" else BAD))
     if status == "clipped":
         cv = data.tables["clip_vertices"]
         rows = np.flatnonzero(cv["prim_id"] == i)
         planes = sorted({PLANES[int(x)] for x in cv["plane"][rows] if x >= 0})
-        out.add(("clipped against ", _EQ), ", ".join(planes) or "nothing")
+        out.add(("clipped against ", EQ), ", ".join(planes) or "nothing")
         new = rows[cv["vertex_id"][rows] < 0]
         out.add(f"polygon: {len(rows)} vertices, {len(new)} new (c{_list(new)})")
     out.add(f"pieces {_list(pieces)}")
@@ -214,7 +193,7 @@ def _triangle(model: DebuggerModel, i: int, out: _Lines) -> None:
     out.add(f"fragments {hi - lo}{span} · written {int(m['written'][lo:hi].sum())}")
 
 
-def _clip_vertex(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _clip_vertex(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     cv, v = data.tables["clip_vertices"], data.tables["vertices"]
     prim = int(cv["prim_id"][i])
@@ -222,39 +201,39 @@ def _clip_vertex(model: DebuggerModel, i: int, out: _Lines) -> None:
     vid = int(cv["vertex_id"][i])
     head = f"clip vertex {i} of triangle {prim} · "
     head += f"original vertex v{vid}" if vid >= 0 else f"made on the {PLANES[plane]} plane"
-    out.add((head, _HEAD))
+    out.add((head, HEAD))
     clip = [float(cv[f"clip_{c}"][i]) for c in "xyzw"]
     if vid < 0:
         t = float(cv["t"][i])
-        out.add(("P = N + t·(F − N)", _EQ), "  N: the edge's endpoint nearer the plane")
-        out.add(("t = d_N / (d_N − d_F)", _EQ), " = ", (f"{t:.6f}", _NUM))
-    out.add("clip P = ", (_v(clip), _NUM))
-    out.add(("plane distances (≥ 0 inside):", _EQ))
+        out.add(("P = N + t·(F − N)", EQ), "  N: the edge's endpoint nearer the plane")
+        out.add(("t = d_N / (d_N − d_F)", EQ), " = ", (f"{t:.6f}", NUM))
+    out.add("clip P = ", (_v(clip), NUM))
+    out.add(("plane distances (≥ 0 inside):", EQ))
     names = ("w − x", "w + x", "w − y", "w + y", "w + z", "w − z")
     for k, name in enumerate(PLANES):
         d = float(cv[f"d_{name}"][i])
         mark = " ← on it" if k == plane else ""
-        out.add(f"  {name:<6} {names[k]} = ", (f"{d:10.5f}", _OK if d >= 0 else _BAD), mark)
+        out.add(f"  {name:<6} {names[k]} = ", (f"{d:10.5f}", OK if d >= 0 else BAD), mark)
     b = [float(cv[f"b{k}"][i]) for k in range(3)]
     p = data.tables["primitives"]
     corners = [int(p[f"v{k}"][prim]) for k in range(3)]
     P = np.array([[float(v[f"clip_{c}"][k]) for c in "xyzw"] for k in corners])
-    out.add(("P = Σ b_k·P_k", _EQ), " b = ", (_v(b), _NUM))
-    out.add("  = ", (_v(np.asarray(b) @ P), _NUM), " (clip space is linear)")
+    out.add(("P = Σ b_k·P_k", EQ), " b = ", (_v(b), NUM))
+    out.add("  = ", (_v(np.asarray(b) @ P), NUM), " (clip space is linear)")
     s = data.tables["setup"]
     uses = np.flatnonzero((s["cv0"] == i) | (s["cv1"] == i) | (s["cv2"] == i))
     out.add(f"corner of pieces {_list(uses)}")
 
 
-def _piece(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _piece(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     s = data.tables["setup"]
     status = SETUP_STATUS_NAMES[int(s["status"][i])]
     facing = int(s["facing"][i])
-    out.add((f"piece {i} of triangle {s['prim_id'][i]} · {status} · facing {facing:+d}", _HEAD))
+    out.add((f"piece {i} of triangle {s['prim_id'][i]} · {status} · facing {facing:+d}", HEAD))
     bits = int(data.trace.meta["rules"]["subpixel_bits"])
     one = 1 << bits
-    out.add((f"snap: X = round(2^{bits}·(x_w − ½)), Y likewise", _EQ))
+    out.add((f"snap: X = round(2^{bits}·(x_w − ½)), Y likewise", EQ))
     for k in range(3):
         src = int(s[f"src{k}"][i])
         name = f"v{src}" if src >= 0 else f"c{-1 - src}"
@@ -263,11 +242,11 @@ def _piece(model: DebuggerModel, i: int, out: _Lines) -> None:
             f" → X {int(s[f'X{k}'][i])} Y {int(s[f'Y{k}'][i])}"
         )
     out.add(
-        ("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", _EQ),
+        ("a2 = (X1 − X0)(Y2 − Y0) − (X2 − X0)(Y1 − Y0)", EQ),
         " = ",
-        (str(facing * int(s["area2"][i])), _NUM),
+        (str(facing * int(s["area2"][i])), NUM),
     )
-    out.add(("e_k(P) = A_k·P_x + B_k·P_y + C_k", _EQ), "  (edge k is opposite corner k)")
+    out.add(("e_k(P) = A_k·P_x + B_k·P_y + C_k", EQ), "  (edge k is opposite corner k)")
     x, row = model.pixel
     y = data.height - 1 - row
     Px, Py = x * one, y * one
@@ -281,22 +260,22 @@ def _piece(model: DebuggerModel, i: int, out: _Lines) -> None:
         inside &= ok
         out.add(
             f"  e{k} = {A}·{Px} {_signed(B)}·{Py} {_signed(C)} = ",
-            (str(e), _NUM),
+            (str(e), NUM),
             f"; + bias {bias} → ",
-            ("≥ 0" if ok else "< 0", _OK if ok else _BAD),
+            ("≥ 0" if ok else "< 0", OK if ok else BAD),
         )
     x0, y0, x1, y1 = (int(s[c][i]) for c in ("x0", "y0", "x1", "y1"))
     in_box = x0 <= x <= x1 and y0 <= y <= y1
     covered = inside and in_box and status == "raster"
     out.add(
         "covered: ",
-        ("yes" if covered else "no", _OK if covered else _BAD),
+        ("yes" if covered else "no", OK if covered else BAD),
         f"   bbox x {x0}..{x1}, y {y0}..{y1}{'' if in_box else ' (pixel outside)'}",
     )
-    out.add(("tie rule: bias 0 on left and bottom edges (they own their samples), −1 else", _EQ))
+    out.add(("tie rule: bias 0 on left and bottom edges (they own their samples), −1 else", EQ))
 
 
-def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     f, s, m = data.tables["fragments"], data.tables["setup"], data.tables["merge"]
     k = int(f["piece_id"][i])
@@ -304,7 +283,7 @@ def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
     draw = int(f["draw_id"][i])
     x, y, row = int(f["x"][i]), int(f["y"][i]), int(f["row"][i])
     out.add(
-        (f"fragment {i} · piece {k} · triangle {prim} · draw {draw} {data.draw_name(draw)}", _HEAD)
+        (f"fragment {i} · piece {k} · triangle {prim} · draw {draw} {data.draw_name(draw)}", HEAD)
     )
     out.add(f"pixel ({x}, {y}↑) · image row {row} · centre P = ({x + 0.5}, {y + 0.5})")
     wx = np.array([float(s[f"wx{j}"][k]) for j in range(3)])
@@ -317,32 +296,30 @@ def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
             for a, b in ((1, 2), (2, 0), (0, 1))
         ]
     )
-    out.add(("E_k(P) = (x_b − x_a)(P_y − y_a) − (y_b − y_a)(P_x − x_a)", _EQ))
-    out.add("  E = ", (_v(e, 3), _NUM), f"  ΣE = {e.sum():.3f}")
+    out.add(("E_k(P) = (x_b − x_a)(P_y − y_a) − (y_b − y_a)(P_x − x_a)", EQ))
+    out.add("  E = ", (_v(e, 3), NUM), f"  ΣE = {e.sum():.3f}")
     lam = [float(f[f"lam{j}"][i]) for j in range(3)]
-    out.add(("λ_k = E_k / ΣE", _EQ), " = ", (_v(lam), _NUM))
+    out.add(("λ_k = E_k / ΣE", EQ), " = ", (_v(lam), NUM))
     z = float(f["z"][i])
     out.add(
-        ("z = Σ λ_k z_k", _EQ),
+        ("z = Σ λ_k z_k", EQ),
         " = " + " + ".join(f"{lam[j]:.3f}·{wz[j]:.4f}" for j in range(3)),
         " = ",
-        (f"{z:.6f}", _NUM),
+        (f"{z:.6f}", NUM),
     )
     w = np.array([float(s[f"w{j}"][k]) for j in range(3)])
     q = np.array(lam) / w
     omega = q / q.sum()
-    out.add(("ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j)", _EQ), "  w = ", (_v(w, 3), _NUM))
-    out.add("    = " + _v(q, 5) + f" / {q.sum():.5f} = ", (_v(omega), _NUM))
+    out.add(("ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j)", EQ), "  w = ", (_v(w, 3), NUM))
+    out.add("    = " + _v(q, 5) + f" / {q.sum():.5f} = ", (_v(omega), NUM))
     p = [float(f[f"p{j}"][i]) for j in range(3)]
     clipped = int(s["cv0"][k]) >= 0
     if clipped:
-        out.add(
-            ("p = Σ_k ω_k β_k", _EQ), " (β_k: the clip vertices' barycentrics) = ", (_v(p), _NUM)
-        )
+        out.add(("p = Σ_k ω_k β_k", EQ), " (β_k: the clip vertices' barycentrics) = ", (_v(p), NUM))
     else:
         swapped = int(s["src1"][k]) != int(data.tables["primitives"]["v1"][prim])
         order = " (setup swapped corners 1, 2)" if swapped else ""
-        out.add(("p = ω", _EQ), f" in the triangle's corner order{order} = ", (_v(p), _NUM))
+        out.add(("p = ω", EQ), f" in the triangle's corner order{order} = ", (_v(p), NUM))
     color = [float(f[f"color_{c}"][i]) for c in "rgba"]
     mode = str(data.tables["draws"]["shading"][draw])
     sample = int(f["sample"][i])
@@ -350,26 +327,26 @@ def _fragment(model: DebuggerModel, i: int, out: _Lines) -> None:
     if sample >= 0:
         t = data.tables["texture_samples"]
         out.add(
-            ("texel = sample(texture, uv, ∂uv)", _EQ),
+            ("texel = sample(texture, uv, ∂uv)", EQ),
             " = ",
-            (_v([float(t[c][sample]) for c in "rgba"], 3), _NUM),
+            (_v([float(t[c][sample]) for c in "rgba"], 3), NUM),
             f"  sample {sample}, λ' {float(t['lam'][sample]):.3f} (texturing stage)",
         )
     if mode in ("unlit", "gouraud"):
-        out.add((f"colour = Σ p_k c_k{texel} ({mode})", _EQ), " = ", (_v(color, 3), _NUM))
+        out.add((f"colour = Σ p_k c_k{texel} ({mode})", EQ), " = ", (_v(color, 3), NUM))
     elif mode == "flat":
         out.add(
-            (f"colour = c_2{texel} (flat: the provoking vertex)", _EQ), " = ", (_v(color, 3), _NUM)
+            (f"colour = c_2{texel} (flat: the provoking vertex)", EQ), " = ", (_v(color, 3), NUM)
         )
     else:
         base = "base · texel" if texel else "base"
-        out.add((f"colour = {mode}(N, X, {base}) per fragment", _EQ), " = ", (_v(color, 3), _NUM))
+        out.add((f"colour = {mode}(N, X, {base}) per fragment", EQ), " = ", (_v(color, 3), NUM))
     src = [int(m[f"src_{c}"][i]) for c in "rgba"]
-    out.add(("src = round(clamp(colour, 0, 1)·255)", _EQ), " = ", (str(tuple(src)), _NUM))
+    out.add(("src = round(clamp(colour, 0, 1)·255)", EQ), " = ", (str(tuple(src)), NUM))
     _merge(model, i, out)
 
 
-def _merge(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _merge(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     m, f = data.tables["merge"], data.tables["fragments"]
     draws = data.tables["draws"]
@@ -378,7 +355,7 @@ def _merge(model: DebuggerModel, i: int, out: _Lines) -> None:
     d, stored = int(m["depth"][i]), int(m["depth_before"][i])
     func = str(draws["depth_test"][draw])
     ok = bool(m["depth_pass"][i])
-    out.add((f"d = round(z·(2^{bits} − 1))", _EQ), " = ", (str(d), _NUM))
+    out.add((f"d = round(z·(2^{bits} − 1))", EQ), " = ", (str(d), NUM))
     ops = {
         "less": "<",
         "lequal": "≤",
@@ -391,39 +368,39 @@ def _merge(model: DebuggerModel, i: int, out: _Lines) -> None:
         "false": "off",
     }
     if func == "false":
-        out.add("depth test off → ", ("pass", _OK))
+        out.add("depth test off → ", ("pass", OK))
     else:
         out.add(
             f"depth test {func}: {d} {ops[func]} stored {stored} → ",
-            ("pass" if ok else "fail", _OK if ok else _BAD),
+            ("pass" if ok else "fail", OK if ok else BAD),
         )
     src = [int(m[f"src_{c}"][i]) for c in "rgba"]
     dst = [int(m[f"before_{c}"][i]) for c in "rgba"]
     res = [int(m[f"after_{c}"][i]) for c in "rgba"]
     blend = str(draws["blend"][draw])
     if not bool(m["written"][i]):
-        out.add("not written: the pixel keeps ", (str(tuple(dst)), _NUM))
+        out.add("not written: the pixel keeps ", (str(tuple(dst)), NUM))
         return
     if blend == "alpha":
-        out.add(("result = S·α + D·(1 − α)", _EQ), f" (8-bit lerp, α = {src[3]}/255)")
+        out.add(("result = S·α + D·(1 − α)", EQ), f" (8-bit lerp, α = {src[3]}/255)")
     elif blend == "additive":
-        out.add(("result = min(S + D, 255)", _EQ))
+        out.add(("result = min(S + D, 255)", EQ))
     else:
-        out.add(("result = S", _EQ), " (blending off)")
-    out.add(f"  S {tuple(src)}  D {tuple(dst)} → ", (str(tuple(res)), _NUM))
+        out.add(("result = S", EQ), " (blending off)")
+    out.add(f"  S {tuple(src)}  D {tuple(dst)} → ", (str(tuple(res)), NUM))
 
 
-def _pixel(model: DebuggerModel, i: int, out: _Lines) -> None:
+def _pixel(model: DebuggerModel, i: int, out: Lines) -> None:
     data = model.data
     x, row = i % data.width, i // data.width
-    out.add((f"pixel ({x}, {row}) · window y {data.height - 1 - row}", _HEAD))
+    out.add((f"pixel ({x}, {row}) · window y {data.height - 1 - row}", HEAD))
     events = data.trace.pixel_history(x, row)
     if not events:
         out.add("no fragment reached it: the clear colour stands")
         return
-    out.add(("history in draw order: depth test, then blend", _EQ))
+    out.add(("history in draw order: depth test, then blend", EQ))
     for e in events:
-        test = ("pass", _OK) if e.depth_pass else ("fail", _BAD)
+        test = ("pass", OK) if e.depth_pass else ("fail", BAD)
         out.add(
             f"  tri {e.prim_id} ({data.draw_name(e.draw_id)}) z {e.depth:.6f} vs "
             f"{e.depth_before:.6f} ",

@@ -5,7 +5,7 @@ and help."""
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from textual.app import SystemCommand
 
@@ -13,11 +13,21 @@ from rtgp_lab.tui.overlays import OVERLAYS
 from rtgp_lab.tui.stages import STAGES
 from rtgp_lab.tui.timeline import UNITS
 
-if TYPE_CHECKING:
-    from rtgp_lab.tui.app import DebuggerApp
+
+class DebuggerActions(Protocol):
+    """The actions of the debugger (``tui/app.py``'s DebuggerApp) that the commands call."""
+
+    def action_show_stage(self, key: str) -> None: ...
+    def action_set_overlay(self, mode: str) -> None: ...
+    def action_set_unit(self, unit: str) -> None: ...
+    def action_goto(self, end: int) -> None: ...
+    def action_follow(self, direction: int) -> None: ...
+    def action_texture(self) -> None: ...
+    def action_snapshot(self, view: str) -> None: ...
+    def action_help(self) -> None: ...
 
 
-def debugger_commands(app: DebuggerApp) -> Iterator[SystemCommand]:
+def debugger_commands(app: DebuggerActions) -> Iterator[SystemCommand]:
     """The commands, each calling one of ``app``'s actions."""
     for s in STAGES:
         yield SystemCommand(
