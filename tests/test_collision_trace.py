@@ -26,6 +26,7 @@ from rtgp_lab.collision import (
     sphere_body,
 )
 from rtgp_lab.collision.record import TABLES
+from rtgp_lab.collision.world import replay
 from rtgp_lab.geometry import quat_from_axis_angle
 from rtgp_lab.trace.store import TraceError
 
@@ -174,10 +175,10 @@ def test_replay_of_a_saved_trace_equals_the_original(world: World, tmp_path) -> 
     world.trace.save(path)
     loaded = WorldTrace.load(path)
     assert loaded.meta["name"] == "test" and not loaded.has_timings
-    again = loaded.replay()
+    again = replay(loaded)
     _assert_tables_equal(world.trace, again)
     assert again.has_timings  # a replay measures its own times
-    half = loaded.replay(steps=STEPS // 2)
+    half = replay(loaded, steps=STEPS // 2)
     assert half.n_steps == STEPS // 2
     rows = world.trace.rows("contacts", STEPS // 2)
     np.testing.assert_array_equal(

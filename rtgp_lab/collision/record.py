@@ -10,7 +10,8 @@ What a trace holds is enough to show and re-run it without the script that made 
 
     meta["bodies"]   every body's ``Body.describe()``: shape (mesh vertices and faces),
                      mass properties, initial state; ``bodies()`` rebuilds them exactly
-    meta["settings"] the ``WorldSettings`` (``replay()`` rebuilds the world from both)
+    meta["settings"] the ``WorldSettings`` (``world.replay(trace)`` rebuilds the world from
+                     both)
     volumes          the world-space AABB and bounding sphere of every body at every step,
                      as the broad and mid phases used them; the OBB is the body's pose
                      (``poses(step)``) applied to its body-space OBB (``Body.local_obb``)
@@ -30,15 +31,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from rtgp_lab.collision.bodies import Body
+from rtgp_lab.collision.settings import WorldSettings
 from rtgp_lab.trace.store import TraceError, read_trace, write_trace
-
-if TYPE_CHECKING:
-    from rtgp_lab.collision.world import WorldSettings
 
 FORMAT = "rtgp-collision-trace"
 #: 2: the ``volumes`` table, mesh shapes and inertia in ``meta["bodies"]``, wall times moved
@@ -268,20 +267,7 @@ class WorldTrace:
 
     def settings(self) -> WorldSettings:
         """The world's settings, rebuilt from ``meta["settings"]``."""
-        from rtgp_lab.collision.world import WorldSettings
-
         return WorldSettings.from_dict(self.meta["settings"])
-
-    def replay(self, steps: int | None = None) -> WorldTrace:
-        """Re-run the first ``steps`` recorded steps (default all) from the initial state
-        with their recorded dt; deterministic, so the tables equal these (timings aside)."""
-        from rtgp_lab.collision.world import World
-
-        world = World.from_trace(self)
-        dts = self.table("steps")["dt"]
-        for dt in dts[: len(dts) if steps is None else steps]:
-            world.step(float(dt))
-        return world.trace
 
     # Files ------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str], timings: bool = False) -> None:

@@ -31,84 +31,29 @@ phase, which includes its BVH traversal; time_u: the update; table ``timings``),
 c = time / n can be estimated.
 
 ``World.from_trace(trace)`` rebuilds a recorded world at its initial state (bodies and
-settings from the trace's metadata); ``WorldTrace.replay`` steps it through the recorded dt.
+settings from the trace's metadata); ``replay(trace)`` steps it through the recorded dt.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any
+from collections.abc import Sequence
+from dataclasses import asdict, replace
 
 import numpy as np
 
 from rtgp_lab import __version__
 from rtgp_lab.collision.bodies import Body
 from rtgp_lab.collision.boxes import BroadPhaseResult
-from rtgp_lab.collision.broad import METHODS, BroadPhaseMethod, broad_phase
+from rtgp_lab.collision.broad import broad_phase
 from rtgp_lab.collision.mid import MidPhaseResult, WorldVolumes, mid_phase, world_volumes
 from rtgp_lab.collision.narrow import NarrowPhaseResult, narrow_phase
 from rtgp_lab.collision.record import WorldTrace
-from rtgp_lab.collision.response import (
-    ImpulseResult,
-    ResponseSettings,
-    positional_correction,
-    resolve_contacts,
-)
+from rtgp_lab.collision.response import ImpulseResult, positional_correction, resolve_contacts
 from rtgp_lab.collision.sap import SweepAndPrune
+from rtgp_lab.collision.settings import WorldSettings as WorldSettings
 from rtgp_lab.geometry import quat_mul, quat_to_matrix
 from rtgp_lab.spatial import BVH
-
-
-@dataclass(frozen=True)
-class WorldSettings:
-    """How the world steps.
-
-    Attributes:
-        gravity: (3,) m/s², the world is y-up (default (0, −9.81, 0)).
-        broad_phase: "brute", "sap" or "grid".
-        sap_axis: sweep axis for "sap" (None: the axis of largest variance each step).
-        cell_size: cell edge for "grid" (None: the largest box edge).
-        response: impulse solver and positional correction settings.
-        record: keep every step's tables in ``World.trace``.
-    """
-
-    gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
-    broad_phase: BroadPhaseMethod = "sap"
-    sap_axis: int | None = None
-    cell_size: float | None = None
-    response: ResponseSettings = field(default_factory=ResponseSettings)
-    record: bool = True
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> WorldSettings:
-        """The settings ``dataclasses.asdict`` wrote (trace metadata); ValueError if bad."""
-        known = {f.name for f in fields(cls)}
-        unknown = set(d) - known
-        if unknown:
-            raise ValueError(f"settings: unknown keys {sorted(unknown)}")
-        values = dict(d)
-        if "gravity" in values:
-            gravity = tuple(float(g) for g in values["gravity"])
-            if len(gravity) != 3:
-                raise ValueError(f"settings: gravity must have 3 components, got {gravity}")
-            values["gravity"] = gravity
-        if "broad_phase" in values and values["broad_phase"] not in METHODS:
-            raise ValueError(
-                f"settings: broad_phase must be one of {', '.join(METHODS)}, "
-                f"got {values['broad_phase']!r}"
-            )
-        if "response" in values:
-            values["response"] = ResponseSettings(**values["response"])
-        return cls(**values)
-
-    def restitution_threshold(self, dt: float) -> float:
-        """The approach speed (m/s) below which a step of ``dt`` gives e = 0: the response's
-        threshold, raised to 2 |g| dt (a body resting on another approaches it at |g| dt
-        every step, gravity having just been applied: that is no impact to bounce from)."""
-        resting = 2.0 * float(np.linalg.norm(self.gravity)) * dt
-        return max(self.response.restitution_threshold, resting)
 
 
 class World:
@@ -416,3 +361,14 @@ def _manifolds(contacts: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         "normal": contacts["normal"][first].reshape(-1, 3),
         "depth": depth,
     }
+
+
+def replay(trace: WorldTrace, steps: int | None = None) -> WorldTrace:
+    """Re-run the first ``steps`` steps of ``trace`` (default all) from its initial state
+    with their recorded dt; deterministic, so the tables equal the trace's (timings aside).
+    """
+    world = World.from_trace(trace)
+    dts = trace.table("steps")["dt"]
+    for dt in dts[: len(dts) if steps is None else steps]:
+        world.step(float(dt))
+    return world.trace
