@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import math
 import zipfile
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -28,9 +29,10 @@ import numpy as np
 from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
 from rtgp_lab.commands.args import UsageError, out_folder, parse_size
-from rtgp_lab.files import write_files
+from rtgp_lab.files import Writer, write_files
 from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.limits import check_picture_memory
+from rtgp_lab.png import encode_png
 
 #: The world the screen opens on: every outcome of the chain shows at its first step.
 DEFAULT_WORLD = "chain"
@@ -194,9 +196,10 @@ def cmd_collide(args: argparse.Namespace) -> int:
     picture = _picture(n_steps, names, args, options) if options["snapshot"] is not None else None
     with compile_notice():
         trace = load(args.source, options, trace=saved)
-    files: dict[str, Any] = {"world.npz": lambda p: trace.save(p, timings=args.timings)}
+    files: dict[str, Writer] = {"world.npz": lambda p: trace.save(p, timings=args.timings)}
     if picture is not None:
-        files[f"step_{options['snapshot']}.png"] = lambda p: picture(trace, p)
+        # Drawn before any file is opened: VTK aborts the process on some failures.
+        files[f"step_{options['snapshot']}.png"] = partial(encode_png, picture(trace))
     out: Path = options["out"]
     out.mkdir(parents=True, exist_ok=True)
     write_files(out, files)
@@ -207,8 +210,7 @@ def cmd_collide(args: argparse.Namespace) -> int:
 
 
 def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: dict[str, Any]):
-    """Check the snapshot's step, pair, view and size; return picture(trace, path) writing
-    the PNG."""
+    """Check the snapshot's step, pair, view and size; return picture(trace), its image."""
     from rtgp_lab.pipeline.frame import MAX_SIZE
 
     size = parse_size(args.size, maximum=MAX_SIZE)
@@ -220,13 +222,12 @@ def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: 
     if args.view == "pair" and pair is None:
         raise UsageError("--view pair: needs --pair A,B")
 
-    def write(trace, path: str) -> None:
-        from rtgp_lab.png import encode_png
+    def picture(trace) -> np.ndarray:
         from rtgp_lab.snapshot.collision import collision_picture
 
-        encode_png(collision_picture(trace, step, pair, args.view, size).image, path)
+        return collision_picture(trace, step, pair, args.view, size).image
 
-    return write
+    return picture
 
 
 def summary(trace) -> str:
