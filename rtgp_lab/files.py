@@ -23,6 +23,7 @@ from pathlib import Path
 Writer = Callable[[str], None]
 
 _PREFIX = ".tmp-"
+_COULD_NOT = "could not write the file: "
 
 
 def write_file(path: str | os.PathLike[str], write: Writer) -> Path:
@@ -82,6 +83,9 @@ def _create_temporary(folder: Path, name: str) -> Path:
 
 
 def _naming(exc: OSError, final: Path) -> OSError:
-    """``exc`` as an OSError of the same errno whose filename is the final path."""
+    """``exc`` as an OSError of the same errno whose filename is the final path (said once
+    when a writer itself writes atomically, as a trace's save does inside write_files)."""
     reason = exc.strerror or str(exc) or type(exc).__name__
-    return OSError(exc.errno, f"could not write the file: {reason}", str(final))
+    if not reason.startswith(_COULD_NOT):
+        reason = _COULD_NOT + reason
+    return OSError(exc.errno, reason, str(final))

@@ -109,6 +109,21 @@ def test_a_full_disk_names_the_final_file(tmp_path: Path) -> None:
     assert leftovers(tmp_path) == []
 
 
+def test_a_nested_atomic_writer_names_the_outer_file_once(tmp_path: Path) -> None:
+    """A trace's save inside write_files (render's trace.npz) writes atomically itself: the
+    error names trace.npz, says 'could not write' once, and leaves no temporary."""
+
+    def no_space(p: str) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    files = {"a.txt": text("A"), "trace.npz": lambda p: write_file(p, no_space)}
+    with pytest.raises(OSError) as caught:
+        write_files(tmp_path, files)
+    assert caught.value.filename == str(tmp_path / "trace.npz")
+    assert caught.value.strerror == "could not write the file: No space left on device"
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_missing_folder_names_the_final_file(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError) as caught:
         write_file(tmp_path / "nope" / "a.txt", text("A"))
