@@ -144,13 +144,17 @@ def test_trace_save_full_disk_leaves_no_temporary(tmp_path: Path, monkeypatch) -
 
 
 def test_no_module_writes_files_around_the_helper() -> None:
-    """Temporary files and renames happen in rtgp_lab/files.py only: every writer of the
-    package goes through it."""
-    pattern = re.compile(r"mkstemp|NamedTemporaryFile|os\.replace\(|os\.rename\(")
+    """Temporary files and renames happen in rtgp_lab/files.py only, and charts are saved by
+    study/figures.py only: every writer of the package goes through the helper."""
+    patterns = {
+        "files.py": re.compile(r"mkstemp|NamedTemporaryFile|os\.replace\(|os\.rename\("),
+        "figures.py": re.compile(r"\.savefig\("),
+    }
     offenders = [
-        str(p.relative_to(PACKAGE))
+        f"{p.relative_to(PACKAGE)}: {pattern.pattern}"
         for p in sorted(PACKAGE.rglob("*.py"))
-        if p.name != "files.py" and pattern.search(p.read_text())
+        for owner, pattern in patterns.items()
+        if p.name != owner and pattern.search(p.read_text())
     ]
     assert offenders == []
 
