@@ -11,10 +11,24 @@ import json
 import sys
 from typing import Any
 
-from rtgp_lab.cli import UsageError, parse_size
+from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.study.bench import BenchSettings, run_bench, scene_names
 from rtgp_lab.trace.schema import LEVELS
+
+
+def add_arguments(b: argparse.ArgumentParser) -> None:
+    """The ``bench`` command's arguments."""
+    b.add_argument(
+        "--scene",
+        action="extend",
+        nargs="+",
+        help="scenes to measure (default: icosphere layers near_plane default)",
+    )
+    b.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    b.add_argument("--repeats", default="5", help="timed warm runs per measurement (default 5)")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -28,7 +42,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"--repeats {args.repeats!r}: expected at least 1")
     settings = BenchSettings(scene_names(args.scene), width, height, repeats)
     try:
-        result = run_bench(settings)
+        with compile_notice():
+            result = run_bench(settings)
     except GLUnavailable as exc:
         print(f"rtgp bench: error: {exc}", file=sys.stderr)
         return 2

@@ -20,23 +20,27 @@ from __future__ import annotations
 import argparse
 import math
 import zipfile
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rtgp_lab.cli import UsageError, _write_all, parse_size
 from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
+from rtgp_lab.commands.args import UsageError, out_folder, parse_size
+from rtgp_lab.files import Writer, write_files
+from rtgp_lab.jit_notice import compile_notice
+from rtgp_lab.limits import check_picture_memory
+from rtgp_lab.png import encode_png
 
 #: The world the screen opens on: every outcome of the chain shows at its first step.
 DEFAULT_WORLD = "chain"
 MAX_STEPS = 100_000
 
 
-def add_parser(sub: Any) -> None:
-    """Add the ``collide`` subcommand to the ``rtgp`` parser's subparsers."""
-    c = sub.add_parser("collide", help="a collision world step by step (screen or --out DIR)")
+def add_arguments(c: argparse.ArgumentParser) -> None:
+    """The ``collide`` command's arguments."""
     c.add_argument(
         "source",
         nargs="?",
@@ -104,9 +108,7 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
                 )
     if args.broad is not None and args.broad not in METHODS:
         raise UsageError(f"--broad {args.broad!r}: expected one of {', '.join(METHODS)}")
-    out = Path(args.out) if args.out else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a folder")
+    out = out_folder(args.out) if args.out else None
     if args.snapshot is not None and out is None:
         raise UsageError("--snapshot: needs --out DIR (the screen makes pictures with s)")
     if args.view not in COLLISION_VIEWS:
@@ -124,7 +126,6 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
         "broad": args.broad or "sap",
         "out": out,
         "snapshot": snapshot,
-        "size": parse_size(args.size),
     }
 
 
@@ -193,13 +194,15 @@ def cmd_collide(args: argparse.Namespace) -> int:
         bodies = tuple(WORLDS[args.source].bodies())
     names = [b.name or f"body {i}" for i, b in enumerate(bodies)]
     picture = _picture(n_steps, names, args, options) if options["snapshot"] is not None else None
-    trace = load(args.source, options, trace=saved)
-    files: dict[str, Any] = {"world.npz": lambda p: trace.save(p, timings=args.timings)}
+    with compile_notice():
+        trace = load(args.source, options, trace=saved)
+    files: dict[str, Writer] = {"world.npz": lambda p: trace.save(p, timings=args.timings)}
     if picture is not None:
-        files[f"step_{options['snapshot']}.png"] = lambda p: picture(trace, p)
+        # Drawn before any file is opened: VTK aborts the process on some failures.
+        files[f"step_{options['snapshot']}.png"] = partial(encode_png, picture(trace))
     out: Path = options["out"]
     out.mkdir(parents=True, exist_ok=True)
-    _write_all(out, files)
+    write_files(out, files)
     print(summary(trace))
     note = "" if args.timings else " (without wall times: the same world gives the same bytes)"
     print(f"wrote {', '.join(str(out / name) for name in files)}{note}")
@@ -207,7 +210,11 @@ def cmd_collide(args: argparse.Namespace) -> int:
 
 
 def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: dict[str, Any]):
-    """Check the snapshot's step, pair and view; return picture(trace, path) writing the PNG."""
+    """Check the snapshot's step, pair, view and size; return picture(trace), its image."""
+    from rtgp_lab.pipeline.frame import MAX_SIZE
+
+    size = parse_size(args.size, maximum=MAX_SIZE)
+    check_picture_memory(*size, what="collide --snapshot")
     step = options["snapshot"]
     if not 0 <= step < n_steps:
         raise UsageError(f"--snapshot {step}: the world has steps 0..{n_steps - 1}")
@@ -215,13 +222,12 @@ def _picture(n_steps: int, names: list[str], args: argparse.Namespace, options: 
     if args.view == "pair" and pair is None:
         raise UsageError("--view pair: needs --pair A,B")
 
-    def write(trace, path: str) -> None:
-        from rtgp_lab.snapshot import save_png
+    def picture(trace) -> np.ndarray:
         from rtgp_lab.snapshot.collision import collision_picture
 
-        save_png(collision_picture(trace, step, pair, args.view, options["size"]).image, path)
+        return collision_picture(trace, step, pair, args.view, size).image
 
-    return write
+    return picture
 
 
 def summary(trace) -> str:

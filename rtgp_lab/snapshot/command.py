@@ -9,18 +9,17 @@ in NDC). The PNG is written to a temporary name first and renamed when complete.
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 import zipfile
 from pathlib import Path
-from typing import Any
 
+from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.jit_notice import compile_notice
+from rtgp_lab.limits import check_picture_memory
 from rtgp_lab.snapshot import SNAPSHOT_VIEWS
 
 
-def add_parser(sub: Any) -> None:
-    """Add the ``snapshot`` subcommand to the ``rtgp`` parser's subparsers."""
-    s = sub.add_parser("snapshot", help="a 3D picture (pyvista, off-screen) of a scene or trace")
+def add_arguments(s: argparse.ArgumentParser) -> None:
+    """The ``snapshot`` command's arguments."""
     s.add_argument("scene", help="a scene file (.toml), a built-in name or a trace (.npz)")
     s.add_argument("--out", required=True, help="the PNG file to write")
     s.add_argument(
@@ -45,13 +44,14 @@ def _is_trace(text: str) -> bool:
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
     """Run ``rtgp snapshot``."""
-    from rtgp_lab.cli import UsageError, parse_size
+    from rtgp_lab.pipeline.frame import MAX_SIZE
     from rtgp_lab.snapshot import save_png, snapshot
     from rtgp_lab.trace.schema import level_index
     from rtgp_lab.trace.trace import Trace
 
-    size = parse_size(args.size)
-    frame_size = parse_size(args.frame_size)
+    size = parse_size(args.size, maximum=MAX_SIZE)
+    check_picture_memory(*size)
+    frame_size = parse_size(args.frame_size, "--frame-size")
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise UsageError(f"--out {out}: expected a .png file name")
@@ -60,13 +60,15 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     if _is_trace(args.scene):
         trace = Trace.load(args.scene)
         if level_index(trace.level) < level_index("primitives") or trace.meta.get("prims"):
-            trace = trace.replay(level="primitives")
+            with compile_notice():
+                trace = trace.replay(level="primitives")
     else:
         from rtgp_lab.pipeline.frame import render
-        from rtgp_lab.scene import load_scene
+        from rtgp_lab.scene.load import load_scene
 
         scene = load_scene(args.scene)
-        trace = render(scene, *frame_size, trace="primitives").trace
+        with compile_notice():
+            trace = render(scene, *frame_size, trace="primitives").trace
     n_prims = len(trace.table("primitives")["prim_id"])
     n_vertices = len(trace.table("vertices")["vertex_id"])
     if args.prim is not None and not 0 <= args.prim < n_prims:
@@ -74,12 +76,6 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     if args.vertex is not None and not 0 <= args.vertex < n_vertices:
         raise UsageError(f"--vertex {args.vertex}: the frame has vertices 0..{n_vertices - 1}")
     image = snapshot(trace, args.view, prim=args.prim, vertex=args.vertex, size=size)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=out.parent or ".")
-    os.close(fd)
-    try:
-        save_png(image, tmp)
-        os.replace(tmp, out)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+    save_png(image, out)
     print(f"wrote {out} ({args.view} view, {size[0]}x{size[1]})")
     return 0
