@@ -85,8 +85,9 @@ _BLEND_FUNCS = {
     "additive": (glr.ONE, glr.ONE, glr.ONE, glr.ONE),
 }
 
-# lit(N, X, base) of pipeline/shade.py, shared by both stages.
-_LIT_GLSL = """
+#: lit(N, X, base, with_specular) of pipeline/shade.py in GLSL, with its light uniforms; shared
+#: by both stages here and by every shader of ``reference/gl_timed.py``.
+LIT_GLSL = """
 const int MAX_LIGHTS = 8;
 uniform vec3 eye;
 uniform float ambient;
@@ -117,7 +118,7 @@ vec3 lit(vec3 N, vec3 X, vec3 base, bool with_specular) {
 
 _VERTEX_SHADER = (
     "#version 330 core\n"
-    + _LIT_GLSL
+    + LIT_GLSL
     + """
 uniform mat4 clip_from_model;
 uniform mat4 world_from_model;
@@ -160,7 +161,7 @@ void main() {
 
 _FRAGMENT_SHADER = (
     "#version 330 core\n"
-    + _LIT_GLSL
+    + LIT_GLSL
     + """
 uniform int shading;
 uniform int prim_base;  // global id of the draw's first triangle
@@ -329,24 +330,11 @@ def render_gl(scene: Scene, width: int, height: int, *, fragments: bool = False)
         ValueError: bad size, too many lights or primitives, indices out of range.
     """
     ref = _reference()
-    limit = int(
-        min(ref.ctx.info["GL_MAX_RENDERBUFFER_SIZE"], *ref.ctx.info["GL_MAX_VIEWPORT_DIMS"])
-    )
-    for name, value in (("width", width), ("height", height)):
-        if not isinstance(value, int | np.integer) or not 1 <= value <= limit:
-            raise ValueError(f"render_gl: {name} must be an integer in [1, {limit}], got {value!r}")
-    width, height = int(width), int(height)
-    if len(scene.lights) > MAX_LIGHTS:
-        raise ValueError(
-            f"render_gl: at most {MAX_LIGHTS} lights, the scene has {len(scene.lights)}"
-        )
-    if sum(len(m.indices) for m in scene.meshes) > MAX_PRIMITIVES:
-        raise ValueError(f"render_gl: more than {MAX_PRIMITIVES} triangles")
-
-    fbo = _Framebuffer(ref.gl, width, height, n_float=3 if fragments else 0)
+    width, height = check_frame(ref.ctx, scene, width, height, "render_gl")
+    fbo = Framebuffer(ref.gl, width, height, n_float=3 if fragments else 0, what="render_gl")
     try:
         fbo.bind_and_clear(scene)
-        _set_lights(ref.program, scene)
+        set_uniforms(ref.program, light_uniforms(scene))
         prim_base = 0
         for draw_id, mesh in enumerate(scene.meshes):
             fbo.set_draw_state(scene.draw_state(draw_id))
@@ -357,15 +345,52 @@ def render_gl(scene: Scene, width: int, height: int, *, fragments: bool = False)
         fbo.release()
 
 
-class _Framebuffer(glr.RenderbufferFBO):
-    """A framebuffer object: RGBA8 + D24S8, and ``n_float`` RGBA32F colour attachments."""
+def check_frame(
+    ctx: moderngl.Context, scene: Scene, width: int, height: int, what: str
+) -> tuple[int, int]:
+    """Check a frame's size, lights and triangle count against the reference's limits.
 
-    def __init__(self, gl: glr.GLRaw, width: int, height: int, n_float: int) -> None:
+    Args:
+        ctx: the reference context (its GL_MAX_RENDERBUFFER_SIZE and GL_MAX_VIEWPORT_DIMS).
+        scene: the frame to draw.
+        width, height: the requested viewport in pixels.
+        what: the caller, named in the message.
+
+    Returns:
+        (width, height) as Python ints.
+
+    Raises:
+        ValueError: bad size, more than ``MAX_LIGHTS`` lights or ``MAX_PRIMITIVES`` triangles.
+    """
+    limit = int(min(ctx.info["GL_MAX_RENDERBUFFER_SIZE"], *ctx.info["GL_MAX_VIEWPORT_DIMS"]))
+    for name, value in (("width", width), ("height", height)):
+        if not isinstance(value, int | np.integer) or not 1 <= value <= limit:
+            raise ValueError(f"{what}: {name} must be an integer in [1, {limit}], got {value!r}")
+    if len(scene.lights) > MAX_LIGHTS:
+        raise ValueError(f"{what}: at most {MAX_LIGHTS} lights, the scene has {len(scene.lights)}")
+    if sum(len(m.indices) for m in scene.meshes) > MAX_PRIMITIVES:
+        raise ValueError(f"{what}: more than {MAX_PRIMITIVES} triangles")
+    return int(width), int(height)
+
+
+class Framebuffer(glr.RenderbufferFBO):
+    """A framebuffer object: RGBA8 + D24S8, and ``n_float`` RGBA32F colour attachments.
+
+    Args:
+        gl: the raw entry points (the reference context current).
+        width, height: size of every attachment in pixels.
+        n_float: RGBA32F attachments after the RGBA8 one (0, or 3 for the fragment records).
+        what: named in the error when the framebuffer is incomplete.
+    """
+
+    def __init__(
+        self, gl: glr.GLRaw, width: int, height: int, n_float: int, what: str = "render_gl"
+    ) -> None:
         self.n_float = n_float
         formats = [glr.RGBA8] + [glr.RGBA32F] * n_float
         attachments = [(f, glr.COLOR_ATTACHMENT0 + i) for i, f in enumerate(formats)]
         attachments.append((glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT))
-        super().__init__(gl, width, height, attachments, "render_gl")
+        super().__init__(gl, width, height, attachments, what)
 
     def bind_and_clear(self, scene: Scene) -> None:
         """Bind and clear every attachment with the scene's clear values."""
@@ -432,27 +457,44 @@ class _Framebuffer(glr.RenderbufferFBO):
             gl.glBlendFuncSeparate(*_BLEND_FUNCS[state.blend])
         gl.check("state setup")
 
+    def read_color(
+        self, i: int = 0, gl_type: int = glr.UNSIGNED_BYTE, dtype: type = np.uint8
+    ) -> np.ndarray:
+        """Colour attachment ``i`` as read (bottom row first): (H, W, 4) of ``dtype``."""
+        self.gl.glReadBuffer(glr.COLOR_ATTACHMENT0 + i)
+        return self.gl.read_pixels(
+            self.width, self.height, glr.RGBA, gl_type, (self.height, self.width, 4), dtype
+        )
+
+    def read_depth(self) -> np.ndarray:
+        """The depth buffer as read (bottom row first): (H, W) float32 window depth."""
+        shape = (self.height, self.width)
+        return self.gl.read_pixels(
+            self.width, self.height, glr.DEPTH_COMPONENT, glr.FLOAT, shape, np.float32
+        )
+
+    def finish_and_bind_read(self) -> None:
+        """glFinish, then bind this framebuffer for reading."""
+        self.gl.glFinish()
+        self.gl.glBindFramebuffer(glr.READ_FRAMEBUFFER, self.name)
+
     def read(self, renderer: str) -> GLFrame:
         """Read every attachment, flipped to row 0 = top."""
         gl, w, h = self.gl, self.width, self.height
-        gl.glFinish()
-        gl.glBindFramebuffer(glr.READ_FRAMEBUFFER, self.name)
-
-        def color(i: int, gl_type: int, dtype: type) -> np.ndarray:
-            gl.glReadBuffer(glr.COLOR_ATTACHMENT0 + i)
-            return gl.read_pixels(w, h, glr.RGBA, gl_type, (h, w, 4), dtype)[::-1]
-
-        rgba = color(0, glr.UNSIGNED_BYTE, np.uint8)
-        depth = gl.read_pixels(w, h, glr.DEPTH_COMPONENT, glr.FLOAT, (h, w), np.float32)[::-1]
+        self.finish_and_bind_read()
+        rgba = self.read_color()[::-1]
+        depth = self.read_depth()[::-1]
         stencil = gl.read_pixels(w, h, glr.STENCIL_INDEX, glr.UNSIGNED_BYTE, (h, w), np.uint8)
         extra: dict[str, np.ndarray] = {}
         if self.n_float:
-            persp_id = color(1, glr.FLOAT, np.float32)
-            screen = color(2, glr.FLOAT, np.float32)
+            persp_id = self.read_color(1, glr.FLOAT, np.float32)[::-1]
+            screen = self.read_color(2, glr.FLOAT, np.float32)[::-1]
             extra["prim_id"] = np.ascontiguousarray(persp_id[..., 3]).astype(np.int32)
             extra["bary_persp"] = np.ascontiguousarray(persp_id[..., :3])
             extra["bary_screen"] = np.ascontiguousarray(screen[..., :3])
-            extra["frag_coord"] = np.ascontiguousarray(color(3, glr.FLOAT, np.float32))
+            extra["frag_coord"] = np.ascontiguousarray(
+                self.read_color(3, glr.FLOAT, np.float32)[::-1]
+            )
         return GLFrame(
             color=np.ascontiguousarray(rgba),
             depth=np.ascontiguousarray(depth),
@@ -466,8 +508,14 @@ def _floats(values: tuple[float, ...]) -> Any:
     return (ctypes.c_float * 4)(*(float(v) for v in values))
 
 
-def _set_lights(program: moderngl.Program, scene: Scene) -> None:
-    """Upload the light arrays (world space; I = color · intensity)."""
+def light_uniforms(scene: Scene) -> dict[str, np.ndarray | np.generic]:
+    """The uniforms of ``LIT_GLSL`` that belong to the scene: lights (world space,
+    I = color · intensity) and the eye.
+
+    Returns:
+        n_lights (int32), light_point (MAX_LIGHTS,) int32, light_vector and light_intensity
+        (MAX_LIGHTS, 3) float32, eye (3,) float32.
+    """
     point = np.zeros(MAX_LIGHTS, dtype=np.int32)
     vector = np.zeros((MAX_LIGHTS, 3), dtype=np.float32)
     intensity = np.zeros((MAX_LIGHTS, 3), dtype=np.float32)
@@ -476,42 +524,77 @@ def _set_lights(program: moderngl.Program, scene: Scene) -> None:
         vector[i] = light.vector
         intensity[i] = np.asarray(light.color, dtype=np.float64) * light.intensity
     eye = np.linalg.inv(np.asarray(scene.camera.view_from_world, dtype=np.float64))[:3, 3]
-    _uniform(program, "n_lights", np.int32(len(scene.lights)))
-    _uniform(program, "light_point", point)
-    _uniform(program, "light_vector", vector)
-    _uniform(program, "light_intensity", intensity)
-    _uniform(program, "eye", eye.astype(np.float32))
+    return {
+        "n_lights": np.int32(len(scene.lights)),
+        "light_point": point,
+        "light_vector": vector,
+        "light_intensity": intensity,
+        "eye": eye.astype(np.float32),
+    }
 
 
-def _uniform(program: moderngl.Program, name: str, value: np.ndarray | np.generic) -> None:
-    # Uniforms the GLSL compiler removed (unused) are not in the program: skip them.
-    if name in program:
-        member = program[name]
-        assert isinstance(member, moderngl.Uniform)
-        member.write(np.ascontiguousarray(value).tobytes())
+def set_uniforms(program: moderngl.Program, values: dict[str, np.ndarray | np.generic]) -> None:
+    """Write each value to the program's uniform of that name (see ``uniform_bytes``)."""
+    for member, data in uniform_bytes(program, values):
+        member.write(data)
 
 
-def _shading_mode(scene: Scene, mesh: Mesh) -> str:
+def uniform_bytes(
+    program: moderngl.Program, values: dict[str, np.ndarray | np.generic]
+) -> list[tuple[moderngl.Uniform, bytes]]:
+    """(uniform, bytes) pairs ready to write; uniforms the GLSL compiler removed (unused)
+    are not in the program and are skipped."""
+    out = []
+    for name, value in values.items():
+        if name in program:
+            member = program[name]
+            assert isinstance(member, moderngl.Uniform)
+            out.append((member, np.ascontiguousarray(value).tobytes()))
+    return out
+
+
+def shading_mode(scene: Scene, mesh: Mesh) -> str:
+    """The mesh's shading mode with ``auto`` resolved (blinn_phong with lights, else unlit)."""
     mode = mesh.material.shading
     if mode == "auto":
         mode = "blinn_phong" if scene.lights else "unlit"
     return mode
 
 
-def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> None:
-    """One draw call: the mesh's triangles un-indexed, with its uniforms."""
+@dataclass(frozen=True, eq=False)
+class MeshAttributes:
+    """One mesh's vertex attributes as the reference sends them (n vertices, m triangles).
+
+    Attributes:
+        mode: the shading mode (``auto`` resolved).
+        indices: (m, 3) int64 triangle corners, each in [0, n).
+        position: (n, 4) float64 homogeneous model positions (w = 1 when given as xyz).
+        color: (n, 4) float64 base colours (the material colour without vertex colours).
+        normal: (n, 3) float64 model-space normals (the mesh's, or area-weighted vertex
+            normals when it has none); zeros for unlit meshes.
+        uv: (n, 2) float64 texture coordinates, zeros without them.
+    """
+
+    mode: str
+    indices: np.ndarray
+    position: np.ndarray
+    color: np.ndarray
+    normal: np.ndarray
+    uv: np.ndarray
+
+
+def mesh_attributes(scene: Scene, mesh: Mesh, what: str = "render_gl") -> MeshAttributes:
+    """The mesh's attributes (``MeshAttributes``).
+
+    Raises:
+        ValueError: an index outside [0, n) (``what`` names the caller).
+    """
     indices = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
-    m = len(indices)
-    if m == 0:
-        return
     positions = np.asarray(mesh.positions, dtype=np.float64)
     n = len(positions)
-    if indices.min() < 0 or indices.max() >= n:
-        raise ValueError(f"render_gl: mesh {mesh.name!r} has indices outside [0, {n})")
-    mode = _shading_mode(scene, mesh)
-    lit = mode != "unlit"
-
-    # Vertex attributes, one row per triangle corner.
+    if len(indices) and (indices.min() < 0 or indices.max() >= n):
+        raise ValueError(f"{what}: mesh {mesh.name!r} has indices outside [0, {n})")
+    mode = shading_mode(scene, mesh)
     model = np.ones((n, 4))
     model[:, : positions.shape[1]] = positions
     colors = (
@@ -520,45 +603,71 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
         else np.tile(np.asarray(mesh.material.color, dtype=np.float64), (n, 1))
     )
     normals = np.zeros((n, 3))
-    if lit:
+    if mode != "unlit":
         normals = (
             np.asarray(mesh.normals, dtype=np.float64)
             if mesh.normals is not None
             else vertex_normals(positions[:, :3], indices)
         )
-    corner = np.tile(np.eye(3), (m, 1))
-    flat = indices.reshape(-1)
-    mt = mesh.material.texture
     uvs = np.zeros((n, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
-    attributes = {
-        "a_position": model[flat],
-        "a_color": colors[flat],
-        "a_normal": normals[flat],
-        "a_corner": corner,
-        "a_uv": uvs[flat],
-    }
+    return MeshAttributes(mode, indices, model, colors, normals, uvs)
 
-    # Uniforms: transforms in float64, sent as float32 (column-major for GLSL).
+
+def draw_uniforms(scene: Scene, mesh: Mesh, mode: str) -> dict[str, np.ndarray | np.generic]:
+    """The per-draw uniforms: transforms computed in float64 and sent as float32
+    (column-major for GLSL), and the material's lighting constants.
+
+    Returns:
+        clip_from_model, world_from_model (4, 4) and normal_from_model (3, 3) float32,
+        transposed; ambient, specular_weight, shininess float32.
+    """
     cam = scene.camera
     world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
     clip_from_model = cam.clip_from_view @ cam.view_from_world @ world_from_model
+    lit = mode != "unlit"
     normal_from_model = np.linalg.inv(world_from_model[:3, :3]).T if lit else np.eye(3)
+    return {
+        "clip_from_model": clip_from_model.T.astype(np.float32),
+        "world_from_model": world_from_model.T.astype(np.float32),
+        "normal_from_model": normal_from_model.T.astype(np.float32),
+        "ambient": np.float32(mesh.material.ambient),
+        "specular_weight": np.float32(mesh.material.specular),
+        "shininess": np.float32(mesh.material.shininess),
+    }
+
+
+def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> None:
+    """One draw call: the mesh's triangles un-indexed, with its uniforms."""
+    attrs = mesh_attributes(scene, mesh)
+    m = len(attrs.indices)
+    if m == 0:
+        return
+    # Vertex attributes, one row per triangle corner.
+    flat = attrs.indices.reshape(-1)
+    attributes = {
+        "a_position": attrs.position[flat],
+        "a_color": attrs.color[flat],
+        "a_normal": attrs.normal[flat],
+        "a_corner": np.tile(np.eye(3), (m, 1)),
+        "a_uv": attrs.uv[flat],
+    }
     program = ref.program
-    _uniform(program, "clip_from_model", clip_from_model.T.astype(np.float32))
-    _uniform(program, "world_from_model", world_from_model.T.astype(np.float32))
-    _uniform(program, "normal_from_model", normal_from_model.T.astype(np.float32))
-    _uniform(program, "shading", np.int32(SHADING_CODES[mode]))
-    _uniform(program, "prim_base", np.int32(prim_base))
-    _uniform(program, "ambient", np.float32(mesh.material.ambient))
-    _uniform(program, "specular_weight", np.float32(mesh.material.specular))
-    _uniform(program, "shininess", np.float32(mesh.material.shininess))
-    _uniform(program, "textured", np.int32(mt is not None))
+    mt = mesh.material.texture
+    set_uniforms(
+        program,
+        {
+            **draw_uniforms(scene, mesh, attrs.mode),
+            "shading": np.int32(SHADING_CODES[attrs.mode]),
+            "prim_base": np.int32(prim_base),
+            "textured": np.int32(mt is not None),
+        },
+    )
     texture = None
     if mt is not None:
         from rtgp_lab.reference import gl_texture  # it imports this module
 
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)
-        _uniform(program, "tex", np.int32(0))
+        set_uniforms(program, {"tex": np.int32(0)})
 
     buffers = []
     content = []

@@ -237,10 +237,16 @@ def _delete_texture(gl: _TexGL, name: int) -> None:
 
 @dataclass(frozen=True, eq=False)
 class BoundTexture:
-    """A texture object on unit 0 for one draw of ``reference/gl.py``; ``release`` deletes it."""
+    """A texture object for draws of ``reference/gl.py`` and ``reference/gl_timed.py``:
+    ``bind`` puts it on texture unit 0 again, ``release`` deletes it."""
 
     gl: _TexGL
     name: int
+
+    def bind(self) -> None:
+        """Bind the texture object to unit 0 (the context must be current)."""
+        self.gl.fn.glActiveTexture(TEXTURE0)
+        self.gl.fn.glBindTexture(TEXTURE_2D, self.name)
 
     def release(self) -> None:
         _delete_texture(self.gl, self.name)
