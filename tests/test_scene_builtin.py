@@ -64,7 +64,7 @@ def test_names() -> None:
     names = builtin_names()
     assert names == sorted(names)
     assert {"default", "triangles", "icosphere", "layers", "near_plane"} <= set(names)
-    assert {"textured", "textured_levels"} <= set(names)
+    assert {"textured", "textured_levels", "small_triangles"} <= set(names)
     with pytest.raises(SceneError) as caught:
         builtin_scene("nope")
     assert all(name in caught.value.expected for name in names)
@@ -189,6 +189,33 @@ def test_near_plane_benchmark() -> None:
     straddling = (z > -near).any(axis=1) & (z < -near).any(axis=1)
     assert straddling.sum() > 100
     assert np.any((z > 0).all(axis=1)) and np.any((z < -near).all(axis=1))
+
+
+def test_small_triangles_benchmark() -> None:
+    """About a million unlit vertex-coloured triangles of 1 to 8 pixels at 640x480, depth
+    test on, tiling the viewport once per grid; the grids cross one another in depth."""
+    scene = builtin_scene("small_triangles")
+    assert scene.state.depth_test == "less" and scene.state.depth_write
+    assert 950_000 <= sum(len(m.indices) for m in scene.meshes) <= 1_050_000
+    lowest, highest = [], []
+    for mesh in scene.meshes:
+        assert mesh.material.shading == "unlit" and mesh.colors is not None
+        assert len(np.unique(mesh.colors.round(6), axis=0)) > 1000  # a colour per vertex
+        tris = window_triangles(scene, mesh)
+        area = signed_areas(tris) / 2
+        assert area.min() >= 1.0 and area.max() <= 8.0 + 1e-9
+        assert area.sum() == pytest.approx(WIDTH * HEIGHT)
+        z = tris[:, :, 2]
+        assert z.min() > 0.0 and z.max() < 1.0  # inside the depth range: nothing clipped
+        lowest.append(z.min())
+        highest.append(z.max())
+    # Every grid reaches both in front of and behind some other grid.
+    assert all(lo < max(highest[:k] + highest[k + 1 :]) for k, lo in enumerate(lowest))
+    assert all(hi > min(lowest[:k] + lowest[k + 1 :]) for k, hi in enumerate(highest))
+    # Deterministic: built the same twice.
+    again = builtin_scene("small_triangles")
+    for a, b in zip(scene.meshes, again.meshes, strict=True):
+        assert np.array_equal(a.positions, b.positions) and np.array_equal(a.colors, b.colors)
 
 
 @pytest.mark.parametrize("name", ["textured", "textured_levels"])

@@ -29,6 +29,11 @@ For benchmarks:
     layers: 20 full-screen quads drawn back to front with alpha blending (fill-bound).
     near_plane: a 9800-triangle vertex-coloured floor grid running from behind the camera
         to in front of it, so a band of triangles straddles the near plane on screen.
+    small_triangles: about a million triangles of 1 to 8 pixels each at 640x480 (vertex-bound
+        and setup-bound): eight full-screen grids in clip coordinates, one draw each, with
+        cells of 1.5 to 4 pixels split into two triangles, tilted so that they cut through
+        one another (depth test ``less``: some fragments pass, some fail); unlit, a colour
+        per vertex. A regular pattern, no randomness.
 """
 
 from __future__ import annotations
@@ -144,6 +149,59 @@ def near_plane_scene() -> Scene:
     )
 
 
+#: The small_triangles grids in drawing order: (cell side in pixels at 640x480, depth rank
+#: with 0 the nearest). A cell of side c holds two triangles of c² / 2 pixels (1.125 to 8);
+#: the ranks mix near and far grids so that about a third of the fragments pass.
+SMALL_TRIANGLE_GRIDS: tuple[tuple[float, int], ...] = (
+    (1.5, 4), (1.75, 1), (2.0, 6), (2.25, 3), (2.5, 0), (3.0, 7), (3.5, 2), (4.0, 5),
+)  # fmt: skip
+
+
+def small_triangles_scene() -> Scene:
+    """The ``small_triangles`` benchmark scene (module docstring): 1,003,438 triangles.
+
+    Grid k spans the whole viewport (identity camera, clip coordinates with w = 1) with
+    round(640 / c) x round(480 / c) cells of side about c pixels at 640x480, (c, r) =
+    SMALL_TRIANGLE_GRIDS[k]; its NDC depth is the plane z = c_k + 0.35 (cos θ_k x + sin θ_k y)
+    with c_k = 0.45 (2r / 7 − 1) and θ_k = 0.3 + 2πk / 8, so |z| < 0.95 and the grids
+    intersect. Colours vary smoothly with position, with a hue per grid.
+    """
+    grids = []
+    count = len(SMALL_TRIANGLE_GRIDS)
+    for k, (cell, rank) in enumerate(SMALL_TRIANGLE_GRIDS):
+        nx, ny = round(640 / cell), round(480 / cell)
+        gx, gy = np.meshgrid(np.linspace(-1.0, 1.0, nx + 1), np.linspace(-1.0, 1.0, ny + 1))
+        x, y = gx.reshape(-1), gy.reshape(-1)
+        theta = 0.3 + 2.0 * math.pi * k / count
+        z = 0.45 * (2.0 * rank / (count - 1) - 1.0) + 0.35 * (
+            math.cos(theta) * x + math.sin(theta) * y
+        )
+        hue = 2.0 * math.pi * k / count + 3.0 * x + 2.0 * y
+        colors = np.column_stack(
+            [0.5 + 0.5 * np.cos(hue + shift) for shift in (0.0, 2.1, 4.2)] + [np.ones(len(x))]
+        )
+        # Cell (i, j): corners v00, v10, v11, v01 counter-clockwise, split along v00-v11.
+        i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+        v00 = (j * (nx + 1) + i).reshape(-1)
+        v10, v01, v11 = v00 + 1, v00 + nx + 1, v00 + nx + 2
+        halves = np.stack([np.column_stack([v00, v10, v11]), np.column_stack([v00, v11, v01])], 1)
+        grids.append(
+            Mesh(
+                name=f"grid{k}",
+                positions=np.column_stack([x, y, z]),
+                indices=halves.reshape(-1, 3).astype(np.int64),
+                colors=colors,
+                material=Material(shading="unlit"),
+            )
+        )
+    return Scene(
+        name="small_triangles",
+        camera=Camera(np.eye(4), np.eye(4)),
+        meshes=tuple(grids),
+        state=State(clear_color=(0.0, 0.0, 0.0, 1.0)),
+    )
+
+
 def _floor_half(name: str, x0: float, x1: float, texture: MaterialTexture) -> Mesh:
     """The floor's part x0 <= x <= x1, from z = 3 to z = −300 (y = 0, facing +y); four
     squares of the checker (8 texels each) per world unit: u = x / 2, v = −z / 2."""
@@ -203,6 +261,7 @@ _BUILDERS: dict[str, Callable[[], Scene]] = {
     "icosphere": icosphere_scene,
     "layers": layers_scene,
     "near_plane": near_plane_scene,
+    "small_triangles": small_triangles_scene,
     "textured": textured_scene,
     "textured_levels": lambda: textured_scene(levels=True),
 }
