@@ -31,7 +31,14 @@ from rtgp_lab.scene.model import Scene
 from rtgp_lab.trace.schema import LEVELS
 
 #: The scenes ``rtgp bench`` measures by default (see scene/builtin.py).
-STANDARD_SCENES: tuple[str, ...] = ("icosphere", "layers", "near_plane", "default")
+STANDARD_SCENES: tuple[str, ...] = (
+    "icosphere",
+    "layers",
+    "near_plane",
+    "default",
+    "textured",
+    "small_triangles",
+)
 
 #: What one llvmpipe frame time covers.
 LLVMPIPE_INCLUDES = (
