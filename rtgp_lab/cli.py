@@ -3,7 +3,7 @@
     rtgp render SCENE --size WxH --out DIR [--trace LEVEL] [--roi X0,Y0,X1,Y1] [--prims N,...]
     rtgp trace TRACE (--summary | --pixel X,Y | --prim N | --vertex N) [--json]
     rtgp compare SCENE [--size WxH] [--out DIR] [--rules NAME]
-    rtgp bench [--scene NAME ...] [--size WxH] [--json] [--repeats N]
+    rtgp bench [SCENE ...] [--size WxH] [--repeats N] [--levels L,...] [--json]
     rtgp lesson NN [lesson arguments]
     rtgp study NAME [--out DIR | --no-figures] [--list]
     rtgp scenes
@@ -93,13 +93,28 @@ def _build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="frame times of our pipeline and of llvmpipe")
     b.add_argument(
+        "scenes",
+        nargs="*",
+        metavar="SCENE",
+        help="scenes to measure (default: icosphere layers near_plane default textured "
+        "small_triangles)",
+    )
+    b.add_argument(
         "--scene",
+        "--scenes",
+        dest="scene",
         action="extend",
         nargs="+",
-        help="scenes to measure (default: icosphere layers near_plane default)",
+        metavar="SCENE",
+        help="more scenes to measure, after the positional ones",
     )
     b.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
     b.add_argument("--repeats", default="5", help="timed warm runs per measurement (default 5)")
+    b.add_argument(
+        "--levels",
+        default=",".join(LEVELS),
+        help=f"our trace levels to time, comma-separated (default {','.join(LEVELS)})",
+    )
     b.add_argument("--json", action="store_true", help="print one JSON object")
 
     lesson = sub.add_parser("lesson", help="run a lesson script (lessons/NN_*.py)")

@@ -1,4 +1,4 @@
-"""``compare`` and ``rtgp compare`` / ``rtgp bench``: each rule variant shows its own difference.
+"""``compare`` and ``rtgp compare``: each rule variant shows its own difference.
 
 The variants are measured on the ``lattice`` comparison scene (reference/scenes.py): shared
 edges through pixel centres, perspective w, one exact depth per triangle, alpha blending and
@@ -7,8 +7,6 @@ an llvmpipe context they fail and say why. No timing is asserted (DESIGN.md §6)
 """
 
 from __future__ import annotations
-
-import json
 
 import numpy as np
 import pytest
@@ -200,9 +198,6 @@ def test_cli_compare_beyond_tolerance_exits_1(capsys) -> None:
         (["compare", "nosuchscene", "--size", "64x48"], "lattice"),
         (["compare", "default", "--size", "64by48"], "expected WIDTHxHEIGHT"),
         (["compare", "default", "--size", "64x48", "--rules", "bogus"], "expected one of"),
-        (["bench", "--size", "64x48", "--repeats", "0"], "at least 1"),
-        (["bench", "--size", "64x48", "--repeats", "x"], "whole number"),
-        (["bench", "--size", "64x48", "--scene", "nosuchscene"], "nosuchscene"),
     ],
 )
 def test_cli_bad_arguments_exit_2(capsys, args, message) -> None:
@@ -216,38 +211,6 @@ def test_cli_compare_out_is_a_file_exits_2(tmp_path, capsys) -> None:
     file.write_text("x")
     assert main(["compare", "default", "--size", "64x48", "--out", str(file)]) == 2
     assert "not a folder" in capsys.readouterr().err
-
-
-def test_cli_bench_json_has_every_field(capsys) -> None:
-    args = ["bench", "--size", "64x48", "--repeats", "1", "--scene", "triangles", "--json"]
-    assert main(args) == 0
-    result = json.loads(capsys.readouterr().out)
-    assert result["size"] == [64, 48] and result["repeats"] == 1
-    env = result["environment"]
-    assert env["cpus"] >= 1 and "llvmpipe" in env["gl_renderer"]
-    assert "lp_num_threads" in env
-    assert result["first_call"]["seconds"] > 0 and "JIT" in result["first_call"]["what"]
-    assert result["first_call_gl"]["seconds"] > 0
-    assert "glFinish" in result["llvmpipe_includes"]
-    (s,) = result["scenes"]
-    assert s["scene"] == "triangles" and s["triangles"] == 2 and s["fragments"] > 0
-    for level in ("off", "counters", "primitives", "fragments"):
-        t = s["ours"][level]
-        assert t["median_s"] > 0 and t["min_s"] > 0 and t["warmup_s"] > 0
-        assert len(t["samples_s"]) == 1
-        assert t["fragments_per_s"] > 0 and t["triangles_per_s"] > 0
-        assert t["ratio_to_llvmpipe"] > 0
-    gl = s["llvmpipe"]
-    assert gl["median_s"] > 0 and gl["fragments_per_s"] > 0 and gl["triangles_per_s"] > 0
-    replay = s["replay_pixel_history"]
-    assert replay["median_s"] > 0 and replay["pixel"] == [32, 24] and replay["events"] >= 1
-
-
-def test_cli_bench_table(capsys) -> None:
-    assert main(["bench", "--size", "32x24", "--repeats", "1", "--scene", "triangles"]) == 0
-    text = capsys.readouterr().out
-    assert "llvmpipe" in text and "first call incl. JIT/cache load" in text
-    assert "ours fragments" in text and "replay" in text
 
 
 def test_float32_slack_bounds_gls_own_error() -> None:

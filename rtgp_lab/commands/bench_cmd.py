@@ -1,7 +1,9 @@
-"""``rtgp bench [--scene NAME ...] [--size WxH] [--json] [--repeats N]``: frame times.
+"""``rtgp bench [SCENE ...] [--size WxH] [--repeats N] [--levels L,...] [--json]``.
 
-Measures our pipeline at every trace level and llvmpipe on the same scenes in this process
-(study/bench.py), and prints a table, or with ``--json`` one JSON object.
+Measures our pipeline at each trace level and llvmpipe on the same scenes in this process
+(study/bench.py): llvmpipe both as an OpenGL program times a frame (the fair figure, which
+the ratios divide by) and end to end through the reference ``render_gl``. Prints a table,
+or with ``--json`` one JSON object.
 """
 
 from __future__ import annotations
@@ -9,12 +11,24 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 from typing import Any
 
 from rtgp_lab.cli import UsageError, parse_size
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.study.bench import BenchSettings, run_bench, scene_names
 from rtgp_lab.trace.schema import LEVELS
+
+
+def parse_levels(text: str) -> tuple[str, ...]:
+    """``off,counters`` -> ("off", "counters"), each a trace level, none repeated."""
+    levels = tuple(p.strip() for p in text.split(","))
+    bad = [lv for lv in levels if lv not in LEVELS]
+    if bad or not text.strip():
+        raise UsageError(
+            f"--levels {text!r}: expected comma-separated trace levels from {', '.join(LEVELS)}"
+        )
+    return tuple(dict.fromkeys(levels))
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -26,10 +40,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"--repeats {args.repeats!r}: expected a whole number") from None
     if repeats < 1:
         raise UsageError(f"--repeats {args.repeats!r}: expected at least 1")
-    settings = BenchSettings(scene_names(args.scene), width, height, repeats)
+    levels = parse_levels(args.levels)
+    names = [*(args.scenes or []), *(args.scene or [])]
+    settings = BenchSettings(scene_names(names), width, height, repeats, levels)
     try:
         result = run_bench(settings)
-    except GLUnavailable as exc:
+    except (GLUnavailable, ValueError) as exc:  # ValueError: a size llvmpipe cannot draw
         print(f"rtgp bench: error: {exc}", file=sys.stderr)
         return 2
     if args.json:
@@ -39,48 +55,77 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ms(seconds: float) -> str:
-    return f"{seconds * 1000:9.2f}"
+def _ms(seconds: float, width: int = 9) -> str:
+    return f"{seconds * 1000:{width}.2f}"
 
 
-def _rate(value: float | None) -> str:
-    return f"{value:9.3g}" if value else f"{'-':>9}"
+def _rate(value: float | None, width: int = 8) -> str:
+    return f"{value:{width}.3g}" if value else f"{'-':>{width}}"
+
+
+def _wrap(label: str, text: str) -> list[str]:
+    return textwrap.wrap(
+        text, width=100, initial_indent=label, subsequent_indent="    ", break_on_hyphens=False
+    )
 
 
 def format_bench(result: dict[str, Any]) -> str:
-    """The benchmark as a readable table (times in ms, medians of warm runs)."""
+    """The benchmark as readable tables (times in ms, medians of warm runs)."""
     env = result["environment"]
     w, h = result["size"]
+    levels: list[str] = result["levels"]
+    warm = result["warmups"]
     threads = env["lp_num_threads"] or "unset (llvmpipe: one thread per core)"
     lines = [
-        f"rtgp bench {w}x{h}, median of {result['repeats']} warm runs after one warm-up",
+        f"rtgp bench {w}x{h}: medians of {result['repeats']} timed runs, after "
+        f"{warm['ours']} warm-up run for ours, {warm['llvmpipe_fair']} for llvmpipe fair and "
+        f"{warm['llvmpipe_end_to_end']} for llvmpipe end to end",
         f"OpenGL {env['gl_renderer']} ({env['gl_version']}); LP_NUM_THREADS {threads}; "
-        f"{env['cpus']} CPUs ({env['cpus_available']} available); our pipeline is "
-        "single-threaded",
+        f"{env['cpus']} CPUs ({env['cpus_available']} available)",
         f"first call incl. JIT/cache load ({result['first_call']['scene']}): "
         f"{result['first_call']['seconds'] * 1000:.1f} ms; first OpenGL frame incl. context: "
         f"{result['first_call_gl']['seconds'] * 1000:.1f} ms",
-        f"llvmpipe time: {result['llvmpipe_includes']}",
         "",
-        f"{'scene':<12} {'what':<16} {'median ms':>9} {'min ms':>9} {'x llvmpipe':>10} "
-        f"{'frag/s':>9} {'tri/s':>9}",
+    ]
+    # Table 1: frame times and ratios.
+    base = levels[0]
+    ours_head = "".join(f"{lv:>11}" for lv in levels)
+    lines.append(
+        f"{'':<16} {'':>9} {'':>9} {'ours ms':^{11 * len(levels)}}"
+        f" {'llvmpipe ms':^22} {'ours ' + base + ' / llvmpipe':^20}"
+    )
+    lines.append(
+        f"{'scene':<16} {'triangles':>9} {'fragments':>9}{ours_head}"
+        f" {'fair':>10} {'end-to-end':>11} {'fair':>9} {'end-to-end':>11}"
+    )
+    for s in result["scenes"]:
+        gl = s["llvmpipe"]
+        ours = "".join(_ms(s["ours"][lv]["median_s"], 11) for lv in levels)
+        lines.append(
+            f"{s['scene']:<16} {s['triangles']:>9} {s['fragments']:>9}{ours}"
+            f" {_ms(gl['fair']['median_s'], 10)} {_ms(gl['end_to_end']['median_s'], 11)}"
+            f" {s['ours'][base]['ratio_to_llvmpipe']:>9.1f}"
+            f" {s['ours'][base]['ratio_to_llvmpipe_end_to_end']:>11.1f}"
+        )
+    # Table 2: minima, rates, set-up and replay.
+    lines += [
+        "",
+        f"{'':<16} {'ours ' + base:^26} {'llvmpipe fair':^35} {'replay':^10}",
+        f"{'scene':<16} {'min ms':>8} {'Mfrag/s':>8} {'Mtri/s':>8} {'min ms':>8} {'Mfrag/s':>8}"
+        f" {'Mtri/s':>8} {'setup ms':>9} {'median ms':>10}  pixel_history on a counters trace",
     ]
     for s in result["scenes"]:
+        o, f, r = s["ours"][base], s["llvmpipe"]["fair"], s["replay_pixel_history"]
         lines.append(
-            f"{s['scene']:<12} {s['triangles']} triangles, {s['fragments']} fragments, "
-            f"{s['fragments_written']} written, {s['pixels_covered']} pixels covered"
+            f"{s['scene']:<16} {_ms(o['min_s'], 8)} {_rate(o['mfragments_per_s'])}"
+            f" {_rate(o['mtriangles_per_s'])} {_ms(f['min_s'], 8)}"
+            f" {_rate(f['mfragments_per_s'])} {_rate(f['mtriangles_per_s'])}"
+            f" {_ms(f['setup_s'], 9)} {_ms(r['median_s'], 10)}  "
+            f"pixel {tuple(r['pixel'])}: {r['events']} events"
         )
-        gl = s["llvmpipe"]
-        rows = [(f"ours {lv}", s["ours"][lv]) for lv in LEVELS] + [("llvmpipe", gl)]
-        for what, t in rows:
-            ratio = f"{t['ratio_to_llvmpipe']:10.1f}" if "ratio_to_llvmpipe" in t else " " * 10
-            lines.append(
-                f"{'':<12} {what:<16} {_ms(t['median_s'])} {_ms(t['min_s'])} {ratio} "
-                f"{_rate(t['fragments_per_s'])} {_rate(t['triangles_per_s'])}"
-            )
-        r = s["replay_pixel_history"]
-        lines.append(
-            f"{'':<12} {'replay':<16} {_ms(r['median_s'])} {_ms(r['min_s'])} "
-            f"  pixel_history{tuple(r['pixel'])} on a counters trace: {r['events']} events"
-        )
+    inc = result["includes"]
+    lines += ["", "what each figure contains:"]
+    lines += _wrap("  ours: ", inc["ours"])
+    lines += _wrap("  llvmpipe fair: ", inc["llvmpipe_fair"])
+    lines += _wrap("  llvmpipe end-to-end: ", inc["llvmpipe_end_to_end"])
     return "\n".join(lines)
