@@ -25,6 +25,9 @@ How it draws (the CPU pipeline's contract, CONFORMANCE.md's harness notes):
       interpolated colour otherwise), the texture object set up by
       ``reference/gl_texture.py`` from the sampler.
 
+``reference/gl_timed.py`` draws the same pictures with the helpers below (state, attributes,
+uniforms, ``LIT_GLSL``), everything made once and a program per shading mode, for timing.
+
 What llvmpipe does with this framebuffer (tests/test_reference_gl.py checks it): x and y
 are clipped at ±w like z, with no guard band (llvmpipe enables one only without a depth
 buffer and with a single RGBA8 colour buffer), by Sutherland–Hodgman in float32 that
