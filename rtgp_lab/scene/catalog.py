@@ -7,7 +7,14 @@ from importlib import resources
 
 #: The built-in scenes built in code by ``scene/builtin.py``; the others are the TOML files
 #: in ``scene/builtin/``.
-CODE_SCENES: tuple[str, ...] = ("icosphere", "layers", "near_plane", "textured", "textured_levels")
+CODE_SCENES: tuple[str, ...] = (
+    "icosphere",
+    "layers",
+    "near_plane",
+    "small_triangles",
+    "textured",
+    "textured_levels",
+)
 
 
 def toml_names() -> list[str]:
