@@ -220,8 +220,8 @@ class Trajectory:
 
 
 class _CheckedAccel:
-    """``accel`` wrapped: counts calls, checks its input is finite (else the method
-    diverged) and its output has the state's shape and is finite (else bad input)."""
+    """``accel`` wrapped: counts calls, checks the output has the state's shape and is
+    finite; a non-finite output from a non-finite state means the method diverged."""
 
     def __init__(self, accel: Accel, shape: tuple[int, ...], method: str) -> None:
         self.accel = accel
@@ -230,8 +230,6 @@ class _CheckedAccel:
         self.calls = 0
 
     def __call__(self, x: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
-        if not (np.isfinite(x).all() and np.isfinite(v).all()):
-            raise Diverged(f"method {self.method!r} diverged: the state overflowed by t = {t:.6g}")
         self.calls += 1
         try:
             a = np.asarray(self.accel(x, v, t), dtype=np.float64)
@@ -240,6 +238,11 @@ class _CheckedAccel:
         if a.shape != self.shape:
             raise ValueError(f"accel: returned shape {a.shape}, expected x0's shape {self.shape}")
         if not np.isfinite(a).all():
+            # Whose fault: an overflowed state (the method) or accel itself (bad input).
+            if not (np.isfinite(x).all() and np.isfinite(v).all()):
+                raise Diverged(
+                    f"method {self.method!r} diverged: the state overflowed by t = {t:.6g}"
+                )
             raise ValueError(f"accel: returned a non-finite value at t = {t:.6g}")
         return a
 
@@ -294,10 +297,12 @@ def integrate(accel: Accel, x0: object, v0: object, h: float, steps: int, method
         raise ValueError(f"t0: must be finite, got {t0}")
     h, steps, t0 = float(h), int(steps), float(t0)
     checked = _CheckedAccel(accel, x.shape, method)
-    if method == "stormer":
-        xs, vs = stormer_run(checked, x, v, h, steps, t0)
-    else:
-        xs, vs = one_step_run(STEPS[method], checked, x, v, h, steps, t0)
+    # Overflow is detected and reported as Diverged below, not warned about on the way.
+    with np.errstate(over="ignore", invalid="ignore"):
+        if method == "stormer":
+            xs, vs = stormer_run(checked, x, v, h, steps, t0)
+        else:
+            xs, vs = one_step_run(STEPS[method], checked, x, v, h, steps, t0)
     if not (np.isfinite(xs).all() and np.isfinite(vs).all()):
         raise Diverged(f"method {method!r} diverged: the state overflowed within {steps} steps")
     return Trajectory(xs, vs, t0 + h * np.arange(steps + 1), checked.calls, method, h)
