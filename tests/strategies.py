@@ -295,3 +295,40 @@ def footprints(draw: st.DrawFn) -> np.ndarray:
     phi = theta + math.pi / 2.0 + draw(st.floats(-FOOTPRINT_SHEAR, FOOTPRINT_SHEAR))
     return np.array([rx * math.cos(theta), rx * math.sin(theta),
                      ry * math.cos(phi), ry * math.sin(phi)])  # fmt: skip
+
+
+# --- Particle systems (physics) --------------------------------------------------------------
+# A few point masses joined by damped springs, some tied to anchors. Masses in [0.5, 2] kg and
+# stiffness in [1, 50] N/m keep the fastest mode below ω = √(2 · 4 springs · 50 / 0.5) ≈ 28
+# rad/s (Gershgorin on M⁻¹K, at most 4 springs per particle here), so h = 1e-3 s is
+# ω h < 0.03, deep inside every method's stable range, and RK4's energy error per step
+# (~(ω h)⁶/72 of E) is ~1e-11: far below the dissipation the properties look for. Rest
+# lengths in [0.5, 2] m and coordinates within 2 m keep springs away from zero length.
+PARTICLE_MASS = (0.5, 2.0)
+SPRING_STIFFNESS = (1.0, 50.0)
+SPRING_DAMPING = (0.0, 1.0)
+DRAG = (0.0, 0.5)
+
+
+@st.composite
+def spring_networks(draw: st.DrawFn, anchors: bool = True, damping: bool = True
+                    ) -> tuple[np.ndarray, list[tuple[int, int]], np.ndarray, np.ndarray,
+                               np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """(mass (n,), ends [(a, b)], rest (m,), k (m,), c (m,), x (n, 3), v (n, 3)): a ring of
+    2–5 particles (each at most 2 ring springs), optionally one anchored spring per particle;
+    c = 0 everywhere unless ``damping``."""
+    n = draw(st.integers(2, 5))
+    ends = [(i, (i + 1) % n) for i in range(n if n > 2 else 1)]
+    if anchors:
+        ends += [(i, -1) for i in range(n) if draw(st.booleans())]
+    m = len(ends)
+
+    def column(bounds: tuple[float, float], size: int) -> np.ndarray:
+        return np.array(draw(st.lists(st.floats(*bounds), min_size=size, max_size=size)))
+
+    mass = column(PARTICLE_MASS, n)
+    rest, k = column((0.5, 2.0), m), column(SPRING_STIFFNESS, m)
+    c = column(SPRING_DAMPING, m) if damping else np.zeros(m)
+    x = column((-2.0, 2.0), 3 * n).reshape(n, 3)
+    v = column((-2.0, 2.0), 3 * n).reshape(n, 3)
+    return mass, ends, rest, k, c, x, v

@@ -4,10 +4,21 @@
                                                   (integrators.py); unpacks as (x, v)
     largest_stable_step(method, omega, zeta)     bisection on the damped spring
     amplification(method, h, omega, zeta)        measured one-step |λ| (stability.py)
+    ParticleSystem(mass, terms)                  point masses under Gravity, LinearDrag,
+                                                  QuadraticDrag, Springs (forces.py)
 
 Arrows point down: physics uses geometry and trace, never the pipeline or the TUI.
 """
 
+from rtgp_lab.physics.forces import (
+    ANCHOR,
+    ForceTerm,
+    Gravity,
+    LinearDrag,
+    ParticleSystem,
+    QuadraticDrag,
+    Springs,
+)
 from rtgp_lab.physics.integrators import (
     EVALUATIONS_PER_STEP,
     METHODS,
@@ -29,14 +40,21 @@ from rtgp_lab.physics.stability import (
 from rtgp_lab.physics.tolerances import TOLERANCES, PhysicsTolerances
 
 __all__ = [
+    "ANCHOR",
     "EVALUATIONS_PER_STEP",
     "METHODS",
     "ORDER",
     "STABILITY_LIMIT",
     "TOLERANCES",
     "Diverged",
+    "ForceTerm",
+    "Gravity",
+    "LinearDrag",
     "Method",
+    "ParticleSystem",
     "PhysicsTolerances",
+    "QuadraticDrag",
+    "Springs",
     "Trajectory",
     "amplification",
     "evaluations",
