@@ -12,6 +12,12 @@ from pathlib import Path
 from typing import Any
 
 
+def _integrators(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.integrators import run
+
+    return run(out)
+
+
 def _ray_sphere(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.ray_sphere import run
 
@@ -51,6 +57,7 @@ def _spatial(out: Path | None) -> dict[str, Any]:
 STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "bounding-volumes": _bounding_volumes,
     "broad-phase": _broad_phase,
+    "integrators": _integrators,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
     "spatial": _spatial,

@@ -1,0 +1,71 @@
+"""A log-log scatter chart drawn with characters, for a study's terminal output.
+
+    print(loglog({"rk4": (evals, errors)}, {"rk4": "4"}, failed={"rk4": [False, ...]}))
+
+Each series is drawn with its own symbol; a point marked failed (a diverged run, which has
+no finite value) is drawn as ``FAILED`` on the chart's top row at its x, so the chart shows
+where a method fails as well as how it converges.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+FAILED = "×"
+
+
+def loglog(series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+           symbols: Mapping[str, str], failed: Mapping[str, Sequence[bool]] | None = None,
+           width: int = 64, height: int = 16, x_label: str = "x",
+           y_label: str = "y") -> str:  # fmt: skip
+    """The chart as lines of text (y grows upwards; axes labelled with powers of ten).
+
+    Args:
+        series: name -> (xs, ys), positive values (others are skipped unless failed).
+        symbols: name -> one character.
+        failed: name -> per point, True where the run failed (drawn as ``FAILED``).
+        width, height: the plotting area in characters.
+        x_label, y_label: axis names.
+    """
+    failed = failed or {}
+    points = [
+        (math.log10(x), math.log10(y))
+        for name, (xs, ys) in series.items()
+        for i, (x, y) in enumerate(zip(xs, ys, strict=True))
+        if x > 0 and 0 < y < math.inf and not _failed(failed, name, i)
+    ]
+    all_x = [math.log10(x) for xs, _ in series.values() for x in xs if x > 0]
+    if not points or not all_x:
+        return "(nothing to chart)"
+    x_lo, x_hi = min(all_x), max(all_x)
+    y_lo, y_hi = min(p[1] for p in points), max(p[1] for p in points)
+    x_hi, y_hi = max(x_hi, x_lo + 1e-9), max(y_hi, y_lo + 1e-9)
+    grid = [[" "] * width for _ in range(height)]
+
+    def column(lx: float) -> int:
+        return min(width - 1, round((lx - x_lo) / (x_hi - x_lo) * (width - 1)))
+
+    for name, (xs, ys) in series.items():
+        for i, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            if x <= 0:
+                continue
+            if _failed(failed, name, i):
+                grid[0][column(math.log10(x))] = FAILED
+            elif 0 < y < math.inf:
+                level = round((math.log10(y) - y_lo) / (y_hi - y_lo) * (height - 1))
+                grid[height - 1 - level][column(math.log10(x))] = symbols[name]
+    lines = [f"{y_label} (log10, {y_lo:.1f} .. {y_hi:.1f}; {FAILED} = failed)"]
+    for r, row in enumerate(grid):
+        value = y_hi - r * (y_hi - y_lo) / (height - 1)
+        tick = f"{value:6.1f}" if r in (0, height // 2, height - 1) else " " * 6
+        lines.append(f"{tick} |{''.join(row)}")
+    lines.append(" " * 7 + "+" + "-" * width)
+    lines.append(f"{' ' * 8}{x_lo:<8.1f}{x_label + ' (log10)':^{width - 16}}{x_hi:>8.1f}")
+    lines.append("  " + "   ".join(f"{symbols[name]} {name}" for name in series))
+    return "\n".join(lines)
+
+
+def _failed(failed: Mapping[str, Sequence[bool]], name: str, i: int) -> bool:
+    flags = failed.get(name)
+    return bool(flags[i]) if flags is not None else False
