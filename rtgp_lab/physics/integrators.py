@@ -196,7 +196,7 @@ def stormer_run(accel: Accel, x0: np.ndarray, v0: np.ndarray, h: float, steps: i
 # --- The entry point ------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Trajectory:
     """The result of ``integrate``; unpacks as ``x, v = integrate(...)``.
 
