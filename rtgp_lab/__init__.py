@@ -23,6 +23,7 @@ _EXPORTS: dict[str, str] = {
     "Frame": "rtgp_lab.pipeline.frame",
     "RenderError": "rtgp_lab.pipeline.frame",
     "render": "rtgp_lab.pipeline.frame",
+    "load_trace": "rtgp_lab.pipeline.frame",
     "Scene": "rtgp_lab.scene.model",
     "SceneError": "rtgp_lab.scene.errors",
     "load_scene": "rtgp_lab.scene.load",
@@ -44,11 +45,12 @@ __all__ = [
     "TraceError",
     "__version__",
     "load_scene",
+    "load_trace",
     "render",
 ]
 
 if TYPE_CHECKING:
-    from rtgp_lab.pipeline.frame import Frame, RenderError, render
+    from rtgp_lab.pipeline.frame import Frame, RenderError, load_trace, render
     from rtgp_lab.pipeline.rules import GL, RULES, Rules
     from rtgp_lab.scene.errors import SceneError
     from rtgp_lab.scene.load import load_scene

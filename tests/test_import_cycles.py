@@ -16,9 +16,8 @@ What does not: the implicit import of a module's parent packages (``import a.b.c
 ``a/__init__`` and ``a/b/__init__`` first; a package that re-exports its submodules would
 otherwise make every one of them circular), and imports of names computed at run time.
 
-The one circle allowed is the frame runner's and the trace's (the trace replays frames, the
-frame runner builds traces), which the lead removes in the pipeline rewrite; then ALLOWED
-becomes empty.
+No circle is allowed (the trace replays frames through the replay function the pipeline
+hands it, so it does not import the frame runner that builds traces).
 """
 
 from __future__ import annotations
@@ -29,13 +28,8 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "rtgp_lab"
 
-#: Edges (importer, imported) allowed to form a circle. The lead removes this one.
-ALLOWED: frozenset[tuple[str, str]] = frozenset(
-    {
-        ("rtgp_lab.pipeline.frame", "rtgp_lab.trace.trace"),
-        ("rtgp_lab.trace.trace", "rtgp_lab.pipeline.frame"),
-    }
-)
+#: Edges (importer, imported) allowed to form a circle: none.
+ALLOWED: frozenset[tuple[str, str]] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -199,7 +193,8 @@ def describe(component: list[str], edges: list[Edge]) -> str:
 
 def test_the_analysis_sees_every_kind_of_import() -> None:
     """The edges the analysis must find: module level, in a function, under TYPE_CHECKING,
-    through a lazy facade and the allowed circle (else the test below proves nothing)."""
+    through a lazy facade, and a circle when there is one (else the test below proves
+    nothing)."""
     edges = {(e.source, e.target, e.kind) for e in import_edges()}
     assert ("rtgp_lab.cli", "rtgp_lab.commands.args", "module") in edges
     assert ("rtgp_lab.cli", "rtgp_lab.commands.render_cmd", "function") in edges
@@ -208,9 +203,10 @@ def test_the_analysis_sees_every_kind_of_import() -> None:
     # ``from rtgp_lab.scene import load_scene``: the facade's table says scene.load.
     assert ("rtgp_lab.tui.source", "rtgp_lab.scene.load", "function") in edges
     assert ("rtgp_lab.tui.source", "rtgp_lab.scene", "function") not in edges
-    assert ALLOWED <= {(s, t) for s, t, _ in edges}
-    allowed_modules = sorted({m for edge in ALLOWED for m in edge})
-    assert circles([Edge(a, b, 0, "module") for a, b in ALLOWED]) == [allowed_modules]
+    assert ("rtgp_lab.pipeline.frame", "rtgp_lab.trace.trace", "module") in edges
+    made_up = [Edge("p.a", "p.b", 1, "module"), Edge("p.b", "p.c", 1, "function"),
+               Edge("p.c", "p.a", 1, "module"), Edge("p.c", "p.d", 1, "module")]  # fmt: skip
+    assert circles(made_up) == [["p.a", "p.b", "p.c"]]
 
 
 def test_no_import_circles_but_the_allowed_one() -> None:

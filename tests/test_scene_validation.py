@@ -445,6 +445,12 @@ CASES: list[tuple[Any, str, str, str]] = [
         "transforms whose product is finite",
         "a non-finite CTM for mesh 'm'",
     ),
+    (
+        {"light": [{"kind": "directional", "direction": [0, 0, -1]}] * 9},
+        "light",
+        "at most 8 lights",
+        "9 lights",
+    ),
 ]
 
 

@@ -217,6 +217,9 @@ def test_loaded_trace_replays_from_its_own_metadata(counters_only, full, tmp_pat
     replays pixel histories equal to the full trace's."""
     path = tmp_path / "c.npz"
     counters_only.save(path)
-    loaded = Trace.load(path)
+    loaded = rtgp_lab.load_trace(path)
     for x, y in ((80, 60), (40, 90), (120, 30)):
         assert loaded.pixel_history(x, y) == full.pixel_history(x, y)
+    # Trace.load alone does not know the pipeline: a replay says how to get one.
+    with pytest.raises(TraceError, match=r"rtgp_lab\.load_trace"):
+        Trace.load(path).pixel_history(80, 60)

@@ -26,9 +26,9 @@ def add_arguments(t: argparse.ArgumentParser) -> None:
 
 def cmd_trace(args: argparse.Namespace) -> int:
     """Run ``rtgp trace``."""
-    from rtgp_lab.trace import Trace
+    from rtgp_lab.pipeline.frame import load_trace
 
-    trace = Trace.load(args.trace)
+    trace = load_trace(args.trace)
     result: Any
     if args.summary:
         result = trace.summary()

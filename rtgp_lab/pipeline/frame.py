@@ -16,6 +16,7 @@ Stages are pure; only this module owns the framebuffer and the recorder.
 from __future__ import annotations
 
 import itertools
+import os
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -32,11 +33,19 @@ from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 from rtgp_lab.pipeline.setup import CULL_CODES, SETUP_STATUS, setup
-from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, light_table, shade_fragments
+from rtgp_lab.pipeline.shade import (
+    MAX_LIGHTS,
+    SHADING_CODES,
+    DrawShading,
+    light_table,
+    shade_fragments,
+)
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import Scene
 from rtgp_lab.trace.schema import LEVELS, level_index
+from rtgp_lab.trace.store import TraceError
+from rtgp_lab.trace.trace import Trace
 
 #: Largest framebuffer side accepted (GL_MAX_RENDERBUFFER_SIZE of llvmpipe).
 MAX_SIZE = 16384
@@ -132,6 +141,9 @@ class _DrawTables:
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
+        if len(scene.lights) > MAX_LIGHTS:
+            raise RenderError(f"render: a scene has at most {MAX_LIGHTS} lights, got "
+                              f"{len(scene.lights)}")  # fmt: skip
         modes = resolve_shading(scene)
         n = len(scene.meshes)
         shade = np.zeros((n, 5))
@@ -379,8 +391,6 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
             )
     trace = None
     if level >= level_index("counters"):
-        from rtgp_lab.trace.trace import Trace
-
         meta = {
             "width": width,
             "height": height,
@@ -391,7 +401,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
             "rules": asdict(rules),
             "counters": counters,
         }
-        trace = Trace.new(meta, tables, scene)
+        trace = Trace.new(meta, tables, scene, replay)
     return Frame(
         width=width,
         height=height,
@@ -525,6 +535,27 @@ def _select(cols: dict[str, np.ndarray], keep: np.ndarray) -> dict[str, np.ndarr
     if keep.all():
         return dict(cols)
     return {k: v[keep] for k, v in cols.items()}
+
+
+def replay(trace: Trace, level: str, scissor: tuple[int, int, int, int] | None) -> Trace:
+    """Re-run ``trace``'s frame exactly, at ``level``, optionally only inside ``scissor``.
+
+    The pipeline is deterministic, so the replayed rows equal those a full trace of the
+    original frame would hold (fragment ids are those of the scissored run).
+    """
+    try:
+        rules = Rules(**trace.meta["rules"])
+    except TypeError as exc:
+        raise TraceError(f"trace rules are not understood: {exc}") from None
+    settings = FrameSettings(trace=level, rules=rules, scissor=scissor)
+    frame = run_frame(trace.scene(), trace.width, trace.height, settings)
+    assert frame.trace is not None
+    return frame.trace
+
+
+def load_trace(path: str | os.PathLike[str]) -> Trace:
+    """Read a trace file (``Trace.load``) that replays through this pipeline."""
+    return Trace.load(path, replayer=replay)
 
 
 def render(

@@ -52,7 +52,8 @@ class DrawShading:
 #: Columns of the (MAX_LIGHTS, 7) float64 light table the kernels read: kind (0 directional,
 #: 1 point), the vector (direction travelled, or world position) and colour·intensity.
 LIGHT_COLUMNS: tuple[str, ...] = ("kind", "vx", "vy", "vz", "ir", "ig", "ib")
-#: Lights a draw is lit by at most (the GL reference's uniform arrays have as many).
+#: Lights a draw is lit by at most (the GL reference's uniform arrays have as many; the
+#: scene loader refuses more).
 MAX_LIGHTS = 8
 
 

@@ -321,6 +321,10 @@ def _instances(meshes_: list[Mesh], specs: list[NodeSpec], source: str) -> list[
     return draws
 
 
+#: Lights a scene may have (pipeline/shade.py and the GL reference's uniform arrays).
+MAX_LIGHTS = 8
+
+
 def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
     """Build and validate a scene from the structure described in this module's docstring.
 
@@ -349,6 +353,9 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
         _light(x, root.at("light").at(i))
         for i, x in enumerate(f.table_list(t.get("light", []), root.at("light"), "light"))
     )
+    if len(lights) > MAX_LIGHTS:
+        raise SceneError(source, "light", f"at most {MAX_LIGHTS} lights (as many as the "
+                         "shaders take)", f"{len(lights)} lights")  # fmt: skip
     specs = [
         _node(x, root.at("node").at(i))
         for i, x in enumerate(f.table_list(t.get("node", []), root.at("node"), "node"))

@@ -44,10 +44,9 @@ def _is_trace(text: str) -> bool:
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
     """Run ``rtgp snapshot``."""
-    from rtgp_lab.pipeline.frame import MAX_SIZE
+    from rtgp_lab.pipeline.frame import MAX_SIZE, load_trace
     from rtgp_lab.snapshot import save_png, snapshot
     from rtgp_lab.trace.schema import level_index
-    from rtgp_lab.trace.trace import Trace
 
     size = parse_size(args.size, maximum=MAX_SIZE)
     check_picture_memory(*size)
@@ -58,7 +57,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     if not (out.parent if str(out.parent) else Path(".")).is_dir():
         raise UsageError(f"--out {out}: the folder {out.parent} does not exist")
     if _is_trace(args.scene):
-        trace = Trace.load(args.scene)
+        trace = load_trace(args.scene)
         if level_index(trace.level) < level_index("primitives") or trace.meta.get("prims"):
             with compile_notice():
                 trace = trace.replay(level="primitives")

@@ -11,6 +11,7 @@ Queries answer a learner's questions directly:
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,6 +19,9 @@ import numpy as np
 
 from rtgp_lab.trace.schema import FORMAT, SCHEMA_VERSION, TABLES, level_index
 from rtgp_lab.trace.store import TraceError, read_trace, write_trace
+
+#: The pipeline's replay: (trace, level, scissor) -> the re-run frame's trace.
+Replayer = Callable[["Trace", str, "tuple[int, int, int, int] | None"], "Trace"]
 
 
 @dataclass(frozen=True)
@@ -49,13 +53,20 @@ class Trace:
     """
 
     def __init__(
-        self, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]], scene: Any = None
+        self,
+        meta: dict[str, Any],
+        tables: dict[str, dict[str, np.ndarray]],
+        scene: Any = None,
+        replayer: Replayer | None = None,
     ):
         if "scene" not in meta and scene is None:
             raise ValueError("Trace: meta has no 'scene' and no Scene was given")
         self._meta = meta
         self._tables = tables
         self._scene = scene  # the Scene itself when known (rebuilt from meta once otherwise)
+        # The pipeline's replay (the trace asks the pipeline to re-run its frame; it does
+        # not import the runner, which builds traces).
+        self._replayer = replayer
 
     @property
     def meta(self) -> dict[str, Any]:
@@ -68,13 +79,17 @@ class Trace:
 
     @classmethod
     def new(
-        cls, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]], scene: Any = None
+        cls,
+        meta: dict[str, Any],
+        tables: dict[str, dict[str, np.ndarray]],
+        scene: Any = None,
+        replayer: Replayer | None = None,
     ) -> Trace:
         from rtgp_lab import __version__
 
         full = {"format": FORMAT, "schema_version": SCHEMA_VERSION, "version": __version__}
         full.update(meta)
-        return cls(full, tables, scene)
+        return cls(full, tables, scene, replayer)
 
     # Accessors ---------------------------------------------------------------------------
     @property
@@ -122,10 +137,14 @@ class Trace:
         write_trace(path, self.meta, self._tables)
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> Trace:
-        """Read a trace file; a foreign, truncated or unknown-version file is a TraceError."""
+    def load(cls, path: str | os.PathLike[str], replayer: Replayer | None = None) -> Trace:
+        """Read a trace file; a foreign, truncated or unknown-version file is a TraceError.
+
+        ``rtgp_lab.load_trace`` loads it with the pipeline's replay, which pixel histories
+        of a counters trace need.
+        """
         meta, tables = read_trace(path)
-        return cls(meta, tables)
+        return cls(meta, tables, replayer=replayer)
 
     # Queries ------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
@@ -285,18 +304,9 @@ class Trace:
         The pipeline is deterministic, so the replayed rows equal those a full trace of the
         original frame would hold (fragment ids are those of the scissored run).
         """
-        from rtgp_lab.pipeline.frame import FrameSettings, run_frame
-        from rtgp_lab.pipeline.rules import Rules
-
-        try:
-            rules = Rules(**self._meta["rules"])
-        except TypeError as exc:
-            raise TraceError(f"trace rules are not understood: {exc}") from None
-        frame = run_frame(
-            self.scene(),
-            self.width,
-            self.height,
-            FrameSettings(trace=level, rules=rules, scissor=scissor),
-        )
-        assert frame.trace is not None
-        return frame.trace
+        if self._replayer is None:
+            raise TraceError(
+                "this trace was loaded without the pipeline, which replays it: load it with "
+                "rtgp_lab.load_trace"
+            )
+        return self._replayer(self, level, scissor)

@@ -43,15 +43,14 @@ def load_model(
         SceneError, TraceError, RenderError: a bad scene, trace file or size.
     """
     progress("loading the pipeline (numba kernels)", 0, PHASES)
-    from rtgp_lab.pipeline.frame import render, warm_up
-    from rtgp_lab.trace.trace import Trace
+    from rtgp_lab.pipeline.frame import load_trace, render, warm_up
     from rtgp_lab.tui.data import FrameData
     from rtgp_lab.tui.model import DebuggerModel
 
     progress("compiling or loading the kernels", 1, PHASES)
     warm_up()
     if is_trace(source):
-        trace = Trace.load(source)
+        trace = load_trace(source)
         full = (
             trace.level == "fragments"
             and trace.meta.get("roi") is None

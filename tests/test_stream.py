@@ -1,0 +1,192 @@
+"""The streaming driver against the recording driver, and its determinism.
+
+Untraced and ``counters`` frames run ``pipeline/stream.py`` (per band, straight into the
+framebuffer); ``fragments`` frames run the recording driver over columnar batches. Both
+call the same scalar equations, so
+
+    render(scene, trace="off") == render(scene, trace="fragments")
+
+holds bit for bit for every buffer and counter, on random scenes that exercise every
+shading mode, depth function, blend, cull mode, stencil operation and clip plane.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+from hypothesis import given, note
+from hypothesis import strategies as st
+
+import rtgp_lab
+from rtgp_lab.pipeline import stream
+from rtgp_lab.pipeline.rules import RULES
+from rtgp_lab.scene.model import (
+    Camera,
+    Light,
+    Material,
+    Mesh,
+    Scene,
+    State,
+    StencilState,
+)
+
+BUFFERS = ("color", "depth", "stencil", "prim_id", "overdraw")
+W, H = 37, 23  # odd sizes: a partial last band, pixels at both borders
+
+# Clip coordinates within ±3 in x, y, z and w in [-1, 3]: triangles cross every clip plane,
+# the eye plane (w <= 0) included; small enough that float32 keeps them exact-ish.
+coords = st.floats(-3.0, 3.0, allow_nan=False, width=32)
+w_coords = st.floats(-1.0, 3.0, allow_nan=False, width=32)
+unit = st.floats(0.0, 1.0, allow_nan=False)
+compare = st.sampled_from(["never", "less", "equal", "lequal", "greater", "notequal",
+                           "gequal", "always"])  # fmt: skip
+stencil_op = st.sampled_from(["keep", "zero", "replace", "incr", "incr_wrap", "decr",
+                              "decr_wrap", "invert"])  # fmt: skip
+
+
+@st.composite
+def states(draw: st.DrawFn) -> State:
+    stencil = StencilState(
+        enabled=draw(st.booleans()),
+        func=draw(compare),
+        ref=draw(st.integers(0, 3)),
+        mask=draw(st.sampled_from([0xFF, 0x03])),
+        fail=draw(stencil_op),
+        depth_fail=draw(stencil_op),
+        depth_pass=draw(stencil_op),
+        write_mask=draw(st.sampled_from([0xFF, 0x01])),
+    )
+    return State(
+        cull=draw(st.sampled_from(["none", "back", "front"])),
+        depth_test=draw(st.sampled_from(["less", "lequal", "greater", "always", "false"])),
+        depth_write=draw(st.booleans()),
+        blend=draw(st.sampled_from(["none", "alpha", "additive"])),
+        stencil=stencil,
+        clear_color=(0.1, 0.2, 0.3, 1.0),
+    )
+
+
+@st.composite
+def meshes(draw: st.DrawFn, index: int) -> Mesh:
+    n = draw(st.integers(1, 4))
+    corners = np.array(
+        [[draw(coords), draw(coords), draw(coords), draw(w_coords)] for _ in range(3 * n)]
+    )
+    constant = draw(st.booleans())
+    if constant:  # the stream's constant-colour shortcut applies to unlit draws
+        colors = np.tile([draw(unit), draw(unit), draw(unit), draw(unit)], (3 * n, 1))
+    else:
+        colors = np.array([[draw(unit) for _ in range(4)] for _ in range(3 * n)])
+    shading = draw(st.sampled_from(["unlit", "flat", "gouraud", "lambert", "blinn_phong"]))
+    normals = np.array([[draw(coords) for _ in range(3)] for _ in range(3 * n)])
+    return Mesh(
+        name=f"m{index}",
+        positions=corners,
+        indices=np.arange(3 * n).reshape(n, 3),
+        colors=colors,
+        normals=normals,
+        material=Material(shading=shading, shininess=draw(st.sampled_from([1.0, 8.0, 32.5]))),
+        state=draw(states()),
+    )
+
+
+@st.composite
+def scenes(draw: st.DrawFn) -> Scene:
+    count = draw(st.integers(1, 4))
+    lights = (
+        Light("directional", (-1.0, -0.5, -1.0)),
+        Light("point", (0.5, 1.0, 2.0), (1.0, 0.8, 0.6), 2.0),
+    )[: draw(st.integers(0, 2))]
+    # The identity camera: positions are clip coordinates, w included.
+    return Scene(
+        name="random",
+        camera=Camera(np.eye(4), np.eye(4)),
+        meshes=tuple(draw(meshes(i)) for i in range(count)),
+        lights=lights,
+        state=draw(states()),
+    )
+
+
+def _assert_same(a: rtgp_lab.Frame, b: rtgp_lab.Frame) -> None:
+    for name in BUFFERS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.array_equal(x, y), f"{name}: {(x != y).sum()} pixels differ"
+    assert a.counters == b.counters
+
+
+@given(scene=scenes(), rules=st.sampled_from(sorted(RULES)))
+def test_streamed_frame_equals_the_recorded_frame(scene, rules):
+    """render(trace=off) == render(trace=fragments), every buffer and counter, bit for bit."""
+    note(f"rules {rules}")
+    streamed = rtgp_lab.render(scene, W, H, trace="off", rules=RULES[rules])
+    recorded = rtgp_lab.render(scene, W, H, trace="fragments", rules=RULES[rules])
+    _assert_same(streamed, recorded)
+    fragments = recorded.trace.table("fragments")
+    assert streamed.counters["fragments"] == len(fragments["frag_id"])
+
+
+def test_builtin_scenes_stream_as_they_record():
+    """The built-in scenes (textured ones take the recording driver for their textured
+    draws inside a streamed frame) at a size with a partial band."""
+    for name in ("default", "icosphere", "near_plane", "layers", "textured", "triangles"):
+        scene = rtgp_lab.load_scene(name)
+        _assert_same(
+            rtgp_lab.render(scene, 101, 75, trace="counters"),
+            rtgp_lab.render(scene, 101, 75, trace="fragments"),
+        )
+
+
+@given(
+    r=st.tuples(*[st.integers(-(10**9), 10**9)] * 3),
+    a=st.tuples(*[st.integers(-(10**6), 10**6)] * 3),
+    x0=st.integers(-50, 50),
+    width=st.integers(0, 300),
+)
+def test_row_span_is_exactly_the_covered_pixels(r, a, x0, width):
+    """xs..xe = {x in [x0, x1] : r_e + a_e·(x − x0) ≥ 0 for every edge} (brute force)."""
+    x1 = x0 + width
+    xs, xe = stream.row_span(r[0], r[1], r[2], a[0], a[1], a[2], x0, x1)
+    d = np.arange(width + 1)
+    inside = np.all([ri + ai * d >= 0 for ri, ai in zip(r, a, strict=True)], axis=0)
+    expected = np.flatnonzero(inside) + x0
+    assert list(range(xs, xe + 1)) == expected.tolist()
+
+
+def test_constant_colour_shortcut_refuses_a_float32_rounding_edge():
+    """The shortcut applies where c·(1 ± 1e-9) round to c's float32, and not where c sits
+    on a float32 rounding midpoint (there the interpolated colour could round either way)."""
+    ok = np.tile([0.25, 0.5, 0.75, 1.0], (3, 1))
+    assert stream.constant_colour(ok) is not None
+    f = np.float32(0.3)
+    midpoint = (float(f) + float(np.nextafter(f, np.float32(1.0)))) / 2
+    edge = np.tile([midpoint, 0.5, 0.5, 1.0], (3, 1))
+    assert stream.constant_colour(edge) is None
+    assert stream.constant_colour(np.array([[0.1, 0.2, 0.3, 1.0], [0.1, 0.2, 0.3, 0.9]])) is None
+
+
+_THREADS_SCRIPT = """
+import hashlib, json, sys
+import rtgp_lab
+out = {}
+for name in ("default", "layers", "near_plane"):
+    f = rtgp_lab.render(rtgp_lab.load_scene(name), 96, 64, trace="counters")
+    out[name] = {k: hashlib.sha256(getattr(f, k).tobytes()).hexdigest()
+                 for k in ("color", "depth", "stencil", "prim_id", "overdraw")}
+    out[name]["counters"] = sorted(f.counters.items())
+print(json.dumps(out))
+"""
+
+
+def test_output_is_the_same_with_one_and_two_threads():
+    """Bands never share a pixel, so the thread count changes nothing."""
+    results = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        done = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT], env=env,
+                              capture_output=True, text=True, check=True)  # fmt: skip
+        results.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    assert results[0] == results[1]
