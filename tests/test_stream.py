@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import json
 import os
+import platform
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 from hypothesis import given, note
 from hypothesis import strategies as st
 
@@ -190,3 +192,30 @@ def test_output_is_the_same_with_one_and_two_threads():
                               capture_output=True, text=True, check=True)  # fmt: skip
         results.append(json.loads(done.stdout.strip().splitlines()[-1]))
     assert results[0] == results[1]
+
+
+def _third_frame_faults(env: dict[str, str]) -> tuple[str, int]:
+    script = (
+        "import resource, rtgp_lab\n"
+        "from rtgp_lab.pipeline.allocator import keep_freed_pages\n"
+        "scene = rtgp_lab.load_scene('near_plane')\n"
+        "for _ in range(2): rtgp_lab.render(scene, 160, 120)\n"
+        "f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt\n"
+        "rtgp_lab.render(scene, 160, 120)\n"
+        "print(keep_freed_pages(), resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                          text=True, check=True)  # fmt: skip
+    took, faults = done.stdout.split()
+    return took, int(faults)
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="tunes glibc's malloc only")
+def test_a_frame_reuses_the_pages_of_the_frame_before():
+    """With glibc tuned (pipeline/allocator.py) a warm frame touches no new page; with a
+    user's own malloc setting (here glibc's default trim threshold) it touches hundreds."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    took, faults = _third_frame_faults(env)
+    assert took == "True" and faults < 50
+    took, faults = _third_frame_faults({**env, "MALLOC_TRIM_THRESHOLD_": "131072"})
+    assert took == "False" and faults > 200

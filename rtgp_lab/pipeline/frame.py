@@ -24,6 +24,7 @@ import numpy as np
 
 from rtgp_lab.limits import check_frame_memory
 from rtgp_lab.pipeline import merge as mg
+from rtgp_lab.pipeline.allocator import keep_freed_pages
 from rtgp_lab.pipeline import stream
 from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
@@ -294,6 +295,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     """Render one frame of ``scene`` and record it at ``settings.trace``."""
     width, height = _check_size(width, height)
     check_frame_memory(width, height, settings.trace)
+    keep_freed_pages()  # once per process: the next frame reuses this one's pages
     if settings.trace not in LEVELS:
         raise RenderError(
             f"render: trace level must be one of {', '.join(LEVELS)}, got {settings.trace!r}"

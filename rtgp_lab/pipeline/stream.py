@@ -51,6 +51,8 @@ BAND_ROWS = 8
 #: Pieces at most this many pixels wide are traversed by testing every pixel of the bounding
 #: box; wider ones by the exact span of each row (three integer divisions per row).
 NARROW = 8
+#: Pixels of a row whose λ and depth are computed together, before the per-pixel merge.
+CHUNK = 32
 #: Indices into a band's counters row; N_COUNTERS of them.
 K_FRAGMENTS = mg.N_MERGE_COUNTERS
 N_COUNTERS = mg.N_MERGE_COUNTERS + 1
@@ -199,12 +201,15 @@ def _band(  # pragma: no cover - numba
     y_lo = b * band_rows
     y_hi = min(y_lo + band_rows, height) - 1
     n_stencil_fail = n_depth_fail = n_written = 0
+    lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
+    dqs = np.empty(CHUNK, dtype=np.uint32)
     for e in range(band_start[b], band_start[b + 1]):
         k = entries[e]
         prim = piece_prim[k]
         draw = draw_of_prim[prim]
         ds = mg.state_scalars(draw_state, draw)
         stencil_on = ds[mg.S_ST_ENABLED] != 0
+        blend = ds[mg.S_BLEND]
         mode = int(draw_shade[draw, SHADE_MODE])
         material = (draw_shade[draw, SHADE_AMBIENT], draw_shade[draw, SHADE_SPECULAR],
                     draw_shade[draw, SHADE_SHININESS])  # fmt: skip
@@ -233,40 +238,50 @@ def _band(  # pragma: no cover - numba
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
-            for x in range(xs, xe + 1):
-                d = x - x0
-                if r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0:
-                    continue
-                l0, l1, l2 = screen_weights(plane, exact, edges, s, x, y)
-                dq = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
-                pix = y * width + x
-                reached[pix] = 1
-                s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
-                    ds, dq, depth[pix], np.int64(stencil[pix])
-                )
-                if stencil_on:
-                    stencil[pix] = np.uint8(s_after)
-                if write_depth:
-                    depth[pix] = dq
-                if not d_pass:
-                    if s_pass:
-                        n_depth_fail += 1
+            # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
+            # (a loop without branches, which the compiler runs several pixels at a time),
+            # then coverage, tests, shading and merge pixel by pixel.
+            for c0 in range(xs, xe + 1, CHUNK):
+                n = min(CHUNK, xe + 1 - c0)
+                for i in range(n):
+                    l0, l1, l2 = screen_weights(plane, exact, edges, s, c0 + i, y)
+                    lam0[i], lam1[i], lam2[i] = l0, l1, l2
+                    dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+                for i in range(n):
+                    x = c0 + i
+                    d = x - x0
+                    if r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0:
+                        continue
+                    dq = dqs[i]
+                    pix = y * width + x
+                    reached[pix] = 1
+                    s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
+                        ds, dq, depth[pix], np.int64(stencil[pix])
+                    )
+                    if stencil_on:
+                        stencil[pix] = np.uint8(s_after)
+                    if write_depth:
+                        depth[pix] = dq
+                    if not d_pass:
+                        if s_pass:
+                            n_depth_fail += 1
+                        else:
+                            n_stencil_fail += 1
+                        continue
+                    l0, l1, l2 = lam0[i], lam1[i], lam2[i]
+                    d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+                    if constant and abs(l0) + abs(l1) <= 4.0:
+                        out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
                     else:
-                        n_stencil_fail += 1
-                    continue
-                d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
-                if constant and abs(l0) + abs(l1) <= 4.0:
-                    out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, ds[mg.S_BLEND], float_blend)
-                else:
-                    sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
-                                material, n_lights, lights, eye, perspective)  # fmt: skip
-                    s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
-                          mg.unorm8(sf[3]))  # fmt: skip
-                    out = mg.blend(s8, sf, d8, ds[mg.S_BLEND], float_blend)
-                color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
-                prim_image[pix] = prim
-                overdraw[pix] += 1
-                n_written += 1
+                        sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
+                                    material, n_lights, lights, eye, perspective)  # fmt: skip
+                        s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                              mg.unorm8(sf[3]))  # fmt: skip
+                        out = mg.blend(s8, sf, d8, blend, float_blend)
+                    color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
+                    prim_image[pix] = prim
+                    overdraw[pix] += 1
+                    n_written += 1
     counters[b, mg.C_STENCIL_FAIL] = n_stencil_fail
     counters[b, mg.C_DEPTH_FAIL] = n_depth_fail
     counters[b, mg.C_DEPTH_PASS] = n_written
