@@ -171,27 +171,35 @@ def test_constant_colour_shortcut_refuses_a_float32_rounding_edge():
 
 
 _THREADS_SCRIPT = """
-import hashlib, json, sys
+import hashlib, json, sys, tempfile, pathlib
 import rtgp_lab
 out = {}
-for name in ("default", "layers", "near_plane"):
-    f = rtgp_lab.render(rtgp_lab.load_scene(name), 96, 64, trace="counters")
-    out[name] = {k: hashlib.sha256(getattr(f, k).tobytes()).hexdigest()
-                 for k in ("color", "depth", "stencil", "prim_id", "overdraw")}
-    out[name]["counters"] = sorted(f.counters.items())
+folder = pathlib.Path(tempfile.mkdtemp())
+for name in ("default", "layers", "near_plane", "textured"):
+    for level in ("off", "counters", "primitives", "fragments"):
+        f = rtgp_lab.render(rtgp_lab.load_scene(name), 96, 64, trace=level)
+        got = {k: hashlib.sha256(getattr(f, k).tobytes()).hexdigest()
+               for k in ("color", "depth", "stencil", "prim_id", "overdraw")}
+        got["counters"] = sorted(f.counters.items())
+        if f.trace is not None:
+            path = folder / f"{name}-{level}.npz"
+            f.trace.save(path)
+            got["file"] = hashlib.sha256(path.read_bytes()).hexdigest()
+        out[f"{name}/{level}"] = got
 print(json.dumps(out))
 """
 
 
 def test_output_is_the_same_with_one_and_two_threads():
-    """Bands never share a pixel, so the thread count changes nothing."""
+    """Bands never share a pixel, so the thread count changes nothing: the same buffers and
+    counters, and trace files of the same bytes at every level (run to run as well)."""
     results = []
-    for threads in ("1", "2"):
+    for threads in ("1", "2", "2"):
         env = dict(os.environ, NUMBA_NUM_THREADS=threads)
         done = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT], env=env,
                               capture_output=True, text=True, check=True)  # fmt: skip
         results.append(json.loads(done.stdout.strip().splitlines()[-1]))
-    assert results[0] == results[1]
+    assert results[0] == results[1] == results[2]
 
 
 def _third_frame_faults(env: dict[str, str]) -> tuple[str, int]:
