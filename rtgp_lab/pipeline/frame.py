@@ -575,7 +575,8 @@ def render(
 
 
 def warm_up() -> float:
-    """Compile (or load from numba's cache) every kernel on a one-triangle frame.
+    """Compile (or load from numba's cache) every kernel on a one-triangle frame, through
+    both drivers (the streaming one untraced, the recording one at ``fragments``).
 
     Returns:
         Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
@@ -588,5 +589,6 @@ def warm_up() -> float:
     tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
     mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
     scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
+    run_frame(scene, 4, 4, FrameSettings(trace="counters"))
     run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
     return time.perf_counter() - start
