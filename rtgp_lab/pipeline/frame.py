@@ -24,8 +24,8 @@ import numpy as np
 
 from rtgp_lab.limits import check_frame_memory
 from rtgp_lab.pipeline import merge as mg
-from rtgp_lab.pipeline.allocator import keep_freed_pages
 from rtgp_lab.pipeline import stream
+from rtgp_lab.pipeline.allocator import keep_freed_pages
 from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer

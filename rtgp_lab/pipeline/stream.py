@@ -23,13 +23,11 @@ Shapes: pieces P as in setup.py; draws D; counters (bands, N_COUNTERS) int64.
 
 from __future__ import annotations
 
-import os
-
-import numba
 import numpy as np
 from numba import njit, prange
 
 from rtgp_lab.pipeline import merge as mg
+from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.interpolate import (
     against_original,
     edge_planes,
@@ -39,12 +37,6 @@ from rtgp_lab.pipeline.interpolate import (
     window_depth,
 )
 from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
-
-# A parallel region per frame under the OpenMP layer cost up to 10 ms when the other core
-# was busy (llvmpipe's threads, a test run); the workqueue layer does not spin. A user's
-# NUMBA_THREADING_LAYER wins.
-if "NUMBA_THREADING_LAYER" not in os.environ:
-    numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
 
 #: Rows of the framebuffer per band (the unit of parallel work).
 BAND_ROWS = 8
