@@ -226,7 +226,10 @@ def _band(  # pragma: no cover - numba
             r0 = edges[0] * s * x0 + edges[1] * s * y + edges[2] + bias[k, 0]
             r1 = edges[3] * s * x0 + edges[4] * s * y + edges[5] + bias[k, 1]
             r2 = edges[6] * s * x0 + edges[7] * s * y + edges[8] + bias[k, 2]
-            if x1 - x0 < NARROW:
+            # Narrow boxes are tested pixel by pixel; wide ones get their exact span, every
+            # pixel of which is covered.
+            test_each = x1 - x0 < NARROW
+            if test_each:
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
@@ -242,7 +245,7 @@ def _band(  # pragma: no cover - numba
                 for i in range(n):
                     x = c0 + i
                     d = x - x0
-                    if r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0:
+                    if test_each and (r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0):
                         continue
                     dq = dqs[i]
                     pix = y * width + x
