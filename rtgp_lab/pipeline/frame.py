@@ -67,7 +67,10 @@ class FrameSettings:
         prims: primitive ids to store (None = all).
         rules: rasterization rules (default: GL as llvmpipe implements it).
         scissor: like roi but limits rasterization itself (replay uses it: the pixels
-            inside are computed exactly as in the full frame).
+            inside are computed exactly as in the full frame). A scissored trace holds the
+            fragment tables only: its setup bounding boxes are the scissor's, not the
+            frame's, and a pixel's history needs none of the geometry tables (building
+            them took 56 of the 280 ms a pixel of the million-triangle scene replayed in).
     """
 
     trace: str = "off"
@@ -380,7 +383,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     counters["buffer_swaps"] = len(fb.swaps)
 
     tables: dict[str, dict[str, np.ndarray]] = {}
-    if level >= level_index("primitives"):
+    if level >= level_index("primitives") and scissor is None:
         tables.update(_geometry_tables(vertices, prims, polygon, st, width, height, settings.prims))
     if staged is not None:
         tables.update(
