@@ -127,7 +127,7 @@ def _float32_toward(direction: float) -> Callable[[np.ndarray], tuple[np.ndarray
 
 
 def _unorm24_toward(direction: float) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    """CONFORMANCE.md R13: k = round(d·(2^24 − 1)); step k by ±1."""
+    """docs/conformance.md R13: k = round(d·(2^24 − 1)); step k by ±1."""
 
     def quantize(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         k = np.round(np.clip(d, 0.0, 1.0) * D24_MAX)
@@ -140,7 +140,7 @@ def depth_schemes(near: float = NEAR, far: float = FAR) -> list[DepthScheme]:
     """The schemes (a) to (d) of the study, plus reversed-Z in D24 for comparison."""
     # Standard: window depth d = (z_ndc + 1)/2 from viewport's depth range [0, 1]; far is d = 1.
     standard = viewport(0.0, 0.0, 1.0, 1.0) @ perspective(FOVY, ASPECT, near, far)
-    # Reversed-Z, ZERO_TO_ONE: window depth = z_ndc, near at 1, far at 0 (CONFORMANCE.md R4).
+    # Reversed-Z, ZERO_TO_ONE: window depth = z_ndc, near at 1, far at 0 (docs/conformance.md R4).
     reversed_01 = perspective_reversed_z(FOVY, ASPECT, near, far)
     # Reversed-Z without glClipControl: GL's NDC z is 2·z_01 − 1, i.e. z_clip' = 2 z_clip − w.
     # The float32 value that loses the precision is this NDC z, computed by the divide: near

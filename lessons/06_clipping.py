@@ -3,7 +3,7 @@
 Clipping happens in clip space, after the projection matrix and BEFORE the perspective
 divide, against the six planes of the clip volume −w ≤ x, y, z ≤ w (x and y at ±g·w with
 g = Rules.guard_band; a guard band g > 1 lets triangles slightly off screen through
-unclipped, CONFORMANCE R2). The lesson:
+unclipped, docs/conformance.md R2). The lesson:
 
     1. a triangle with one corner between the eye and the near plane: the signed distance of
        each corner to every plane, the t of each created vertex (P = P_out + t·(P_in − P_out),
@@ -218,7 +218,7 @@ def guard_band() -> tuple[dict[str, float], np.ndarray]:
     for k, v in zip(common, diff, strict=True):
         image[HEIGHT - 1 - k[1], k[0]] = v
     cw, cc = whole.counters, cut.counters
-    print("\n2. Clipped pieces interpolate like the whole triangle (CONFORMANCE R3)")
+    print("\n2. Clipped pieces interpolate like the whole triangle (docs/conformance.md R3)")
     print(
         f"   guard band 2: x, y planes at ±2w, clipped = {cw['triangles_clipped']}, pieces = "
         f"{cw['pieces']}, fragments = {cw['fragments']}"

@@ -9,7 +9,7 @@
    on a floor in steep perspective, against the exact uv of a ray cast through each pixel.
 4. Sub-pixel precision: the same triangles snapped to 8 and to 2 fractional bits.
 5. Antialiasing: FSAA (supersampling: render k times wider and higher, box-filter down) and
-   MSAA's sample positions (CONFORMANCE R16; not implemented in the pipeline).
+   MSAA's sample positions (docs/conformance.md R16; not implemented in the pipeline).
 
 Run: ``python lessons/07_rasterization.py [--out DIR | --no-figures]`` (default folder
 ``./out/lesson_07``).
@@ -377,7 +377,10 @@ def antialiasing() -> tuple[dict[str, float], dict[int, np.ndarray]]:
         "   shaded work grows as k²; an edge pixel can take k² + 1 values instead of 2. The notes'"
     )
     print("   'FSAA 4x' of a FullHD frame renders 7680 x 4320: 4x per axis, k = 4 here.")
-    print("\n   MSAA (CONFORMANCE R16): llvmpipe's 4x sample positions from the pixel's lower-left")
+    print(
+        "\n   MSAA (docs/conformance.md R16): llvmpipe's 4x sample positions from the pixel's"
+        " lower-left"
+    )
     print("   corner, y up: " + ", ".join(f"({sx}, {sy})" for sx, sy in MSAA4))
     print("   MSAA is NOT implemented in this pipeline (Rules has no sample count). By hand, the")
     print("   setup table's integer edge functions at those positions give the coverage MSAA")

@@ -3,7 +3,7 @@
 ``dev`` (the default) runs 50 examples per property; ``ci`` runs 200, derandomized so that a CI
 run is reproducible. The profile is chosen by the environment variable HYPOTHESIS_PROFILE, and
 ``ci`` is picked automatically when CI=true (as GitHub Actions and most CI services set it).
-Neither profile has a deadline: timing never goes in a test's assertion (DESIGN.md §6), and a
+Neither profile has a deadline: timing never goes in a test's assertion (docs/design.md), and a
 loaded machine must not turn a correct property into a failure.
 """
 

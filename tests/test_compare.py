@@ -3,7 +3,7 @@
 The variants are measured on the ``lattice`` comparison scene (reference/scenes.py): shared
 edges through pixel centres, perspective w, one exact depth per triangle, alpha blending and
 triangles crossing the viewport edges. Like the conformance tests these never skip: without
-an llvmpipe context they fail and say why. No timing is asserted (DESIGN.md §6).
+an llvmpipe context they fail and say why. No timing is asserted (docs/design.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The CPU pipeline against OpenGL (Mesa llvmpipe): the gates of CONFORMANCE.md.
+"""The CPU pipeline against OpenGL (Mesa llvmpipe): the gates of docs/conformance.md.
 
 For each scene both renderers draw the same frame and we require:
     prim_id_cpu(p) = prim_id_gl(p) at every pixel p        (coverage and last writer, exact)
@@ -248,7 +248,7 @@ def assert_conformant(
 
 # --- strategies ---------------------------------------------------------------------------
 
-# NDC inside the viewport (nothing clipped), w in [0.5, 8] as in CONFORMANCE's cross-checks.
+# NDC inside the viewport (nothing clipped), w in [0.5, 8] as in docs/conformance.md's cross-checks.
 ndc_inside = st.floats(-1.0, 1.0, allow_nan=False)
 z_inside = st.floats(-0.95, 0.95, allow_nan=False)
 w_range = st.floats(0.5, 8.0, allow_nan=False)

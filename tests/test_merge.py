@@ -1,4 +1,5 @@
-"""Merge: depth functions, blending arithmetic (CONFORMANCE R13–R15) and stencil operations."""
+"""Merge: depth functions, blending arithmetic (docs/conformance.md R13–R15) and stencil
+operations."""
 
 from __future__ import annotations
 

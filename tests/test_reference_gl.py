@@ -1,6 +1,6 @@
 """The OpenGL reference (Mesa llvmpipe) against closed-form oracles written here.
 
-If the reference is to judge the CPU pipeline, its own output must be what CONFORMANCE.md
+If the reference is to judge the CPU pipeline, its own output must be what docs/conformance.md
 says llvmpipe does: a brute-force R6 + R7 rasterizer (exact integers on snapped
 coordinates) must give the same coverage bit for bit, window depth and barycentrics must be
 their closed forms, and the read-back plumbing (row order, ids, clears, state) must be right.

@@ -1,7 +1,7 @@
 """``rtgp study bounding-volumes`` runs headless; its rates obey the volumes' containments.
 
 The oracle of "touching" is exact (BVH + tri_tri on the convex meshes, and centre-in-hull);
-the assertions are on counts, never on times (DESIGN.md §6).
+the assertions are on counts, never on times (docs/design.md).
 """
 
 from __future__ import annotations

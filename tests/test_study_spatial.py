@@ -1,7 +1,7 @@
 """``rtgp study spatial`` runs headless; its counts show what theory predicts.
 
 Counts (tests per ray) are deterministic for a seed, so they are asserted; times are only
-printed (DESIGN.md §6). At these small sizes (at most ~1800 triangles) the curves are short,
+printed (docs/design.md). At these small sizes (at most ~1800 triangles) the curves are short,
 so the thresholds are about orders: adaptive hierarchies grow far slower than linearly, and
 the fixed-schedule subdivisions fail on the teapot in a stadium.
 """

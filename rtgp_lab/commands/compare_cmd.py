@@ -2,7 +2,7 @@
 
 Prints the differences (reference/compare.py) with the GL renderer string, writes ours.png,
 opengl.png and diff.png when ``--out`` is given, and exits 0 when the frame is within the
-tolerances of CONFORMANCE.md, 1 when it is not, 2 on bad arguments or without OpenGL.
+tolerances of docs/conformance.md, 1 when it is not, 2 on bad arguments or without OpenGL.
 """
 
 from __future__ import annotations

@@ -134,7 +134,7 @@ def orthographic(
 def viewport(
     x: float, y: float, width: float, height: float, depth_near: float = 0.0, depth_far: float = 1.0
 ) -> np.ndarray:
-    """window_from_ndc (glViewport + glDepthRange), rule R4 of CONFORMANCE.md.
+    """window_from_ndc (glViewport + glDepthRange), rule R4 of docs/conformance.md.
 
     x_w = (w/2)·x_d + x + w/2, y_w = (h/2)·y_d + y + h/2, z_w = ((f-n)/2)·z_d + (n+f)/2.
     Window coordinates are y-up with pixel centres at half-integers. This is the notes'
@@ -171,7 +171,7 @@ def perspective_reversed_z(
 
     Rows 0, 1 and 3 are those of ``perspective``. Use it with the depth test GREATER, the depth
     buffer cleared to 0 and ``viewport(..., depth_near=0, depth_far=1)`` replaced by the
-    ZERO_TO_ONE rule z_w = z_ndc (CONFORMANCE.md R4). It is exactly 1 - the standard window
+    ZERO_TO_ONE rule z_w = z_ndc (docs/conformance.md R4). It is exactly 1 - the standard window
     depth: reversing alone gains nothing in a fixed-point (D24) buffer; a float buffer gains
     roughly constant relative precision.
 

@@ -8,7 +8,7 @@ Shapes (M triangles of all draws, in draw order = primitive order):
 
 A triangle is rejected when all three corners are outside one plane (it cannot be visible),
 accepted when no corner is outside the near or far plane and all are inside the guard band
-in x and y, and clipped otherwise (notes: "Clipping"; CONFORMANCE R2). A triangle with a
+in x and y, and clipped otherwise (notes: "Clipping"; docs/conformance.md R2). A triangle with a
 non-finite clip coordinate is dropped (R3: a NaN clip distance drops the primitive).
 The optional eye-space back-face test (notes: "Back face Culling") is decided here too.
 """

@@ -1,6 +1,6 @@
 """Homogeneous clipping (Sutherland–Hodgman in clip space) and the pieces to rasterize.
 
-Notes: "Clipping"; CONFORMANCE R2, R3. Each triangle that needs clipping is cut against the
+Notes: "Clipping"; docs/conformance.md R2, R3. Each triangle that needs clipping is cut against the
 planes it violates, one at a time, in llvmpipe's order (right, left, top, bottom, near, far);
 an edge crossing a plane creates
 

@@ -1,6 +1,6 @@
 """Interpolation: barycentrics, depth and varyings of every fragment.
 
-CONFORMANCE R8. At the pixel centre P = (x + ½, y + ½) the screen-space barycentrics of the
+docs/conformance.md R8. At the pixel centre P = (x + ½, y + ½) the screen-space barycentrics of the
 piece are λ_k = E_k(P) / Σ E_k(P), with E_k the float edge function opposite corner k of the
 float32 window corners (the snapped coordinates decide coverage only). Then
 

@@ -1,6 +1,6 @@
 """Merge (ROP): stencil test, depth test, stencil operations, depth write, blending.
 
-CONFORMANCE R13–R15, GL §17.3. Fragments are processed one at a time in primitive order:
+docs/conformance.md R13–R15, GL §17.3. Fragments are processed one at a time in primitive order:
 
     stencil test -> depth test -> stencil op (fail / depth-fail / pass) -> depth write
     -> blend -> colour write

@@ -1,6 +1,6 @@
 """Triangle traversal: every pixel of the bounding box whose centre the edge tests cover.
 
-CONFORMANCE R6, R7 (bit-exact): pixel (i, j) tests the lattice point (S·i, S·j), S = 2^b,
+docs/conformance.md R6, R7 (bit-exact): pixel (i, j) tests the lattice point (S·i, S·j), S = 2^b,
 with int64 edge functions stepped incrementally (e(P + (S, 0)) = e(P) + S·A). Fragments
 come out piece by piece in primitive order, row by row inside a piece.
 

@@ -1,4 +1,4 @@
-"""Rasterization rules of the pipeline: the defaults follow CONFORMANCE.md (Mesa llvmpipe).
+"""Rasterization rules of the pipeline: the defaults follow docs/conformance.md (Mesa llvmpipe).
 
 Deviating teaching variants (``RULES``) switch one rule off so that a learner can see, pixel
 by pixel, what each rule buys (``rtgp compare --rules NAME``).
@@ -26,7 +26,7 @@ class Rules:
         blend_math: ``llvmpipe`` (8-bit integer lerp with mul8 rounding, R15) or ``float``
             (float blend, then rounding).
         guard_band: x/y clip planes are at ±guard_band·w; near/far are exact. llvmpipe
-            clips at ±w here (measured: CONFORMANCE.md's "guard band ±2w" does not hold for
+            clips at ±w here (measured: docs/conformance.md's "guard band ±2w" does not hold for
             an FBO with a depth buffer), so the default is 1; 2 shows what a guard band
             changes (the new vertices move off screen).
         cull_test: where facing is decided for culling: ``window`` (snapped signed area, R5)
@@ -45,7 +45,7 @@ class Rules:
 
 GL = Rules()
 
-#: Named variants for ``--rules``: each breaks one rule of CONFORMANCE.md.
+#: Named variants for ``--rules``: each breaks one rule of docs/conformance.md.
 RULES: dict[str, Rules] = {
     "gl": GL,
     "no-tie-rule": replace(GL, tie_rule="none"),

@@ -1,6 +1,6 @@
 """Perspective divide (clip -> NDC) and the viewport transform (NDC -> window).
 
-CONFORMANCE R4: computed in float32 as x·(1/w)·scale + trans, window y up, pixel centres at
+docs/conformance.md R4: computed in float32 as x·(1/w)·scale + trans, window y up, pixel centres at
 half-integers, depth range [0, 1]:
 
     x_w = (W/2)·x_d + W/2,  y_w = (H/2)·y_d + H/2,  z_w = ½·z_d + ½

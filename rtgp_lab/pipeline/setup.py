@@ -1,6 +1,6 @@
 """Triangle setup: snapping, facing and culling, integer edge functions, bounding boxes.
 
-CONFORMANCE R5–R7. Window coordinates are snapped to ``subpixel_bits`` (8) fractional bits,
+docs/conformance.md R5–R7. Window coordinates are snapped to ``subpixel_bits`` (8) fractional bits,
 relative to the pixel-centre lattice: X = round_half_even(2^8·(x_w − ½)), likewise Y, so that
 pixel (i, j) tests the lattice point (2^8·i, 2^8·j). Twice the signed area
 

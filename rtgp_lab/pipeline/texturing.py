@@ -1,6 +1,6 @@
 """Texturing of a draw's fragments: uvs, quad derivatives, sampling, modulation.
 
-For the fragments of one draw whose material has a texture (CONFORMANCE R9–R12):
+For the fragments of one draw whose material has a texture (docs/conformance.md R9–R12):
 
     uv      = Σ_i p_i uv_i                  perspective-correct, like every smooth varying
     ∂uv     = per 2 × 2 quad, helpers included, from the piece's plane equations

@@ -6,7 +6,7 @@ the top), the image convention of the whole program):
     Comparison.diff_image: (H, W, 4) uint8, see DIFF_COLORS
     last_written(frame)["p" | "b"]: (H, W, 3) float64 barycentrics, NaN where nothing written
 
-What is compared, following the gates of CONFORMANCE.md (and tests/test_conformance.py):
+What is compared, following the gates of docs/conformance.md (and tests/test_conformance.py):
     coverage      pixels covered by one renderer and not the other             exact
     prim ids      pixels both cover whose last written primitive differs        exact
     colour        |rgba_ours − rgba_gl| at every pixel                          ≤ color LSB
@@ -206,7 +206,7 @@ def float32_slack(
     frame: Frame, piece: np.ndarray, conditioning: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """How far GL's float32 barycentrics and depth may stray at each pixel, beyond the flat
-    tolerances of CONFORMANCE.md.
+    tolerances of docs/conformance.md.
 
     llvmpipe evaluates each interpolant as a float32 plane a0 + a_x·x + a_y·y anchored at
     the framebuffer origin. For a barycentric |a_x|, |a_y| ≤ 1/h (h the triangle's smallest

@@ -8,7 +8,7 @@ Shapes (H rows, W columns; every image leaves with row 0 = the TOP row, window y
     GLFrame.bary_persp, GLFrame.bary_screen: (H, W, 3) float32, -1 where nothing was written
     GLFrame.frag_coord: (H, W, 4) float32 gl_FragCoord (x, y window y-up, z window, 1/w)
 
-How it draws (the CPU pipeline's contract, CONFORMANCE.md's harness notes):
+How it draws (the CPU pipeline's contract, docs/conformance.md's harness notes):
     * one EGL context per process, created on first use and kept (``gl_context``);
     * a framebuffer of its own: RGBA8 colour + D24S8 depth-stencil, and with ``fragments``
       three RGBA32F attachments cleared to -1 that record (bary_persp, prim_id),

@@ -1,4 +1,4 @@
-"""Tolerances of the conformance gates (CONFORMANCE.md), in one named record."""
+"""Tolerances of the conformance gates (docs/conformance.md), in one named record."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ class Tolerances:
     conditioning: float
 
 
-#: The gates of CONFORMANCE.md, plus GL's float32 error on thin triangles. Measured: the
+#: The gates of docs/conformance.md, plus GL's float32 error on thin triangles. Measured: the
 #: largest ratio of |ours − GL| to the float32_slack estimate is 1.16 (default scene at
 #: 640x480 and 1280x960, icosphere at 640x480), so conditioning 2 bounds it; without it,
 #: 42163 of icosphere's 67864 pixels exceed the flat screen-space tolerance.

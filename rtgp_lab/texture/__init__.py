@@ -1,6 +1,6 @@
 """Textures, mip chains, samplers (wrap, filter, LOD), quad derivatives and mapping techniques.
 
-CONFORMANCE R9–R12: ``lod.py`` (ρ, λ, level selection), ``sampler.py`` (wrap modes),
+docs/conformance.md R9–R12: ``lod.py`` (ρ, λ, level selection), ``sampler.py`` (wrap modes),
 ``sample.py`` (filters, 8-bit llvmpipe path, anisotropic probes), ``ewa.py`` (llvmpipe's
 anisotropic filter, an elliptical weighted average), ``quad.py`` (2 × 2 quad derivatives
 with helper pixels). ``projector.py`` and ``mapping.py`` follow the notes'

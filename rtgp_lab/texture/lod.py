@@ -1,4 +1,4 @@
-"""Level of detail: footprint, ρ, λ and the mip levels it selects (CONFORMANCE R9, R10).
+"""Level of detail: footprint, ρ, λ and the mip levels it selects (docs/conformance.md R9, R10).
 
 Derivatives come in **uv units per pixel**, one row per fragment: (du/dx, dv/dx, du/dy,
 dv/dy), as GLSL's dFdx(uv), dFdy(uv); they are scaled to level-0 texels here

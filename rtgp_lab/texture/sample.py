@@ -1,6 +1,6 @@
 """Texture sampling: filters on one level, the blend between levels, anisotropic filters.
 
-For a level of size (w_k, h_k) and a sample at uv = (s, t) (CONFORMANCE R12):
+For a level of size (w_k, h_k) and a sample at uv = (s, t) (docs/conformance.md R12):
 
     u = w_k·s, v = h_k·t
     NEAREST   i = ⌊u⌋, j = ⌊v⌋, result τ_ij

@@ -1,4 +1,4 @@
-"""Sampler state and the wrap modes (CONFORMANCE R11, GL 4.6 §8.14.2, Table 8.20).
+"""Sampler state and the wrap modes (docs/conformance.md R11, GL 4.6 §8.14.2, Table 8.20).
 
 A :class:`Sampler` is the state of a GL sampler object: wrap mode per axis, the magnification
 and minification filters, LOD bias and clamps, the anisotropy cap, and the choice of how λ

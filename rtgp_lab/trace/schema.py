@@ -31,7 +31,8 @@ def _corners(prefix: str, dtype: str, space: str, what: str) -> dict[str, tuple[
 
 
 def _texture_samples() -> dict[str, tuple[str, str, str]]:
-    """Columns of the texture_samples table (rtgp_lab/texture/sample.py, CONFORMANCE R9–R12)."""
+    """Columns of the texture_samples table (rtgp_lab/texture/sample.py, docs/conformance.md
+    R9–R12)."""
     cols: dict[str, tuple[str, str, str]] = {
         "frag_id": ("int64", "id", "fragment"),
         "draw_id": ("int32", "id", "draw"),
