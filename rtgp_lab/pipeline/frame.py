@@ -4,13 +4,20 @@
     prims    = assemble(scene, vertices)          triangles, outcodes, trivial reject
     pieces   = clip(prims, vertices)              Sutherland–Hodgman in clip space
     setup    = setup(pieces)                      divide, viewport, snap, cull, edges
-    frags    = rasterize(setup)                   covered pixel centres (numba)
-    frags    = interpolate(setup, frags)          barycentrics, depth
-    colour   = shade_fragments(...)               per draw, vectorized (texturing.py first)
-    merge_fragments(...)                          stencil, depth, blend (numba), in order
+    pixel processing, by one of two drivers that call the same equations:
+      streaming (trace off / counters)            stream.py: bands of rows in parallel,
+                                                  traversal -> λ, z -> tests -> shade ->
+                                                  blend, straight into the framebuffer
+      recording (trace fragments)                 the columnar stages, whose rows are stored:
+        frags  = rasterize(setup)                 covered pixel centres
+        frags  = interpolate(setup, frags)        barycentrics, depth
+        colour = shade_fragments(...)             per draw (texturing.py first)
+        merge_fragments(...)                      stencil, depth, blend, in order
+      (textured draws take the recording driver's batches in a streamed frame too)
     framebuffer.swap()
 
-Stages are pure; only this module owns the framebuffer and the recorder.
+Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
+the same bits (tests/test_stream.py).
 """
 
 from __future__ import annotations
