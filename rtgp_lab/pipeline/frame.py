@@ -42,7 +42,6 @@ from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
 from rtgp_lab.pipeline.setup import CULL_CODES, SETUP_STATUS, setup
 from rtgp_lab.pipeline.shade import (
-    MAX_LIGHTS,
     SHADING_CODES,
     DrawShading,
     light_table,
@@ -50,7 +49,7 @@ from rtgp_lab.pipeline.shade import (
 )
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
-from rtgp_lab.scene.model import Scene
+from rtgp_lab.scene.model import MAX_LIGHTS, Scene
 from rtgp_lab.trace.schema import LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
 from rtgp_lab.trace.trace import Trace
@@ -152,9 +151,6 @@ class _DrawTables:
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
-        if len(scene.lights) > MAX_LIGHTS:
-            raise RenderError(f"render: a scene has at most {MAX_LIGHTS} lights, got "
-                              f"{len(scene.lights)}")  # fmt: skip
         modes = resolve_shading(scene)
         n = len(scene.meshes)
         shade = np.zeros((n, 5))
@@ -306,6 +302,9 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     width, height = _check_size(width, height)
     check_frame_memory(width, height, settings.trace)
     keep_freed_pages()  # once per process: the next frame reuses this one's pages
+    if len(scene.lights) > MAX_LIGHTS:  # before the vertex stage lights gouraud vertices
+        raise RenderError(f"render: a scene has at most {MAX_LIGHTS} lights, got "
+                          f"{len(scene.lights)}")  # fmt: skip
     if settings.trace not in LEVELS:
         raise RenderError(
             f"render: trace level must be one of {', '.join(LEVELS)}, got {settings.trace!r}"

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from rtgp_lab.scene.model import Light, Material
+from rtgp_lab.scene.model import MAX_LIGHTS, Light, Material
 
 SHADING_CODES: dict[str, int] = {
     "unlit": 0,
@@ -52,9 +52,6 @@ class DrawShading:
 #: Columns of the (MAX_LIGHTS, 7) float64 light table the kernels read: kind (0 directional,
 #: 1 point), the vector (direction travelled, or world position) and colour·intensity.
 LIGHT_COLUMNS: tuple[str, ...] = ("kind", "vx", "vy", "vz", "ir", "ig", "ib")
-#: Lights a draw is lit by at most (the GL reference's uniform arrays have as many; the
-#: scene loader refuses more).
-MAX_LIGHTS = 8
 
 
 def light_table(lights: Sequence[Light]) -> tuple[int, np.ndarray]:

@@ -52,9 +52,8 @@ from rtgp_lab.reference import gl_texture
 from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
 from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.scene.meshes import vertex_normals
-from rtgp_lab.scene.model import Mesh, Scene, State
+from rtgp_lab.scene.model import MAX_LIGHTS, Mesh, Scene, State
 
-MAX_LIGHTS = 8
 #: Primitive ids travel through a float32 attachment: exact below 2^24.
 MAX_PRIMITIVES = 1 << 24
 
@@ -93,9 +92,9 @@ _BLEND_FUNCS = {
 
 #: lit(N, X, base, with_specular) of pipeline/shade.py in GLSL, with its light uniforms; shared
 #: by both stages here and by every shader of ``reference/gl_timed.py``.
-LIT_GLSL = """
-const int MAX_LIGHTS = 8;
-uniform vec3 eye;
+LIT_GLSL = (
+    f"\nconst int MAX_LIGHTS = {MAX_LIGHTS};\n"
+    + """uniform vec3 eye;
 uniform float ambient;
 uniform float specular_weight;
 uniform float shininess;
@@ -121,6 +120,7 @@ vec3 lit(vec3 N, vec3 X, vec3 base, bool with_specular) {
     return base * diffuse + specular_weight * spec;
 }
 """
+)
 
 _VERTEX_SHADER = (
     "#version 330 core\n"

@@ -73,6 +73,7 @@ from rtgp_lab.scene.model import (
     CULL_MODES,
     DEPTH_FUNCS,
     LIGHT_KINDS,
+    MAX_LIGHTS,
     STENCIL_FUNCS,
     STENCIL_OPS,
     BlendMode,
@@ -319,10 +320,6 @@ def _instances(meshes_: list[Mesh], specs: list[NodeSpec], source: str) -> list[
                 replace(mesh, name=f"{mesh.name}@{node}", world_from_model=world_from_model)
             )
     return draws
-
-
-#: Lights a scene may have (pipeline/shade.py and the GL reference's uniform arrays).
-MAX_LIGHTS = 8
 
 
 def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:

@@ -66,6 +66,9 @@ STENCIL_OPS: tuple[str, ...] = (
 )
 SHADINGS: tuple[str, ...] = ("auto", "unlit", "flat", "gouraud", "lambert", "blinn_phong")
 LIGHT_KINDS: tuple[str, ...] = ("directional", "point")
+#: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
+#: reference's uniform arrays).
+MAX_LIGHTS = 8
 
 
 def _identity() -> np.ndarray:
