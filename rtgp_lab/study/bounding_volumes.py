@@ -44,7 +44,7 @@ import trimesh
 from rtgp_lab.geometry import quat_to_matrix
 from rtgp_lab.geometry.intersect import aabb_aabb, obb_obb, sphere_sphere, tri_tri_batch
 from rtgp_lab.spatial import BVH, aabb, bvh_pairs, convex_hull, kdop_normals, obb_pca, sphere_welzl
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 
 VOLUMES: tuple[str, ...] = ("sphere", "AABB box", "AABB tight", "OBB", "14-DOP", "26-DOP")
 SHAPES: tuple[str, ...] = ("rock", "plank")
@@ -285,8 +285,4 @@ def run(
     out: Path | None, settings: BoundingVolumeStudySettings = BoundingVolumeStudySettings()
 ) -> dict[str, Any]:
     """Measure, print the table, write the chart to ``out`` (unless None); the results."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)

@@ -40,7 +40,7 @@ import numpy as np
 
 from rtgp_lab.collision import SweepAndPrune, broad_phase
 from rtgp_lab.collision.boxes import BroadPhaseResult
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 from rtgp_lab.study.fit import slope
 
 CASES: tuple[str, ...] = ("brute", "sap", "sap-corridor", "sap-clustered", "sap-auto", "grid")
@@ -237,8 +237,4 @@ def run(
     out: Path | None, settings: BroadPhaseStudySettings = BroadPhaseStudySettings()
 ) -> dict[str, Any]:
     """Measure, print the table, write the chart to ``out`` (unless None); the results."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)

@@ -1,7 +1,8 @@
-"""Writing a study's chart: one call for every study."""
+"""Reporting a study: its table and chart, and writing the chart; one call for every study."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -22,3 +23,17 @@ def save_figure(fig: Any, path: Path, dpi: int = 100) -> Path:
     finally:
         plt.close(fig)
     return path
+
+
+def report(
+    result: dict[str, Any],
+    format_table: Callable[[dict[str, Any]], str],
+    chart: Callable[[dict[str, Any], Path], Path],
+    out: Path | None,
+) -> dict[str, Any]:
+    """Print a study's table and, unless ``out`` is None, write its chart there and say where;
+    returns ``result``."""
+    print(format_table(result))
+    if out is not None:
+        print(f"chart: {chart(result, out)}")
+    return result

@@ -52,7 +52,7 @@ from rtgp_lab.physics import (
     integrate,
     largest_stable_step,
 )
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 from rtgp_lab.study.fit import slope
 from rtgp_lab.study.textplot import loglog
 
@@ -337,8 +337,4 @@ def run(
     out: Path | None, settings: IntegratorStudySettings = IntegratorStudySettings()
 ) -> dict[str, Any]:
     """Measure, print the table and chart, write the PNG to ``out`` (unless None)."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.geometry.rays import ray_sphere_algebraic, ray_sphere_geometric, ray_sphere_stable
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 
 FORMS = {
     "algebraic": ray_sphere_algebraic,
@@ -194,8 +194,4 @@ def chart(result: dict[str, Any], out: Path) -> Path:
 
 def run(out: Path | None, settings: RaySphereSettings = RaySphereSettings()) -> dict[str, Any]:
     """Measure, print the table, write the chart to ``out`` (unless None); the results."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)

@@ -32,7 +32,7 @@ import numpy as np
 
 from rtgp_lab.geometry.rays import ray_triangle_mt, ray_triangle_watertight
 from rtgp_lab.geometry.transforms import rotate_axis
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 
 TESTS: dict[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
     "moller_trumbore": ray_triangle_mt,
@@ -223,8 +223,4 @@ def chart(result: dict[str, Any], out: Path) -> Path:
 
 def run(out: Path | None, settings: RayTriangleSettings = RayTriangleSettings()) -> dict[str, Any]:
     """Measure, print the table, write the chart to ``out`` (unless None); the results."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)

@@ -50,7 +50,7 @@ from rtgp_lab.geometry import transform_points, translate
 from rtgp_lab.geometry.intersect import ray_triangle_watertight
 from rtgp_lab.scene.meshes import icosphere, plane
 from rtgp_lab.spatial import BVH, BoxTree, HashGrid, KdTree, Octree
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 from rtgp_lab.study.fit import slope
 
 Structure = BoxTree | HashGrid
@@ -285,8 +285,4 @@ def run(
     out: Path | None, settings: SpatialStudySettings = SpatialStudySettings()
 ) -> dict[str, Any]:
     """Measure, print the table, write the chart to ``out`` (unless None); the results."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        print(f"chart: {chart(result, out)}")
-    return result
+    return report(measure(settings), format_table, chart, out)
