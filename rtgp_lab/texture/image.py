@@ -20,6 +20,7 @@ square powers of two (1 + ¼ + 1/16 + ... → 4/3, the notes' "33 % more").
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import pathlib
 from collections.abc import Sequence
@@ -187,6 +188,21 @@ class Texture:
     @property
     def n_levels(self) -> int:
         return len(self.levels)
+
+    @functools.cached_property
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """(texels, table): every level's texels in one flat array (uint8 or float32) and a
+        (levels, 3) int64 table of each level's (offset, width, height) in it, as the
+        sampling kernels read them (``texture/kernel.py``). Made once per texture."""
+        table = np.zeros((self.n_levels, 3), dtype=np.int64)
+        offset = 0
+        for k, level in enumerate(self.levels):
+            table[k] = offset, level.shape[1], level.shape[0]
+            offset += level.size
+        texels = np.concatenate([lv.reshape(-1) for lv in self.levels])
+        texels.flags.writeable = False
+        table.flags.writeable = False
+        return texels, table
 
     def texels(self, k: int) -> np.ndarray:
         """Level k as float64 texel values ((h, w, 4); rgba8 divided by 255)."""

@@ -39,7 +39,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
+from rtgp_lab.texture.kernel import fastlog2_one, lod_one, sampler_row, select_one
 from rtgp_lab.texture.sampler import Sampler
 
 F32 = np.float32
@@ -51,9 +53,15 @@ def fastlog2(x: np.ndarray) -> np.ndarray:
     x ≤ 0 (and subnormal x) gives −inf: the footprint has no extent, λ magnifies.
     """
     x = np.asarray(x, dtype=F32)
-    mant, expo = np.frexp(x)  # x = mant·2^expo, mant ∈ [0.5, 1)
-    out = (expo - 1).astype(F32) + ((mant * F32(2)).astype(F32) - F32(1))
-    return np.where(x >= np.finfo(F32).tiny, out, F32(-np.inf)).astype(F32)
+    out = np.empty(x.shape, dtype=F32)
+    _fastlog2_all(x.reshape(-1), out.reshape(-1))
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _fastlog2_all(x, out):  # pragma: no cover - numba
+    for k in range(x.shape[0]):
+        out[k] = fastlog2_one(x[k])
 
 
 @dataclass(frozen=True)
@@ -96,7 +104,8 @@ def footprint(
 
 
 def compute_lod(derivs: np.ndarray, width: int, height: int, n_levels: int, s: Sampler) -> Lod:
-    """ρ, λ and level selection for every fragment (module docstring).
+    """ρ, λ and level selection for every fragment (module docstring; the equations are
+    ``texture/kernel.py``'s ``lod_one`` and ``select_one``).
 
     Args:
         derivs: (F, 4) du/dx, dv/dx, du/dy, dv/dy in uv units per pixel.
@@ -104,82 +113,39 @@ def compute_lod(derivs: np.ndarray, width: int, height: int, n_levels: int, s: S
         n_levels: number of levels of the texture (q = n_levels − 1).
         s: the sampler (lod mode, bias, clamps, filters, anisotropy).
     """
-    llvm = s.lod == "llvmpipe"
-    px2, py2 = footprint(derivs, width, height, llvm)
     d = np.asarray(derivs, dtype=np.float64)
-    x_major = px2 >= py2
-    axis = np.where(x_major[:, None], d[:, 0:2], d[:, 2:4])
-    pmax2 = np.maximum(px2, py2)
-    pmin2 = np.minimum(px2, py2)
-    n_probes = np.ones(len(d), dtype=np.int64)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        if s.ewa:  # llvmpipe's EWA: λ from the minor axis, no cap (module docstring)
-            lam_raw = (
-                (fastlog2(pmin2) * F32(0.5)).astype(np.float64) if llvm else 0.5 * np.log2(pmin2)
-            )
-        elif s.probes:
-            a = s.max_anisotropy
-            ratio = np.sqrt(pmax2.astype(np.float64) / pmin2.astype(np.float64))
-            ratio = np.where(np.isfinite(ratio), ratio, a)
-            n_probes = np.clip(np.ceil(ratio - 1e-12), 1, np.floor(a)).astype(np.int64)
-            if llvm:
-                a2 = F32(a * a)
-                clamped = np.where(pmax2 > pmin2 * a2, pmax2 / a2, pmin2).astype(F32)
-                lam_raw = (fastlog2(clamped) * F32(0.5)).astype(np.float64)
-            else:
-                lam_raw = np.log2(np.sqrt(pmax2) / n_probes)
-        elif llvm:
-            lam_raw = (fastlog2(pmax2) * F32(0.5)).astype(np.float64)
-        else:
-            lam_raw = 0.5 * np.log2(pmax2)
-    lam_raw = np.where(np.isnan(lam_raw), -np.inf, lam_raw)
-    rho = np.sqrt(pmax2.astype(np.float64))
-    if llvm:  # Mesa keeps the bias on a 1/256 grid in [−16, 16]; float32 add and clamps
-        bias = np.floor(np.clip(s.lod_bias, -16.0, 16.0) * 256.0) / 256.0
-        with np.errstate(invalid="ignore"):
-            lam32 = lam_raw.astype(F32) + F32(bias)
-        lam = np.clip(lam32, F32(s.min_lod), F32(s.max_lod)).astype(np.float64)
-    else:
-        lam = np.clip(lam_raw + s.lod_bias, s.min_lod, s.max_lod)
-    # Probes only where the texture is minified: a magnified footprint is under a texel.
-    n_probes = np.where(lam > 0.0, n_probes, 1)
-    level_a, level_b, weight = select_levels(lam, s, n_levels)
-    return Lod(rho, lam_raw, lam, lam <= 0.0, level_a, level_b, weight, n_probes, axis)
+    if d.ndim != 2 or d.shape[1] != 4:
+        raise ValueError(f"derivatives must be (F, 4) du/dx, dv/dx, du/dy, dv/dy, got {d.shape}")
+    n = len(d)
+    values, ints, axis = np.empty((n, 4)), np.empty((n, 3), dtype=np.int64), np.empty((n, 2))
+    _lod_all(np.ascontiguousarray(d), width, height, n_levels, sampler_row(s), values, ints, axis)
+    lam = values[:, 2]
+    return Lod(values[:, 0], values[:, 1], lam, lam <= 0.0, ints[:, 0], ints[:, 1],
+               values[:, 3], ints[:, 2], axis)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _lod_all(d, width, height, n_levels, p, values, ints, axis):  # pragma: no cover - numba
+    for k in range(d.shape[0]):
+        rho, lam_raw, lam, probes, au, av = lod_one(d[k, 0], d[k, 1], d[k, 2], d[k, 3],
+                                                    width, height, p)  # fmt: skip
+        level_a, level_b, weight = select_one(lam, n_levels, p)
+        values[k, 0], values[k, 1], values[k, 2], values[k, 3] = rho, lam_raw, lam, weight
+        ints[k, 0], ints[k, 1], ints[k, 2] = level_a, level_b, probes
+        axis[k, 0], axis[k, 1] = au, av
 
 
 def select_levels(
     lam: np.ndarray, s: Sampler, n_levels: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(level_a, level_b, weight) from λ' (R10; module docstring)."""
-    lam = np.asarray(lam, dtype=np.float64)
-    q = n_levels - 1
-    zeros = np.zeros(len(lam), dtype=np.int64)
-    minified = lam > 0.0
-    safe = np.where(minified & np.isfinite(lam), lam, 0.0)
-    # One truncated level: EWA (unless llvmpipe computes no λ: no mipmaps, min = mag) and
-    # the probes in llvmpipe mode on a mipmapped texture.
-    ewa_levels = s.ewa and (s.mipmapped or s.min_filter != s.mag_filter)
-    if ewa_levels or (s.probes and s.lod == "llvmpipe" and s.mipmapped):
-        level = np.clip(np.trunc(safe), 0, q).astype(np.int64)
-        level = np.where(minified, level, 0)
-        if np.isposinf(lam).any():
-            level = np.where(np.isposinf(lam), q, level)
-        return level, level.copy(), np.zeros(len(lam))
-    if not s.mipmapped:
-        return zeros, zeros.copy(), np.zeros(len(lam))
-    big = np.isposinf(lam)
-    if s.min_filter.endswith("mipmap_nearest"):
-        d = np.where(safe <= 0.5, 0, np.ceil(safe + 0.5) - 1)
-        d = np.where(big, q, np.clip(d, 0, q)).astype(np.int64)
-        d = np.where(minified, d, 0)
-        return d, d.copy(), np.zeros(len(lam))
-    d1 = np.floor(safe)
-    frac = safe - d1
-    d1 = np.where(big, q, d1)
-    clamped = d1 >= q
-    d1 = np.clip(d1, 0, q).astype(np.int64)
-    d2 = np.minimum(d1 + 1, q)
-    weight = np.where(clamped | ~minified, 0.0, frac)
-    d1 = np.where(minified, d1, 0)
-    d2 = np.where(minified & ~clamped, d2, d1)
-    return d1, d2, weight
+    lam = np.ascontiguousarray(lam, dtype=np.float64)
+    a, b, w = np.empty(len(lam), np.int64), np.empty(len(lam), np.int64), np.empty(len(lam))
+    _select_all(lam, n_levels, sampler_row(s), a, b, w)
+    return a, b, w
+
+
+@njit(cache=True, error_model="numpy")
+def _select_all(lam, n_levels, p, a, b, w):  # pragma: no cover - numba
+    for k in range(lam.shape[0]):
+        a[k], b[k], w[k] = select_one(lam[k], n_levels, p)

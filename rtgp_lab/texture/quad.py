@@ -23,6 +23,9 @@ from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
+from numba import njit
+
+from rtgp_lab.texture.kernel import uv_at_one
 
 UvAt = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
@@ -100,31 +103,32 @@ def perspective_uv(
 
     Returns:
         uv_at(piece, px, py): at P = (px, py) the screen weights λ_k = E_k(P) / Σ E_k(P),
-        ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), p = Σ_k ω_k β_k, uv = Σ_i p_i uv_i (float64).
+        ω_k = (λ_k / w_k) / Σ_j (λ_j / w_j), p = Σ_k ω_k β_k, uv = Σ_i p_i uv_i (float64;
+        ``texture/kernel.py``'s ``uv_at_one``).
     """
-    win = np.asarray(window, dtype=np.float64)
-    iw = np.asarray(inv_w, dtype=np.float64)
-    bary = np.asarray(bary, dtype=np.float64)
-    cuv = np.asarray(corner_uv, dtype=np.float64)
+    corners = np.asarray(window, dtype=np.float64).reshape(-1, 9)
+    win = np.ascontiguousarray(corners[:, [0, 1, 3, 4, 6, 7]])  # x, y of the three corners
+    iw = np.ascontiguousarray(inv_w, dtype=np.float64)
+    bary = np.ascontiguousarray(np.asarray(bary, dtype=np.float64).reshape(-1, 9))
+    cuv = np.ascontiguousarray(np.asarray(corner_uv, dtype=np.float64).reshape(-1, 6))
 
     def uv_at(piece: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-        c = win[piece]  # (n, 3, 3)
-
-        def edge(a: int, b: int) -> np.ndarray:
-            return (c[:, b, 0] - c[:, a, 0]) * (py - c[:, a, 1]) - (c[:, b, 1] - c[:, a, 1]) * (
-                px - c[:, a, 0]
-            )
-
-        e = np.stack([edge(1, 2), edge(2, 0), edge(0, 1)], axis=1)
-        total = e.sum(axis=1, keepdims=True)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lam = np.where(total != 0, e / total, 1.0 / 3.0)
-            if perspective:
-                q = lam * iw[piece]
-                w = q / q.sum(axis=1, keepdims=True)
-            else:
-                w = lam
-        p = np.einsum("nk,nkj->nj", w, bary[piece])
-        return np.einsum("nj,njc->nc", p, cuv[piece])
+        piece = np.ascontiguousarray(piece, dtype=np.int64)
+        out = np.empty((len(piece), 2))
+        _uv_at_all(win, iw, bary, cuv, piece, np.ascontiguousarray(px, dtype=np.float64),
+                   np.ascontiguousarray(py, dtype=np.float64), perspective, out)  # fmt: skip
+        return out
 
     return uv_at
+
+
+@njit(cache=True, error_model="numpy")
+def _uv_at_all(win, iw, bary, cuv, piece, px, py, perspective, out):  # pragma: no cover
+    for n in range(piece.shape[0]):
+        k = piece[n]
+        w = (win[k, 0], win[k, 1], win[k, 2], win[k, 3], win[k, 4], win[k, 5])
+        b = (bary[k, 0], bary[k, 1], bary[k, 2], bary[k, 3], bary[k, 4], bary[k, 5],
+             bary[k, 6], bary[k, 7], bary[k, 8])  # fmt: skip
+        c = (cuv[k, 0], cuv[k, 1], cuv[k, 2], cuv[k, 3], cuv[k, 4], cuv[k, 5])
+        out[n, 0], out[n, 1] = uv_at_one(w, (iw[k, 0], iw[k, 1], iw[k, 2]), b, c, px[n], py[n],
+                                         perspective)  # fmt: skip

@@ -35,9 +35,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.texture.ewa import Ellipses, ewa_filter
 from rtgp_lab.texture.image import Texture
+from rtgp_lab.texture.kernel import P_EIGHT_BIT, eight_bit, filter_one, sample_one, sampler_row
 from rtgp_lab.texture.lod import Lod, compute_lod
 from rtgp_lab.texture.sampler import Sampler, wrap
 
@@ -113,76 +115,37 @@ class Samples:
 
 def uses_eight_bit(texture: Texture, sampler: Sampler) -> bool:
     """llvmpipe's 8-bit path: RGBA8, wraps REPEAT / CLAMP_TO_EDGE, no anisotropy."""
-    simple = ("repeat", "clamp_to_edge")
-    return (
-        sampler.precision == "llvmpipe"
-        and texture.format == "rgba8"
-        and sampler.wrap_s in simple
-        and sampler.wrap_t in simple
-        and sampler.max_anisotropy <= 1.0
-    )
-
-
-def lerp8(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """a + (((b − a)·w + 128) >> 8) on int64 unorm8 values, w ∈ [0, 256]."""
-    return a + (((b - a) * w + 128) >> 8)
-
-
-def _fetch(
-    texture: Texture, k: int, i: np.ndarray, j: np.ndarray, s: Sampler, eight_bit: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Texels at unwrapped (i, j) of level k: (values (n, 4), wrapped i, wrapped j)."""
-    h, w = texture.levels[k].shape[:2]
-    wi, wj = wrap(i, w, s.wrap_s), wrap(j, h, s.wrap_t)
-    border = (wi < 0) | (wj < 0)
-    level = texture.levels[k]
-    texels = level[np.maximum(wj, 0), np.maximum(wi, 0)]
-    if eight_bit:
-        bc = np.rint(np.clip(s.border_color, 0, 1) * 255).astype(np.int64)
-        values = np.where(border[:, None], bc, texels.astype(np.int64))
-    else:
-        scale = 255.0 if texture.format == "rgba8" else 1.0
-        values = np.where(border[:, None], np.asarray(s.border_color), texels / scale)
-    return values, np.where(border, -1, wi), np.where(border, -1, wj)
+    return eight_bit(texture, sampler)
 
 
 def filter_level(
     texture: Texture, k: int, uv: np.ndarray, linear: bool, s: Sampler, eight_bit: bool
 ) -> tuple[np.ndarray, LevelTaps]:
-    """NEAREST or LINEAR on level k at uv (n, 2): values (n, 4) and the taps.
+    """NEAREST or LINEAR on level k at uv (n, 2): values (n, 4) and the taps
+    (``texture/kernel.py``'s ``filter_one`` per row).
 
     Values are int64 unorm8 on the 8-bit path, float64 texel values otherwise.
     """
-    h, w = texture.levels[k].shape[:2]
-    if eight_bit:
-        uv32 = np.asarray(uv, dtype=F32)
-        u, v = uv32[:, 0] * F32(w), uv32[:, 1] * F32(h)
-    else:
-        u, v = uv[:, 0] * float(w), uv[:, 1] * float(h)
+    texels, table = texture.packed
+    p = sampler_row(s, texture)
+    p[P_EIGHT_BIT] = eight_bit
+    uv = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 2)
     n = len(uv)
-    if not linear:
-        i, j = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
-        values, wi, wj = _fetch(texture, k, i, j, s, eight_bit)
-        return values, LevelTaps(wi, wj, wi.copy(), wj.copy(), np.zeros(n), np.zeros(n))
-    half = F32(0.5) if eight_bit else 0.5
-    us, vs = u - half, v - half
-    fi, fj = np.floor(us), np.floor(vs)
-    alpha, beta = us - fi, vs - fj
-    i0, j0 = fi.astype(np.int64), fj.astype(np.int64)
-    t00, wi0, wj0 = _fetch(texture, k, i0, j0, s, eight_bit)
-    t10, wi1, _ = _fetch(texture, k, i0 + 1, j0, s, eight_bit)
-    t01, _, wj1 = _fetch(texture, k, i0, j0 + 1, s, eight_bit)
-    t11, _, _ = _fetch(texture, k, i0 + 1, j0 + 1, s, eight_bit)
-    if eight_bit:
-        wa = np.rint(alpha.astype(np.float64) * 256).astype(np.int64)
-        wb = np.rint(beta.astype(np.float64) * 256).astype(np.int64)
-        top = lerp8(t00, t10, wa[:, None])
-        bottom = lerp8(t01, t11, wa[:, None])
-        values = lerp8(top, bottom, wb[:, None])
-        return values, LevelTaps(wi0, wj0, wi1, wj1, wa / 256.0, wb / 256.0)
-    a, b = alpha.astype(np.float64)[:, None], beta.astype(np.float64)[:, None]
-    values = (1 - a) * (1 - b) * t00 + a * (1 - b) * t10 + (1 - a) * b * t01 + a * b * t11
-    return values, LevelTaps(wi0, wj0, wi1, wj1, a[:, 0], b[:, 0])
+    values, taps, weights = np.empty((n, 4)), np.empty((n, 4), np.int64), np.empty((n, 2))
+    _filter_all(texels, table[k], uv, bool(linear), p, values, taps, weights)
+    out = values.astype(np.int64) if eight_bit else values
+    return out, LevelTaps(taps[:, 0], taps[:, 1], taps[:, 2], taps[:, 3], weights[:, 0],
+                          weights[:, 1])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _filter_all(texels, level, uv, linear, p, values, taps, weights):  # pragma: no cover
+    lv = (level[0], level[1], level[2])
+    for k in range(uv.shape[0]):
+        f = filter_one(texels, lv, uv[k, 0], uv[k, 1], linear, p)
+        values[k, 0], values[k, 1], values[k, 2], values[k, 3] = f[0], f[1], f[2], f[3]
+        taps[k, 0], taps[k, 1], taps[k, 2], taps[k, 3] = f[4], f[5], f[6], f[7]
+        weights[k, 0], weights[k, 1] = f[8], f[9]
 
 
 def level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
@@ -191,35 +154,20 @@ def level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
     return np.where(magnified, s.mag_filter == "linear", min_linear)
 
 
-def _sample_levels(
-    texture: Texture, s: Sampler, uv: np.ndarray, lod: Lod, eight_bit: bool
-) -> tuple[np.ndarray, LevelTaps, LevelTaps]:
-    """One probe at uv for every fragment: filtered level_a, level_b and their blend."""
-    n = len(uv)
-    linear = level_filter_linear(s, lod.magnified)
-    dtype = np.int64 if eight_bit else np.float64
-    out_a = np.zeros((n, 4), dtype=dtype)
-    out_b = np.zeros((n, 4), dtype=dtype)
-    taps = []
-    for levels, out in ((lod.level_a, out_a), (lod.level_b, out_b)):
-        t = LevelTaps.empty(n)
-        for k in np.unique(levels):
-            for lin in (False, True):
-                sel = np.flatnonzero((levels == k) & (linear == lin))
-                if len(sel) == 0:
-                    continue
-                values, tp = filter_level(texture, int(k), uv[sel], lin, s, eight_bit)
-                out[sel] = values
-                for name in ("i0", "j0", "i1", "j1", "alpha", "beta"):
-                    getattr(t, name)[sel] = getattr(tp, name)
-        taps.append(t)
-    if eight_bit:
-        w8 = np.floor(lod.weight * 256).astype(np.int64)
-        rgba = lerp8(out_a, out_b, w8[:, None]).astype(np.float64) / 255.0
-    else:
-        f = lod.weight[:, None]
-        rgba = ((1 - f) * out_a + f * out_b).astype(np.float64)
-    return rgba, taps[0], taps[1]
+@njit(cache=True, error_model="numpy")
+def _sample_all(texels, table, uv, derivs, p, rgba, lod_f, lod_i, axis, taps, weights):
+    """``sample_one`` for every fragment; taps (F, 8) and weights (F, 4) hold level_a's
+    then level_b's."""  # pragma: no cover - numba
+    for k in range(uv.shape[0]):
+        c, lod, ta, tb = sample_one(texels, table, uv[k, 0], uv[k, 1], derivs[k, 0],
+                                    derivs[k, 1], derivs[k, 2], derivs[k, 3], p)  # fmt: skip
+        rgba[k, 0], rgba[k, 1], rgba[k, 2], rgba[k, 3] = c
+        lod_f[k, 0], lod_f[k, 1], lod_f[k, 2], lod_f[k, 3] = lod[0], lod[1], lod[2], lod[5]
+        lod_i[k, 0], lod_i[k, 1], lod_i[k, 2] = lod[3], lod[4], lod[6]
+        axis[k, 0], axis[k, 1] = lod[7], lod[8]
+        taps[k, 0], taps[k, 1], taps[k, 2], taps[k, 3] = ta[0], ta[1], ta[2], ta[3]
+        taps[k, 4], taps[k, 5], taps[k, 6], taps[k, 7] = tb[0], tb[1], tb[2], tb[3]
+        weights[k, 0], weights[k, 1], weights[k, 2], weights[k, 3] = ta[4], ta[5], tb[4], tb[5]
 
 
 def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarray) -> Samples:
@@ -235,33 +183,27 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
         raise ValueError(f"sample: uv must be (F, 2), got {uv.shape}")
     if derivs.shape != (len(uv), 4):
         raise ValueError(f"sample: derivs must be ({len(uv)}, 4), got {derivs.shape}")
-    lod = compute_lod(derivs, texture.width, texture.height, texture.n_levels, sampler)
-    eight_bit = uses_eight_bit(texture, sampler)
-    none = Ellipses.empty(len(uv))
     if sampler.ewa:
+        lod = compute_lod(derivs, texture.width, texture.height, texture.n_levels, sampler)
         return _sample_ewa(texture, sampler, uv, derivs, lod)
-    probes = lod.n_probes
-    if probes.max(initial=1) <= 1:
-        rgba, ta, tb = _sample_levels(texture, sampler, uv, lod, eight_bit)
-        return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit, none)
-    # Anisotropic: N probes along the major axis, averaged; the taps recorded are those of
-    # the probe nearest the centre.
-    rgba = np.zeros((len(uv), 4))
-    ta, tb = LevelTaps.empty(len(uv)), LevelTaps.empty(len(uv))
-    for n in np.unique(probes):
-        sel = np.flatnonzero(probes == n)
-        sub = _subset(lod, sel)
-        for k in range(int(n)):
-            offset = probe_offsets(int(n))[k]
-            c, pa, pb = _sample_levels(
-                texture, sampler, uv[sel] + offset * lod.axis[sel], sub, eight_bit
-            )
-            rgba[sel] += c / n
-            if k == int(n) // 2:
-                for dst, src in ((ta, pa), (tb, pb)):
-                    for name in ("i0", "j0", "i1", "j1", "alpha", "beta"):
-                        getattr(dst, name)[sel] = getattr(src, name)
-    return Samples(rgba, uv, derivs, lod, ta, tb, eight_bit, none)
+    n = len(uv)
+    texels, table = texture.packed
+    rgba, lod_f, axis, weights = (
+        np.empty((n, 4)),
+        np.empty((n, 4)),
+        np.empty((n, 2)),
+        np.empty((n, 4)),
+    )
+    lod_i, taps = np.empty((n, 3), np.int64), np.empty((n, 8), np.int64)
+    _sample_all(texels, table, np.ascontiguousarray(uv), np.ascontiguousarray(derivs),
+                sampler_row(sampler, texture), rgba, lod_f, lod_i, axis, taps, weights)  # fmt: skip
+    lam = lod_f[:, 2]
+    lod = Lod(lod_f[:, 0], lod_f[:, 1], lam, lam <= 0.0, lod_i[:, 0], lod_i[:, 1], lod_f[:, 3],
+              lod_i[:, 2], axis)  # fmt: skip
+    ta = LevelTaps(taps[:, 0], taps[:, 1], taps[:, 2], taps[:, 3], weights[:, 0], weights[:, 1])
+    tb = LevelTaps(taps[:, 4], taps[:, 5], taps[:, 6], taps[:, 7], weights[:, 2], weights[:, 3])
+    return Samples(rgba, uv, derivs, lod, ta, tb, uses_eight_bit(texture, sampler),
+                   Ellipses.empty(n))  # fmt: skip
 
 
 def _sample_ewa(
@@ -290,7 +232,3 @@ def _sample_ewa(
 def probe_offsets(n: int) -> np.ndarray:
     """(n,) where the anisotropic probes sit along the major axis: (k + ½)/n − ½."""
     return (np.arange(n) + 0.5) / n - 0.5
-
-
-def _subset(lod: Lod, sel: np.ndarray) -> Lod:
-    return Lod(*(getattr(lod, f)[sel] for f in Lod.__dataclass_fields__))

@@ -1,0 +1,401 @@
+"""The texture equations of one sample, as scalar functions: the implementation.
+
+Every texture lookup of the lab runs through these functions: the vectorized API of
+``lod.py``, ``sample.py`` and ``quad.py`` loops over them (one fragment per iteration) for
+the recording driver, the texture view and the studies, and the streaming driver
+(pipeline/stream.py) calls them per fragment inside its kernel. One implementation, so
+traced and untraced frames give the same bits. The equations are those of the module
+docstrings of lod.py (ρ, λ, levels), sampler.py (wrap), sample.py (filters, llvmpipe's 8-bit
+path) and quad.py (uv at a pixel centre).
+
+A sampler is handed to the kernels as one float64 row (``sampler_row``, columns P_*), a
+texture as its levels packed into one flat array with a (levels, 3) table of (offset, width,
+height) (``Texture.packed``). Scalars in, scalars out: numba inlines them, and a kernel that
+loads a draw's sampler row into a tuple once pays nothing per fragment for it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rtgp_lab.texture.image import Texture
+from rtgp_lab.texture.sampler import BORDER, WRAP_CODES, Sampler
+
+F32 = np.float32
+_TINY32 = F32(np.finfo(np.float32).tiny)
+
+_REPEAT = WRAP_CODES["repeat"]
+_MIRRORED_REPEAT = WRAP_CODES["mirrored_repeat"]
+_CLAMP_TO_EDGE = WRAP_CODES["clamp_to_edge"]
+_CLAMP_TO_BORDER = WRAP_CODES["clamp_to_border"]
+
+#: Columns of a sampler row (``sampler_row``).
+(P_WRAP_S, P_WRAP_T, P_MAG_LINEAR, P_MIN_LINEAR, P_MIPMAP, P_LLVM_LOD, P_EWA, P_PROBES,
+ P_ANISO, P_BIAS, P_MIN_LOD, P_MAX_LOD, P_ONE_LEVEL, P_EIGHT_BIT, P_BORDER) = range(15)  # fmt: skip
+#: Row length: P_BORDER .. P_BORDER + 3 hold the border colour (float), the next four its
+#: unorm8 value (the 8-bit path), then the float scale of the texels (255 for rgba8).
+P_BORDER8 = P_BORDER + 4
+P_SCALE = P_BORDER8 + 4
+N_PARAMS = P_SCALE + 1
+#: P_MIPMAP codes: the minification filter reads one level, the nearest level, or two.
+MIP_NONE, MIP_NEAREST, MIP_LINEAR = 0, 1, 2
+
+
+def eight_bit(texture: Texture, sampler: Sampler) -> bool:
+    """llvmpipe's 8-bit path: RGBA8, wraps REPEAT / CLAMP_TO_EDGE, no anisotropy."""
+    simple = ("repeat", "clamp_to_edge")
+    return (
+        sampler.precision == "llvmpipe"
+        and texture.format == "rgba8"
+        and sampler.wrap_s in simple
+        and sampler.wrap_t in simple
+        and sampler.max_anisotropy <= 1.0
+    )
+
+
+def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
+    """The (N_PARAMS,) float64 row the kernels read for ``sampler`` on ``texture`` (None:
+    λ and levels only; the texel path is then float, RGBA8 scale)."""
+    s = sampler
+    row = np.zeros(N_PARAMS)
+    row[P_WRAP_S], row[P_WRAP_T] = WRAP_CODES[s.wrap_s], WRAP_CODES[s.wrap_t]
+    row[P_MAG_LINEAR] = s.mag_filter == "linear"
+    row[P_MIN_LINEAR] = s.min_filter.startswith("linear")
+    row[P_MIPMAP] = (
+        MIP_NONE if not s.mipmapped else
+        MIP_NEAREST if s.min_filter.endswith("mipmap_nearest") else MIP_LINEAR
+    )  # fmt: skip
+    row[P_LLVM_LOD] = s.lod == "llvmpipe"
+    row[P_EWA], row[P_PROBES], row[P_ANISO] = s.ewa, s.probes, s.max_anisotropy
+    # Mesa keeps the bias on a 1/256 grid in [−16, 16] (lod.py); exact mode adds it as is.
+    llvm_bias = math.floor(min(max(s.lod_bias, -16.0), 16.0) * 256.0) / 256.0
+    row[P_BIAS] = llvm_bias if s.lod == "llvmpipe" else s.lod_bias
+    row[P_MIN_LOD], row[P_MAX_LOD] = s.min_lod, s.max_lod
+    # One truncated level: EWA (unless llvmpipe computes no λ: no mipmaps, min = mag) and
+    # the probes in llvmpipe mode on a mipmapped texture.
+    ewa_levels = s.ewa and (s.mipmapped or s.min_filter != s.mag_filter)
+    row[P_ONE_LEVEL] = ewa_levels or (s.probes and s.lod == "llvmpipe" and s.mipmapped)
+    row[P_EIGHT_BIT] = texture is not None and eight_bit(texture, s)
+    row[P_BORDER : P_BORDER + 4] = s.border_color
+    row[P_BORDER8 : P_BORDER8 + 4] = np.rint(np.clip(s.border_color, 0, 1) * 255)
+    row[P_SCALE] = 255.0 if texture is None or texture.format == "rgba8" else 1.0
+    return row
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wrap_one(i, n, mode):  # pragma: no cover - numba
+    """A texel coordinate i wrapped into a level of size n (sampler.py), BORDER outside."""
+    if mode == _REPEAT:
+        return i % n
+    if mode == _MIRRORED_REPEAT:
+        a = i % (2 * n) - n
+        return (n - 1) - (a if a >= 0 else -(1 + a))
+    if mode == _CLAMP_TO_EDGE:
+        return min(max(i, 0), n - 1)
+    if mode == _CLAMP_TO_BORDER:
+        c = min(max(i, -1), n)
+        return BORDER if c < 0 or c >= n else c
+    m = i if i >= 0 else -(1 + i)  # mirror_clamp_to_edge
+    return min(max(m, 0), n - 1)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def fastlog2_one(x):  # pragma: no cover - numba
+    """llvmpipe's fast log2 of a float32 x = m·2^e, m ∈ [1, 2): e + (m − 1), in float32;
+    −inf where x is not a normal positive number (no footprint: λ magnifies)."""
+    if not x >= _TINY32:
+        return F32(-np.inf)
+    mant, expo = math.frexp(np.float64(x))  # x = mant·2^expo, mant ∈ [0.5, 1), exact
+    return F32(expo - 1) + (F32(F32(mant) * F32(2.0)) - F32(1.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lod_one(d0, d1, d2, d3, width, height, p):  # pragma: no cover - numba
+    """ρ, λ and the probe count of one fragment from its derivatives (lod.py's docstring).
+
+    Args:
+        d0, d1, d2, d3: du/dx, dv/dx, du/dy, dv/dy in uv units per pixel.
+        width, height: level-0 size in texels.
+        p: the sampler row (``sampler_row``) as a tuple.
+
+    Returns:
+        (ρ, λ_raw, λ', probes, axis_u, axis_v): axis is the derivative column with the
+        larger footprint (uv units).
+    """
+    llvm = p[P_LLVM_LOD] != 0.0
+    if llvm:  # float32, as llvmpipe computes ρ² from float32 differences
+        w32, h32 = F32(width), F32(height)
+        sx, tx, sy, ty = F32(d0) * w32, F32(d1) * h32, F32(d2) * w32, F32(d3) * h32
+        px2, py2 = np.float64(sx * sx + tx * tx), np.float64(sy * sy + ty * ty)
+    else:
+        sx, tx, sy, ty = d0 * width, d1 * height, d2 * width, d3 * height
+        px2, py2 = sx * sx + tx * tx, sy * sy + ty * ty
+    if px2 >= py2:
+        axis_u, axis_v = d0, d1
+    else:
+        axis_u, axis_v = d2, d3
+    if np.isnan(px2) or np.isnan(py2):  # numpy's maximum and minimum propagate NaN
+        pmax2 = pmin2 = np.nan
+    else:
+        pmax2, pmin2 = max(px2, py2), min(px2, py2)
+    probes = 1
+    if p[P_EWA] != 0.0:  # llvmpipe's EWA: λ from the minor axis, no cap
+        lam_raw = (np.float64(fastlog2_one(F32(pmin2)) * F32(0.5)) if llvm
+                   else 0.5 * np.log2(pmin2))  # fmt: skip
+    elif p[P_PROBES] != 0.0:
+        a = p[P_ANISO]
+        ratio = np.sqrt(pmax2 / pmin2) if pmin2 != 0.0 else np.inf
+        if not np.isfinite(ratio):
+            ratio = a
+        probes = int(min(max(np.ceil(ratio - 1e-12), 1.0), np.floor(a)))
+        if llvm:
+            a2 = F32(a * a)
+            m = F32(pmax2) / a2 if F32(pmax2) > F32(pmin2) * a2 else F32(pmin2)
+            lam_raw = np.float64(fastlog2_one(F32(m)) * F32(0.5))
+        else:
+            lam_raw = np.log2(np.sqrt(pmax2) / probes)
+    elif llvm:
+        lam_raw = np.float64(fastlog2_one(F32(pmax2)) * F32(0.5))
+    else:
+        lam_raw = 0.5 * np.log2(pmax2) if pmax2 > 0.0 else -np.inf
+    if np.isnan(lam_raw):
+        lam_raw = -np.inf
+    rho = np.sqrt(pmax2)
+    if llvm:  # float32 add and clamps
+        lam = np.float64(min(max(F32(lam_raw) + F32(p[P_BIAS]), F32(p[P_MIN_LOD])),
+                             F32(p[P_MAX_LOD])))  # fmt: skip
+    else:
+        lam = min(max(lam_raw + p[P_BIAS], p[P_MIN_LOD]), p[P_MAX_LOD])
+    if not lam > 0.0:  # probes only where the texture is minified
+        probes = 1
+    return rho, lam_raw, lam, probes, axis_u, axis_v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def select_one(lam, n_levels, p):  # pragma: no cover - numba
+    """(level_a, level_b, weight) from λ' (lod.py's docstring, R10)."""
+    q = n_levels - 1
+    minified = lam > 0.0
+    if not minified:
+        return 0, 0, 0.0
+    big = np.isposinf(lam)
+    safe = lam if np.isfinite(lam) else 0.0
+    if p[P_ONE_LEVEL] != 0.0:
+        level = q if big else int(min(max(np.trunc(safe), 0.0), q))
+        return level, level, 0.0
+    mip = p[P_MIPMAP]
+    if mip == MIP_NONE:
+        return 0, 0, 0.0
+    if mip == MIP_NEAREST:
+        d = 0.0 if safe <= 0.5 else np.ceil(safe + 0.5) - 1.0
+        level = q if big else int(min(max(d, 0.0), q))
+        return level, level, 0.0
+    d1 = np.floor(safe)
+    frac = safe - d1
+    if big:
+        d1 = np.float64(q)
+    clamped = d1 >= q
+    a = int(min(max(d1, 0.0), q))
+    if clamped:
+        return a, a, 0.0
+    return a, min(a + 1, q), frac
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lerp8(a, b, w):  # pragma: no cover - numba
+    """a + (((b − a)·w + 128) >> 8) on unorm8 values, w ∈ [0, 256] (sample.py)."""
+    return a + (((b - a) * w + 128) >> 8)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _bilinear8(t00, t10, t01, t11, wa, wb):  # pragma: no cover - numba
+    """lerp8(lerp8(τ00, τ10, w_α), lerp8(τ01, τ11, w_α), w_β) of one channel (as float)."""
+    top = lerp8(int(t00), int(t10), wa)
+    bottom = lerp8(int(t01), int(t11), wa)
+    return np.float64(lerp8(top, bottom, wb))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _texel(texels, level, wi, wj, p, eight):  # pragma: no cover - numba
+    """Texel (wi, wj) of a level (offset, width): unorm8 ints on the 8-bit path, float
+    values otherwise; the border colour where either index is BORDER."""
+    if wi < 0 or wj < 0:
+        if eight:
+            return (p[P_BORDER8], p[P_BORDER8 + 1], p[P_BORDER8 + 2], p[P_BORDER8 + 3])
+        return (p[P_BORDER], p[P_BORDER + 1], p[P_BORDER + 2], p[P_BORDER + 3])
+    at = level[0] + (wj * level[1] + wi) * 4
+    if eight:
+        return (np.float64(texels[at]), np.float64(texels[at + 1]),
+                np.float64(texels[at + 2]), np.float64(texels[at + 3]))  # fmt: skip
+    s = p[P_SCALE]
+    return (texels[at] / s, texels[at + 1] / s, texels[at + 2] / s, texels[at + 3] / s)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
+    """NEAREST or LINEAR on one level at (u, v) in uv units (sample.py's docstring).
+
+    Args:
+        texels: the packed levels (``Texture.packed``).
+        level: (offset, width, height) of the level.
+        u, v: float64 texture coordinates.
+        linear: LINEAR (True) or NEAREST.
+        p: the sampler row as a tuple.
+
+    Returns:
+        (r, g, b, a, i0, j0, i1, j1, α, β): unorm8 values on the 8-bit path (as floats),
+        texel values otherwise; the wrapped taps and the weights used (w/256 on the 8-bit
+        path, 0 for NEAREST).
+    """
+    w, h = level[1], level[2]
+    eight = p[P_EIGHT_BIT] != 0.0
+    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
+    if eight:
+        uu = np.float64(F32(F32(u) * F32(w)))
+        vv = np.float64(F32(F32(v) * F32(h)))
+    else:
+        uu, vv = u * w, v * h
+    if not linear:
+        wi, wj = wrap_one(int(np.floor(uu)), w, ws), wrap_one(int(np.floor(vv)), h, wt)
+        if wi < 0 or wj < 0:
+            wi = wj = BORDER
+        t = _texel(texels, level, wi, wj, p, eight)
+        return t[0], t[1], t[2], t[3], wi, wj, wi, wj, 0.0, 0.0
+    if eight:
+        us, vs = F32(F32(uu) - F32(0.5)), F32(F32(vv) - F32(0.5))
+        fi32, fj32 = np.floor(us), np.floor(vs)
+        alpha, beta = np.float64(F32(us - fi32)), np.float64(F32(vs - fj32))
+        i0, j0 = int(fi32), int(fj32)
+    else:
+        us64, vs64 = uu - 0.5, vv - 0.5
+        fi, fj = np.floor(us64), np.floor(vs64)
+        alpha, beta = us64 - fi, vs64 - fj
+        i0, j0 = int(fi), int(fj)
+    a0, a1 = wrap_one(i0, w, ws), wrap_one(i0 + 1, w, ws)
+    b0, b1 = wrap_one(j0, h, wt), wrap_one(j0 + 1, h, wt)
+    t00 = _texel(texels, level, a0, b0, p, eight)
+    t10 = _texel(texels, level, a1, b0, p, eight)
+    t01 = _texel(texels, level, a0, b1, p, eight)
+    t11 = _texel(texels, level, a1, b1, p, eight)
+    # The taps record −1 for both indices of a fetch that read the border colour.
+    wi0 = BORDER if a0 < 0 or b0 < 0 else a0
+    wj0 = BORDER if a0 < 0 or b0 < 0 else b0
+    wi1 = BORDER if a1 < 0 or b0 < 0 else a1
+    wj1 = BORDER if a0 < 0 or b1 < 0 else b1
+    if eight:
+        wa, wb = int(np.rint(alpha * 256.0)), int(np.rint(beta * 256.0))
+        r = _bilinear8(t00[0], t10[0], t01[0], t11[0], wa, wb)
+        g = _bilinear8(t00[1], t10[1], t01[1], t11[1], wa, wb)
+        bl = _bilinear8(t00[2], t10[2], t01[2], t11[2], wa, wb)
+        al = _bilinear8(t00[3], t10[3], t01[3], t11[3], wa, wb)
+        return r, g, bl, al, wi0, wj0, wi1, wj1, wa / 256.0, wb / 256.0
+    a, b = alpha, beta
+    r = (1 - a) * (1 - b) * t00[0] + a * (1 - b) * t10[0] + (1 - a) * b * t01[0] + a * b * t11[0]
+    g = (1 - a) * (1 - b) * t00[1] + a * (1 - b) * t10[1] + (1 - a) * b * t01[1] + a * b * t11[1]
+    bl = (1 - a) * (1 - b) * t00[2] + a * (1 - b) * t10[2] + (1 - a) * b * t01[2] + a * b * t11[2]
+    al = (1 - a) * (1 - b) * t00[3] + a * (1 - b) * t10[3] + (1 - a) * b * t01[3] + a * b * t11[3]
+    return r, g, bl, al, wi0, wj0, wi1, wj1, a, b
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def levels_one(texels, table, u, v, level_a, level_b, weight, magnified, p):  # pragma: no cover
+    """One probe at (u, v): level_a and level_b filtered and blended (sample.py's docstring).
+
+    Returns:
+        (r, g, b, a as texel values in [0, 1], taps of level_a (6), taps of level_b (6)).
+    """
+    linear = (p[P_MAG_LINEAR] if magnified else p[P_MIN_LINEAR]) != 0.0
+    fa = filter_one(texels, (table[level_a, 0], table[level_a, 1], table[level_a, 2]), u, v,
+                    linear, p)  # fmt: skip
+    if level_b == level_a:  # the blend with itself is itself (8-bit: lerp8 weight 0)
+        fb = fa
+    else:
+        fb = filter_one(texels, (table[level_b, 0], table[level_b, 1], table[level_b, 2]), u,
+                        v, linear, p)  # fmt: skip
+    ta = (fa[4], fa[5], fa[6], fa[7], fa[8], fa[9])
+    tb = (fb[4], fb[5], fb[6], fb[7], fb[8], fb[9])
+    if p[P_EIGHT_BIT] != 0.0:
+        w8 = int(np.floor(weight * 256.0))
+        return (lerp8(int(fa[0]), int(fb[0]), w8) / 255.0,
+                lerp8(int(fa[1]), int(fb[1]), w8) / 255.0,
+                lerp8(int(fa[2]), int(fb[2]), w8) / 255.0,
+                lerp8(int(fa[3]), int(fb[3]), w8) / 255.0, ta, tb)  # fmt: skip
+    f = weight
+    return ((1 - f) * fa[0] + f * fb[0], (1 - f) * fa[1] + f * fb[1],
+            (1 - f) * fa[2] + f * fb[2], (1 - f) * fa[3] + f * fb[3], ta, tb)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sample_one(texels, table, u, v, d0, d1, d2, d3, p):  # pragma: no cover - numba
+    """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend.
+
+    Returns:
+        (rgba (4), lod (ρ, λ_raw, λ', level_a, level_b, weight, probes, axis_u, axis_v),
+        taps_a (6), taps_b (6)); with probes the taps are those of the probe nearest the
+        centre.
+    """
+    n_levels = table.shape[0]
+    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[0, 1],
+                                                        table[0, 2], p)  # fmt: skip
+    level_a, level_b, weight = select_one(lam, n_levels, p)
+    magnified = not lam > 0.0
+    lod = (rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v)
+    if probes <= 1:
+        r, g, b, a, ta, tb = levels_one(texels, table, u, v, level_a, level_b, weight,
+                                        magnified, p)  # fmt: skip
+        return (r, g, b, a), lod, ta, tb
+    # Anisotropic probes at uv + ((k + ½)/N − ½)·axis along the major axis, averaged.
+    r = g = b = a = 0.0
+    ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
+    for k in range(probes):
+        offset = (k + 0.5) / probes - 0.5
+        c = levels_one(texels, table, u + offset * axis_u, v + offset * axis_v, level_a,
+                       level_b, weight, magnified, p)  # fmt: skip
+        r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
+        if k == probes // 2:
+            ta, tb = c[4], c[5]
+    return (r, g, b, a), lod, ta, tb
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def uv_at_one(win, iw, beta, cuv, px, py, perspective):  # pragma: no cover - numba
+    """uv at the pixel centre (px, py) of a piece, extrapolated outside it (quad.py).
+
+    Args:
+        win: the piece's window corners (x0, y0, x1, y1, x2, y2) as float64.
+        iw: (1/w_0, 1/w_1, 1/w_2).
+        beta: the corners' barycentrics against the original triangle, row-major (9).
+        cuv: uv at the original triangle's corners (u0, v0, u1, v1, u2, v2).
+        perspective: perspective-correct (False: the affine rule).
+    """
+    x0, y0, x1, y1, x2, y2 = win
+    e0 = (x2 - x1) * (py - y1) - (y2 - y1) * (px - x1)
+    e1 = (x0 - x2) * (py - y2) - (y0 - y2) * (px - x2)
+    e2 = (x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)
+    total = e0 + e1 + e2
+    if total != 0.0:
+        l0, l1, l2 = e0 / total, e1 / total, e2 / total
+    else:
+        l0 = l1 = l2 = 1.0 / 3.0
+    if perspective:
+        q0, q1, q2 = l0 * iw[0], l1 * iw[1], l2 * iw[2]
+        s = q0 + q1 + q2
+        l0, l1, l2 = q0 / s, q1 / s, q2 / s
+    p0 = l0 * beta[0] + l1 * beta[3] + l2 * beta[6]
+    p1 = l0 * beta[1] + l1 * beta[4] + l2 * beta[7]
+    p2 = l0 * beta[2] + l1 * beta[5] + l2 * beta[8]
+    return (p0 * cuv[0] + p1 * cuv[2] + p2 * cuv[4], p0 * cuv[1] + p1 * cuv[3] + p2 * cuv[5])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def quad_derivs_one(win, iw, beta, cuv, x, y, perspective):  # pragma: no cover - numba
+    """llvmpipe's coarse derivatives of the quad holding pixel (x, y) (quad.py): with o its
+    lower-left pixel, ∂uv/∂x = uv(o + (1, 0)) − uv(o), ∂uv/∂y = uv(o + (0, 1)) − uv(o)."""
+    ox, oy = x & ~1, y & ~1
+    u00, v00 = uv_at_one(win, iw, beta, cuv, ox + 0.5, oy + 0.5, perspective)
+    u10, v10 = uv_at_one(win, iw, beta, cuv, (ox + 1) + 0.5, oy + 0.5, perspective)
+    u01, v01 = uv_at_one(win, iw, beta, cuv, ox + 0.5, (oy + 1) + 0.5, perspective)
+    return u10 - u00, v10 - v00, u01 - u00, v01 - v00
