@@ -17,6 +17,7 @@ import os
 import platform
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -35,6 +36,7 @@ from rtgp_lab.scene.model import (
     State,
     StencilState,
 )
+from rtgp_lab.texture.sampler import MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
 
 BUFFERS = ("color", "depth", "stencil", "prim_id", "overdraw")
 W, H = 37, 23  # odd sizes: a partial last band, pixels at both borders
@@ -131,10 +133,45 @@ def test_streamed_frame_equals_the_recorded_frame(scene, rules):
     assert streamed.counters["fragments"] == len(fragments["frag_id"])
 
 
+@given(
+    wrap=st.sampled_from(WRAP_MODES),
+    mag=st.sampled_from(MAG_FILTERS),
+    minf=st.sampled_from(MIN_FILTERS),
+    bias=st.floats(-3.0, 3.0),
+    aniso=st.sampled_from([1.0, 4.0]),
+    precision=st.sampled_from(["llvmpipe", "float"]),
+    lod=st.sampled_from(["llvmpipe", "exact"]),
+    shading=st.sampled_from(["unlit", "flat", "gouraud", "lambert", "blinn_phong"]),
+)
+def test_streamed_textures_equal_the_recorded_ones(
+    wrap, mag, minf, bias, aniso, precision, lod, shading
+):
+    """The streaming kernel samples textures in-kernel (texture/kernel.py) exactly as the
+    recording driver's batches: every wrap mode, filter, bias, probes, both precisions,
+    under every shading mode, on a floor that runs from magnified to far minified."""
+    note(f"{wrap} {mag} {minf} bias {bias} aniso {aniso} {precision} {lod} {shading}")
+    sampler = Sampler(wrap_s=wrap, wrap_t="repeat" if wrap == "clamp_to_border" else wrap,
+                      mag_filter=mag, min_filter=minf, lod_bias=bias, max_anisotropy=aniso,
+                      aniso_filter="probes", precision=precision, lod=lod,
+                      border_color=(0.2, 0.4, 0.6, 0.8))  # fmt: skip
+    base = rtgp_lab.load_scene("textured")
+    meshes = tuple(
+        replace(m, material=replace(m.material, shading=shading, texture=replace(
+            m.material.texture, sampler=sampler)))
+        for m in base.meshes
+    )  # fmt: skip
+    scene = replace(base, meshes=meshes, lights=(Light("directional", (-1.0, -1.0, -1.0)),))
+    streamed = rtgp_lab.render(scene, 64, 48, trace="off")
+    recorded = rtgp_lab.render(scene, 64, 48, trace="fragments")
+    _assert_same(streamed, recorded)
+    assert streamed.counters["texture_samples"] == len(recorded.trace.table("fragments")["frag_id"])
+
+
 def test_builtin_scenes_stream_as_they_record():
-    """The built-in scenes (textured ones take the recording driver for their textured
-    draws inside a streamed frame) at a size with a partial band."""
-    for name in ("default", "icosphere", "near_plane", "layers", "textured", "triangles"):
+    """The built-in scenes at a size with a partial band (``textured_levels``' EWA-filtered
+    draw takes the recording driver's batches inside a streamed frame)."""
+    for name in ("default", "icosphere", "near_plane", "layers", "textured", "textured_levels",
+                 "triangles"):  # fmt: skip
         scene = rtgp_lab.load_scene(name)
         _assert_same(
             rtgp_lab.render(scene, 101, 75, trace="counters"),

@@ -13,7 +13,7 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (textured draws take the recording driver's batches in a streamed frame too)
+      (EWA and float textures take the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
@@ -50,6 +50,7 @@ from rtgp_lab.pipeline.shade import (
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
+from rtgp_lab.texture import kernel as tk
 from rtgp_lab.trace.schema import LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
 from rtgp_lab.trace.trace import Trace
@@ -145,9 +146,16 @@ class _DrawTables:
     state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
     shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
     const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
-    textured: np.ndarray  # (D,) bool
+    batched: np.ndarray  # (D,) bool: textured draws the streaming kernel does not sample
     n_lights: int
     lights: np.ndarray  # (MAX_LIGHTS, 7) float64 (shade.LIGHT_COLUMNS)
+    # The textures the streaming kernel samples (texture/kernel.py): every one's levels
+    # packed in one array, the levels' (offset, width, height), each draw's (first level,
+    # levels; 0 = untextured) and its sampler row.
+    texels: np.ndarray  # (T,) uint8
+    levels: np.ndarray  # (L, 3) int64
+    draw_levels: np.ndarray  # (D, 2) int64
+    samplers: np.ndarray  # (D, tk.N_PARAMS) float64
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
@@ -161,7 +169,8 @@ class _DrawTables:
             shade[d, stream.SHADE_AMBIENT] = m.ambient
             shade[d, stream.SHADE_SPECULAR] = m.specular
             shade[d, stream.SHADE_SHININESS] = m.shininess
-            if mode == "unlit" and rules.blend_math != "float":  # float blend reads the float
+            if mode == "unlit" and m.texture is None and rules.blend_math != "float":
+                # (float blend reads the float colour)
                 colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
                           else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
                 c8 = stream.constant_colour(colors)
@@ -169,23 +178,55 @@ class _DrawTables:
                     shade[d, stream.SHADE_CONSTANT] = 1.0
                     const8[d] = c8
         n_lights, lights = light_table(scene.lights)
+        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others take
+        # the recording driver's batches (texture/sample.py, ewa.py).
+        batched = np.zeros(n, dtype=bool)
+        draw_levels = np.zeros((n, 2), dtype=np.int64)
+        samplers = np.zeros((n, tk.N_PARAMS))
+        texels: list[np.ndarray] = [np.zeros(0, np.uint8)]
+        levels: list[np.ndarray] = [np.zeros((0, 3), np.int64)]
+        packed: dict[int, tuple[int, int]] = {}  # id(texture) -> (first level, levels)
+        n_texels = n_levels = 0
+        for d, mesh in enumerate(scene.meshes):
+            mt = mesh.material.texture
+            if mt is None:
+                continue
+            if mt.sampler.ewa or mt.texture.format != "rgba8":
+                batched[d] = True
+                continue
+            if id(mt.texture) not in packed:
+                flat, table = mt.texture.packed
+                table = table.copy()
+                table[:, 0] += n_texels
+                packed[id(mt.texture)] = (n_levels, len(table))
+                texels.append(flat)
+                levels.append(table)
+                n_texels += len(flat)
+                n_levels += len(table)
+            draw_levels[d] = packed[id(mt.texture)]
+            samplers[d] = tk.sampler_row(mt.sampler, mt.texture)
         return cls(
             modes=modes,
             state=mg.draw_state_table([scene.draw_state(d) for d in range(n)]),
             shade=shade,
             const8=const8,
-            textured=np.array([m.material.texture is not None for m in scene.meshes], dtype=bool),
+            batched=batched,
             n_lights=n_lights,
             lights=lights,
+            texels=np.concatenate(texels),
+            levels=np.concatenate(levels),
+            draw_levels=draw_levels,
+            samplers=samplers,
         )
 
 
-def _segments(textured: np.ndarray, draw_of_piece: np.ndarray) -> list[tuple[int, int, bool]]:
-    """Runs of consecutive pieces whose draws are all textured or all not: (start, stop,
-    textured). Pieces are in primitive order, so each draw's pieces are contiguous."""
+def _segments(batched: np.ndarray, draw_of_piece: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Runs of consecutive pieces whose draws all take the recording driver's batches or
+    all stream: (start, stop, batched). Pieces are in primitive order, so each draw's
+    pieces are contiguous."""
     if len(draw_of_piece) == 0:
         return []
-    kind = textured[draw_of_piece]
+    kind = batched[draw_of_piece]
     cuts = np.flatnonzero(kind[1:] != kind[:-1]) + 1
     bounds = [0, *cuts.tolist(), len(kind)]
     return [(a, b, bool(kind[a])) for a, b in itertools.pairwise(bounds)]
@@ -201,9 +242,11 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye) ->
     stream.stream_bands(
         band_start, entries, stream.BAND_ROWS, fb.height,
         (st.A, st.B, st.C, st.bias, st.bbox, st.window, st.inv_w, st.bary, st.prim_id),
-        (prims.vertex_ids, prims.draw_id, vertices.color, vertices.normal, vertices.position),
+        (prims.vertex_ids, prims.draw_id, vertices.color, vertices.normal, vertices.position,
+         vertices.uv),
         (draws.state, draws.shade, draws.const8, np.int64(draws.n_lights), draws.lights,
-         np.asarray(eye, np.float64)),
+         np.asarray(eye, np.float64), draws.texels, draws.levels, draws.draw_levels,
+         draws.samplers),
         (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw, reached),
         (np.int64(1 << rules.subpixel_bits), rules.interpolation == "perspective",
          np.float64((1 << rules.depth_bits) - 1), rules.depth_rounding == "nearest",
@@ -360,16 +403,18 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
                                    (0, len(st.piece_id)), record=True)  # fmt: skip
         merge_counters += staged.counters
         texture_samples += staged.texture_samples
-    else:  # the streaming driver; textured draws through the recording driver's batches
-        for first, stop, textured in _segments(per_draw.textured, prims.draw_id[st.prim_id]):
-            if textured:
+    else:  # the streaming driver; EWA and float textures through the recording batches
+        for first, stop, batched in _segments(per_draw.batched, prims.draw_id[st.prim_id]):
+            if batched:
                 part = _staged_fragments(scene, vertices, prims, st, rules, per_draw, fb, reached,
                                          (first, stop), record=False)  # fmt: skip
                 merge_counters += part.counters
                 texture_samples += part.texture_samples
             else:
-                merge_counters += _stream(st, first, stop, vertices, prims, per_draw, rules, fb,
-                                          reached, scene.camera.eye)  # fmt: skip
+                part_counters = _stream(st, first, stop, vertices, prims, per_draw, rules, fb,
+                                        reached, scene.camera.eye)  # fmt: skip
+                merge_counters += part_counters
+                texture_samples += int(part_counters[stream.K_TEXTURE_SAMPLES])
     counters["fragments"] = int(merge_counters[stream.K_FRAGMENTS])
     counters["stencil_fail"] = int(merge_counters[mg.C_STENCIL_FAIL])
     counters["depth_pass"] = int(merge_counters[mg.C_DEPTH_PASS])

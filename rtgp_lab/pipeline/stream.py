@@ -15,8 +15,10 @@ without fastmath, so both produce the same bits.
 
 Bands run in parallel (numba ``prange``); each pixel still sees its fragments in primitive
 order, so the output and counters are the same with 1 or 2 threads. Shading is per draw:
-``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel;
-textured draws go through the recording driver's batches (texture/sample.py is vectorized).
+``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel, and
+so does texturing of RGBA8 textures (texture/kernel.py: the quad's derivatives from the
+piece's planes, λ, levels, filters); EWA-filtered and float textures go through the
+recording driver's batches.
 
 Shapes: pieces P as in setup.py; draws D; counters (bands, N_COUNTERS) int64.
 """
@@ -37,6 +39,7 @@ from rtgp_lab.pipeline.interpolate import (
     window_depth,
 )
 from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
+from rtgp_lab.texture import kernel as tk
 
 #: Rows of the framebuffer per band (the unit of parallel work).
 BAND_ROWS = 8
@@ -47,7 +50,8 @@ NARROW = 8
 CHUNK = 32
 #: Indices into a band's counters row; N_COUNTERS of them.
 K_FRAGMENTS = mg.N_MERGE_COUNTERS
-N_COUNTERS = mg.N_MERGE_COUNTERS + 1
+K_TEXTURE_SAMPLES = mg.N_MERGE_COUNTERS + 1
+N_COUNTERS = mg.N_MERGE_COUNTERS + 2
 #: Columns of the (D, 5) float64 per-draw shading table: SHADING_CODES, ambient, specular,
 #: shininess, and 1 where the draw's colour is one constant whose unorm8 value the
 #: interpolation cannot change (``constant_colour``).
@@ -144,21 +148,31 @@ def _mix(p0, p1, p2, corners, j):  # pragma: no cover - numba
 @njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
     mode, l0, l1, l2, iw, beta, colors, normals, positions, material, n_lights, lights, eye,
-    perspective,
+    perspective, tex, texels, levels, sampler, uvs, derivs,
 ):  # fmt: skip
     """The fragment shader of a draw at the piece's (λ0, λ1, λ2): RGBA, unclamped.
 
     ``colors``, ``normals``, ``positions`` are the primitive's corner values
-    (``_corners``); ``material`` (ambient, specular, shininess).
+    (``_corners``); ``material`` (ambient, specular, shininess). With ``tex`` the texel
+    at the fragment's uv (corner uvs ``uvs``, quad derivatives ``derivs``; the draw's
+    ``levels`` of ``texels`` and its ``sampler`` row) multiplies the colour before
+    lighting (pipeline/texturing.py).
     """
-    if mode == _FLAT:  # the provoking (last) vertex
-        return colors[8], colors[9], colors[10], colors[11]
     w0, w1, w2 = perspective_weights(l0, l1, l2, iw, perspective)
     p0 = against_original(w0, w1, w2, beta, 0)
     p1 = against_original(w0, w1, w2, beta, 1)
     p2 = against_original(w0, w1, w2, beta, 2)
-    r, g, b, a = (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
-                  _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
+    if mode == _FLAT:  # the provoking (last) vertex
+        r, g, b, a = colors[8], colors[9], colors[10], colors[11]
+    else:
+        r, g, b, a = (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
+                      _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
+    if tex:
+        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
+        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+        t = tk.sample_one(texels, levels, u, v, derivs[0], derivs[1], derivs[2], derivs[3],
+                          sampler)[0]  # fmt: skip
+        r, g, b, a = r * t[0], g * t[1], b * t[2], a * t[3]
     if mode == _LAMBERT or mode == _BLINN:
         r, g, b = lit_rgb(
             _mix(p0, p1, p2, normals, 0), _mix(p0, p1, p2, normals, 1),
@@ -167,6 +181,14 @@ def _shade(  # pragma: no cover - numba
             lights, eye, material[0], material[1], material[2], mode == _BLINN,
         )  # fmt: skip
     return r, g, b, a
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _sampler(row):  # pragma: no cover - numba
+    """A draw's sampler row (texture/kernel.py) as a tuple of scalars."""
+    return (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8], row[9],
+            row[10], row[11], row[12], row[13], row[14], row[15], row[16], row[17], row[18],
+            row[19], row[20], row[21], row[22])  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -184,15 +206,16 @@ def _band(  # pragma: no cover - numba
     they overlap).
     """
     A, B, C, bias, bbox, window, inv_w, bary, piece_prim = geometry
-    vertex_ids, draw_of_prim, color_v, normal_v, position_v = varyings
-    draw_state, draw_shade, draw_const8, n_lights, light_table, eye_xyz = per_draw
+    vertex_ids, draw_of_prim, color_v, normal_v, position_v, uv_v = varyings
+    draw_state, draw_shade, draw_const8, n_lights, light_table, eye_xyz = per_draw[:6]
+    texels, level_table, draw_levels, draw_sampler = per_draw[6:]
     lights = light_scalars(light_table)
     eye = (eye_xyz[0], eye_xyz[1], eye_xyz[2])
     color, depth, stencil, prim_image, overdraw, reached = buffers
     s, perspective, depth_scale, nearest, float_blend, width = params
     y_lo = b * band_rows
     y_hi = min(y_lo + band_rows, height) - 1
-    n_stencil_fail = n_depth_fail = n_written = 0
+    n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
     dqs = np.empty(CHUNK, dtype=np.uint32)
     for e in range(band_start[b], band_start[b + 1]):
@@ -211,6 +234,16 @@ def _band(  # pragma: no cover - numba
         lit = mode == _LAMBERT or mode == _BLINN
         normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
         positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
+        # A textured draw: its levels, sampler, corner uvs and window corners (quad.py).
+        tex = draw_levels[draw, 1] > 0
+        levels = level_table[draw_levels[draw, 0] : draw_levels[draw, 0] + draw_levels[draw, 1]]
+        sampler = _sampler(draw_sampler[draw])
+        c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
+        uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
+               if tex else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
+        win = (np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1]),
+               np.float64(window[k, 1, 0]), np.float64(window[k, 1, 1]),
+               np.float64(window[k, 2, 0]), np.float64(window[k, 2, 1]))  # fmt: skip
         # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece).
         constant = (
             draw_shade[draw, SHADE_CONSTANT] != 0.0
@@ -236,19 +269,22 @@ def _band(  # pragma: no cover - numba
             # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
             # (a loop without branches, which the compiler runs several pixels at a time),
             # then coverage, tests, shading and merge pixel by pixel.
-            for c0 in range(xs, xe + 1, CHUNK):
-                n = min(CHUNK, xe + 1 - c0)
+            quad_x = -2  # the quad whose derivatives ``derivs`` hold (textured draws)
+            derivs = (0.0, 0.0, 0.0, 0.0)
+            for x_chunk in range(xs, xe + 1, CHUNK):
+                n = min(CHUNK, xe + 1 - x_chunk)
                 for i in range(n):
-                    l0, l1, l2 = screen_weights(plane, exact, edges, s, c0 + i, y)
+                    l0, l1, l2 = screen_weights(plane, exact, edges, s, x_chunk + i, y)
                     lam0[i], lam1[i], lam2[i] = l0, l1, l2
                     dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
                 for i in range(n):
-                    x = c0 + i
+                    x = x_chunk + i
                     d = x - x0
                     if test_each and (r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0):
                         continue
                     dq = dqs[i]
                     pix = y * width + x
+                    n_textured += tex
                     reached[pix] = 1
                     s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                         ds, dq, depth[pix], np.int64(stencil[pix])
@@ -268,8 +304,12 @@ def _band(  # pragma: no cover - numba
                     if constant and abs(l0) + abs(l1) <= 4.0:
                         out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
                     else:
+                        if tex and x & ~1 != quad_x:
+                            quad_x = x & ~1
+                            derivs = tk.quad_derivs_one(win, iw, beta, uvs, x, y, perspective)
                         sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
-                                    material, n_lights, lights, eye, perspective)  # fmt: skip
+                                    material, n_lights, lights, eye, perspective, tex, texels,
+                                    levels, sampler, uvs, derivs)  # fmt: skip
                         s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                               mg.unorm8(sf[3]))  # fmt: skip
                         out = mg.blend(s8, sf, d8, blend, float_blend)
@@ -282,6 +322,7 @@ def _band(  # pragma: no cover - numba
     counters[b, mg.C_DEPTH_PASS] = n_written
     counters[b, mg.C_WRITTEN] = n_written
     counters[b, K_FRAGMENTS] = n_stencil_fail + n_depth_fail + n_written
+    counters[b, K_TEXTURE_SAMPLES] = n_textured
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -295,9 +336,9 @@ def stream_bands(  # pragma: no cover - numba
         band_start, entries: ``bin_pieces``' output.
         band_rows, height: rows per band, of the framebuffer.
         geometry: the setup arrays (A, B, C, bias, bbox, window, inv_w, bary, prim_id).
-        varyings: (vertex_ids, draw_of_prim, colour, normal, position) of the frame.
+        varyings: (vertex_ids, draw_of_prim, colour, normal, position, uv) of the frame.
         per_draw: (merge state, shading table, constant colours, number of lights, light
-            table, eye).
+            table, eye, and the textures: texels, level table, each draw's levels, samplers).
         buffers: the framebuffer (colour, depth, stencil, prim_image, overdraw) and the
             per-pixel ``reached`` flags, flat, window y up.
         params: (2^subpixel_bits, perspective, 2^depth_bits − 1, round to nearest,

@@ -11,7 +11,10 @@ path) and quad.py (uv at a pixel centre).
 A sampler is handed to the kernels as one float64 row (``sampler_row``, columns P_*), a
 texture as its levels packed into one flat array with a (levels, 3) table of (offset, width,
 height) (``Texture.packed``). Scalars in, scalars out: numba inlines them, and a kernel that
-loads a draw's sampler row into a tuple once pays nothing per fragment for it.
+loads a draw's sampler row into a tuple once pays nothing per fragment for it. The small
+equations are inlined into their callers; ``levels_one`` and ``sample_one`` are compiled
+once and called: numba inlines before it infers types, and the sampler's fetches inlined
+into the streaming kernel made its compilation minutes long.
 """
 
 from __future__ import annotations
@@ -85,11 +88,11 @@ def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
     return row
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def wrap_one(i, n, mode):  # pragma: no cover - numba
     """A texel coordinate i wrapped into a level of size n (sampler.py), BORDER outside."""
-    if mode == _REPEAT:
-        return i % n
+    if mode == _REPEAT:  # i mod n (floored); for a power of two, the low bits of i
+        return i & (n - 1) if n & (n - 1) == 0 else i % n
     if mode == _MIRRORED_REPEAT:
         a = i % (2 * n) - n
         return (n - 1) - (a if a >= 0 else -(1 + a))
@@ -102,7 +105,7 @@ def wrap_one(i, n, mode):  # pragma: no cover - numba
     return min(max(m, 0), n - 1)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def fastlog2_one(x):  # pragma: no cover - numba
     """llvmpipe's fast log2 of a float32 x = m·2^e, m ∈ [1, 2): e + (m − 1), in float32;
     −inf where x is not a normal positive number (no footprint: λ magnifies)."""
@@ -204,13 +207,13 @@ def select_one(lam, n_levels, p):  # pragma: no cover - numba
     return a, min(a + 1, q), frac
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def lerp8(a, b, w):  # pragma: no cover - numba
     """a + (((b − a)·w + 128) >> 8) on unorm8 values, w ∈ [0, 256] (sample.py)."""
     return a + (((b - a) * w + 128) >> 8)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _bilinear8(t00, t10, t01, t11, wa, wb):  # pragma: no cover - numba
     """lerp8(lerp8(τ00, τ10, w_α), lerp8(τ01, τ11, w_α), w_β) of one channel (as float)."""
     top = lerp8(int(t00), int(t10), wa)
@@ -300,7 +303,7 @@ def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
     return r, g, bl, al, wi0, wj0, wi1, wj1, a, b
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def levels_one(texels, table, u, v, level_a, level_b, weight, magnified, p):  # pragma: no cover
     """One probe at (u, v): level_a and level_b filtered and blended (sample.py's docstring).
 
@@ -328,7 +331,7 @@ def levels_one(texels, table, u, v, level_a, level_b, weight, magnified, p):  # 
             (1 - f) * fa[2] + f * fb[2], (1 - f) * fa[3] + f * fb[3], ta, tb)  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def sample_one(texels, table, u, v, d0, d1, d2, d3, p):  # pragma: no cover - numba
     """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend.
 
