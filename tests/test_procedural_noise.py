@@ -234,35 +234,39 @@ def test_fractal_sums() -> None:
     assert np.allclose(ridged(p, 2), r.sum(axis=0))
 
 
-def _brute_force(p: np.ndarray, lo: int, hi: int) -> np.ndarray:
+def _brute_force(p: np.ndarray, lo: int, hi: int, jitter: float = 1.0) -> np.ndarray:
     d = p.shape[1]
     cells = np.array(list(itertools.product(range(lo, hi), repeat=d)))
-    dist, _ = cKDTree(feature_points(cells)).query(p, k=2)
+    dist, _ = cKDTree(feature_points(cells, jitter)).query(p, k=2)
     return dist
 
 
 @pytest.mark.parametrize("d", [2, 3])
 def test_worley_equals_a_brute_force_search(d: int) -> None:
-    """Over the same feature points: F1 is exact with the 3 × 3 (× 3) window and up, F2 with
-    4 and 5; the 3 × 3 F2 misses the true second point on a few points in 10⁵ (at jitter 1;
-    measured 17 of 2·10⁵ in 2-D) and is never below the true F2; the 2 × 2 window misses F1
-    on about 1 % of the points."""
+    """Over the same feature points, F1 and F2 of the 3 × 3 (× 3) window equal the two
+    nearest found by the k-d tree when the feature points keep 0.1 away from the cell
+    borders (jitter 0.8; measured exact on 10⁶ points). At jitter 1 a point's nine cells can
+    all hold far points: the 3 × 3 window then misses F1 on a few points in 10⁶ and F2 on
+    ~1.5 in 10⁴ (``rtgp study noise``); 4 × 4 and 5 × 5 miss none; 2 × 2 misses F1 on ~1 %.
+    A window never finds a distance below the true one."""
     rng = np.random.default_rng(1)
     p = rng.uniform(0.0, 20.0, (200_000 if d == 2 else 100_000, d))
+    tight = _brute_force(p, -3, 24, jitter=0.8)
+    c = worley(p, 3, jitter=0.8)
+    assert np.max(np.abs(c.f1 - tight[:, 0])) < 1e-12
+    assert np.max(np.abs(c.f2 - tight[:, 1])) < 1e-12
     truth = _brute_force(p, -3, 24)
-    for window in (3, 4, 5):
+    for window in (2, 3, 4, 5):
         c = worley(p, window)
-        assert np.max(np.abs(c.f1 - truth[:, 0])) < 1e-12, window
-        wrong = np.abs(c.f2 - truth[:, 1]) > 1e-12
-        assert np.all(c.f2 >= truth[:, 1] - 1e-12)
-        if window == 3:
-            assert 0 < wrong.sum() < 5e-4 * len(p)
+        f1_wrong = np.abs(c.f1 - truth[:, 0]) > 1e-12
+        f2_wrong = np.abs(c.f2 - truth[:, 1]) > 1e-12
+        assert np.all(c.f1 >= truth[:, 0] - 1e-12) and np.all(c.f2 >= truth[:, 1] - 1e-12)
+        if window == 2:
+            assert 0.002 < f1_wrong.mean() < 0.05
+        elif window == 3:
+            assert f1_wrong.mean() < 2e-5 and 0 < f2_wrong.sum() < 5e-4 * len(p)
         else:
-            assert not wrong.any(), window
-    two = worley(p, 2)
-    missed = np.abs(two.f1 - truth[:, 0]) > 1e-12
-    assert 0.002 < missed.mean() < 0.05
-    assert np.all(two.f1 >= truth[:, 0] - 1e-12)
+            assert not f1_wrong.any() and not f2_wrong.any(), window
 
 
 def test_worley_nearest_cell_and_jitter_zero() -> None:

@@ -30,6 +30,18 @@ def _ray_triangle(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _noise(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.noise import run
+
+    return run(out)
+
+
+def _procedural_aa(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.procedural_aa import run
+
+    return run(out)
+
+
 def _texture_filtering(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.texture_filtering import run
 
@@ -58,6 +70,8 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "bounding-volumes": _bounding_volumes,
     "broad-phase": _broad_phase,
     "integrators": _integrators,
+    "noise": _noise,
+    "procedural-aa": _procedural_aa,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
     "spatial": _spatial,
