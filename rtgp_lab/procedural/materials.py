@@ -20,7 +20,7 @@ MARBLE_COLOURS = ((0.93, 0.92, 0.88), (0.25, 0.27, 0.33))
 WOOD_COLOURS = ((0.80, 0.58, 0.34), (0.45, 0.27, 0.12))
 
 
-def marble(points: np.ndarray, frequency: float = 4.0, amplitude: float = 6.0,
+def marble(points: np.ndarray, frequency: float = 8.0, amplitude: float = 3.0,
            octaves: int = 5) -> np.ndarray:  # fmt: skip
     """(N,) marble's mask (module docstring)."""
     p = check_points(points)

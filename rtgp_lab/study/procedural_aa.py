@@ -87,7 +87,8 @@ def pattern_map(width: int, height: int, cells: float) -> Uv:
     return q
 
 
-def _triangle(qv: np.ndarray) -> np.ndarray:
+def triangle(qv: np.ndarray) -> np.ndarray:
+    """|fract(q_v + ¼) − ½|: a triangle wave whose level ¼ is both edges of the stripe."""
     return np.abs(fract(qv + 0.25) - 0.5)
 
 
@@ -101,11 +102,11 @@ def stripe_methods(q: Uv) -> dict[str, Callable[[np.ndarray, np.ndarray], np.nda
         return stripe(at(x, y)[:, 1])
 
     def fuzz(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return 1.0 - smoothstep(0.25 - FUZZ, 0.25 + FUZZ, _triangle(at(x, y)[:, 1]))
+        return 1.0 - smoothstep(0.25 - FUZZ, 0.25 + FUZZ, triangle(at(x, y)[:, 1]))
 
     def aa(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        t = _triangle(at(x, y)[:, 1])
-        dx, dy = derivatives(x, y, lambda px, py: _triangle(q(px, py)[:, 1]))
+        t = triangle(at(x, y)[:, 1])
+        dx, dy = derivatives(x, y, lambda px, py: triangle(q(px, py)[:, 1]))
         return 1.0 - aastep(0.25, t, dx, dy)
 
     def box(x: np.ndarray, y: np.ndarray) -> np.ndarray:
