@@ -104,12 +104,12 @@ def quad_derivatives_with_numbers() -> dict[str, float]:
     v = q(x + 0.5, y + 0.5)[:, 1]
     print(f"   v at the pixel centres: lower row ({v[0]:.5f}, {v[1]:.5f}), upper row "
           f"({v[2]:.5f}, {v[3]:.5f})")  # fmt: skip
-    dx, dy = derivatives(x, y, lambda px, py: q(px, py)[:, 1])
-    fdx, fdy = derivatives(x, y, lambda px, py: q(px, py)[:, 1], mode="fine")
-    print(f"   coarse (llvmpipe, one pair per quad): dFdx = v(1,0) − v(0,0) = {dx[0]:.5f}, "
-          f"dFdy = v(0,1) − v(0,0) = {dy[0]:.5f}")  # fmt: skip
-    print(f"   fine: dFdx on the upper row = v(1,1) − v(0,1) = {fdx[3]:.5f}; dFdy on the right "
-          f"column = v(1,1) − v(1,0) = {fdy[3]:.5f}")  # fmt: skip
+    dx, dy = derivatives(x, y, lambda px, py: q(px, py)[:, 1], mode="coarse")
+    fdx, fdy = derivatives(x, y, lambda px, py: q(px, py)[:, 1])
+    print(f"   coarse (one pair per quad; llvmpipe's texture LOD): dFdx = v(1,0) − v(0,0) = "
+          f"{dx[0]:.5f}, dFdy = v(0,1) − v(0,0) = {dy[0]:.5f}")  # fmt: skip
+    print(f"   fine (llvmpipe's dFdx, dFdy): on the upper row dFdx = v(1,1) − v(0,1) = "
+          f"{fdx[3]:.5f}; on the right column dFdy = v(1,1) − v(1,0) = {fdy[3]:.5f}")  # fmt: skip
     width = fwidth(dx[0], dy[0])
     print(f"   fwidth = |dFdx| + |dFdy| = {width:.5f} stripe periods per pixel; aastep's "
           f"half-width 0.7·‖(dFdx, dFdy)‖ = {0.7 * np.hypot(dx[0], dy[0]):.5f}\n")  # fmt: skip

@@ -90,9 +90,9 @@ def test_filtered_checker_is_the_box_filter_of_the_checker() -> None:
 
 def test_quad_derivatives_of_linear_and_nonlinear_expressions() -> None:
     """Linear f = 3x − 2y: every quad's dFdx = 3, dFdy = −2, helpers included. Non-linear
-    f = x²: coarse (llvmpipe) takes the quad's lower row, (2a + 1.5)² − (2a + 0.5)² = 4a + 2,
-    for both rows; fine takes the fragment's own row (the same here, f does not depend on y),
-    and for g = x·y the two differ on the upper row."""
+    f = x²: the quad's x difference (2a + 1.5)² − (2a + 0.5)² = 4a + 2 on both rows; for
+    g = x·y coarse takes the quad's lower row (y = 2b + ½) for every member, fine (the
+    default, llvmpipe's dFdx) the fragment's own row."""
     y, x = np.mgrid[0:6, 0:8]
     x, y = x.reshape(-1), y.reshape(-1)
     keep = x + y < 9  # a triangle-ish set: some quads are partly covered (helpers)
@@ -101,8 +101,8 @@ def test_quad_derivatives_of_linear_and_nonlinear_expressions() -> None:
     assert np.allclose(dx, 3.0) and np.allclose(dy, -2.0)
     dx, dy = derivatives(x, y, lambda px, py: px**2)
     assert np.allclose(dx, 4 * (x // 2) + 2) and np.allclose(dy, 0.0)
-    coarse = derivatives(x, y, lambda px, py: px * py)
-    fine = derivatives(x, y, lambda px, py: px * py, mode="fine")
+    coarse = derivatives(x, y, lambda px, py: px * py, mode="coarse")
+    fine = derivatives(x, y, lambda px, py: px * py)
     assert np.allclose(coarse[0], (y & ~1) + 0.5)  # lower row's y centre
     assert np.allclose(fine[0], y + 0.5)
     assert np.allclose(fwidth(*coarse), np.abs(coarse[0]) + np.abs(coarse[1]))

@@ -13,7 +13,8 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (textured draws take the recording driver's batches in a streamed frame too)
+      (textured and procedural draws take the recording driver's batches in a streamed
+      frame too)
     framebuffer.swap()
 
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
@@ -37,6 +38,7 @@ from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
+from rtgp_lab.pipeline.procedural import procedural_run, procedural_table
 from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
@@ -49,7 +51,7 @@ from rtgp_lab.pipeline.shade import (
 )
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
-from rtgp_lab.scene.model import MAX_LIGHTS, Scene
+from rtgp_lab.scene.model import MAX_LIGHTS, Material, Scene
 from rtgp_lab.trace.schema import LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
 from rtgp_lab.trace.trace import Trace
@@ -145,7 +147,7 @@ class _DrawTables:
     state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
     shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
     const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
-    textured: np.ndarray  # (D,) bool
+    textured: np.ndarray  # (D,) bool: a texture or a procedural pattern (recording driver)
     n_lights: int
     lights: np.ndarray  # (MAX_LIGHTS, 7) float64 (shade.LIGHT_COLUMNS)
 
@@ -174,10 +176,15 @@ class _DrawTables:
             state=mg.draw_state_table([scene.draw_state(d) for d in range(n)]),
             shade=shade,
             const8=const8,
-            textured=np.array([m.material.texture is not None for m in scene.meshes], dtype=bool),
+            textured=np.array([_recorded(m.material) for m in scene.meshes], dtype=bool),
             n_lights=n_lights,
             lights=lights,
         )
+
+
+def _recorded(material: Material) -> bool:
+    """The draw's fragments need the recording driver: a texture or a procedural pattern."""
+    return material.texture is not None or material.procedural is not None
 
 
 def _segments(textured: np.ndarray, draw_of_piece: np.ndarray) -> list[tuple[int, int, bool]]:
@@ -225,6 +232,7 @@ class _Staged:
     texture_records: list[Any]
     texture_samples: int
     counters: np.ndarray  # (stream.N_COUNTERS,) int64
+    procedural_records: list[Any]
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record):
@@ -242,6 +250,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     color = np.empty((n, 4))
     eye = scene.camera.eye
     texture_records: list[Any] = []
+    procedural_records: list[Any] = []
     texture_samples = 0
     for draw_id, mode in enumerate(draws.modes):
         run = slice(bounds[draw_id], bounds[draw_id + 1])
@@ -260,6 +269,13 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             texture_samples += len(helpers)
             if record:
                 texture_records.append((run, draw_id, samples, helpers))
+        pattern = scene.meshes[draw_id].material.procedural
+        if pattern is not None:  # the pattern's colour modulates like a texel
+            proc, helpers = procedural_run(pattern, vertices, prims.vertex_ids, st, frags, run,
+                                           rules.interpolation == "perspective")  # fmt: skip
+            c = c * proc.rgba
+            if record:
+                procedural_records.append((run, draw_id, proc, helpers))
         if mode in ("lambert", "blinn_phong"):
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
@@ -294,7 +310,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     )  # fmt: skip
     counters[stream.K_FRAGMENTS] = n
     reached[pixel] = 1
-    return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters)
+    return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
+                   procedural_records)  # fmt: skip
 
 
 def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
@@ -399,6 +416,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         if staged.texture_records:
             tables["texture_samples"] = samples_table(
                 staged.texture_records, staged.frags, height, roi, settings.prims
+            )
+        if staged.procedural_records:
+            tables["procedural_samples"] = procedural_table(
+                staged.procedural_records, staged.frags, height, roi, settings.prims
             )
     trace = None
     if level >= level_index("counters"):

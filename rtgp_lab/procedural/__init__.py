@@ -11,6 +11,7 @@ Following the notes' chapter "Procedural textures and noise":
     fractal.py    fBm, turbulence, ridged multifractal, octave by octave
     worley.py     Worley's cellular noise F1, F2, F2 − F1 with a chosen search window
     materials.py  marble and wood
+    shader.py     the procedural materials' fragment shader (the CPU twin of the GLSL one)
 
 Every function takes points (N, 2) or (N, 3) and returns (N,) (vectorized numpy, float64).
 """
@@ -23,6 +24,7 @@ from rtgp_lab.procedural.patterns import (
     clamp,
     derivatives,
     filtered_checker,
+    filtered_square,
     filtered_stripe,
     fract,
     fwidth,
@@ -48,6 +50,7 @@ __all__ = [
     "fbm",
     "feature_points",
     "filtered_checker",
+    "filtered_square",
     "filtered_stripe",
     "fract",
     "fwidth",

@@ -10,8 +10,8 @@
     mix(a, b, t)           a·(1 − t) + b·t
 
 Antialiasing needs the pattern's footprint on screen: the derivatives of its argument
-along the window axes, dFdx and dFdy (``derivatives``, per 2 × 2 quad as GL computes them),
-and fwidth = |dFdx| + |dFdy|.
+along the window axes, dFdx and dFdy (``derivatives``, differences inside 2 × 2 quads as GL
+computes them), and fwidth = |dFdx| + |dFdy|.
 
     aastep(a, v, dvdx, dvdy)     smoothstep(a − w, a + w, v), w = 0.7·‖(dFdx v, dFdy v)‖
                                  (the notes' aastep; w = 0 falls back to step)
@@ -121,8 +121,9 @@ def checker(u: ArrayLike, v: ArrayLike) -> np.ndarray:
     return np.where((np.floor(u) + np.floor(v)) % 2 == 0, 1.0, 0.0)
 
 
-def _square_filtered(x: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Box filter of q(x) = +1 on [0, 1), −1 on [1, 2) (period 2) over width w."""
+def filtered_square(x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The square wave q(x) = +1 on [0, 1), −1 on [1, 2) (period 2) box-filtered over a
+    width w (w = 0: q itself); the checker is ½ + ½ Π_k q(x_k)."""
     safe = np.where(w > 0, w, 1.0)
 
     def tri(t: np.ndarray) -> np.ndarray:
@@ -135,7 +136,7 @@ def _square_filtered(x: np.ndarray, w: np.ndarray) -> np.ndarray:
 def filtered_checker(u: ArrayLike, v: ArrayLike, wu: ArrayLike, wv: ArrayLike) -> np.ndarray:
     """The checker box-filtered over a wu × wv box around (u, v) (module docstring)."""
     u, v, wu, wv = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (u, v, wu, wv)))
-    return 0.5 + 0.5 * _square_filtered(u, wu) * _square_filtered(v, wv)
+    return 0.5 + 0.5 * filtered_square(u, wu) * filtered_square(v, wv)
 
 
 def derivatives(
@@ -143,24 +144,28 @@ def derivatives(
     y: np.ndarray,
     f: Callable[[np.ndarray, np.ndarray], np.ndarray],
     piece: np.ndarray | None = None,
-    mode: Literal["llvmpipe", "fine"] = "llvmpipe",
+    mode: Literal["fine", "coarse"] = "fine",
 ) -> tuple[np.ndarray, np.ndarray]:
     """dFdx and dFdy of an expression ``f`` of the pixel centre, per 2 × 2 quad as GL does.
 
-    The quads, helper pixels and differences are ``texture/quad.py``'s (docs/conformance.md
-    R9): ``llvmpipe`` gives one pair per quad (the lower-left pixel's right and upper
-    neighbours), ``fine`` the fragment's own row and column.
+    The quads and helper pixels are ``texture/quad.py``'s. ``fine`` (the default) takes the
+    difference along the fragment's own row (dFdx) and column (dFdy): what llvmpipe's
+    dFdx and dFdy compute, and its dFdxCoarse too (measured, tests/test_procedural_gl.py).
+    ``coarse`` gives one pair per quad, the lower-left pixel's right and upper neighbours:
+    what llvmpipe's texture unit uses for λ (docs/conformance.md R9).
 
     Args:
         x, y: (F,) window pixel coordinates (y up) of the fragments.
         f: f(px, py) -> (n,) the expression at pixel centres px, py (n,) floats; it is also
             evaluated at the helper pixels of partly covered quads.
         piece: (F,) the primitive of each fragment (None: one primitive).
-        mode: ``llvmpipe`` (coarse) or ``fine``.
+        mode: ``fine`` or ``coarse``.
 
     Returns:
         (dFdx (F,), dFdy (F,)).
     """
+    if mode not in ("fine", "coarse"):
+        raise ValueError(f"mode must be fine or coarse, got {mode!r}")
     x = np.asarray(x, dtype=np.int64)
     piece = np.zeros_like(x) if piece is None else np.asarray(piece, dtype=np.int64)
 
@@ -168,5 +173,5 @@ def derivatives(
         v = np.asarray(f(px, py), dtype=np.float64)
         return np.stack([v, np.zeros_like(v)], axis=1)
 
-    d, _ = quad_derivatives(x, y, piece, as_pair, mode)
+    d, _ = quad_derivatives(x, y, piece, as_pair, "fine" if mode == "fine" else "llvmpipe")
     return d[:, 0], d[:, 2]

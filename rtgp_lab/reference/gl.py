@@ -23,7 +23,9 @@ How it draws (the CPU pipeline's contract, docs/conformance.md's harness notes):
       a material texture is sampled with ``texture()`` at the smooth uv and modulates the
       colour as ``pipeline/texturing.py`` says (the albedo for lambert and blinn_phong, the
       interpolated colour otherwise), the texture object set up by
-      ``reference/gl_texture.py`` from the sampler.
+      ``reference/gl_texture.py`` from the sampler; a procedural material's pattern
+      (``reference/procedural_glsl.py``) takes the texel's place, its coordinate's
+      derivatives from dFdx and dFdy.
 
 ``reference/gl_timed.py`` draws the same pictures with the helpers below (state, attributes,
 uniforms, ``LIT_GLSL``), everything made once and a program per shading mode, for timing.
@@ -51,6 +53,7 @@ from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference import gl_texture
 from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
 from rtgp_lab.reference.context import gl_context, make_current
+from rtgp_lab.reference.procedural_glsl import PATTERN_CODES, PROCEDURAL_GLSL, SPACE_CODES
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import MAX_LIGHTS, Mesh, Scene, State
 
@@ -142,6 +145,7 @@ out vec4 v_lit;
 flat out vec4 v_lit_flat;
 out vec3 v_normal;
 out vec3 v_world;
+out vec3 v_object;
 smooth out vec3 v_bary_persp;
 noperspective out vec3 v_bary_screen;
 smooth out vec2 v_uv;
@@ -151,6 +155,7 @@ void main() {
     v_uv = a_uv;
     vec4 world = world_from_model * a_position;
     v_world = world.xyz / world.w;
+    v_object = a_position.xyz / a_position.w;
     v_normal = normalize(normal_from_model * a_normal);
     v_base = a_color;
     vec4 lit_vertex = a_color;
@@ -168,7 +173,9 @@ void main() {
 _FRAGMENT_SHADER = (
     "#version 330 core\n"
     + LIT_GLSL
+    + PROCEDURAL_GLSL
     + """
+uniform int proc_space;  // SPACE_CODES: uv, object, world
 uniform int shading;
 uniform int prim_base;  // global id of the draw's first triangle
 uniform int textured;
@@ -179,6 +186,7 @@ in vec4 v_lit;
 flat in vec4 v_lit_flat;
 in vec3 v_normal;
 in vec3 v_world;
+in vec3 v_object;
 smooth in vec3 v_bary_persp;
 noperspective in vec3 v_bary_screen;
 smooth in vec2 v_uv;
@@ -189,8 +197,16 @@ layout(location = 2) out vec4 f_bary_screen;
 layout(location = 3) out vec4 f_frag_coord;
 
 void main() {
+    // The procedural pattern's coordinate and its derivatives, in uniform control flow.
+    vec3 q = proc_scale * (proc_space == 0 ? vec3(v_uv, 0.0)
+                                           : (proc_space == 1 ? v_object : v_world));
+    vec3 dqdx = dFdx(q);
+    vec3 dqdy = dFdy(q);
     // A uniform condition: texture() runs in uniform control flow (implicit derivatives).
     vec4 t = textured == 1 ? texture(tex, v_uv) : vec4(1.0);
+    if (procedural != 0) {
+        t = procedural_colour(q, dqdx, dqdy, proc_space == 0 ? 2 : 3);
+    }
     vec4 c;
     if (shading == 0) {
         c = v_base * t;
@@ -607,6 +623,22 @@ def draw_uniforms(scene: Scene, mesh: Mesh, mode: str) -> dict[str, np.ndarray |
     }
 
 
+def procedural_uniforms(mesh: Mesh) -> dict[str, np.ndarray | np.generic]:
+    """The uniforms of ``PROCEDURAL_GLSL`` for the mesh's material (procedural 0: none)."""
+    mp = mesh.material.procedural
+    if mp is None:
+        return {"procedural": np.int32(0)}
+    return {
+        "procedural": np.int32(PATTERN_CODES[mp.pattern]),
+        "proc_space": np.int32(SPACE_CODES[mp.space]),
+        "proc_scale": np.float32(mp.scale),
+        "proc_octaves": np.int32(mp.octaves),
+        "proc_filtered": np.int32(mp.filtered),
+        "proc_color_a": np.asarray(mp.color_a, dtype=np.float32),
+        "proc_color_b": np.asarray(mp.color_b, dtype=np.float32),
+    }
+
+
 def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> None:
     """One draw call: the mesh's triangles un-indexed, with its uniforms."""
     attrs = mesh_attributes(scene, mesh)
@@ -631,6 +663,7 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
             "shading": np.int32(SHADING_CODES[attrs.mode]),
             "prim_base": np.int32(prim_base),
             "textured": np.int32(mt is not None),
+            **procedural_uniforms(mesh),
         },
     )
     texture = None

@@ -26,7 +26,8 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``transform`` (row-major 4x4) or ``translate = [x, y, z]``, ``rotate = [ax, ay, az,
     degrees]``, ``scale = s | [sx, sy, sz]`` composed as T · R · S. ``[mesh.material]``:
     ``shading`` (see SHADINGS), ``color`` (RGBA or RGB), ``ambient``, ``specular``,
-    ``shininess``, ``texture`` (see ``scene/texture_table.py``). ``[mesh.state]``: this
+    ``shininess``, ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
+    ``scene/procedural_table.py``). ``[mesh.state]``: this
     draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).
@@ -88,6 +89,7 @@ from rtgp_lab.scene.model import (
     StencilOp,
     StencilState,
 )
+from rtgp_lab.scene.procedural_table import procedural_to_dict
 from rtgp_lab.scene.texture_table import texture_to_dict
 
 LightKind = Literal["directional", "point"]
@@ -394,6 +396,8 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
     }
     if m.texture is not None:
         d["material"]["texture"] = texture_to_dict(m.texture)
+    if m.procedural is not None:
+        d["material"]["procedural"] = procedural_to_dict(m.procedural)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d

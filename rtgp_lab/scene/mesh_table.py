@@ -19,6 +19,7 @@ from rtgp_lab.scene import fields as f
 from rtgp_lab.scene import meshes
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import SHADINGS, Material, Mesh, Shading
+from rtgp_lab.scene.procedural_table import read_procedural
 from rtgp_lab.scene.texture_table import read_texture
 
 MESH_COMMON_KEYS = ("name", "normals", "material", "state", *f.TRANSFORM_KEYS)
@@ -29,7 +30,9 @@ PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
     "plane": ("size", "segments"),
     "cylinder": ("radius", "height", "sections"),
 }
-MATERIAL_KEYS = ("shading", "color", "ambient", "specular", "shininess", "texture")
+MATERIAL_KEYS = (
+    "shading", "color", "ambient", "specular", "shininess", "texture", "procedural"
+)  # fmt: skip
 
 
 def _material(value: Any, where: Where) -> Material:
@@ -42,6 +45,9 @@ def _material(value: Any, where: Where) -> Material:
         specular=f.number(t.get("specular", d.specular), where.at("specular"), 0.0),
         shininess=f.number(t.get("shininess", d.shininess), where.at("shininess"), 0.0),
         texture=read_texture(t["texture"], where.at("texture")) if "texture" in t else None,
+        procedural=(
+            read_procedural(t["procedural"], where.at("procedural")) if "procedural" in t else None
+        ),
     )
 
 
@@ -166,6 +172,16 @@ def read_mesh(value: Any, where: Where, index: int) -> Mesh:
             "'auto' (a file or primitive brings its own normals)", f.describe(t["normals"])
         )
     world_from_model = f.transform(t, where)
+    material = _material(t.get("material", {}), where.at("material"))
+    if material.procedural is not None:
+        if material.texture is not None:
+            where.at("material").at("procedural").fail(
+                "a texture or a procedural pattern, not both", "both"
+            )
+        if material.procedural.space == "uv" and data.uvs is None:
+            where.at("material").at("procedural").at("space").fail(
+                "'object' or 'world' for a mesh without uvs (or give the mesh uvs)", "'uv'"
+            )
     return Mesh(
         name=f.string(t.get("name", f"mesh{index}"), where.at("name")),
         positions=data.positions,
@@ -174,5 +190,5 @@ def read_mesh(value: Any, where: Where, index: int) -> Mesh:
         normals=normals,
         uvs=data.uvs,
         world_from_model=world_from_model,
-        material=_material(t.get("material", {}), where.at("material")),
+        material=material,
     )

@@ -69,6 +69,10 @@ LIGHT_KINDS: tuple[str, ...] = ("directional", "point")
 #: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
 #: reference's uniform arrays).
 MAX_LIGHTS = 8
+PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
+PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
+#: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
+MAX_OCTAVES = 8
 
 
 def _identity() -> np.ndarray:
@@ -93,6 +97,32 @@ class MaterialTexture:
 
 
 @dataclass(frozen=True)
+class MaterialProcedural:
+    """A pattern computed per fragment (``pipeline/procedural.py``); its mask m ∈ [0, 1]
+    mixes ``color_a`` (m = 0) and ``color_b`` (m = 1), and the result modulates the
+    fragment's colour as a texel would.
+
+    Attributes:
+        pattern: one of PROCEDURAL_PATTERNS.
+        space: the coordinate the pattern is a function of: the mesh's ``uv`` (2-D), its
+            ``object`` (model) position or its ``world`` position (3-D).
+        scale: pattern cells per unit of that coordinate: q = scale · coordinate.
+        octaves: noise octaves of marble, wood and noise (1 … MAX_OCTAVES).
+        filtered: antialias with the quad derivatives of q (box-filtered checker and
+            stripes; noise octaves finer than two pixels faded out).
+        color_a, color_b: RGBA.
+    """
+
+    pattern: Literal["checker", "stripes", "marble", "wood", "noise", "cells"]
+    space: Literal["uv", "object", "world"] = "uv"
+    scale: float = 8.0
+    octaves: int = 4
+    filtered: bool = True
+    color_a: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    color_b: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
 
@@ -104,6 +134,8 @@ class Material:
         shininess: Blinn-Phong exponent.
         texture: a texture sampled at the mesh's uvs; the texel multiplies the fragment's
             colour (the base colour before lighting, see ``pipeline/texturing.py``).
+        procedural: a pattern computed per fragment, multiplying the colour like a texel
+            (``pipeline/procedural.py``); a material has a texture or a pattern, not both.
     """
 
     shading: Shading = "auto"
@@ -112,6 +144,7 @@ class Material:
     specular: float = 0.5
     shininess: float = 32.0
     texture: MaterialTexture | None = None
+    procedural: MaterialProcedural | None = None
 
 
 @dataclass(frozen=True)

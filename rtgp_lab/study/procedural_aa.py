@@ -18,7 +18,8 @@ and the ways a shader computes them per pixel centre:
     box filter   the exact box filter of the pattern over w = fwidth(q) per axis
                  (``procedural.filtered_stripe``, ``filtered_checker``)
 
-Derivatives are GL's: per 2 × 2 quad, llvmpipe's coarse differences (``procedural.derivatives``).
+Derivatives are GL's: differences inside 2 × 2 quads along the fragment's row and column, as
+llvmpipe's dFdx and dFdy compute them (``procedural.derivatives``).
 The reference is 64× supersampling: the mean of the point-sampled pattern at an 8 × 8 grid
 inside each pixel (the box over the pixel). Error: RMSE in unorm8 steps (×255), over all
 pixels and per distance band (rows from the bottom: near, mid, far, horizon quarter); a

@@ -13,6 +13,9 @@ from __future__ import annotations
 #: the EWA filter's columns (ewa_a .. ewa_sum_w); a version-2 trace lacks them.
 SCHEMA_VERSION = 3
 FORMAT = "rtgp-trace"
+#: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
+#: procedural materials checks that the two agree).
+MAX_OCTAVES = 8
 
 LEVELS: tuple[str, ...] = ("off", "counters", "primitives", "fragments")
 
@@ -71,6 +74,25 @@ def _texture_samples() -> dict[str, tuple[str, str, str]]:
     cols["ewa_f"] = ("float64", "", "F = A·C − B²/4")
     cols["ewa_texels"] = ("int64", "", "texels with a weight w = LUT[⌊1023·Q/F⌋] > 0")
     cols["ewa_sum_w"] = ("float64", "", "Σ w, the normalization of Σ w·τ / Σ w")
+    return cols
+
+
+def _procedural_samples() -> dict[str, tuple[str, str, str]]:
+    """Columns of the procedural_samples table (rtgp_lab/pipeline/procedural.py)."""
+    cols: dict[str, tuple[str, str, str]] = {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
+    }
+    cols |= _xyz("q", "pattern", "q = scale · coordinate (z = 0 for uv)")
+    cols |= _xyz("dqdx", "pattern/px", "∂q/∂x, right − left of the quad's lower-left pixel")
+    cols |= _xyz("dqdy", "pattern/px", "∂q/∂y, upper − lower of the quad's lower-left pixel")
+    cols["width"] = ("float64", "pattern/px", "filter width max_k (|∂q_k/∂x| + |∂q_k/∂y|)")
+    cols["mask"] = ("float64", "", "the pattern's mask m in [0, 1]")
+    for i in range(MAX_OCTAVES):
+        cols[f"octave_{i}"] = ("float64", "", f"octave {i}'s weighted noise term (0 if unused)")
+    for c in "rgba":
+        cols[c] = ("float64", "", f"mix(color_a, color_b, m), {c}")
     return cols
 
 
@@ -178,6 +200,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "written": ("bool", "", "colour (and depth) written"),
     },
     "texture_samples": _texture_samples(),
+    "procedural_samples": _procedural_samples(),
 }
 
 #: The lowest level at which each table is recorded.
@@ -189,4 +212,5 @@ TABLE_LEVEL: dict[str, str] = {
     "fragments": "fragments",
     "merge": "fragments",
     "texture_samples": "fragments",
+    "procedural_samples": "fragments",
 }
