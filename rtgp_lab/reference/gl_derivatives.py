@@ -17,11 +17,14 @@ Images leave with row 0 = the top row.
 
 from __future__ import annotations
 
+import ctypes
+import functools
 from dataclasses import dataclass
 
 import moderngl
 import numpy as np
 
+from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.scene.model import Scene
 
@@ -88,6 +91,11 @@ class GLDerivatives:
     prim_id: np.ndarray
 
 
+@functools.lru_cache(maxsize=1)
+def _program() -> moderngl.Program:
+    return gl_context().program(vertex_shader=_VS, fragment_shader=_FS)
+
+
 def derivatives_gl(scene: Scene, width: int, height: int) -> GLDerivatives:
     """Draw ``scene`` with the derivative shader (module docstring).
 
@@ -96,18 +104,29 @@ def derivatives_gl(scene: Scene, width: int, height: int) -> GLDerivatives:
     """
     ctx = gl_context()
     make_current(ctx)
-    program = ctx.program(vertex_shader=_VS, fragment_shader=_FS)
-    colour = [ctx.renderbuffer((width, height), 4, dtype="f4") for _ in range(4)]
-    depth = ctx.depth_renderbuffer((width, height))
-    fbo = ctx.framebuffer(color_attachments=colour, depth_attachment=depth)
+    raw = glr.GLRaw()
+    program = _program()
+    attachments = [(glr.RGBA32F, glr.COLOR_ATTACHMENT0 + i) for i in range(4)]
+    attachments.append((glr.DEPTH24_STENCIL8, glr.DEPTH_STENCIL_ATTACHMENT))
+    fbo = glr.RenderbufferFBO(raw, width, height, attachments, "derivatives_gl")
     try:
-        fbo.use()
-        ctx.viewport = (0, 0, width, height)
-        fbo.clear(-1.0, -1.0, -1.0, -1.0, depth=1.0)
-        ctx.disable(moderngl.BLEND)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        ctx.front_face = "ccw"
+        raw.glBindFramebuffer(glr.FRAMEBUFFER, fbo.name)
+        raw.glViewport(0, 0, width, height)
+        raw.glDepthRange(0.0, 1.0)
+        for cap in (glr.SCISSOR_TEST, glr.STENCIL_TEST, glr.MULTISAMPLE, glr.DEPTH_CLAMP,
+                    glr.RASTERIZER_DISCARD, glr.FRAMEBUFFER_SRGB):  # fmt: skip
+            raw.glDisable(cap)
+        for i in range(4):
+            raw.glDisablei(glr.BLEND, i)
+        raw.glColorMask(1, 1, 1, 1)
+        raw.glDepthMask(1)
+        for i in range(4):
+            raw.glClearBufferfv(glr.COLOR, i, (ctypes.c_float * 4)(-1.0, -1.0, -1.0, -1.0))
+        raw.glClearBufferfi(glr.DEPTH_STENCIL, 0, 1.0, 0)
+        raw.glEnable(glr.DEPTH_TEST)
+        raw.glDepthFunc(glr.LESS)
+        raw.glFrontFace(glr.CCW)
+        raw.check("derivatives_gl setup")
         cam = scene.camera
         prim_base = 0
         for d, mesh in enumerate(scene.meshes):
@@ -116,29 +135,30 @@ def derivatives_gl(scene: Scene, width: int, height: int) -> GLDerivatives:
             if m:
                 cull = scene.draw_state(d).cull
                 if cull == "none":
-                    ctx.disable(moderngl.CULL_FACE)
+                    raw.glDisable(glr.CULL_FACE)
                 else:
-                    ctx.enable(moderngl.CULL_FACE)
-                    ctx.cull_face = cull
+                    raw.glEnable(glr.CULL_FACE)
+                    raw.glCullFace(glr.BACK if cull == "back" else glr.FRONT)
                 _draw(ctx, program, mesh, cam.clip_from_view @ cam.view_from_world, indices,
                       prim_base)  # fmt: skip
+                raw.check(f"derivatives_gl drawing {mesh.name!r}")
             prim_base += m
-        ctx.finish()
+        raw.glFinish()
+        raw.glBindFramebuffer(glr.READ_FRAMEBUFFER, fbo.name)
 
         def read(i: int) -> np.ndarray:
-            raw = fbo.read(attachment=i, components=4, dtype="f4")
-            return np.frombuffer(raw, np.float32).reshape(height, width, 4)[::-1].copy()
+            raw.glReadBuffer(glr.COLOR_ATTACHMENT0 + i)
+            out = raw.read_pixels(width, height, glr.RGBA, glr.FLOAT, (height, width, 4),
+                                  np.float32)  # fmt: skip
+            return np.ascontiguousarray(out[::-1])
 
         uv, wx, wy, ex = (read(i) for i in range(4))
         prim = np.where(ex[..., 3] >= 0, ex[..., 3], -1).astype(np.int64)
         return GLDerivatives(uv, wx[..., :3], wy[..., :3], ex[..., :3], prim)
     finally:
-        ctx.disable(moderngl.CULL_FACE)
-        ctx.disable(moderngl.DEPTH_TEST)
+        raw.glDisable(glr.CULL_FACE)
+        raw.glDisable(glr.DEPTH_TEST)
         fbo.release()
-        for rb in (*colour, depth):
-            rb.release()
-        program.release()
 
 
 def _draw(ctx: moderngl.Context, program: moderngl.Program, mesh, clip_from_world: np.ndarray,
