@@ -7,8 +7,8 @@ derivatives and the mask, for the fragments of one draw (the recording driver, l
     q           scale · c
     ∂q          inside 2 × 2 quads, helpers included, from the piece's plane equations
                 (``texture/quad.py``): fine differences, along the fragment's own row and
-                column, which is what llvmpipe's dFdx and dFdy compute (its texture LOD
-                takes one pair per quad instead)
+                column, which is what llvmpipe's dFdx and dFdy compute (docs/conformance.md
+                R18; its texture LOD takes one pair per quad instead, R9)
     mask        ``procedural/shader.py``;  colour = colour · mix(color_a, color_b, mask)
 
 Shapes: F fragments of the draw (a contiguous run of the frame's fragments); d = 2 or 3.

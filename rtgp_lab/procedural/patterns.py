@@ -150,7 +150,7 @@ def derivatives(
 
     The quads and helper pixels are ``texture/quad.py``'s. ``fine`` (the default) takes the
     difference along the fragment's own row (dFdx) and column (dFdy): what llvmpipe's
-    dFdx and dFdy compute, and its dFdxCoarse too (measured, tests/test_procedural_gl.py).
+    dFdx and dFdy compute, and its dFdxCoarse too (docs/conformance.md R18).
     ``coarse`` gives one pair per quad, the lower-left pixel's right and upper neighbours:
     what llvmpipe's texture unit uses for λ (docs/conformance.md R9).
 

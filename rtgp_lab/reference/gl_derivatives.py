@@ -9,7 +9,7 @@ with a fragment shader that writes, in float32 attachments cleared to −1:
     expr   (dFdx(e), dFdy(e), e, prim)     of the non-linear e = EXPRESSION_GLSL(world)
                                            and gl_PrimitiveID plus the draw's first id
 
-``expression(world)`` is e in numpy (float64). Measured (tests/test_procedural_gl.py):
+``expression(world)`` is e in numpy (float64). Measured (docs/conformance.md R18):
 llvmpipe's dFdx and dFdy are fine differences, along the invocation's own row and column
 of its 2 × 2 quad, and so is its dFdxCoarse; helper invocations extrapolate the varyings.
 Images leave with row 0 = the top row.

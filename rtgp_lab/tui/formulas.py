@@ -324,6 +324,8 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
     mode = str(data.tables["draws"]["shading"][draw])
     sample = int(f["sample"][i])
     texel = " · texel" if sample >= 0 else ""
+    if _procedural(model, i, draw, out):
+        texel = " · pattern"
     if sample >= 0:
         t = data.tables["texture_samples"]
         out.add(
@@ -339,11 +341,42 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
             (f"colour = c_2{texel} (flat: the provoking vertex)", EQ), " = ", (_v(color, 3), NUM)
         )
     else:
-        base = "base · texel" if texel else "base"
+        base = f"base{texel}"
         out.add((f"colour = {mode}(N, X, {base}) per fragment", EQ), " = ", (_v(color, 3), NUM))
     src = [int(m[f"src_{c}"][i]) for c in "rgba"]
     out.add(("src = round(clamp(colour, 0, 1)·255)", EQ), " = ", (str(tuple(src)), NUM))
     _merge(model, i, out)
+
+
+def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
+    """The procedural pattern's lines for fragment ``i`` (False: its draw has none)."""
+    data = model.data
+    t = data.tables.get("procedural_samples")
+    mp = data.scene.meshes[draw].material.procedural
+    if t is None or mp is None or not len(t["frag_id"]):
+        return False
+    r = int(np.searchsorted(t["frag_id"], i))
+    if r >= len(t["frag_id"]) or int(t["frag_id"][r]) != i:
+        return False
+    axes = "xy" if mp.space == "uv" else "xyz"
+    q = [float(t[f"q_{c}"][r]) for c in axes]
+    dx = [float(t[f"dqdx_{c}"][r]) for c in axes]
+    dy = [float(t[f"dqdy_{c}"][r]) for c in axes]
+    filtered = "filtered" if mp.filtered else "unfiltered"
+    out.add((f"pattern {mp.pattern} in {mp.space} space · scale {mp.scale:g} · {filtered}",
+             HEAD))  # fmt: skip
+    out.add((f"q = scale · Σ p_k c_k ({mp.space})", EQ), " = ", (_v(q), NUM))
+    out.add(("∂q/∂x, ∂q/∂y (fine, in the 2×2 quad; R18)", EQ), " = ", (_v(dx, 5), NUM), ", ",
+            (_v(dy, 5), NUM), f"  helpers {int(t['helpers'][r])}")  # fmt: skip
+    out.add(("width = max_k |∂q_k/∂x| + |∂q_k/∂y|", EQ), " = ",
+            (f"{float(t['width'][r]):.5f}", NUM), " pattern units per pixel")  # fmt: skip
+    if mp.pattern in ("noise", "marble", "wood"):
+        terms = [float(t[f"octave_{k}"][r]) for k in range(mp.octaves)]
+        out.add(("octaves wᵢ·½ⁱ·noise(2ⁱ q)", EQ), " = ", (_v(terms), NUM))
+    rgba = [float(t[c][r]) for c in "rgba"]
+    out.add((f"m = {mp.pattern}(q, width)", EQ), " = ", (f"{float(t['mask'][r]):.4f}", NUM),
+            ";  mix(a, b, m) = ", (_v(rgba, 3), NUM))  # fmt: skip
+    return True
 
 
 def _merge(model: DebuggerModel, i: int, out: Lines) -> None:

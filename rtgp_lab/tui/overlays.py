@@ -11,6 +11,10 @@
                 (texture/patterns.LEVEL_RGB), blended towards the next by frac(λ'); λ' is
                 clamped to the texture's last level q (what a full chain can read);
                 magnified (λ' ≤ 0) white; untextured pixels the colour dimmed to a fifth
+    filter width  a procedural pattern's filter width (pattern units per pixel, fwidth of
+                its coordinate) of the fragment written last, by pixels per pattern cell:
+                ≥ 16 blue, ≥ 4 green, ≥ 2 yellow, under 2 red (an unfiltered pattern
+                aliases there); other pixels the colour dimmed to a fifth
 
 Before the first fragment (the geometry segments of the step timeline) the view draws what
 the stages made so far instead: shaded vertices as dots, assembled triangles and set-up
@@ -37,7 +41,12 @@ OVERLAYS: tuple[str, ...] = (
     "culled",
     "clipped",
     "λ level",
+    "filter width",
 )
+#: The filter width overlay's colours and the widths that start them (module docstring).
+WIDTH_RGB = np.array([[50, 110, 230], [70, 190, 70], [235, 215, 40], [230, 40, 40]],
+                     dtype=np.uint8)  # fmt: skip
+WIDTH_EDGES = (1 / 16, 1 / 4, 1 / 2)
 #: The λ level overlay's colour for magnified pixels (λ' ≤ 0).
 MAGNIFIED_RGB = (225, 225, 235)
 
@@ -75,6 +84,9 @@ _LEGENDS: dict[str, Legend] = {
     "culled": [("removed by a facing test", (230, 60, 230)), ("over the dimmed colour", None)],
     "clipped": [("pieces of clipped triangles", (240, 210, 40)),
                 ("vertices the clipper made", (60, 230, 240))],
+    "filter width": [("pixels per pattern cell", None), ("≥16", (50, 110, 230)),
+                     ("≥4", (70, 190, 70)), ("≥2", (235, 215, 40)),
+                     ("<2: aliases unfiltered", (230, 40, 40))],
 }  # fmt: skip
 
 
@@ -184,6 +196,7 @@ class OverlayPainter:
         self.palette = prim_palette(np.arange(data.n_rows("primitives")))
         self.lam = fragment_lods(data)
         self._lod_rgb: np.ndarray | None = None
+        self.widths = fragment_widths(data)
 
     def lod_rgb(self) -> np.ndarray:
         """(F, 3) uint8 λ level colour of every fragment (computed once, on first use)."""
@@ -249,7 +262,19 @@ class OverlayPainter:
             return (color.astype(np.uint16) * 2 // 5).astype(np.uint8)
         if mode == "λ level":
             return self._lod(color)
+        if mode == "filter width":
+            return self._width(color)
         return color.copy()
+
+    def _width(self, color: np.ndarray) -> np.ndarray:
+        """The filter width picture (module docstring), flat (H·W, 3)."""
+        b = self.buildup
+        img = (color // 5).astype(np.uint8)
+        pixels = np.flatnonzero(b.frag >= 0)
+        w = self.widths[b.frag[pixels]]
+        shown = np.isfinite(w)
+        img[pixels[shown]] = WIDTH_RGB[np.searchsorted(WIDTH_EDGES, w[shown], side="right")]
+        return img
 
     def _lod(self, color: np.ndarray) -> np.ndarray:
         """The λ level picture (module docstring), flat (H·W, 3)."""
@@ -272,6 +297,16 @@ def fragment_lods(data: FrameData) -> np.ndarray:
     lam = np.full(len(f["frag_id"]), np.nan)
     lam[ts["frag_id"]] = np.minimum(ts["lam"], last[ts["draw_id"]])
     return lam
+
+
+def fragment_widths(data: FrameData) -> np.ndarray:
+    """(F,) the procedural filter width of every fragment; NaN where its draw has none."""
+    f = data.tables["fragments"]
+    widths = np.full(len(f["frag_id"]), np.nan)
+    t = data.tables.get("procedural_samples")
+    if t is not None and len(t["frag_id"]):
+        widths[t["frag_id"]] = t["width"]
+    return widths
 
 
 def lod_colours(lam: np.ndarray) -> np.ndarray:
