@@ -4,8 +4,8 @@ Six small experiments, each printing its numbers with the formula behind them:
 
 1. A stripe that aliases and its aastep twin: a grazing ground plane, error against 64x
    supersampling near and far, for step, aastep and the exact box filter.
-2. The derivatives of one 2 × 2 quad with numbers: dFdx, dFdy (coarse, as llvmpipe; and
-   fine), fwidth, and the width aastep takes from them.
+2. The derivatives of one 2 × 2 quad with numbers: dFdx, dFdy (fine, as llvmpipe's shaders
+   compute them; coarse, as its texture unit does for λ), fwidth, and aastep's width.
 3. Perlin's improved noise step by step at (3.14, 42, 7): the lattice cell, the fade, the
    eight hashed gradients and their ramps, the blend; then the fades' second derivatives at
    the cell's faces, the reason classic noise creases and improved noise does not.

@@ -82,9 +82,19 @@ def procedural_run(
     d = values.shape[1]
     prim = frags.prim_id[run]
     q = mp.scale * interpolate_varying(values, vertex_ids, prim, frags.p[run])
-    at = perspective_uv(st.window, st.inv_w, st.bary, values[vertex_ids[st.prim_id]], perspective)
-    derivs, helpers = quad_derivatives(frags.x[run], frags.y[run], frags.piece[run], at, "fine")
-    dqdx, dqdy = mp.scale * derivs[:, :d], mp.scale * derivs[:, d:]
+    # texture/quad.py interpolates two components at a time: (x, y), then (z, 0) in 3-D.
+    pairs = [values[:, :2]] + ([np.column_stack([values[:, 2], np.zeros(len(values))])]
+                               if d == 3 else [])  # fmt: skip
+    dx, dy, helpers = [], [], np.zeros(0, dtype=np.int64)
+    for pair in pairs:
+        at = perspective_uv(st.window, st.inv_w, st.bary, pair[vertex_ids[st.prim_id]],
+                            perspective)  # fmt: skip
+        derivs, helpers = quad_derivatives(frags.x[run], frags.y[run], frags.piece[run], at,
+                                           "fine")  # fmt: skip
+        dx.append(derivs[:, :2])
+        dy.append(derivs[:, 2:])
+    dqdx = mp.scale * np.concatenate(dx, axis=1)[:, :d]
+    dqdy = mp.scale * np.concatenate(dy, axis=1)[:, :d]
     mask, terms, width = shade_pattern(mp.pattern, q, dqdx, dqdy, mp.octaves, mp.filtered)
     a, b = (np.asarray(c, dtype=np.float64) for c in (mp.color_a, mp.color_b))
     rgba = a[None, :] * (1.0 - mask[:, None]) + b[None, :] * mask[:, None]
