@@ -13,7 +13,8 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (EWA and float textures take the recording driver's batches in a streamed frame)
+      (procedural draws and EWA or float textures take the recording driver's batches in
+      a streamed frame)
     framebuffer.swap()
 
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
@@ -37,6 +38,7 @@ from rtgp_lab.pipeline.assemble import STATUS, assemble
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
+from rtgp_lab.pipeline.procedural import procedural_run, procedural_table
 from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
@@ -146,7 +148,7 @@ class _DrawTables:
     state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
     shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
     const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
-    batched: np.ndarray  # (D,) bool: textured draws the streaming kernel does not sample
+    batched: np.ndarray  # (D,) bool: draws whose fragments take the recording batches
     n_lights: int
     lights: np.ndarray  # (MAX_LIGHTS, 7) float64 (shade.LIGHT_COLUMNS)
     # The textures the streaming kernel samples (texture/kernel.py): every one's levels
@@ -169,7 +171,8 @@ class _DrawTables:
             shade[d, stream.SHADE_AMBIENT] = m.ambient
             shade[d, stream.SHADE_SPECULAR] = m.specular
             shade[d, stream.SHADE_SHININESS] = m.shininess
-            if mode == "unlit" and m.texture is None and rules.blend_math != "float":
+            plain = m.texture is None and m.procedural is None
+            if mode == "unlit" and plain and rules.blend_math != "float":
                 # (float blend reads the float colour)
                 colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
                           else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
@@ -178,9 +181,10 @@ class _DrawTables:
                     shade[d, stream.SHADE_CONSTANT] = 1.0
                     const8[d] = c8
         n_lights, lights = light_table(scene.lights)
-        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others take
-        # the recording driver's batches (texture/sample.py, ewa.py).
-        batched = np.zeros(n, dtype=bool)
+        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others, and
+        # procedural patterns, take the recording driver's batches (texture/sample.py,
+        # ewa.py, pipeline/procedural.py).
+        batched = np.array([m.material.procedural is not None for m in scene.meshes], bool)
         draw_levels = np.zeros((n, 2), dtype=np.int64)
         samplers = np.zeros((n, tk.N_PARAMS))
         texels: list[np.ndarray] = [np.zeros(0, np.uint8)]
@@ -189,7 +193,7 @@ class _DrawTables:
         n_texels = n_levels = 0
         for d, mesh in enumerate(scene.meshes):
             mt = mesh.material.texture
-            if mt is None:
+            if mt is None or batched[d]:
                 continue
             if mt.sampler.ewa or mt.texture.format != "rgba8":
                 batched[d] = True
@@ -268,6 +272,7 @@ class _Staged:
     texture_records: list[Any]
     texture_samples: int
     counters: np.ndarray  # (stream.N_COUNTERS,) int64
+    procedural_records: list[Any]
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record):
@@ -285,6 +290,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     color = np.empty((n, 4))
     eye = scene.camera.eye
     texture_records: list[Any] = []
+    procedural_records: list[Any] = []
     texture_samples = 0
     for draw_id, mode in enumerate(draws.modes):
         run = slice(bounds[draw_id], bounds[draw_id + 1])
@@ -303,6 +309,13 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             texture_samples += len(helpers)
             if record:
                 texture_records.append((run, draw_id, samples, helpers))
+        pattern = scene.meshes[draw_id].material.procedural
+        if pattern is not None:  # the pattern's colour modulates like a texel
+            proc, helpers = procedural_run(pattern, vertices, prims.vertex_ids, st, frags, run,
+                                           rules.interpolation == "perspective")  # fmt: skip
+            c = c * proc.rgba
+            if record:
+                procedural_records.append((run, draw_id, proc, helpers))
         if mode in ("lambert", "blinn_phong"):
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
@@ -337,7 +350,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     )  # fmt: skip
     counters[stream.K_FRAGMENTS] = n
     reached[pixel] = 1
-    return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters)
+    return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
+                   procedural_records)  # fmt: skip
 
 
 def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
@@ -444,6 +458,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         if staged.texture_records:
             tables["texture_samples"] = samples_table(
                 staged.texture_records, staged.frags, height, roi, settings.prims
+            )
+        if staged.procedural_records:
+            tables["procedural_samples"] = procedural_table(
+                staged.procedural_records, staged.frags, height, roi, settings.prims
             )
     trace = None
     if level >= level_index("counters"):
