@@ -237,7 +237,7 @@ def format_table(result: dict[str, Any]) -> str:
         {n: ([r["2d"]["ns_per_sample"]], [max(r["jump"], 1e-6)])
          for n, r in result["noises"].items()},
         SYMBOLS, failed={n: [r["creased"]] for n, r in result["noises"].items()},
-        width=56, height=10, x_label="ns/sample", y_label="jump",
+        width=56, height=10, x_label="ns/sample", y_label="jump", failed_at_value=True,
     ))  # fmt: skip
     w2 = result["worley"]["2d"]["windows"]
     lines += ["", "Worley 2-D: ns/sample against F2 seams + 1 (× = F1 seams: a wrong F1)"]
@@ -245,7 +245,7 @@ def format_table(result: dict[str, Any]) -> str:
         {"F2": ([r["ns_per_sample"] for r in w2.values()],
                 [r["f2_seams"] + 1 for r in w2.values()])},
         {"F2": "w"}, failed={"F2": [r["f1_seams"] > 0 for r in w2.values()]},
-        width=56, height=8, x_label="ns/sample", y_label="F2 seams + 1",
+        width=56, height=8, x_label="ns/sample", y_label="F2 seams + 1", failed_at_value=True,
     ))  # fmt: skip
     return "\n".join(lines)
 

@@ -209,14 +209,16 @@ def format_table(result: dict[str, Any]) -> str:
     ]
     lines.append(loglog(
         {n: ([1, 2, 3, 4], r["rmse_bands"]) for n, r in rows.items()}, symbols,
-        width=56, height=10, x_label="band", y_label="RMSE",
+        failed={n: [e > FAIL_RMSE for e in r["rmse_bands"]] for n, r in rows.items()},
+        width=56, height=10, x_label="band", y_label="RMSE", failed_at_value=True,
     ))  # fmt: skip
     fails = ", ".join(f"{n} ({', '.join(r['fails_in'])})" for n, r in rows.items()
                       if r["fails_in"])  # fmt: skip
     lines += ["", f"stripes: ns/pixel against RMSE; failing (band RMSE > {FAIL_RMSE:g}): {fails}"]
     lines.append(loglog(
         {n: ([r["ns_per_pixel"]], [r["rmse"]]) for n, r in rows.items()}, symbols,
-        width=56, height=10, x_label="ns/pixel", y_label="RMSE",
+        failed={n: [bool(r["fails_in"])] for n, r in rows.items()},
+        width=56, height=10, x_label="ns/pixel", y_label="RMSE", failed_at_value=True,
     ))  # fmt: skip
     return "\n".join(lines)
 

@@ -2,9 +2,10 @@
 
     print(loglog({"rk4": (evals, errors)}, {"rk4": "4"}, failed={"rk4": [False, ...]}))
 
-Each series is drawn with its own symbol; a point marked failed (a diverged run, which has
-no finite value) is drawn as ``FAILED`` on the chart's top row at its x, so the chart shows
-where a method fails as well as how it converges.
+Each series is drawn with its own symbol; a point marked failed is drawn as ``FAILED``, on
+the chart's top row at its x (a diverged run, whose value means nothing), or with
+``failed_at_value`` at its value (a crease, a seam: a wrong but meaningful answer), so the
+chart shows where a method fails as well as how it converges.
 """
 
 from __future__ import annotations
@@ -18,22 +19,25 @@ FAILED = "×"
 def loglog(series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
            symbols: Mapping[str, str], failed: Mapping[str, Sequence[bool]] | None = None,
            width: int = 64, height: int = 16, x_label: str = "x",
-           y_label: str = "y") -> str:  # fmt: skip
+           y_label: str = "y", failed_at_value: bool = False) -> str:  # fmt: skip
     """The chart as lines of text (y grows upwards; axes labelled with powers of ten).
 
     Args:
-        series: name -> (xs, ys), positive values (others are skipped unless failed).
+        series: name -> (xs, ys), positive values (others are skipped unless failed:
+            a diverged run's y may be inf or nan).
         symbols: name -> one character.
-        failed: name -> per point, True where the run failed (drawn as ``FAILED``).
+        failed: name -> per point, True where the method failed (drawn as ``FAILED``).
         width, height: the plotting area in characters.
         x_label, y_label: axis names.
+        failed_at_value: draw a failed point at its (finite) y, inside the y range, instead
+            of on the top row.
     """
     failed = failed or {}
     points = [
         (math.log10(x), math.log10(y))
         for name, (xs, ys) in series.items()
         for i, (x, y) in enumerate(zip(xs, ys, strict=True))
-        if x > 0 and 0 < y < math.inf and not _failed(failed, name, i)
+        if x > 0 and 0 < y < math.inf and (failed_at_value or not _failed(failed, name, i))
     ]
     all_x = [math.log10(x) for xs, _ in series.values() for x in xs if x > 0]
     if not points or not all_x:
@@ -50,11 +54,12 @@ def loglog(series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
         for i, (x, y) in enumerate(zip(xs, ys, strict=True)):
             if x <= 0:
                 continue
-            if _failed(failed, name, i):
+            bad = _failed(failed, name, i)
+            if bad and not (failed_at_value and 0 < y < math.inf):
                 grid[0][column(math.log10(x))] = FAILED
             elif 0 < y < math.inf:
                 level = round((math.log10(y) - y_lo) / (y_hi - y_lo) * (height - 1))
-                grid[height - 1 - level][column(math.log10(x))] = symbols[name]
+                grid[height - 1 - level][column(math.log10(x))] = FAILED if bad else symbols[name]
     lines = [f"{y_label} (log10, {y_lo:.1f} .. {y_hi:.1f}; {FAILED} = failed)"]
     for r, row in enumerate(grid):
         value = y_hi - r * (y_hi - y_lo) / (height - 1)
