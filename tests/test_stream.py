@@ -133,6 +133,17 @@ def test_streamed_frame_equals_the_recorded_frame(scene, rules):
     assert streamed.counters["fragments"] == len(fragments["frag_id"])
 
 
+@given(scene=scenes(), x=st.integers(0, W - 1), y=st.integers(0, H - 1))
+def test_pixel_replay_of_random_scenes_equals_the_full_history(scene, x, y):
+    """A counters trace replays one pixel scissored, clipping and setting up only the
+    triangles whose window box comes within two pixels of it (assemble.outside_scissor);
+    the history equals the full fragments trace's, on scenes with every clip plane and
+    w < 0 corner."""
+    full = rtgp_lab.render(scene, W, H, trace="fragments").trace
+    light = rtgp_lab.render(scene, W, H, trace="counters").trace
+    assert light.pixel_history(x, y) == full.pixel_history(x, y)
+
+
 @given(
     wrap=st.sampled_from(WRAP_MODES),
     mag=st.sampled_from(MAG_FILTERS),

@@ -150,3 +150,61 @@ def assemble(
         status=status,
         eye_facing=eye_facing,
     )
+
+
+def outside_scissor(
+    prims: Primitives, clip: np.ndarray, width: int, height: int,
+    scissor: tuple[int, int, int, int],
+) -> np.ndarray:  # fmt: skip
+    """The status with every accepted triangle that cannot reach the window rectangle
+    ``scissor`` (x0, y0, x1, y1, inclusive pixels, y up) marked rejected: a replay of a few
+    pixels then clips and sets up only the triangles near them. Only accepted triangles
+    (one piece each, so the pieces' ids can be given back: ``piece_ids_before_scissor``);
+    the few that need clipping are kept.
+
+    Conservative: a triangle is tested by its window bounding box from the float64 divide
+    (its corners all have w > 0), against the rectangle grown by two pixels (snapping moves
+    corners by under 1/256 pixel and a covered pixel's centre lies inside the triangle).
+    """
+    out = prims.status.copy()
+    x0, y0, x1, y1 = scissor
+    corners = np.ascontiguousarray(clip, dtype=np.float64)
+    _outside_rect(out, prims.vertex_ids, corners, float(width), float(height), float(x0),
+                  float(y0), float(x1), float(y1))  # fmt: skip
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _outside_rect(status, vertex_ids, clip, width, height, x0, y0, x1, y1):  # pragma: no cover
+    for m in range(status.shape[0]):
+        if status[m] != STATUS_ACCEPTED:
+            continue
+        lo_x = lo_y = np.inf
+        hi_x = hi_y = -np.inf
+        testable = True
+        for c in range(3):
+            v = vertex_ids[m, c]
+            w = clip[v, 3]
+            if not (w > 0.0 and np.isfinite(w)):
+                testable = False
+                break
+            x = (clip[v, 0] / w + 1.0) * 0.5 * width
+            y = (clip[v, 1] / w + 1.0) * 0.5 * height
+            if not (np.isfinite(x) and np.isfinite(y)):
+                testable = False
+                break
+            lo_x, hi_x = min(lo_x, x), max(hi_x, x)
+            lo_y, hi_y = min(lo_y, y), max(hi_y, y)
+        if testable and (hi_x < x0 - 2.0 or lo_x > x1 + 3.0 or hi_y < y0 - 2.0
+                         or lo_y > y1 + 3.0):  # fmt: skip
+            status[m] = STATUS_REJECTED
+
+
+def piece_ids_before_scissor(
+    status: np.ndarray, scissored: np.ndarray, piece_prim: np.ndarray
+) -> np.ndarray:
+    """The ids the pieces (of primitives ``piece_prim``) have in the frame without
+    ``outside_scissor``: each accepted triangle it rejected held one piece before them."""
+    dropped = (scissored == STATUS_REJECTED) & (status == STATUS_ACCEPTED)
+    before = np.cumsum(dropped) - dropped  # dropped triangles before each primitive
+    return np.arange(len(piece_prim), dtype=np.int64) + before[piece_prim]

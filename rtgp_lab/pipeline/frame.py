@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,7 +34,12 @@ from rtgp_lab.limits import check_frame_memory
 from rtgp_lab.pipeline import merge as mg
 from rtgp_lab.pipeline import stream
 from rtgp_lab.pipeline.allocator import keep_freed_pages
-from rtgp_lab.pipeline.assemble import STATUS, assemble
+from rtgp_lab.pipeline.assemble import (
+    STATUS,
+    assemble,
+    outside_scissor,
+    piece_ids_before_scissor,
+)
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
@@ -385,15 +390,20 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     counters["triangles"] = len(prims.prim_id)
     for name in ("rejected", "nonfinite", "clipped"):
         counters[f"triangles_{name}"] = int((prims.status == STATUS[name]).sum())
-    pieces, polygon = clip(prims, vertices, rules.guard_band)
+    win_scissor = None
+    if scissor is not None:  # (a replay) only the triangles that can reach the rectangle
+        x0, y0, x1, y1 = scissor
+        win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
+        scissored = outside_scissor(prims, vertices.clip, width, height, win_scissor)
+        pieces, polygon = clip(replace(prims, status=scissored), vertices, rules.guard_band)
+        pieces = replace(pieces, piece_id=piece_ids_before_scissor(prims.status, scissored,
+                                                                   pieces.prim_id))  # fmt: skip
+    else:
+        pieces, polygon = clip(prims, vertices, rules.guard_band)
     counters["clip_vertices_created"] = int((polygon.vertex_id < 0).sum())
     counters["pieces"] = len(pieces.piece_id)
 
     # Rasterization: setup (screen mapping, facing, edges) and traversal.
-    win_scissor = None
-    if scissor is not None:
-        x0, y0, x1, y1 = scissor
-        win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
     cull_window = cull if rules.cull_test == "window" else no_cull
     st = setup(pieces, width, height, cull_window[prims.draw_id[pieces.prim_id]], rules,
                win_scissor)  # fmt: skip
@@ -452,7 +462,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         tables.update(_geometry_tables(vertices, prims, polygon, st, width, height, settings.prims))
     if staged is not None:
         tables.update(
-            _fragment_tables(staged.frags, prims.draw_id, staged.color, staged.depth_q,
+            _fragment_tables(staged.frags, None if scissor is None else st.piece_id,
+                             prims.draw_id, staged.color, staged.depth_q,
                              staged.src8, staged.rec, width, height, roi, settings.prims)
         )  # fmt: skip
         if staged.texture_records:
@@ -563,8 +574,11 @@ def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
     }
 
 
-def _fragment_tables(frags, draw_id, color, depth_q, src8, rec, width, height, roi, prim_filter):
-    """The fragments-level tables: fragments and merge, limited to the ROI and prims."""
+def _fragment_tables(frags, piece_id, draw_id, color, depth_q, src8, rec, width, height, roi,
+                     prim_filter):  # fmt: skip
+    """The fragments-level tables: fragments and merge, limited to the ROI and prims
+    (``piece_id``: the setup rows' piece ids where they are not the row numbers: a
+    scissored frame's are those of the frame without the scissor)."""
     keep = _keep_prims(frags.prim_id, prim_filter)
     row = (height - 1 - frags.y).astype(np.int32)
     if roi is not None:
@@ -572,7 +586,7 @@ def _fragment_tables(frags, draw_id, color, depth_q, src8, rec, width, height, r
         keep &= (frags.x >= x0) & (frags.x < x1) & (row >= y0) & (row < y1)
     f: dict[str, np.ndarray] = {
         "frag_id": frags.frag_id,
-        "piece_id": frags.piece,
+        "piece_id": frags.piece if piece_id is None else piece_id[frags.piece],
         "prim_id": frags.prim_id,
         "draw_id": draw_id[frags.prim_id],
         "x": frags.x,
