@@ -1,0 +1,199 @@
+"""The physics trace: what every frame of a ``PhysicsWorld`` did, table by table.
+
+Same container, rules and provenance as the collision trace (``collision.record``): one
+batch per table per frame, rows tagged with ``step`` (the frame), ``substep``, ``stage``
+(the method's force evaluation, named by ``rigid.STAGE_NAMES``), ``body``, ``term`` (an
+index into ``meta["term_names"]``), ``joint``, ``iteration``. Rows of one frame are one
+contiguous run. ``meta`` holds the bodies, force terms, joints and settings, enough to
+rebuild the world (``world.PhysicsWorld.from_trace``) and replay it exactly. There are no
+wall times: a trace is a function of the world and its frames alone, and the same world
+saved twice gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+from rtgp_lab.trace.store import TraceError, read_trace, write_trace
+
+FORMAT = "rtgp-physics-trace"
+SCHEMA_VERSION = 1
+
+
+def _xyz(prefix: str, space: str, what: str, comps: str = "xyz") -> dict[str, tuple[str, str, str]]:
+    return {f"{prefix}_{c}": ("float64", space, f"{what}, {c}") for c in comps}
+
+
+_ID = ("int64", "id")
+
+#: table -> column -> (dtype, space / unit, meaning)
+TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
+    "steps": {
+        "step": (*_ID, "frame"),
+        "time": ("float64", "s", "simulated time at the start of the frame"),
+        "dt": ("float64", "s", "frame length (substeps × h)"),
+        "evaluations": ("int64", "count", "force-sum evaluations in the frame"),
+        "kinetic_linear": ("float64", "J", "Σ ½ m |v|² after the frame"),
+        "kinetic_angular": ("float64", "J", "Σ ½ ω·I_w ω after the frame"),
+        "potential_gravity": ("float64", "J", "Σ −m g·x after the frame"),
+        "potential_spring": ("float64", "J", "Σ ½ k (|d| − L)² after the frame"),
+        "energy": ("float64", "J", "kinetic + potential after the frame"),
+        **_xyz("momentum", "world", "Σ m v (kg m/s)"),
+        **_xyz("angular_momentum", "world", "Σ x × m v + I_w ω about the origin (kg m²/s)"),
+        "worst_position_error": ("float64", "m|rad", "largest joint |C| after the frame"),
+        "worst_velocity_error": ("float64", "m/s|rad/s", "largest |J u + b| after the solve"),
+        "worst_joint": (*_ID, "the joint with the largest |C| (−1: no joints)"),
+    },
+    "bodies": {
+        "step": (*_ID, "frame"),
+        "body": (*_ID, "body index"),
+        **_xyz("x0", "world", "position before (m)"),
+        **_xyz("q0", "", "orientation before", "wxyz"),
+        **_xyz("v0", "world", "velocity before (m/s)"),
+        **_xyz("w0", "world", "angular velocity before (rad/s)"),
+        **_xyz("x1", "world", "position after (m)"),
+        **_xyz("q1", "", "orientation after", "wxyz"),
+        **_xyz("v1", "world", "velocity after (m/s)"),
+        **_xyz("w1", "world", "angular velocity after (rad/s)"),
+        **_xyz("dv", "world", "velocity change the joints gave (m/s)"),
+        **_xyz("dw", "world", "angular velocity change the joints gave (rad/s)"),
+        "norm_q": ("float64", "", "|q| after the last step, before renormalizing"),
+    },
+    "stages": {
+        "step": (*_ID, "frame"),
+        "substep": (*_ID, "step of the frame"),
+        "stage": (*_ID, "force evaluation of the method (rigid.STAGE_NAMES)"),
+        "body": (*_ID, "body index"),
+        **_xyz("x", "world", "position evaluated at (m)"),
+        **_xyz("q", "", "orientation evaluated at", "wxyz"),
+        **_xyz("v", "world", "velocity evaluated at (m/s)"),
+        **_xyz("w", "world", "angular velocity evaluated at (rad/s)"),
+        **_xyz("a", "world", "acceleration ΣF/m (m/s²)"),
+        **_xyz("alpha", "world", "angular acceleration I_w⁻¹(Στ − ω × I_w ω) (rad/s²)"),
+    },
+    "forces": {
+        "step": (*_ID, "frame"),
+        "substep": (*_ID, "step of the frame"),
+        "stage": (*_ID, "force evaluation of the method"),
+        "body": (*_ID, "body index"),
+        "term": (*_ID, "force term (meta term_names)"),
+        **_xyz("force", "world", "the term's force on the body (N)"),
+        **_xyz("torque", "world", "the term's torque about the centre of mass (N m)"),
+    },
+    "iterations": {
+        "step": (*_ID, "frame"),
+        "substep": (*_ID, "step of the frame"),
+        "joint": (*_ID, "joint index"),
+        "iteration": (*_ID, "solver sweep"),
+        "position_error": (
+            "float64",
+            "m|rad",
+            "|C| left if the solve stopped before this update: C + h J u (impulses) or C "
+            "at the current positions (relax)",
+        ),
+        "velocity_error": ("float64", "m/s|rad/s", "|J u + b| before this update (relax: 0)"),
+        "impulse": ("float64", "N s", "|Δλ| of this update (relax: m_eff |Δx| / h)"),
+        "accumulated": ("float64", "N s", "|λ| accumulated this step, warm start included"),
+    },
+    "joints": {
+        "step": (*_ID, "frame"),
+        "joint": (*_ID, "joint index"),
+        "position_error": ("float64", "m|rad", "|C| after the frame (a limit: max(C, 0))"),
+    },
+}
+
+
+def _empty(table: str) -> dict[str, np.ndarray]:
+    return {col: np.zeros(0, dtype=spec[0]) for col, spec in TABLES[table].items()}
+
+
+class PhysicsTrace:
+    """Per-frame batches of the physics tables, and their metadata."""
+
+    def __init__(self, meta: dict[str, Any]) -> None:
+        self.meta: dict[str, Any] = {**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION}
+        self._batches: dict[str, list[dict[str, np.ndarray]]] = {t: [] for t in TABLES}
+        self._cache: dict[str, dict[str, np.ndarray]] = {}
+        self._starts: dict[str, np.ndarray] = {}
+
+    def record(self, table: str, batch: dict[str, np.ndarray]) -> None:
+        """Append a copy of one batch (columns named as in TABLES[table])."""
+        expected = set(TABLES[table])
+        if set(batch) != expected:
+            raise ValueError(
+                f"PhysicsTrace.record({table!r}): columns {sorted(set(batch) ^ expected)} "
+                "missing or unknown"
+            )
+        self._batches[table].append(
+            {c: np.array(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
+        )
+        self._cache.pop(table, None)
+        self._starts.pop(table, None)
+
+    def table(self, name: str) -> dict[str, np.ndarray]:
+        """All rows of one table, concatenated over the frames."""
+        if name not in TABLES:
+            raise KeyError(f"no physics trace table {name!r}; tables are {', '.join(TABLES)}")
+        if name not in self._cache:
+            parts = self._batches[name]
+            self._cache[name] = (
+                {c: np.concatenate([p[c] for p in parts]) for c in TABLES[name]}
+                if parts
+                else _empty(name)
+            )
+        return self._cache[name]
+
+    @property
+    def tables(self) -> dict[str, dict[str, np.ndarray]]:
+        return {name: self.table(name) for name in TABLES}
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.table("steps")["step"])
+
+    def rows(self, name: str, step: int) -> slice:
+        """The rows of table ``name`` that belong to frame ``step`` (a contiguous run)."""
+        starts = self._starts.get(name)
+        if starts is None:
+            steps = self.table(name)["step"]
+            starts = np.searchsorted(steps, np.arange(self.n_steps + 1), side="left")
+            self._starts[name] = starts
+        if not 0 <= step < self.n_steps:
+            raise IndexError(f"step {step}: the trace has steps 0..{self.n_steps - 1}")
+        return slice(int(starts[step]), int(starts[step + 1]))
+
+    def step_table(self, name: str, step: int) -> dict[str, np.ndarray]:
+        rows = self.rows(name, step)
+        return {c: v[rows] for c, v in self.table(name).items()}
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the trace (deterministic bytes, atomic)."""
+        write_trace(path, self.meta, self.tables)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> PhysicsTrace:
+        """Read a physics trace; a foreign, truncated, unknown-version or inconsistent file is
+        a ``TraceError`` naming the file and the problem."""
+        meta, tables = read_trace(
+            path,
+            file_format=FORMAT,
+            schema_version=SCHEMA_VERSION,
+            schema=TABLES,
+            required_meta=("bodies", "terms", "term_names", "joints", "settings"),
+        )
+        missing = [t for t in TABLES if t not in tables]
+        if missing:
+            raise TraceError(f"{path}: lacks the tables {', '.join(missing)}")
+        trace = cls({k: v for k, v in meta.items() if k not in ("format", "schema_version")})
+        for name in TABLES:
+            trace._batches[name] = [tables[name]]
+        steps = trace.table("steps")["step"]
+        if not np.array_equal(steps, np.arange(len(steps))):
+            raise TraceError(f"{path}: table 'steps' is not one row per step 0..n−1")
+        n = len(meta["bodies"])
+        if len(trace.table("bodies")["step"]) != n * len(steps):
+            raise TraceError(f"{path}: table 'bodies' does not hold {n} bodies per step")
+        return trace
