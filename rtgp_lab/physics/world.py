@@ -275,7 +275,7 @@ class PhysicsWorld:
             else:
                 x1, rec = self._relax(xt, qt, h)
                 dv, dw = (x1 - xt) / h, np.zeros_like(wt)
-                v1, w1 = vt + dv, wt
+                q1, v1, w1 = qt, vt + dv, wt
                 velocity_error = 0.0
             kick_v += dv
             kick_w += dw
