@@ -10,6 +10,8 @@
     rtgp [tui [SCENE|TRACE] [--size WxH] [--stage KEY]]
     rtgp snapshot SCENE|TRACE --out FILE.png [--view world|ndc] [--prim N] [--vertex N]
     rtgp collide [WORLD|TRACE] [--steps N] [--dt S] [--broad M] [--out DIR] [--list]
+    rtgp physics [WORLD|TRACE|FILE.json] [--method M] [--solver S] [--iterations N]
+                 [--substeps N] --out DIR [--list]
 
 Every error is one line naming the file, argument or value and what was expected, with exit
 status 2 (130 on Ctrl+C); nothing is written unless the whole command succeeds.
@@ -41,6 +43,7 @@ COMMANDS: dict[str, str] = {
     "tui": "the step-through debugger (also: rtgp with no arguments)",
     "snapshot": "a 3D picture (pyvista, off-screen) of a scene or trace",
     "collide": "a collision world step by step (screen or --out DIR)",
+    "physics": "rigid bodies, springs and joints, traced (--out DIR)",
     "scenes": "list the built-in scenes",
 }
 
@@ -86,6 +89,10 @@ def _command(name: str) -> tuple[AddArguments, Command]:
         from rtgp_lab.commands import collide_cmd
 
         return collide_cmd.add_arguments, collide_cmd.cmd_collide
+    if name == "physics":
+        from rtgp_lab.commands import physics_cmd
+
+        return physics_cmd.add_arguments, physics_cmd.cmd_physics
     if name == "scenes":
         from rtgp_lab.commands import scenes_cmd
 

@@ -52,12 +52,12 @@ def single_joint_worlds(draw):
     to_world = draw(st.booleans())
     b0 = box("a", draw(masses), (0.3, 0.2, 0.1), draw(vec), orientation=quaternion(draw),
              velocity=draw(vec), omega=draw(vec))  # fmt: skip
-    b1 = box("b", draw(masses), (0.1, 0.3, 0.2), np.array(draw(vec)) + [1.0, 0.0, 0.0],
+    b1 = box("b", draw(masses), (0.1, 0.3, 0.2), np.add(draw(vec), (1.0, 0.0, 0.0)),
              orientation=quaternion(draw), velocity=draw(vec), omega=draw(vec))  # fmt: skip
     bodies = [b0] if to_world else [b0, b1]
     other = -1 if to_world else 1
     la, lb = draw(vec), draw(vec)
-    axis = np.array(draw(vec)) + [0.0, 0.0, 2.0]
+    axis = np.add(draw(vec), (0.0, 0.0, 2.0))
     axis = tuple(axis / np.linalg.norm(axis))
     joint = {
         "distance": lambda: distance(0, other, draw(st.floats(0.5, 2.0)), la, lb),
@@ -99,9 +99,9 @@ def free_worlds(draw):
         for i in range(n)
     ]  # fmt: skip
     joints = []
+    la, lb = (0.6, 0.0, 0.0), (-0.6, 0.0, 0.0)
     for i in range(n - 1):
         kind = draw(st.sampled_from(["distance", "point", "hinge", "slider", "cone", "none"]))
-        la, lb = (0.6, 0.0, 0.0), (-0.6, 0.0, 0.0)
         make = {
             "distance": lambda i=i: distance(i, i + 1, 1.2),
             "point": lambda i=i: point(i, i + 1, la, lb),
@@ -159,7 +159,7 @@ def test_damping_never_adds_energy(k, m, zeta, omega_h, direction, speed):
     """A body on an anchored damped spring, moving along it with an amplitude below the
     rest length (so the spring stays linear: it never passes through its anchor), stepped
     by RK4 at ω₀ h ≤ 1: its energy never rises from one step to the next."""
-    d = np.array(direction) + [0.0, 0.0, 1.5]
+    d = np.add(direction, (0.0, 0.0, 1.5))
     d /= np.linalg.norm(d)
     omega0 = math.sqrt(k / m)
     c = 2.0 * zeta * math.sqrt(k * m)

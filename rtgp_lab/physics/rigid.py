@@ -355,7 +355,12 @@ class Springs:
         m = len(pairs)
 
         def column(label: str, value: ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
-            arr = np.broadcast_to(np.asarray(value, dtype=np.float64), shape).copy()
+            try:
+                arr = np.broadcast_to(np.asarray(value, dtype=np.float64), shape).copy()
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"{name}: {label}: expected one value or one per spring ({m}), got {value!r}"
+                ) from None
             if not np.isfinite(arr).all():
                 i = int(np.argmax(~np.isfinite(arr.reshape(m, -1)).all(axis=1)))
                 raise ValueError(f"{name}: spring {i}: {label} must be finite")
@@ -453,7 +458,10 @@ def force_from_description(d: dict[str, Any]) -> BodyForce:
             return Springs.of(ends if ends else np.zeros((0, 2)), **d)
     except (KeyError, TypeError) as exc:
         raise ValueError(f"force term {kind!r}: malformed ({exc})") from None
-    raise ValueError(f"force term: unknown kind {kind!r}")
+
+    raise ValueError(
+        f"force term: unknown kind {kind!r} (expected gravity, drag, torque or springs)"
+    )
 
 
 # --- Evaluating and stepping ------------------------------------------------------------------

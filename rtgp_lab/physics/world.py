@@ -194,16 +194,45 @@ class PhysicsWorld:
     @classmethod
     def from_trace(cls, trace: PhysicsTrace) -> PhysicsWorld:
         """The world ``trace`` recorded, rebuilt at its initial state."""
-        meta = trace.meta
+        return cls.from_description(trace.meta)
+
+    @classmethod
+    def from_description(cls, meta: Mapping[str, Any]) -> PhysicsWorld:
+        """A world from ``{"bodies": [...], "terms": [...], "joints": [...], "settings":
+        {...}, "name": ...}``, the shape of a trace's metadata (and of a world file given to
+        ``rtgp physics``): bodies as ``RigidBody`` fields, terms as their ``describe()``,
+        joints as ``Joint`` fields. Missing terms, joints or settings: none, defaults.
+
+        Raises:
+            ValueError (one line) naming the body, term, joint or setting at fault.
+        """
+        if not isinstance(meta, Mapping) or not isinstance(meta.get("bodies"), list):
+            raise ValueError("world: expected an object with a list 'bodies'")
         bodies = []
-        for d in meta["bodies"]:
-            values: dict[str, Any] = {
-                k: tuple(v) if isinstance(v, list) else v for k, v in d.items()
-            }
-            bodies.append(RigidBody(**values))
-        terms = [force_from_description(d) for d in meta["terms"]]
-        joints = [Joint.from_description(d) for d in meta["joints"]]
-        settings = PhysicsSettings.from_dict(meta["settings"])
+        for i, d in enumerate(meta["bodies"]):
+            if not isinstance(d, Mapping):
+                raise ValueError(f"body {i}: expected an object of RigidBody fields")
+            values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v
+                                      for k, v in d.items()}  # fmt: skip
+            values.setdefault("name", f"body {i}")
+            try:
+                bodies.append(RigidBody(**values))
+            except TypeError as exc:
+                raise ValueError(f"body {i}: {exc}".replace("RigidBody.__init__() ", "")) from None
+        terms = []
+        for i, d in enumerate(meta.get("terms", [])):
+            if not isinstance(d, Mapping):
+                raise ValueError(f"term {i}: expected an object with a 'kind'")
+            terms.append(force_from_description(dict(d)))
+        joints = []
+        for i, d in enumerate(meta.get("joints", [])):
+            if not isinstance(d, Mapping):
+                raise ValueError(f"joint {i}: expected an object of Joint fields")
+            joints.append(Joint.from_description(dict(d)))
+        try:
+            settings = PhysicsSettings.from_dict(meta.get("settings", {}))
+        except TypeError as exc:
+            raise ValueError(f"settings: {exc}") from None
         return cls(bodies, terms, joints, settings, str(meta.get("name", "")))
 
     # Quantities ---------------------------------------------------------------------------
