@@ -67,6 +67,8 @@ from rtgp_lab.physics.rigid import (
 
 Solver = Literal["impulses", "relax"]
 SOLVERS: tuple[str, ...] = ("impulses", "relax")
+Correction = Literal["baumgarte", "split"]
+CORRECTIONS: tuple[str, ...] = ("baumgarte", "split")
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,11 @@ class PhysicsSettings:
         iterations: solver sweeps per step (≥ 1).
         warm_start: start each step from the last step's accumulated impulses.
         baumgarte: β ∈ [0, 1], the fraction of a joint's position error removed per step.
+        correction: how that fraction is removed: "baumgarte" (a bias β C / h in the
+            velocity rows: the correcting impulse is real, it adds momentum and energy, and
+            warm starting carries it into the next step) or "split" (split impulses: the
+            velocity rows have no bias, and a second solve of pseudo-velocities, started from
+            zero every step, moves the positions by h u_p without touching v).
         substeps: steps per frame (≥ 1), each with its own solve.
         renormalize: divide q by |q| after every step.
         record: keep the trace.
@@ -89,6 +96,7 @@ class PhysicsSettings:
     iterations: int = 10
     warm_start: bool = True
     baumgarte: float = 0.2
+    correction: Correction = "baumgarte"
     substeps: int = 1
     renormalize: bool = True
     record: bool = True
@@ -102,6 +110,10 @@ class PhysicsSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} {value!r}: expected a whole number >= 1")
+        if self.correction not in CORRECTIONS:
+            raise ValueError(
+                f"correction {self.correction!r}: expected one of {', '.join(CORRECTIONS)}"
+            )
         if not (math.isfinite(self.baumgarte) and 0.0 <= self.baumgarte <= 1.0):
             raise ValueError(f"baumgarte {self.baumgarte}: expected a number in [0, 1]")
 
@@ -297,10 +309,12 @@ class PhysicsWorld:
             static = self.dyn.inv_mass == 0
             xt[static], qt[static], vt[static], wt[static] = x0[static], q0[static], 0.0, 0.0
             if s.solver == "impulses":
-                v1, w1, rec, velocity_error = self._impulses(x0, q0, vt.copy(), wt.copy(), h)
+                v1, w1, rec, velocity_error, vp, wp = self._impulses(
+                    x0, q0, vt.copy(), wt.copy(), h
+                )
                 dv, dw = v1 - vt, w1 - wt
-                x1 = xt + h * dv
-                q1 = qt + h * quat_rate(qt, dw)
+                x1 = xt + h * (dv + vp)
+                q1 = qt + h * quat_rate(qt, dw + wp)
             else:
                 x1, rec = self._relax(xt, qt, h)
                 dv, dw = (x1 - xt) / h, np.zeros_like(wt)
@@ -338,8 +352,10 @@ class PhysicsWorld:
 
     # Sequential impulses ------------------------------------------------------------------
     def _impulses(self, x0: np.ndarray, q0: np.ndarray, v: np.ndarray, w: np.ndarray,
-                  h: float) -> tuple[np.ndarray, np.ndarray, SolveRecord, float]:  # fmt: skip
-        """The velocity solve (module docstring, step 2); (v, ω, record, worst residual)."""
+                  h: float) -> tuple[np.ndarray, np.ndarray, SolveRecord, float, np.ndarray,
+                                     np.ndarray]:  # fmt: skip
+        """The velocity solve (module docstring, step 2): (v, ω, record, worst residual,
+        and the split correction's pseudo-velocities (v_p, ω_p), zero for "baumgarte")."""
         s = self.settings
         rot = rotation_matrices(q0) if self.n else np.zeros((0, 3, 3))
         inv_i = self.dyn.inv_inertia_world(q0) if self.n else np.zeros((0, 3, 3))
@@ -351,11 +367,12 @@ class PhysicsWorld:
             m_b = _inverse_mass(inv_m, inv_i, j.b)
             minv_jt = np.concatenate([m_a @ rows.jac[:, :6].T, m_b @ rows.jac[:, 6:].T])  # (12, r)
             kmat = rows.jac @ minv_jt
+            beta = s.baumgarte if s.correction == "baumgarte" else 0.0
             if j.limit:
                 c = float(rows.c[0])
-                bias = np.array([s.baumgarte * c / h if c > 0 else c / h])
+                bias = np.array([beta * c / h if c > 0 else c / h])
             else:
-                bias = s.baumgarte * rows.c / h
+                bias = beta * rows.c / h
             lam = self._accumulated[k]
             if lam is None or len(lam) != len(rows.c) or not s.warm_start:
                 lam = np.zeros(len(rows.c))
@@ -399,7 +416,23 @@ class PhysicsWorld:
                 worst = max(worst, abs(r) if lam[0] < 0 else max(r, 0.0))
             else:
                 worst = max(worst, float(np.linalg.norm(rows.jac @ _velocities(v, w, j) + bias)))
-        return v, w, SolveRecord(joint_col, iter_col, **out), worst
+        vp, wp = np.zeros_like(v), np.zeros_like(w)
+        if s.correction == "split" and s.baumgarte > 0:
+            for _ in range(s.iterations):
+                for j, rows, minv_jt, kmat, _, _ in prepared:
+                    u = _velocities(vp, wp, j)
+                    if j.limit:
+                        c = float(rows.c[0])
+                        kk = float(kmat[0, 0])
+                        if c <= 0 or kk <= 0:
+                            continue
+                        # Pushes only: the pseudo-velocity never pulls a limit closed.
+                        delta = np.array([min(-(float(rows.jac[0] @ u) + s.baumgarte * c / h) / kk,
+                                              0.0)])  # fmt: skip
+                    else:
+                        delta = _block_solve(kmat, -(rows.jac @ u + s.baumgarte * rows.c / h))
+                    _apply(vp, wp, j, minv_jt @ delta)
+        return v, w, SolveRecord(joint_col, iter_col, **out), worst, vp, wp
 
     # Position relaxation ------------------------------------------------------------------
     def _relax(self, x: np.ndarray, q: np.ndarray, h: float) -> tuple[np.ndarray, SolveRecord]:
@@ -583,4 +616,12 @@ def replay(trace: PhysicsTrace, steps: int | None = None) -> PhysicsTrace:
     return world.trace
 
 
-__all__ = ["SOLVERS", "STAGE_NAMES", "PhysicsSettings", "PhysicsWorld", "Solver", "replay"]
+__all__ = [
+    "CORRECTIONS",
+    "SOLVERS",
+    "STAGE_NAMES",
+    "PhysicsSettings",
+    "PhysicsWorld",
+    "Solver",
+    "replay",
+]

@@ -48,6 +48,12 @@ def _broad_phase(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _solvers(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.solvers import run
+
+    return run(out)
+
+
 def _spatial(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.spatial import run
 
@@ -60,6 +66,7 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "integrators": _integrators,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "solvers": _solvers,
     "spatial": _spatial,
     "texture-filtering": _texture_filtering,
 }
