@@ -11,7 +11,7 @@
     rtgp snapshot SCENE|TRACE --out FILE.png [--view world|ndc] [--prim N] [--vertex N]
     rtgp collide [WORLD|TRACE] [--steps N] [--dt S] [--broad M] [--out DIR] [--list]
     rtgp physics [WORLD|TRACE|FILE.json] [--method M] [--solver S] [--iterations N]
-                 [--substeps N] --out DIR [--list]
+                 [--substeps N] [--out DIR] [--list]
 
 Every error is one line naming the file, argument or value and what was expected, with exit
 status 2 (130 on Ctrl+C); nothing is written unless the whole command succeeds.
@@ -43,7 +43,7 @@ COMMANDS: dict[str, str] = {
     "tui": "the step-through debugger (also: rtgp with no arguments)",
     "snapshot": "a 3D picture (pyvista, off-screen) of a scene or trace",
     "collide": "a collision world step by step (screen or --out DIR)",
-    "physics": "rigid bodies, springs and joints, traced (--out DIR)",
+    "physics": "rigid bodies, springs and joints step by step (screen or --out DIR)",
     "scenes": "list the built-in scenes",
 }
 

@@ -199,9 +199,9 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, edit, ar
     assert not out.exists()
 
 
-def test_list_and_the_missing_screen(capsys):
+def test_list_and_the_screen_needs_a_terminal(capsys):
     assert main(["physics", "--list"]) == 0
     text = capsys.readouterr().out
     assert all(name in text for name in WORLDS)
     assert main(["physics", "chain"]) == 2
-    assert "--out DIR" in capsys.readouterr().err
+    assert "needs a terminal; --out DIR" in capsys.readouterr().err

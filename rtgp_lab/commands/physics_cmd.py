@@ -1,7 +1,8 @@
 """``rtgp physics [WORLD|TRACE|FILE.json]``: rigid bodies, springs and joints stepped by a
-chosen integrator and solver, headless.
+chosen integrator and solver, on screen or headless.
 
-    rtgp physics chain --out DIR                 DIR/physics.npz and a summary
+    rtgp physics ragdoll                         the physics screen (``tui.physics``)
+    rtgp physics chain --out DIR                 headless: DIR/physics.npz and a summary
     rtgp physics ragdoll --method rk4 --iterations 20 --substeps 2 --out DIR
     rtgp physics chain --solver relax --out DIR  Jakobsen's relaxation instead of impulses
     rtgp physics my_world.json --out DIR         a world file (the trace's meta: bodies,
@@ -57,7 +58,7 @@ def add_arguments(c: argparse.ArgumentParser) -> None:
     c.add_argument("--substeps", help="steps per frame")
     c.add_argument("--baumgarte", help="fraction β of a joint's error removed per step, [0, 1]")
     c.add_argument("--no-warm-start", action="store_true", help="start every solve from zero")
-    c.add_argument("--out", help="write DIR/physics.npz and print a summary")
+    c.add_argument("--out", help="headless: write DIR/physics.npz and print a summary")
     c.add_argument("--list", action="store_true", help="list the built-in worlds")
 
 
@@ -103,10 +104,6 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
             baumgarte = math.nan
         if not (math.isfinite(baumgarte) and 0.0 <= baumgarte <= 1.0):
             raise UsageError(f"--baumgarte {args.baumgarte!r}: expected a number in [0, 1]")
-    if args.out is None:
-        raise UsageError(
-            "the physics screen is not built yet: --out DIR writes the trace and a summary"
-        )
     return {
         "kind": kind,
         "steps": None if args.steps is None else parse_steps(args.steps),
@@ -114,7 +111,7 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
         "iterations": _whole("iterations", args.iterations, MAX_ITERATIONS),
         "substeps": _whole("substeps", args.substeps, MAX_SUBSTEPS),
         "baumgarte": baumgarte,
-        "out": out_folder(args.out),
+        "out": out_folder(args.out) if args.out else None,
     }
 
 
@@ -185,6 +182,18 @@ def cmd_physics(args: argparse.Namespace) -> int:
             print(f"{w.name:<9} {w.summary} ({w.steps} frames of {w.dt * 1e3:.2f} ms)")
         return 0
     options = _check(args)
+    if options["out"] is None:
+        from rtgp_lab.tui.command import interactive
+
+        if not interactive():
+            raise UsageError(
+                "the physics screen needs a terminal; --out DIR writes the trace and a "
+                "summary instead"
+            )
+        trace, _ = load(args.source, args, options)  # errors are one line, before the screen
+        from rtgp_lab.tui.physics import run
+
+        return run(lambda progress: trace, Path(args.source).stem)
     trace, again = load(args.source, args, options)
     if again is not None:
         same = all(

@@ -1,0 +1,190 @@
+"""PhysicsApp: step through a recorded physics world, body by body and joint by joint.
+
+    ┌ title bar: the world, frame i/N, t, the method, the solver ─────────────────────────┐
+    │ timeline: a bar per frame (energy, |Σ m v| or the worst joint error), • energy rose │
+    │ bodies: one line per body         │ the selected body's step as formulas, numbers   │
+    │                                   │ the selected joint's solver iterations          │
+    └ footer: main keys ──────────────────────────────────────────────────────────────────┘
+
+The sibling of the collision screen (``tui.collision``): the world is stepped (or a trace
+loaded) in a worker thread; keys become PhysicsModel calls, then every panel redraws.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import ClassVar
+
+from textual import work
+from textual.app import App, ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Grid, Vertical
+from textual.widgets import Footer, Static
+
+from rtgp_lab.physics.record import PhysicsTrace
+from rtgp_lab.tui.app import _set_title
+from rtgp_lab.tui.physics.model import METRICS, PhysicsModel
+from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
+from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
+from rtgp_lab.tui.widgets.step_strip import StepStrip
+from rtgp_lab.tui.widgets.text_view import TextView
+
+#: load(progress) -> the trace to show; progress(message, done, total).
+Loader = Callable[[Callable[[str, int, int], None]], PhysicsTrace]
+
+CSS = """
+#titlebar { height: 1; background: $panel; color: $text; text-style: bold; padding: 0 1; }
+#loading { height: 1fr; padding: 1 2; }
+#loading-bar { width: 60; }
+#strip-box { height: 4; display: none; }
+#strip { height: 3; }
+#totals { height: 1; color: $text-muted; }
+#body { height: 1fr; display: none; grid-size: 2 2; grid-columns: 1fr 1fr; grid-rows: 3fr 2fr; }
+#bodies { row-span: 2; }
+.panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
+.panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
+"""
+
+INTRO = (
+    "rtgp physics: a recorded physics world, frame by frame. The timeline has a bar per "
+    "frame (t cycles energy, momentum and the worst joint error); • marks a frame where the "
+    "total energy rose. b / B select the next / previous body: its panel shows the forces of "
+    "every term, the method's stages (RK4's k1..k4) and the update as formulas with its "
+    "numbers. o / O select a joint: its panel shows every solver iteration's residual "
+    "|J u + b|, the position error it would leave, the impulse and the accumulated impulse."
+)
+
+
+class PhysicsApp(App[None]):
+    """The physics screen; give it a model, or a loader and a name to show while loading."""
+
+    TITLE = "rtgp physics"
+    CSS = CSS
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("q", "quit", "quit", tooltip="quit"),
+        Binding("question_mark", "help", "help", tooltip="this list of keys"),
+        Binding("n,right", "step(1)", "step", tooltip="the next frame"),
+        Binding("N,left", "step(-1)", "back", tooltip="the previous frame"),
+        Binding("g", "goto(0)", "start", show=False, tooltip="the first frame"),
+        Binding("G", "goto(1)", "end", show=False, tooltip="the last frame"),
+        Binding("b", "body(1)", "body", tooltip="the next body"),
+        Binding("B", "body(-1)", "body ◀", show=False, tooltip="the previous body"),
+        Binding("o", "joint(1)", "joint", tooltip="the next joint"),
+        Binding("O", "joint(-1)", "joint ◀", show=False, tooltip="the previous joint"),
+        Binding("t", "metric", "bars", tooltip="timeline: " + " / ".join(METRICS)),
+    ]
+
+    def __init__(self, model: PhysicsModel | None = None, loader: Loader | None = None,
+                 name: str = "world") -> None:  # fmt: skip
+        super().__init__()
+        if model is None and loader is None:
+            raise ValueError("PhysicsApp needs a model or a loader")
+        self.model = model
+        self.loader = loader
+        self.source_name = name if model is None else model.title
+        self.load_error: str | None = None
+        self.status_line = ""
+
+    def compose(self) -> ComposeResult:
+        yield Static("rtgp physics", id="titlebar")
+        yield LoadingPanel(id="loading")
+        with Vertical(id="strip-box", classes="panel"):
+            yield StepStrip(id="strip")
+            yield Static("", id="totals")
+        with Grid(id="body"):
+            yield TextView(id="bodies", classes="panel")
+            yield TextView(id="detail", classes="panel")
+            yield TextView(id="joint", classes="panel")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        if self.model is not None:
+            self.install(self.model)
+        else:
+            self._status(f"loading {self.source_name}")
+            self.call_after_refresh(self.load_world)
+
+    @work(thread=True, exclusive=True, group="load")
+    def load_world(self) -> None:
+        from rtgp_lab.trace.store import TraceError
+
+        assert self.loader is not None
+        panel = self.query_one(LoadingPanel)
+
+        def progress(message: str, done: int, total: int) -> None:
+            self.call_from_thread(panel.progress, f"{self.source_name}: {message}…", done, total)
+
+        try:
+            model = PhysicsModel(self.loader(progress), self.source_name)
+        except (TraceError, ValueError, KeyError, OSError) as exc:
+            message = str(exc.args[0]) if isinstance(exc, KeyError) else str(exc)
+            self.call_from_thread(self._failed, message)
+            return
+        self.call_from_thread(self.install, model)
+
+    def _failed(self, message: str) -> None:
+        self.load_error = message
+        self.query_one(LoadingPanel).progress(f"cannot open {self.source_name}: {message}", 0, 1)
+        self._status("error (q quits)")
+
+    def install(self, model: PhysicsModel) -> None:
+        self.model = model
+        self.title = f"rtgp physics · {model.title}"
+        self.query_one(LoadingPanel).display = False
+        self.query_one("#strip-box").display = True
+        self.query_one("#body").display = True
+        self.query_one("#bodies").focus()
+        self.refresh_views()
+
+    def _status(self, text: str) -> None:
+        line = f"{self.title} — {text}"
+        if line != self.status_line:
+            self.status_line = line
+            self.query_one("#titlebar", Static).update(line, layout=False)
+
+    def refresh_views(self) -> None:
+        m = self.model
+        if m is None:
+            return
+        self._status(m.status())
+        title = f"timeline · bars: {METRICS[m.metric]} · • energy rose · ▲ this frame"
+        _set_title(self.query_one("#strip-box"), title)
+        self.query_one(StepStrip).show(m.series(), m.events, m.step)
+        self.query_one("#totals", Static).update(m.step_text(), layout=False)
+        bodies = self.query_one("#bodies", TextView)
+        _set_title(bodies, f"bodies ({len(m.names)})")
+        bodies.show(m.body_table())
+        detail = self.query_one("#detail", TextView)
+        _set_title(detail, f"body · {m.names[m.body]} · the step as formulas")
+        detail.show(m.body_text())
+        joint = self.query_one("#joint", TextView)
+        name = m.joint_names[m.joint] if m.joint_names else "none"
+        _set_title(joint, f"joint · {name} · solver iterations")
+        joint.show(m.joint_text())
+
+    def _apply(self, change: Callable[[PhysicsModel], None]) -> None:
+        if self.model is not None:
+            change(self.model)
+            self.refresh_views()
+
+    def action_step(self, delta: int) -> None:
+        self._apply(lambda m: m.step_by(delta))
+
+    def action_goto(self, end: int) -> None:
+        self._apply(lambda m: m.step_to(m.n_steps - 1 if end else 0))
+
+    def action_body(self, delta: int) -> None:
+        self._apply(lambda m: m.body_by(delta))
+
+    def action_joint(self, delta: int) -> None:
+        self._apply(lambda m: m.joint_by(delta))
+
+    def action_metric(self) -> None:
+        self._apply(lambda m: m.cycle_metric())
+
+    def action_help(self) -> None:
+        rows = binding_rows([("everywhere", self.BINDINGS), ("text panels", TextView.BINDINGS)])
+        self.push_screen(HelpScreen(rows, INTRO))
+
+    def on_step_strip_chosen(self, message: StepStrip.Chosen) -> None:
+        self._apply(lambda m: m.step_to(message.step))
