@@ -307,3 +307,35 @@ def test_bad_joints_are_one_line(joint, message):
 def test_rigid_body_names_are_unique():
     with pytest.raises(ValueError, match="the name 'a' is used twice"):
         PhysicsWorld([box("a", 1.0, (1, 1, 1)), RigidBody("a", 1.0, (1, 1, 1))])
+
+
+def test_a_resting_box_carries_its_weight_on_its_contacts():
+    """After it settles, the ground's normal impulses per step sum to m g h (the weight
+    over one step), spread over the four corners; the box stays within the slop."""
+    from rtgp_lab.physics.contacts import SLOP
+    from rtgp_lab.physics.worlds import stack_parts
+
+    bodies, terms, joints = stack_parts(height=1)
+    world = PhysicsWorld(bodies, terms, joints, PhysicsSettings(contacts=True))
+    h = 1 / 60
+    for _ in range(60):
+        world.step(h)
+    c = world.trace.step_table("contacts", 59)
+    assert len(c["impulse"]) == 4
+    assert math.isclose(float(c["impulse"].sum()), 1.0 * 9.81 * h, rel_tol=1e-3)
+    assert float(c["depth"].max()) < SLOP and np.abs(world.v).max() < 1e-6
+
+
+def test_a_small_pyramid_settles_and_replays():
+    from rtgp_lab.physics.world import replay
+    from rtgp_lab.physics.worlds import pyramid_parts
+
+    world = PhysicsWorld(*pyramid_parts(base=3), PhysicsSettings(contacts=True, iterations=8))
+    start = world.x.copy()
+    for _ in range(40):
+        world.step(1 / 60)
+    assert np.linalg.norm(world.x - start, axis=1).max() < 0.02
+    again = replay(world.trace)
+    for name in ("contacts", "bodies", "steps"):
+        for col, values in world.trace.table(name).items():
+            assert np.array_equal(values, again.table(name)[col]), (name, col)

@@ -12,7 +12,16 @@ import pytest
 from rtgp_lab.study.registry import STUDIES
 from rtgp_lab.study.solvers import LINK, SolverStudySettings, run
 
-SMALL = SolverStudySettings(iterations=(2, 16), substeps=(1, 4), frames=120)
+SMALL = SolverStudySettings(
+    iterations=(2, 16),
+    substeps=(1, 4),
+    frames=120,
+    stack_iterations=(4,),
+    stack_substeps=(1,),
+    stack_frames=20,
+    stack_height=3,
+    pyramid_base=3,
+)
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +46,9 @@ def test_registered_and_charted(study):
 
 def test_cost_is_iterations_times_substeps_times_joints(study):
     result, _, _ = study
-    for case in result["cases"].values():
+    for name, case in result["cases"].items():
+        if name in ("pyramid", "stack"):
+            continue
         for family, runs in case.items():
             for r in runs:
                 n = r["value"] if family != "substeps" else SMALL.substep_iterations * r["value"]
@@ -60,3 +71,12 @@ def test_the_heavy_chain_fails_in_one_step_and_substeps_rescue_it(study):
     sub = by_value(result, "chain 1:100", "substeps")
     assert sub[1]["failed"] and not sub[4]["failed"]
     assert sub[4]["error"] < 0.1 * LINK < sub[1]["error"]
+
+
+def test_piles_are_measured(study):
+    result, _, text = study
+    for case in ("pyramid", "stack"):
+        for runs in result["cases"][case].values():
+            for r in runs:
+                assert r["updates"] > 0 and r["error"] >= 0.0
+    assert "contact points × iterations × substeps" in text

@@ -46,6 +46,8 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "worst_position_error": ("float64", "m|rad", "largest joint |C| after the frame"),
         "worst_velocity_error": ("float64", "m/s|rad/s", "largest |J u + b| after the solve"),
         "worst_joint": (*_ID, "the joint with the largest |C| (−1: no joints)"),
+        "contacts": ("int64", "count", "contact points of the last step of the frame"),
+        "worst_penetration": ("float64", "m", "deepest contact of the last step"),
     },
     "bodies": {
         "step": (*_ID, "frame"),
@@ -97,6 +99,17 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "velocity_error": ("float64", "m/s|rad/s", "|J u + b| before this update (relax: 0)"),
         "impulse": ("float64", "N s", "|Δλ| of this update (relax: m_eff |Δx| / h)"),
         "accumulated": ("float64", "N s", "|λ| accumulated this step, warm start included"),
+    },
+    "contacts": {
+        "step": (*_ID, "frame"),
+        "substep": (*_ID, "step of the frame"),
+        "body_a": (*_ID, "first body (the lower index)"),
+        "body_b": (*_ID, "second body"),
+        **_xyz("point", "world", "contact point (m)"),
+        **_xyz("normal", "world", "unit normal from body_a to body_b"),
+        "depth": ("float64", "m", "penetration at the start of the step"),
+        "impulse": ("float64", "N s", "accumulated normal impulse λ_n ≥ 0 (on b along n)"),
+        "friction_impulse": ("float64", "N s", "|(λ_t1, λ_t2)|, each ≤ μ λ_n"),
     },
     "joints": {
         "step": (*_ID, "frame"),

@@ -50,6 +50,7 @@ from typing import Any, Literal
 import numpy as np
 
 from rtgp_lab import __version__
+from rtgp_lab.physics.contacts import FRICTION, SLOP, Contact, find_contacts, warm_impulses
 from rtgp_lab.physics.integrators import METHODS, Method
 from rtgp_lab.physics.joints import Joint, Rows, joint_rows, relative_rest
 from rtgp_lab.physics.record import PhysicsTrace
@@ -88,6 +89,9 @@ class PhysicsSettings:
             zero every step, moves the positions by h u_p without touching v).
         substeps: steps per frame (≥ 1), each with its own solve.
         renormalize: divide q by |q| after every step.
+        contacts: boxes push each other apart (``contacts``: normal and friction rows in the
+            impulse solver, warm-started like the joints, with a Baumgarte bias on the
+            penetration beyond a slop in either correction mode); the relax solver ignores it.
         record: keep the trace.
     """
 
@@ -99,6 +103,7 @@ class PhysicsSettings:
     correction: Correction = "baumgarte"
     substeps: int = 1
     renormalize: bool = True
+    contacts: bool = False
     record: bool = True
 
     def __post_init__(self) -> None:
@@ -189,6 +194,10 @@ class PhysicsWorld:
             fixed.append(j)
         self.joints = tuple(fixed)
         self._accumulated: list[np.ndarray | None] = [None] * len(self.joints)
+        self._shapes = [b.shape for b in self.bodies]
+        self._sizes = np.array([b.size for b in self.bodies], dtype=np.float64).reshape(n, 3)
+        self._contact_cache: dict[tuple[int, int], list[tuple[np.ndarray, np.ndarray]]] = {}
+        self._last_contacts: list[tuple[Contact, np.ndarray]] = []
         self.step_index = 0
         self.time = 0.0
         self.trace = PhysicsTrace(
@@ -299,6 +308,7 @@ class PhysicsWorld:
         stage_batches: list[dict[str, np.ndarray]] = []
         force_batches: list[dict[str, np.ndarray]] = []
         solve_batches: list[dict[str, np.ndarray]] = []
+        contact_batches: list[dict[str, np.ndarray]] = []
         norm_q = np.linalg.norm(self.q, axis=1)
         velocity_error = 0.0
         for sub in range(s.substeps):
@@ -327,6 +337,7 @@ class PhysicsWorld:
                 q1 = q1 / norm_q[:, None]
             self.x, self.q, self.v, self.w = x1, q1, v1, w1
             if s.record:
+                contact_batches.append(self._contact_table(sub))
                 stage_batches.append(self._stage_table(sub))
                 force_batches.append(self._force_table(sub))
                 solve_batches.append(
@@ -346,7 +357,7 @@ class PhysicsWorld:
         if s.record:
             self._record(dt, before, kick_v, kick_w, norm_q, velocity_error,
                          self.dyn.evaluations - evaluations0, stage_batches, force_batches,
-                         solve_batches)  # fmt: skip
+                         solve_batches, contact_batches)  # fmt: skip
         self.step_index += 1
         self.time += dt
 
@@ -369,8 +380,8 @@ class PhysicsWorld:
             kmat = rows.jac @ minv_jt
             beta = s.baumgarte if s.correction == "baumgarte" else 0.0
             if j.limit:
-                c = float(rows.c[0])
-                bias = np.array([beta * c / h if c > 0 else c / h])
+                gap = float(rows.c[0])
+                bias = np.array([beta * gap / h if gap > 0 else gap / h])
             else:
                 bias = beta * rows.c / h
             lam = self._accumulated[k]
@@ -379,6 +390,18 @@ class PhysicsWorld:
             prepared.append((j, rows, minv_jt, kmat, bias, lam.copy()))
             if s.warm_start:
                 _apply(v, w, j, minv_jt @ lam)
+        touching: list[tuple[Contact, np.ndarray, np.ndarray, float, np.ndarray]] = []
+        if s.contacts:
+            found = find_contacts(self._shapes, self._sizes, inv_m == 0, x0, rot)
+            starts = warm_impulses(found, self._contact_cache if s.warm_start else {})
+            for c, lam in zip(found, starts, strict=True):
+                m_a = _inverse_mass(inv_m, inv_i, c.a)
+                m_b = _inverse_mass(inv_m, inv_i, c.b)
+                minv_jt = np.concatenate([m_a @ c.jac[:, :6].T, m_b @ c.jac[:, 6:].T])
+                kdiag = np.einsum("ri,ir->r", c.jac, minv_jt)
+                target = s.baumgarte * max(c.depth - SLOP, 0.0) / h
+                touching.append((c, minv_jt, kdiag, target, lam))
+                _apply(v, w, c, minv_jt @ lam)
         n_rows = len(self.joints) * s.iterations
         out = {name: np.zeros(n_rows) for name in
                ("position_error", "velocity_error", "impulse", "accumulated")}  # fmt: skip
@@ -408,6 +431,12 @@ class PhysicsWorld:
                 out["impulse"][row] = float(np.linalg.norm(delta))
                 out["accumulated"][row] = float(np.linalg.norm(lam))
                 row += 1
+            for c, minv_jt, kdiag, target, lam in touching:
+                _contact_update(v, w, c, minv_jt, kdiag, target, lam)
+        self._contact_cache = {}
+        for c, _, _, _, lam in touching:
+            self._contact_cache.setdefault((c.a, c.b), []).append((c.local, lam))
+        self._last_contacts = [(c, lam) for c, _, _, _, lam in touching]
         worst = 0.0
         for k, (j, rows, _, _, bias, lam) in enumerate(prepared):
             self._accumulated[k] = lam
@@ -422,13 +451,13 @@ class PhysicsWorld:
                 for j, rows, minv_jt, kmat, _, _ in prepared:
                     u = _velocities(vp, wp, j)
                     if j.limit:
-                        c = float(rows.c[0])
+                        gap = float(rows.c[0])
                         kk = float(kmat[0, 0])
-                        if c <= 0 or kk <= 0:
+                        if gap <= 0 or kk <= 0:
                             continue
                         # Pushes only: the pseudo-velocity never pulls a limit closed.
-                        delta = np.array([min(-(float(rows.jac[0] @ u) + s.baumgarte * c / h) / kk,
-                                              0.0)])  # fmt: skip
+                        want = -(float(rows.jac[0] @ u) + s.baumgarte * gap / h) / kk
+                        delta = np.array([min(want, 0.0)])
                     else:
                         delta = _block_solve(kmat, -(rows.jac @ u + s.baumgarte * rows.c / h))
                     _apply(vp, wp, j, minv_jt @ delta)
@@ -474,6 +503,24 @@ class PhysicsWorld:
         return x, SolveRecord(joint_col, iter_col, **out)
 
     # Recording ----------------------------------------------------------------------------
+    def _contact_table(self, sub: int) -> dict[str, np.ndarray]:
+        found = self._last_contacts
+        k = len(found)
+        point = np.array([c.point for c, _ in found]).reshape(k, 3)
+        normal = np.array([c.normal for c, _ in found]).reshape(k, 3)
+        lam = np.array([lam for _, lam in found]).reshape(k, 3)
+        return {
+            "step": np.full(k, self.step_index),
+            "substep": np.full(k, sub),
+            "body_a": np.array([c.a for c, _ in found], dtype=np.int64),
+            "body_b": np.array([c.b for c, _ in found], dtype=np.int64),
+            **{f"point_{c}": point[:, i] for i, c in enumerate("xyz")},
+            **{f"normal_{c}": normal[:, i] for i, c in enumerate("xyz")},
+            "depth": np.array([c.depth for c, _ in found]),
+            "impulse": lam[:, 0],
+            "friction_impulse": np.linalg.norm(lam[:, 1:], axis=1),
+        }
+
     def _stage_table(self, sub: int) -> dict[str, np.ndarray]:
         rec = self.dyn.record or []
         n = self.n
@@ -524,8 +571,8 @@ class PhysicsWorld:
     def _record(self, dt: float, before: tuple[np.ndarray, ...], kick_v: np.ndarray,
                 kick_w: np.ndarray, norm_q: np.ndarray, velocity_error: float,
                 evaluations: int, stages: list[dict[str, np.ndarray]],
-                forces: list[dict[str, np.ndarray]], solves: list[dict[str, np.ndarray]]
-                ) -> None:  # fmt: skip
+                forces: list[dict[str, np.ndarray]], solves: list[dict[str, np.ndarray]],
+                contacts: list[dict[str, np.ndarray]]) -> None:  # fmt: skip
         n, step = self.n, self.step_index
         x0, q0, v0, w0 = before
         bodies: dict[str, np.ndarray] = {"step": np.full(n, step), "body": np.arange(n)}
@@ -551,6 +598,10 @@ class PhysicsWorld:
             "worst_position_error": np.array([float(errors.max()) if len(errors) else 0.0]),
             "worst_velocity_error": np.array([velocity_error]),
             "worst_joint": np.array([int(errors.argmax()) if len(errors) else -1]),
+            "contacts": np.array([len(self._last_contacts)]),
+            "worst_penetration": np.array(
+                [max((c.depth for c, _ in self._last_contacts), default=0.0)]
+            ),
         }
         self.trace.record("steps", steps)
         self.trace.record("bodies", bodies)
@@ -560,6 +611,8 @@ class PhysicsWorld:
             self.trace.record("forces", batch)
         for batch in solves:
             self.trace.record("iterations", batch)
+        for batch in contacts:
+            self.trace.record("contacts", batch)
         self.trace.record(
             "joints",
             {
@@ -568,6 +621,24 @@ class PhysicsWorld:
                 "position_error": errors,
             },
         )
+
+
+def _contact_update(v: np.ndarray, w: np.ndarray, c: Contact, minv_jt: np.ndarray,
+                    kdiag: np.ndarray, target: float, lam: np.ndarray) -> None:  # fmt: skip
+    """One sweep's update of a contact (``contacts`` docstring): the normal row towards the
+    target separating speed with λ_n ≥ 0, then each friction row with |λ_t| ≤ μ λ_n."""
+    if kdiag[0] > 0:
+        vn = float(c.jac[0] @ _velocities(v, w, c))
+        new = max(float(lam[0]) + (target - vn) / float(kdiag[0]), 0.0)
+        _apply(v, w, c, minv_jt[:, 0] * (new - lam[0]))
+        lam[0] = new
+    bound = FRICTION * float(lam[0])
+    for r in (1, 2):
+        if kdiag[r] > 0:
+            vt = float(c.jac[r] @ _velocities(v, w, c))
+            new = min(max(float(lam[r]) - vt / float(kdiag[r]), -bound), bound)
+            _apply(v, w, c, minv_jt[:, r] * (new - lam[r]))
+            lam[r] = new
 
 
 def _inverse_mass(inv_m: np.ndarray, inv_i: np.ndarray, body: int) -> np.ndarray:
@@ -579,7 +650,7 @@ def _inverse_mass(inv_m: np.ndarray, inv_i: np.ndarray, body: int) -> np.ndarray
     return out
 
 
-def _velocities(v: np.ndarray, w: np.ndarray, j: Joint) -> np.ndarray:
+def _velocities(v: np.ndarray, w: np.ndarray, j: Joint | Contact) -> np.ndarray:
     """(12,) u = (v_a, ω_a, v_b, ω_b) (zeros for the fixed world)."""
     z = np.zeros(3)
     return np.concatenate([
@@ -588,7 +659,7 @@ def _velocities(v: np.ndarray, w: np.ndarray, j: Joint) -> np.ndarray:
     ])  # fmt: skip
 
 
-def _apply(v: np.ndarray, w: np.ndarray, j: Joint, du: np.ndarray) -> None:
+def _apply(v: np.ndarray, w: np.ndarray, j: Joint | Contact, du: np.ndarray) -> None:
     """u += du, in place, on the joint's two bodies."""
     if j.a >= 0:
         v[j.a] += du[0:3]

@@ -122,6 +122,31 @@ def ragdoll_parts() -> Parts:
     return b, [UniformGravity(), Drag(0.05, 0.02)], joints
 
 
+def ground() -> RigidBody:
+    return box("ground", math.inf, (6.0, 0.5, 2.0), (0.0, -0.5, 0.0))
+
+
+def pyramid_parts(base: int = 6, half: float = 0.25, gap: float = 0.002) -> Parts:
+    """Rows of base, base − 1, …, 2 boxes (20 for base 6), each row on the gaps of the one
+    below, a hair apart so that they settle into contact."""
+    bodies = [ground()]
+    for row in range(base - 1):
+        count = base - row
+        for k in range(count):
+            x = (k - (count - 1) / 2) * (2 * half + gap)
+            y = half + row * (2 * half + gap) + gap
+            bodies.append(box(f"box {row}.{k}", 1.0, (half, half, half), (x, y, 0.0)))
+    return bodies, [UniformGravity()], []
+
+
+def stack_parts(height: int = 10, half: float = 0.25, gap: float = 0.002) -> Parts:
+    """A tower of ``height`` boxes, a hair apart."""
+    bodies = [ground()]
+    bodies += [box(f"box {k}", 1.0, (half, half, half), (0.0, half + k * (2 * half + gap) + gap,
+                                                         0.0)) for k in range(height)]  # fmt: skip
+    return bodies, [UniformGravity()], []
+
+
 def tumble_parts() -> Parts:
     body = box("racket", 1.0, (0.4, 0.2, 0.05), (0.0, 1.0, 0.0), omega=(0.02, 4.0, 0.0))
     return [body], [], []
@@ -164,6 +189,10 @@ WORLDS: dict[str, BuiltinWorld] = {
                      cloth_parts, 180, 1 / 240, PhysicsSettings(method="euler_cromer")),
         BuiltinWorld("ragdoll", "11 boxes: cones and hinges, hung by the head",
                      ragdoll_parts, 180, 1 / 120, PhysicsSettings(iterations=20)),
+        BuiltinWorld("pyramid", "20 boxes in rows of 6 to 2 on the ground (contacts)",
+                     pyramid_parts, 120, 1 / 60, PhysicsSettings(contacts=True)),
+        BuiltinWorld("stack", "a tower of 10 boxes on the ground (contacts)",
+                     stack_parts, 120, 1 / 60, PhysicsSettings(contacts=True)),
         BuiltinWorld("tumble", "a box spun near its intermediate axis (no forces)",
                      tumble_parts, 600, 1 / 120, PhysicsSettings(method="rk4")),
         BuiltinWorld("hinge", "a door on a hinge pushed by a torque, a block on a slider",

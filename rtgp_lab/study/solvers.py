@@ -20,9 +20,13 @@ relaxation), each over ``iterations``; "substeps": split, warm-started impulses 
 ``substep_iterations`` iterations per substep, over ``substeps``. (Warm starting with the
 Baumgarte bias carries last step's correcting impulse into the next: on the stretched 1:100
 chain with 4 iterations and 4 substeps that feedback diverges; split impulses keep the
-correction out of the warm start.) Not measured here: the
-20-box pyramid and the tall stack need contacts between the physics world's boxes, which
-this world does not have yet (the collision world's solver handles contacts but not joints).
+correction out of the warm start.)
+Piles (``contacts=True``: normal and friction rows beside the joints):
+    pyramid      20 boxes in rows of 6 to 2 on the ground
+    stack        a tower of 10 boxes
+their error is the farthest a box ends from where it started (a pile should stay put),
+failing beyond ``DRIFT_FAIL``; "settle" counts the frames until no box moves faster than
+``AT_REST``; the cost is contact points × iterations × substeps per frame.
 """
 
 from __future__ import annotations
@@ -46,6 +50,13 @@ SETTLED = 1e-3
 FAMILIES = ("warm", "cold", "split", "relax", "substeps")
 SYMBOLS = {"warm": "W", "cold": "C", "split": "P", "relax": "R", "substeps": "S"}
 CASES = ("chain", "chain 1:100", "settle")
+#: Contact cases: boxes on the ground (``physics.worlds``), their own error and failure.
+STACKS = ("pyramid", "stack")
+#: A box that ends farther than this from where it started (metres, ⅕ of its edge) has
+#: slid or toppled: the pile failed.
+DRIFT_FAIL = 0.1
+#: A pile has settled when no box moves faster than this (m/s).
+AT_REST = 0.01
 
 
 @dataclass(frozen=True)
@@ -57,6 +68,11 @@ class SolverStudySettings:
     substep_iterations: int = 4
     frames: int = 120
     dt: float = 1 / 60
+    stack_iterations: tuple[int, ...] = (4, 16)
+    stack_substeps: tuple[int, ...] = (1, 2)
+    stack_frames: int = 90
+    stack_height: int = 10
+    pyramid_base: int = 6
 
 
 def _world(case: str, settings: PhysicsSettings) -> PhysicsWorld:
@@ -110,6 +126,50 @@ def configurations(s: SolverStudySettings) -> dict[str, list[tuple[int, PhysicsS
     }
 
 
+def run_pile(case: str, settings: PhysicsSettings, s: SolverStudySettings) -> dict[str, Any]:
+    """A pile of boxes: its error is the largest distance a box ends from its start; it
+    fails beyond ``DRIFT_FAIL``; it settles when every box is slower than ``AT_REST``."""
+    from rtgp_lab.physics.worlds import pyramid_parts, stack_parts
+
+    parts = (pyramid_parts(s.pyramid_base) if case == "pyramid"
+             else stack_parts(s.stack_height))  # fmt: skip
+    world = PhysicsWorld(*parts, replace(settings, contacts=True, record=False))
+    start = world.x.copy()
+    times, speeds, contacts = [], [], []
+    diverged = False
+    for _ in range(s.stack_frames):
+        t0 = time.perf_counter()
+        try:
+            world.step(s.dt)
+        except ValueError:
+            diverged = True
+            break
+        times.append(time.perf_counter() - t0)
+        speeds.append(float(np.abs(world.v).max()))
+        contacts.append(len(world._last_contacts))
+    drift = float(np.linalg.norm(world.x - start, axis=1).max()) if not diverged else np.inf
+    moving = np.flatnonzero(np.array(speeds) > AT_REST)
+    settle = int(moving[-1] + 1) if len(moving) else 0
+    return {
+        "error": drift,
+        "settle_frames": settle if settle < len(speeds) else None,
+        "updates": round(float(np.mean(contacts)) if contacts else 0.0)
+        * settings.iterations
+        * settings.substeps,
+        "ms_per_frame": statistics.median(times) * 1e3 if times else float("nan"),
+        "failed": diverged or drift > DRIFT_FAIL,
+    }
+
+
+def pile_configurations(s: SolverStudySettings) -> dict[str, list[tuple[int, PhysicsSettings]]]:
+    """Warm and cold impulses over iterations, sub-steps (8 iterations each)."""
+    return {
+        "warm": [(n, PhysicsSettings(iterations=n)) for n in s.stack_iterations],
+        "cold": [(n, PhysicsSettings(iterations=n, warm_start=False)) for n in s.stack_iterations],
+        "substeps": [(k, PhysicsSettings(iterations=8, substeps=k)) for k in s.stack_substeps],
+    }
+
+
 def measure(s: SolverStudySettings = SolverStudySettings()) -> dict[str, Any]:
     """Every case × configuration, JSON-ready."""
     out: dict[str, Any] = {
@@ -124,6 +184,11 @@ def measure(s: SolverStudySettings = SolverStudySettings()) -> dict[str, Any]:
             family: [{"value": v, **run_one(case, settings, s)} for v, settings in runs]
             for family, runs in configurations(s).items()
         }
+    for case in STACKS:
+        out["cases"][case] = {
+            family: [{"value": v, **run_pile(case, settings, s)} for v, settings in runs]
+            for family, runs in pile_configurations(s).items()
+        }
     return out
 
 
@@ -134,7 +199,11 @@ def format_table(result: dict[str, Any]) -> str:
         f"rod is within {result['settled'] * 1e3:.0f} mm (— never)",
     ]
     for case, families in result["cases"].items():
-        lines.append(f"\n{case}")
+        pile = case in STACKS
+        lines.append(f"\n{case}" + (f": error = the farthest a box ends from its start (m); FAIL "
+                                    f"beyond {DRIFT_FAIL} m; settle = frames until every box is "
+                                    f"slower than {AT_REST} m/s; updates = contact points × "
+                                    "iterations × substeps" if pile else ""))  # fmt: skip
         lines.append(f"  {'solver':<9} {'n':>3} {'updates':>8} {'error (m)':>11} "
                      f"{'settle':>7} {'ms/frame':>9}")  # fmt: skip
         for family, runs in families.items():
