@@ -11,6 +11,13 @@ simulation", "Accuracy", "Forces in Physic simulation").
 4. A damped spring (a mass on a Hooke spring to an anchor, ζ = 0.1, ω₀ = 10 rad/s): explicit
    Euler is stable up to h = 2ζ/ω₀, Euler-Cromer up to 2(√(ζ² + 1) − ζ)/ω₀; just below, the
    mass settles; just above, it flies off.
+5. A pendulum of joints: a rod on a point joint swings with the physical pendulum's period
+   2π √(I_p / (m g d)) (sequential impulses hold the joint); three rods in a chain, solved
+   with 2 or 20 iterations, split-impulse correction, or 4 substeps: the joint error each
+   leaves and the energy each takes out.
+6. The ragdoll: 11 boxes, point joints with cone limits at the neck, waist, shoulders and
+   hips, hinges at the elbows and knees, hung by the head and kicked: the worst joint error,
+   how far past its cone a limb ever swings. ``rtgp physics ragdoll`` steps through it.
 
 Run: ``python lessons/10_physics.py [--out DIR | --no-figures]``; the charts go to
 ``DIR/amplification.png``, ``DIR/energy.png`` and ``DIR/damped_spring.png`` (default folder
@@ -184,6 +191,83 @@ def damped_spring() -> tuple[dict[str, float], dict[str, np.ndarray]]:
     return figures, curves
 
 
+PENDULUM_DT = 2e-3
+PENDULUM_STEPS = 2500  # 5 s: three periods of the 1 m rod
+
+
+def pendulum_of_joints() -> dict[str, float]:
+    """Part 5: one rod on a point joint against its period; three rods, four solvers."""
+    from rtgp_lab.physics import PhysicsSettings, PhysicsWorld, UniformGravity, box, point
+    from rtgp_lab.physics.worlds import pendulum_parts
+
+    length, m, g, amp = 1.0, 1.0, 9.81, 0.05
+    rod = box("rod", m, (0.02, length / 2, 0.02),
+              (length / 2 * math.sin(amp), 1.0 - length / 2 * math.cos(amp), 0.0),
+              orientation=(math.cos(amp / 2), 0.0, 0.0, math.sin(amp / 2)))  # fmt: skip
+    pivot = point(0, -1, (0.0, length / 2, 0.0), (0.0, 1.0, 0.0), name="pivot")
+    world = PhysicsWorld([rod], [UniformGravity()], [pivot], PhysicsSettings(iterations=4))
+    xs = []
+    for _ in range(PENDULUM_STEPS):
+        world.step(PENDULUM_DT)
+        xs.append(world.x[0, 0])
+    x = np.array(xs)
+    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    crossings = (up + x[up] / (x[up] - x[up + 1])) * PENDULUM_DT
+    measured = float(np.mean(np.diff(crossings)))
+    i_pivot = rod.inertia[2] + m * (length / 2) ** 2
+    theory = 2 * math.pi * math.sqrt(i_pivot / (m * g * length / 2)) * (1 + amp**2 / 16)
+    worst = float(world.trace.table("steps")["worst_position_error"].max())
+    print("\n5. A pendulum of joints. One rod (1 m, 1 kg) on a point joint, 5 cm off vertical:")
+    print(f"   period {measured:.4f} s; 2π √(I_p/(m g d)) (1 + θ₀²/16) = {theory:.4f} s; the "
+          f"joint error never exceeds {worst:.1e} m")  # fmt: skip
+    figures = {"pendulum_period": measured, "pendulum_theory": theory, "pendulum_error": worst}
+    print("   Three rods released horizontal, 2 s at 120 Hz:")
+    print(f"   {'solver':<28} {'worst |C| (m)':>14} {'E after / E before':>19}")
+    for key, label, settings in (
+        ("it2", "2 iterations", PhysicsSettings(iterations=2)),
+        ("it20", "20 iterations", PhysicsSettings(iterations=20)),
+        ("it20_split", "20 iterations, split", PhysicsSettings(iterations=20, correction="split")),
+        ("sub4", "4 substeps × 5 iterations", PhysicsSettings(iterations=5, substeps=4)),
+    ):
+        chain = PhysicsWorld(*pendulum_parts(), settings)
+        e0 = chain.energies()["energy"]
+        for _ in range(240):
+            chain.step(1 / 120)
+        s = chain.trace.table("steps")
+        ratio = float(s["energy"][-1]) / e0
+        figures[f"chain3_{key}_error"] = float(s["worst_position_error"].max())
+        figures[f"chain3_{key}_energy"] = ratio
+        print(f"   {label:<28} {s['worst_position_error'].max():>14.2e} {ratio:>19.4f}")
+    gain = figures["chain3_it20_error"] / figures["chain3_sub4_error"]
+    print("   More iterations barely help: a fast swing drifts off joints linearized at the start")
+    print(f"   of each step (it shrinks with the step); four substeps cut it {gain:.1f}×.")
+    print("   The Baumgarte bias is a real impulse (it changes the energy); split impulses move")
+    print("   only the positions.")
+    return figures
+
+
+def ragdoll() -> dict[str, float]:
+    """Part 6: the built-in ragdoll, 180 frames."""
+    from rtgp_lab.physics.worlds import WORLDS, make_world, simulate
+
+    spec = WORLDS["ragdoll"]
+    world = simulate(make_world("ragdoll"), spec.steps, spec.dt)
+    errors = world.trace.table("joints")
+    names = [j.name for j in world.joints]
+    cones = [k for k, j in enumerate(world.joints) if j.kind == "cone"]
+    past = max(float(errors["position_error"][errors["joint"] == k].max()) for k in cones)
+    worst = float(world.trace.table("steps")["worst_position_error"].max())
+    s = world.trace.table("steps")
+    print(f"\n6. The ragdoll: {world.n} boxes, {len(names)} joints ({len(cones)} cone limits), "
+          f"{spec.steps} frames of {spec.dt * 1e3:.2f} ms,\n   {world.settings.iterations} "
+          f"iterations: worst joint error {worst:.3g} (m or rad), a limb at most "
+          f"{math.degrees(past):.2f}° past its cone;\n   energy {s['energy'][0]:.1f} → "
+          f"{s['energy'][-1]:.1f} J (drag and the solver take it). rtgp physics ragdoll shows "
+          "it frame by frame.")  # fmt: skip
+    return {"ragdoll_worst_error": worst, "ragdoll_cone_excess": past,
+            "ragdoll_energy_ratio": float(s["energy"][-1] / s["energy"][0])}  # fmt: skip
+
+
 def write_figures(out: pathlib.Path, amp: dict[str, np.ndarray], energy: dict[str, np.ndarray],
                   spring: dict[str, np.ndarray]) -> list[pathlib.Path]:  # fmt: skip
     import matplotlib
@@ -236,7 +320,7 @@ def write_figures(out: pathlib.Path, amp: dict[str, np.ndarray], energy: dict[st
 
 
 def run(out: pathlib.Path | None) -> dict[str, float]:
-    """Run the four parts; write the charts to ``out`` unless it is None.
+    """Run the six parts; write the charts to ``out`` unless it is None.
 
     Returns:
         The printed key figures by name.
@@ -245,7 +329,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     energy, energy_curves = energy_after_many_periods()
     limits, amp_curves = stability_limits()
     spring, spring_curves = damped_spring()
-    figures |= energy | limits | spring
+    figures |= energy | limits | spring | pendulum_of_joints() | ragdoll()
     if out is not None:
         write_figures(out, amp_curves, energy_curves, spring_curves)
     return figures

@@ -71,3 +71,21 @@ def test_rtgp_lesson_10_unknown_argument_is_a_usage_error(capsys) -> None:
         rtgp(["lesson", "10", "--bogus"])
     assert info.value.code == 2
     assert "unrecognized arguments: --bogus" in capsys.readouterr().err
+
+
+def test_pendulum_of_joints(lesson10: tuple[dict[str, float], pathlib.Path]) -> None:
+    """A rod on a point joint: the physical pendulum's period within 0.2 %. On the swinging
+    three-rod chain substeps, not iterations, shrink the joint error."""
+    f, _ = lesson10
+    assert f["pendulum_period"] == pytest.approx(f["pendulum_theory"], rel=2e-3)
+    assert f["pendulum_error"] < 1e-5
+    assert f["chain3_sub4_error"] < 0.5 * f["chain3_it20_error"]
+    assert f["chain3_it20_error"] > 0.5 * f["chain3_it2_error"]
+
+
+def test_ragdoll(lesson10: tuple[dict[str, float], pathlib.Path]) -> None:
+    """The cones hold the limbs within a few degrees; drag takes energy out."""
+    f, _ = lesson10
+    assert f["ragdoll_cone_excess"] < math.radians(5)
+    assert f["ragdoll_worst_error"] < 0.05
+    assert f["ragdoll_energy_ratio"] < 1.0
