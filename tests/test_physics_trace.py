@@ -133,11 +133,13 @@ def test_foreign_and_damaged_files_are_trace_errors(tmp_path):
 
 def test_out_writes_the_trace_and_a_summary(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["physics", "chain", "--steps", "20", "--iterations", "4", "--out", str(out)]) == 0
+    argv = ["physics", "chain", "--steps", "20", "--iterations", "4", "--correction", "split"]
+    assert main([*argv, "--out", str(out)]) == 0
     text = capsys.readouterr().out
     trace = PhysicsTrace.load(out / "physics.npz")
     s = trace.table("steps")
     assert trace.n_steps == 20 and trace.meta["settings"]["iterations"] == 4
+    assert trace.meta["settings"]["correction"] == "split"
     assert f"worst |C| {s['worst_position_error'].max():.3g}" in text
     assert f"{int(s['evaluations'].sum())} evaluations" in text
     again = tmp_path / "again"
@@ -178,6 +180,7 @@ def test_a_world_file_runs(tmp_path, capsys):
         ({}, ["nowhere"], "world 'nowhere': expected a built-in world"),
         ({}, ["chain", "--method", "leapfrog"], "--method 'leapfrog': expected one of euler"),
         ({}, ["chain", "--solver", "magic"], "--solver 'magic': expected impulses or relax"),
+        ({}, ["chain", "--correction", "x"], "--correction 'x': expected baumgarte or split"),
         ({}, ["chain", "--iterations", "0"], "--iterations '0': expected a whole number"),
         ({}, ["chain", "--baumgarte", "nan"], "--baumgarte 'nan': expected a number in [0, 1]"),
         ({}, ["chain", "--dt", "nan"], "--dt 'nan'"),

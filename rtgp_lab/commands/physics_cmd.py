@@ -57,6 +57,7 @@ def add_arguments(c: argparse.ArgumentParser) -> None:
     c.add_argument("--iterations", help="solver sweeps per step")
     c.add_argument("--substeps", help="steps per frame")
     c.add_argument("--baumgarte", help="fraction β of a joint's error removed per step, [0, 1]")
+    c.add_argument("--correction", help="joint position correction: baumgarte or split")
     c.add_argument("--no-warm-start", action="store_true", help="start every solve from zero")
     c.add_argument("--out", help="headless: write DIR/physics.npz and print a summary")
     c.add_argument("--list", action="store_true", help="list the built-in worlds")
@@ -85,7 +86,8 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
             f"world {source!r}: expected a built-in world ({', '.join(WORLDS)}), a world "
             "file (.json) or a saved physics trace (.npz)"
         )
-    overrides = ("steps", "dt", "method", "solver", "iterations", "substeps", "baumgarte")
+    overrides = ("steps", "dt", "method", "solver", "iterations", "substeps", "baumgarte",
+                 "correction")  # fmt: skip
     if kind == "trace":
         for option in overrides:
             if getattr(args, option) is not None:
@@ -96,6 +98,8 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError(f"--method {args.method!r}: expected one of {', '.join(METHODS)}")
     if args.solver is not None and args.solver not in ("impulses", "relax"):
         raise UsageError(f"--solver {args.solver!r}: expected impulses or relax")
+    if args.correction is not None and args.correction not in ("baumgarte", "split"):
+        raise UsageError(f"--correction {args.correction!r}: expected baumgarte or split")
     baumgarte = None
     if args.baumgarte is not None:
         try:
@@ -118,7 +122,7 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
 def _settings(base, args: argparse.Namespace, options: dict[str, Any]):
     """``base`` with the command line's overrides."""
     changes: dict[str, Any] = {}
-    for name in ("method", "solver"):
+    for name in ("method", "solver", "correction"):
         if getattr(args, name) is not None:
             changes[name] = getattr(args, name)
     for name in ("iterations", "substeps", "baumgarte"):
