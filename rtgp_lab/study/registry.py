@@ -54,6 +54,12 @@ def _solvers(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _springs(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.springs import run
+
+    return run(out)
+
+
 def _spatial(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.spatial import run
 
@@ -68,5 +74,6 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "ray-triangle": _ray_triangle,
     "solvers": _solvers,
     "spatial": _spatial,
+    "springs": _springs,
     "texture-filtering": _texture_filtering,
 }
