@@ -36,7 +36,12 @@ settings.load_profile(_profile_name())
 #: libglvnd) leaves the thread's GL dispatch such that the reference's raw EGL calls fail
 #: afterwards in the same process (GL_INVALID_OPERATION). The CLI never mixes the two in one
 #: process; the test session runs these files last.
-VTK_TEST_FILES = ("test_snapshot.py", "test_tui.py", "test_snapshot_collision.py")
+VTK_TEST_FILES = (
+    "test_snapshot.py",
+    "test_tui.py",
+    "test_snapshot_collision.py",
+    "test_snapshot_physics.py",
+)
 
 
 def pytest_collection_modifyitems(config, items):

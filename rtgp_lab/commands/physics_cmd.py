@@ -8,6 +8,7 @@ chosen integrator and solver, on screen or headless.
     rtgp physics my_world.json --out DIR         a world file (the trace's meta: bodies,
                                                  terms, joints, settings)
     rtgp physics DIR/physics.npz --out DIR2      a saved trace, replayed (it must match)
+    rtgp physics ragdoll --out DIR --snapshot 90 --body torso   and DIR/frame_90.png
     rtgp physics --list                          the built-in worlds
 
 ``--steps`` and ``--dt`` default to the world's own (``physics.worlds.WORLDS``); the other
@@ -23,6 +24,7 @@ import argparse
 import json
 import math
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -30,9 +32,10 @@ import numpy as np
 
 from rtgp_lab.commands.args import UsageError, out_folder
 from rtgp_lab.commands.collide_cmd import is_trace_path, parse_dt, parse_steps
-from rtgp_lab.files import write_files
+from rtgp_lab.files import Writer, write_files
 from rtgp_lab.physics.integrators import METHODS
 from rtgp_lab.physics.worlds import WORLDS
+from rtgp_lab.png import encode_png
 
 DEFAULT_WORLD = "ragdoll"
 DEFAULT_STEPS = 240
@@ -60,6 +63,8 @@ def add_arguments(c: argparse.ArgumentParser) -> None:
     c.add_argument("--correction", help="joint position correction: baumgarte or split")
     c.add_argument("--no-warm-start", action="store_true", help="start every solve from zero")
     c.add_argument("--out", help="headless: write DIR/physics.npz and print a summary")
+    c.add_argument("--snapshot", help="with --out: also DIR/frame_STEP.png, a 3D picture")
+    c.add_argument("--body", help="with --snapshot: the body to highlight (name or index)")
     c.add_argument("--list", action="store_true", help="list the built-in worlds")
 
 
@@ -108,7 +113,18 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
             baumgarte = math.nan
         if not (math.isfinite(baumgarte) and 0.0 <= baumgarte <= 1.0):
             raise UsageError(f"--baumgarte {args.baumgarte!r}: expected a number in [0, 1]")
+    snapshot = None
+    if args.snapshot is not None:
+        if args.out is None:
+            raise UsageError("--snapshot: needs --out DIR (the screen makes pictures with s)")
+        try:
+            snapshot = int(args.snapshot)
+        except ValueError:
+            raise UsageError(f"--snapshot {args.snapshot!r}: expected a frame number") from None
+    if args.body is not None and args.snapshot is None:
+        raise UsageError("--body: needs --snapshot STEP")
     return {
+        "snapshot": snapshot,
         "kind": kind,
         "steps": None if args.steps is None else parse_steps(args.steps),
         "dt": None if args.dt is None else parse_dt(args.dt),
@@ -208,12 +224,34 @@ def cmd_physics(args: argparse.Namespace) -> int:
         print(f"replay of {args.source}: {'equal to the recording' if same else 'DIFFERS'}")
         if not same:
             raise UsageError(f"{args.source}: the replay differs from the recording")
+    files: dict[str, Writer] = {"physics.npz": trace.save}
+    if options["snapshot"] is not None:
+        step = options["snapshot"]
+        if not 0 <= step < trace.n_steps:
+            raise UsageError(f"--snapshot {step}: the world has frames 0..{trace.n_steps - 1}")
+        body = _body(args.body, [b["name"] for b in trace.meta["bodies"]])
+        from rtgp_lab.snapshot.physics import physics_picture
+
+        # Drawn before any file is opened: VTK aborts the process on some failures.
+        image = physics_picture(trace, step, body, size=(960, 720))
+        files[f"frame_{step}.png"] = partial(encode_png, image)
     out: Path = options["out"]
     out.mkdir(parents=True, exist_ok=True)
-    write_files(out, {"physics.npz": trace.save})
+    write_files(out, files)
     print(summary(trace))
-    print(f"wrote {out / 'physics.npz'} (no wall times: the same world gives the same bytes)")
+    print(f"wrote {', '.join(str(out / name) for name in files)} (no wall times: the same "
+          "world gives the same bytes)")  # fmt: skip
     return 0
+
+
+def _body(text: str | None, names: list[str]) -> int | None:
+    if text is None:
+        return None
+    if text.isdigit() and int(text) < len(names):
+        return int(text)
+    if text in names:
+        return names.index(text)
+    raise UsageError(f"--body {text!r}: not a body; the bodies are {', '.join(names)}")
 
 
 def summary(trace) -> str:

@@ -51,7 +51,9 @@ INTRO = (
     "total energy rose. b / B select the next / previous body: its panel shows the forces of "
     "every term, the method's stages (RK4's k1..k4) and the update as formulas with its "
     "numbers. o / O select a joint: its panel shows every solver iteration's residual "
-    "|J u + b|, the position error it would leave, the impulse and the accumulated impulse."
+    "|J u + b|, the position error it would leave, the impulse and the accumulated impulse. "
+    "s makes a 3D picture of the frame (pyvista): bodies, joints, springs, the selected "
+    "body's force and the contacts."
 )
 
 
@@ -72,7 +74,9 @@ class PhysicsApp(App[None]):
         Binding("o", "joint(1)", "joint", tooltip="the next joint"),
         Binding("O", "joint(-1)", "joint ◀", show=False, tooltip="the previous joint"),
         Binding("t", "metric", "bars", tooltip="timeline: " + " / ".join(METRICS)),
-    ]
+        Binding("s", "snapshot", "3D", tooltip="3D snapshot of the frame: bodies, joints, "
+                "springs, the selected body's force, contacts (pyvista)"),
+    ]  # fmt: skip
 
     def __init__(self, model: PhysicsModel | None = None, loader: Loader | None = None,
                  name: str = "world") -> None:  # fmt: skip
@@ -181,6 +185,22 @@ class PhysicsApp(App[None]):
 
     def action_metric(self) -> None:
         self._apply(lambda m: m.cycle_metric())
+
+    def action_snapshot(self) -> None:
+        """The frame in 3D (``snapshot.physics``), made in a worker; ``w`` writes a PNG."""
+        from rtgp_lab.tui.screens.snapshot_screen import SnapshotScreen
+
+        m = self.model
+        if m is None or isinstance(self.screen, SnapshotScreen):
+            return
+        trace, step, body = m.trace, m.step, m.body
+
+        def picture(view: str):
+            from rtgp_lab.snapshot.physics import physics_picture
+
+            return physics_picture(trace, step, body, size=(960, 720))
+
+        self.push_screen(SnapshotScreen(picture, f"{m.title}-frame{step}", "world"))
 
     def action_help(self) -> None:
         rows = binding_rows([("everywhere", self.BINDINGS), ("text panels", TextView.BINDINGS)])
