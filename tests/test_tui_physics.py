@@ -19,7 +19,7 @@ from rtgp_lab.tui.physics.model import PhysicsModel
 from rtgp_lab.tui.widgets.text_view import TextView
 
 
-@pytest.fixture(scope="module", params=["ragdoll", "chain", "pendulum"])
+@pytest.fixture(scope="module", params=["ragdoll", "chain", "pyramid"])
 def trace(request):
     world = make_world(request.param)
     simulate(world, 12, WORLDS[request.param].dt)
@@ -54,7 +54,11 @@ def test_tables_and_iterations(trace):
     m.joint_by(1)
     lines = m.joint_text().plain.splitlines()
     iters = trace.meta["settings"]["iterations"]
-    assert len(lines) == 2 + iters + 1
+    if m.joint_names:
+        assert len(lines) == 2 + iters + 1
+    else:
+        c = trace.step_table("contacts", 0)
+        assert f"{len(c['depth'])} contacts this frame" in lines[0]
     e = trace.table("steps")["energy"]
     assert all(e[s] > e[s - 1] for s in m.events)
 
@@ -72,7 +76,8 @@ def test_keys_drive_the_screen(trace):
         await pilot.press("b")
         assert m.body == 1 and m.names[1] in app.query_one("#detail", TextView).plain
         await pilot.press("o")
-        assert "iter" in app.query_one("#joint", TextView).plain
+        panel = app.query_one("#joint", TextView).plain
+        assert ("iter" in panel) if m.joint_names else ("contacts this frame" in panel)
         await pilot.press("t")
         assert m.metric == "momentum"
 

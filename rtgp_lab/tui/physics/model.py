@@ -199,8 +199,7 @@ class PhysicsModel:
     def joint_text(self) -> Text:
         out = Text()
         if not self.joint_names:
-            out.append("no joints")
-            return out
+            return self.contact_text()
         it = self.trace.step_table("iterations", self.step)
         mine = (it["joint"] == self.joint) & (it["substep"] == 0)
         j = self.trace.meta["joints"][self.joint]
@@ -219,6 +218,21 @@ class PhysicsModel:
             )
         err = self.trace.step_table("joints", self.step)["position_error"][self.joint]
         out.append(f"after the frame |C| = {err:.3e}\n")
+        return out
+
+    def contact_text(self) -> Text:
+        """The selected body's contacts at the frame (worlds without joints)."""
+        c = self.trace.step_table("contacts", self.step)
+        out = Text()
+        mine = np.flatnonzero((c["body_a"] == self.body) | (c["body_b"] == self.body))
+        out.append(f"no joints · {len(c['depth'])} contacts this frame, {len(mine)} of "
+                   f"{self.names[self.body]}\n", style="bold")  # fmt: skip
+        if len(mine):
+            out.append(f"{'with':<14} {'depth (m)':>10} {'λ_n (N s)':>10} {'|λ_t| (N s)':>12}\n")
+        for k in mine:
+            other = int(c["body_b"][k] if c["body_a"][k] == self.body else c["body_a"][k])
+            out.append(f"{self.names[other][:14]:<14} {c['depth'][k]:10.2e} "
+                       f"{c['impulse'][k]:10.3e} {c['friction_impulse'][k]:12.3e}\n")  # fmt: skip
         return out
 
     def step_text(self) -> str:
