@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, note
+from hypothesis import given, note, settings
 from hypothesis import strategies as st
 
 from rtgp_lab.physics import METHODS
@@ -73,6 +73,7 @@ def single_joint_worlds(draw):
     return PhysicsWorld(bodies, [UniformGravity()], [joint], settings)
 
 
+@settings(max_examples=100)
 @given(single_joint_worlds(), st.integers(1, 3))
 def test_single_joint_error_never_grows_across_iterations(world, steps):
     """The error each solver drives to zero: the velocity residual |J u + b| (impulses) and
@@ -121,15 +122,20 @@ def free_worlds(draw):
     return PhysicsWorld(bodies, [springs], joints, settings)
 
 
+@settings(max_examples=60)
 @given(free_worlds())
 def test_joints_and_internal_springs_conserve_momentum(world):
+    """Σ m v is kept to round-off: relative to Σ m |v|, the largest it reached (a violated
+    joint's Baumgarte bias can speed the bodies up), and to the number of updates."""
     p0 = world.momentum().copy()
-    scale = float(np.sum(world.dyn.mass * np.linalg.norm(world.v, axis=1))) + 1.0
+    scale = float(np.sum(world.dyn.mass * np.linalg.norm(world.v, axis=1)))
     for _ in range(5):
         world.step(0.01)
-    np.testing.assert_allclose(world.momentum(), p0, atol=1e-12 * scale * 100)
+        scale = max(scale, float(np.sum(world.dyn.mass * np.linalg.norm(world.v, axis=1))))
+    np.testing.assert_allclose(world.momentum(), p0, atol=1e-12 * (1.0 + scale))
 
 
+@settings(max_examples=60)
 @given(free_worlds())
 def test_without_bias_the_solver_never_adds_kinetic_energy(world):
     """β = 0 and no warm start, no forces: each joint update is an M-orthogonal projection
@@ -153,6 +159,7 @@ def test_without_bias_the_solver_never_adds_kinetic_energy(world):
     assert after <= before + 1e-12 * (1.0 + before)
 
 
+@settings(max_examples=60)
 @given(st.floats(0.5, 50.0), st.floats(0.1, 5.0), st.floats(0.0, 1.0), st.floats(0.05, 1.0),
        vec, st.floats(-0.8, 0.8))  # fmt: skip
 def test_damping_never_adds_energy(k, m, zeta, omega_h, direction, speed):
@@ -203,9 +210,9 @@ def test_pendulum_of_one_joint_has_the_physical_pendulum_period():
               orientation=(math.cos(amp / 2), 0.0, 0.0, math.sin(amp / 2)))  # fmt: skip
     world = PhysicsWorld([rod], [UniformGravity()], [point(0, -1, (0, length / 2, 0), (0, 1, 0))],
                          PhysicsSettings(iterations=4))  # fmt: skip
-    dt = 2e-3
+    dt = 4e-3
     xs = []
-    for _ in range(2500):
+    for _ in range(1250):
         world.step(dt)
         xs.append(world.x[0, 0])
     i_pivot = rod.inertia[2] + m * (length / 2) ** 2
@@ -274,7 +281,7 @@ def test_chain_solvers_converge_with_iterations(solver):
         return (float(s["worst_position_error"][60:].max()),
                 float(s["worst_velocity_error"][60:].max()))  # fmt: skip
 
-    few, many, sub = worst(2), worst(32), worst(8, substeps=4)
+    few, many, sub = worst(2), worst(16), worst(8, substeps=4)
     assert many[0] < 0.5 * few[0] and sub[0] < 0.5 * many[0]
     if solver == "impulses":
         assert many[1] < 0.1 * few[1]

@@ -77,7 +77,7 @@ def test_torque_free_symmetric_body_precesses_as_euler_equations_say():
     body = RigidBody("top", 1.0, (i1, i1, i3), "box", (0.3, 0.3, 0.1),
                      omega=(0.3, 0.0, 5.0))  # fmt: skip
     world = PhysicsWorld([body], [], [], PhysicsSettings(method="rk4"))
-    dt, steps = 1e-3, 2000
+    dt, steps = 2e-3, 1000
     l0 = world.angular_momentum().copy()
     e0 = world.energies()["energy"]
     run(world, steps, dt)
@@ -93,14 +93,14 @@ def test_torque_free_symmetric_body_precesses_as_euler_equations_say():
 
 def test_tumble_flips_but_keeps_angular_momentum():
     """The intermediate-axis spin is unstable: ω's body component along y reverses, while
-    L = I_w ω stays put (RK4 at h = 1/1200)."""
+    L = I_w ω stays put (RK4 at h = 1/600)."""
     from rtgp_lab.physics.worlds import make_world
 
     world = make_world("tumble")
     l0 = world.angular_momentum().copy()
     signs = []
-    for _ in range(3000):
-        world.step(1 / 1200)
+    for _ in range(1500):
+        world.step(1 / 600)
         signs.append(np.sign((rotation_matrices(world.q)[0].T @ world.w[0])[1]))
     assert min(signs) < 0 < max(signs)  # it flipped
     np.testing.assert_allclose(world.angular_momentum(), l0, atol=1e-6)

@@ -52,7 +52,7 @@ def test_cost_is_iterations_times_substeps_times_joints(study):
         for family, runs in case.items():
             for r in runs:
                 n = r["value"] if family != "substeps" else SMALL.substep_iterations * r["value"]
-                assert r["updates"] == 12 * n
+                assert r["updates"] == SMALL.links * n
 
 
 def test_more_iterations_less_error_on_the_equal_chain(study):

@@ -68,6 +68,7 @@ class SolverStudySettings:
     substep_iterations: int = 4
     frames: int = 120
     dt: float = 1 / 60
+    links: int = 12
     stack_iterations: tuple[int, ...] = (4, 16)
     stack_substeps: tuple[int, ...] = (1, 2)
     stack_frames: int = 90
@@ -75,9 +76,9 @@ class SolverStudySettings:
     pyramid_base: int = 6
 
 
-def _world(case: str, settings: PhysicsSettings) -> PhysicsWorld:
+def _world(case: str, settings: PhysicsSettings, links: int = 12) -> PhysicsWorld:
     ratio = 1.0 if case == "chain" else 100.0
-    bodies, terms, joints = chain_parts(mass_ratio=ratio)
+    bodies, terms, joints = chain_parts(links=links, mass_ratio=ratio)
     if case == "settle":
         bodies = [replace(b, position=(0.0, 2.0 - 1.1 * LINK * (i + 1), 0.0))
                   for i, b in enumerate(bodies)]  # fmt: skip
@@ -86,7 +87,7 @@ def _world(case: str, settings: PhysicsSettings) -> PhysicsWorld:
 
 def run_one(case: str, settings: PhysicsSettings, s: SolverStudySettings) -> dict[str, Any]:
     """One configuration on one case: error, frames to settle, cost."""
-    world = _world(case, settings)
+    world = _world(case, settings, s.links)
     errors, times = [], []
     diverged = False
     for _ in range(s.frames):
