@@ -3,11 +3,12 @@
 Same container, rules and provenance as the collision trace (``collision.record``): one
 batch per table per frame, rows tagged with ``step`` (the frame), ``substep``, ``stage``
 (the method's force evaluation, named by ``rigid.STAGE_NAMES``), ``body``, ``term`` (an
-index into ``meta["term_names"]``), ``joint``, ``iteration``. Rows of one frame are one
-contiguous run. ``meta`` holds the bodies, force terms, joints and settings, enough to
-rebuild the world (``world.PhysicsWorld.from_trace``) and replay it exactly. There are no
-wall times: a trace is a function of the world and its frames alone, and the same world
-saved twice gives the same bytes.
+index into ``meta["term_names"]``), ``joint``, ``iteration``, ``body_a``/``body_b`` (a
+contact's boxes). Rows of one frame are one contiguous run. ``meta`` holds the bodies,
+force terms, joints and settings, enough to rebuild the world
+(``world.PhysicsWorld.from_trace``) and replay it exactly. There are no wall times: a trace
+is a function of the world and its frames alone, and the same world saved twice gives the
+same bytes.
 """
 
 from __future__ import annotations

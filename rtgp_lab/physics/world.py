@@ -24,6 +24,11 @@ One frame of length dt is ``substeps`` steps of h = dt / substeps; one step:
                  The impulses change the velocities by (Δv, Δω) = M⁻¹ Jᵀ Δλ, and the
                  positions move with them: x₁ = x̃ + h Δv, q₁ = q̃ + ½ h [0, Δω] ⊗ q̃ (for
                  Euler-Cromer this is the classic v ← v + h a, solve, x ← x + h v).
+                 With ``correction="split"`` the joints' rows carry no bias; a second solve
+                 of pseudo-velocities (u_p, from zero every step, never warm-started)
+                 removes β C and moves the positions by h u_p, leaving v alone. With
+                 ``contacts`` the boxes' contact points (``contacts``) join every sweep
+                 after the joints: a normal row (λ_n ≥ 0) and two friction rows.
                  "relax": Jakobsen's position relaxation. x̃ is projected ``iterations``
                  times onto every distance and point joint (each joint's two ends moved
                  along its error in proportion to their inverse masses); the velocity
