@@ -9,6 +9,7 @@ What it draws, at the poses after the frame (``bodies`` table, x1 and q1):
     joints     each joint's two anchor points joined by a line (orange; a stretched joint
                shows as a gap); the fixed world's anchors as white dots
     springs    every spring of a ``springs`` term from end to end (cyan)
+    (joints, forces and contacts are drawn over the bodies, so that they show through them)
     forces     the selected body's total force at the start of the frame, as a red arrow
                from its centre (length ∝ |F|, the largest force of the frame = ¼ of the view)
     contacts   the frame's contact points (magenta)
@@ -20,6 +21,7 @@ import numpy as np
 
 from rtgp_lab.physics.record import PhysicsTrace
 from rtgp_lab.physics.rigid import rotation_matrices
+from rtgp_lab.snapshot.collision import _on_top, _overlay
 from rtgp_lab.snapshot.pictures import _bounds, _lines, _plotter, _screenshot
 
 STATIC = (0.6, 0.6, 0.6)
@@ -78,15 +80,16 @@ def physics_picture(trace: PhysicsTrace, step: int, body: int | None = None,
             pb = x[j["b"]] + rot[j["b"]] @ np.asarray(j["local_b"])
         if j["kind"] != "cone":
             ends += [pa, pb]
+    top = _overlay(plotter)  # joints, forces and contacts show through the bodies
     if ends:
         pts = np.array(ends)
-        plotter.add_mesh(_lines(pts, np.arange(len(pts)).reshape(-1, 2)), color=JOINT,
-                         line_width=4)  # fmt: skip
-        plotter.add_mesh(pv.PolyData(pts), color=JOINT, point_size=8,
-                         render_points_as_spheres=True)  # fmt: skip
+        _on_top(plotter, top, _lines(pts, np.arange(len(pts)).reshape(-1, 2)), color=JOINT,
+                line_width=4)  # fmt: skip
+        _on_top(plotter, top, pv.PolyData(pts), color=JOINT, point_size=8,
+                render_points_as_spheres=True)  # fmt: skip
     if fixed:
-        plotter.add_mesh(pv.PolyData(np.array(fixed)), color=(1.0, 1.0, 1.0), point_size=10,
-                         render_points_as_spheres=True)  # fmt: skip
+        _on_top(plotter, top, pv.PolyData(np.array(fixed)), color=(1.0, 1.0, 1.0),
+                point_size=10, render_points_as_spheres=True)  # fmt: skip
         shown += fixed
     # Springs.
     for t in meta["terms"]:
@@ -121,14 +124,14 @@ def physics_picture(trace: PhysicsTrace, step: int, body: int | None = None,
         if length > 0:
             arrow = pv.Arrow(start=x[body], direction=total, scale=length, tip_length=0.25,
                              tip_radius=0.06, shaft_radius=0.02)  # fmt: skip
-            plotter.add_mesh(arrow, color=FORCE)
+            _on_top(plotter, top, arrow, color=FORCE)
         force = ", ".join(f"{c:.3g}" for c in total)
         caption.append(f"{meta['bodies'][body]['name']}: ΣF = ({force}) N (red)")
     c = trace.step_table("contacts", step)
     if len(c["depth"]):
         pts = np.stack([c[f"point_{a}"] for a in "xyz"], 1)
-        plotter.add_mesh(pv.PolyData(pts), color=CONTACT, point_size=7,
-                         render_points_as_spheres=True)  # fmt: skip
+        _on_top(plotter, top, pv.PolyData(pts), color=CONTACT, point_size=7,
+                render_points_as_spheres=True)  # fmt: skip
         caption.append(f"{len(pts)} contact points (magenta)")
     caption.append("joints orange, fixed anchors white, springs cyan")
     plotter.add_text("\n".join(caption), font_size=10, color="white")
