@@ -8,6 +8,7 @@ Cases (``physics.worlds.chain_parts``: 12 beads on rods of 0.25 m from a fixed p
                  ends is what Gauss-Seidel sweeps handle worst
     settle       the 1:100 chain hanging straight down at rest, every rod stretched by 10 %:
                  how many frames until every rod is within ``SETTLED`` of its length
+    settle 1:1   the same with equal masses
 A run's *error* is the worst rod error |C| over the second second (settle: at the end);
 its *cost* is the joint updates per frame (iterations × substeps × joints, a count) and the
 median wall time per frame (printed, never asserted). A run *fails* when its error exceeds
@@ -49,7 +50,7 @@ FAIL_FRACTION = 0.1
 SETTLED = 1e-3
 FAMILIES = ("warm", "cold", "split", "relax", "substeps")
 SYMBOLS = {"warm": "W", "cold": "C", "split": "P", "relax": "R", "substeps": "S"}
-CASES = ("chain", "chain 1:100", "settle")
+CASES = ("chain", "chain 1:100", "settle 1:1", "settle")
 #: Contact cases: boxes on the ground (``physics.worlds``), their own error and failure.
 STACKS = ("pyramid", "stack")
 #: A box that ends farther than this from where it started (metres, ⅕ of its edge) has
@@ -77,9 +78,9 @@ class SolverStudySettings:
 
 
 def _world(case: str, settings: PhysicsSettings, links: int = 12) -> PhysicsWorld:
-    ratio = 1.0 if case == "chain" else 100.0
+    ratio = 1.0 if case in ("chain", "settle 1:1") else 100.0
     bodies, terms, joints = chain_parts(links=links, mass_ratio=ratio)
-    if case == "settle":
+    if case.startswith("settle"):
         bodies = [replace(b, position=(0.0, 2.0 - 1.1 * LINK * (i + 1), 0.0))
                   for i, b in enumerate(bodies)]  # fmt: skip
     return PhysicsWorld(bodies, terms, joints, replace(settings, record=False))
@@ -100,7 +101,7 @@ def run_one(case: str, settings: PhysicsSettings, s: SolverStudySettings) -> dic
         times.append(time.perf_counter() - start)
         errors.append(float(world.joint_errors().max()))
     e = np.array(errors) if errors else np.array([np.inf])
-    window = e[-1:] if case == "settle" else e[len(e) // 2 :]
+    window = e[-1:] if case.startswith("settle") else e[len(e) // 2 :]
     error = float(window.max()) if not diverged else float("inf")
     above = np.flatnonzero(e > SETTLED)
     settle = int(above[-1] + 1) if len(above) else 0
