@@ -60,6 +60,18 @@ def _broad_phase(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _solvers(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.solvers import run
+
+    return run(out)
+
+
+def _springs(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.springs import run
+
+    return run(out)
+
+
 def _spatial(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.spatial import run
 
@@ -74,6 +86,8 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "procedural-aa": _procedural_aa,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "solvers": _solvers,
     "spatial": _spatial,
+    "springs": _springs,
     "texture-filtering": _texture_filtering,
 }
