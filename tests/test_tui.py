@@ -36,11 +36,22 @@ def data():
 def drive(app: DebuggerApp, body: Body, size: tuple[int, int] = (80, 24)) -> None:
     async def run() -> None:
         async with app.run_test(size=size) as pilot:
-            await app.workers.wait_for_complete()
-            await pilot.pause()
+            await loaded(pilot, app)
             await body(pilot, app)
 
     asyncio.run(run())
+
+
+async def loaded(pilot: Pilot, app: DebuggerApp) -> None:
+    """Wait until the app shows its frame (or its load error): the load worker starts after
+    the first refresh, so waiting for the workers alone can return before it began."""
+    for _ in range(2400):
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        if app.model is not None or app.load_error is not None:
+            break
+        await pilot.pause(0.05)
+    await pilot.pause()
 
 
 def table_text(app: DebuggerApp) -> str:

@@ -17,10 +17,10 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-from textual import work
+from textual import events, work
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
-from textual.containers import Grid, Vertical
+from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import Footer, Static
@@ -35,6 +35,7 @@ from rtgp_lab.tui.widgets.row_table import RowTable
 from rtgp_lab.tui.widgets.stage_nav import NavLine, StageNavigator
 
 if TYPE_CHECKING:
+    from rtgp_lab.tui.layout import Plan
     from rtgp_lab.tui.model import DebuggerModel
 
 CSS = """
@@ -47,18 +48,23 @@ CSS = """
 #column-help, #fb-status, #fb-legend {
     height: 1; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis;
 }
-Screen.-narrow #fb-legend { display: none; }
+#top { height: 1fr; }
+#bottom { height: 12; }
+#nav { width: 26; height: 1fr; }
+#table-box { width: 1fr; }
+#fb-box { width: 28; }
 #fb { height: 1fr; }
 #table { height: 1fr; }
-Screen.-narrow #body { grid-size: 2 2; grid-columns: 28 1fr; grid-rows: 1fr 8; }
-Screen.-narrow #inspector { display: none; }
-Screen.-narrow.-inspect #inspector { display: block; }
-Screen.-narrow.-inspect #formula { display: none; }
-Screen.-wide #body { grid-size: 3 3; grid-columns: 28 1fr 64; grid-rows: 15 1fr 16; }
-Screen.-wide #table-box { row-span: 2; }
-Screen.-wide #fb-box { row-span: 2; }
-Screen.-wide #inspector { row-span: 2; }
-Screen.-wide #formula { column-span: 2; }
+#formula { width: 1fr; }
+#inspector { width: 40; display: none; }
+Screen.-strip #top { layout: vertical; }
+Screen.-strip #nav { width: 1fr; height: 1; border-top: none; }
+Screen.-strip #fb-legend { display: none; }
+Screen.-side #inspector { display: block; }
+Screen.-inspect #inspector { display: block; width: 1fr; }
+Screen.-inspect #formula { display: none; }
+Screen.-side.-inspect #inspector { width: 40; }
+Screen.-side.-inspect #formula { display: block; }
 """
 
 INTRO = (
@@ -75,7 +81,6 @@ class DebuggerApp(App[None]):
 
     TITLE = "rtgp"
     CSS = CSS
-    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (120, "-wide")]  # noqa: RUF012
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("q", "quit", "quit", tooltip="quit the debugger"),
         Binding("question_mark", "help", "help", tooltip="this list of keys"),
@@ -88,6 +93,11 @@ class DebuggerApp(App[None]):
                 tooltip="step back to the start of the stage"),
         Binding("u", "cycle_unit", "unit",
                 tooltip="the step unit: vertex, triangle, fragment, draw"),
+        Binding("c", "cycle_preset(1)", "columns",
+                tooltip="the table's next column preset (the first is the stage's key columns; "
+                "the last, all, scrolls with ← →)"),
+        Binding("C", "cycle_preset(-1)", "columns back", show=False,
+                tooltip="the table's previous column preset"),
         Binding("o", "cycle_overlay(1)", "overlay", tooltip="framebuffer overlay: colour, "
                 "depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
         Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
@@ -102,7 +112,7 @@ class DebuggerApp(App[None]):
         Binding("G", "goto(1)", "end", show=False,
                 tooltip="step cursor to the end (the finished frame)"),
         Binding("i", "toggle_inspector", "inspector", show=False,
-                tooltip="below 120 columns: the pixel inspector in place of the formulas"),
+                tooltip="the pixel inspector in place of the formulas (when it has no panel of its own)"),
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
         Binding("t", "texture", "texture",
@@ -140,23 +150,50 @@ class DebuggerApp(App[None]):
         self.load_error: str | None = None
         self.status_line = ""
         self._legend_for: str | None = None
+        self.layout_plan: Plan | None = None
 
     # Layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
         yield Static("rtgp", id="titlebar")
         yield LoadingPanel(id="loading")
-        with Grid(id="body"):
-            yield StageNavigator(id="nav", classes="panel")
-            with Vertical(id="table-box", classes="panel"):
-                yield RowTable(id="table")
-                yield Static("", id="column-help")
-            with Vertical(id="fb-box", classes="panel"):
-                yield FramebufferView(id="fb")
-                yield Static("", id="fb-status")
-                yield Static("", id="fb-legend")
-            yield PixelInspector(id="inspector", classes="panel")
-            yield FormulaPanel(id="formula", classes="panel")
+        with Vertical(id="body"):
+            with Horizontal(id="top"):
+                yield StageNavigator(id="nav", classes="panel")
+                with Vertical(id="table-box", classes="panel"):
+                    yield RowTable(id="table")
+                    yield Static("", id="column-help")
+            with Horizontal(id="bottom"):
+                with Vertical(id="fb-box", classes="panel"):
+                    yield FramebufferView(id="fb")
+                    yield Static("", id="fb-status")
+                    yield Static("", id="fb-legend")
+                yield FormulaPanel(id="formula", classes="panel")
+                yield PixelInspector(id="inspector", classes="panel")
         yield Footer()
+
+    def on_resize(self, event: events.Resize) -> None:
+        self.apply_layout(event.size.width, event.size.height)
+        # The zoom label and the table's columns depend on the panels' new sizes.
+        self.call_after_refresh(self.refresh_views)
+
+    def apply_layout(self, width: int, height: int) -> None:
+        """Size the panels for the terminal (``layout.plan``)."""
+        from rtgp_lab.tui.layout import plan
+
+        aspect = self.frame_size[0] / max(self.frame_size[1], 1)
+        if self.model is not None:
+            aspect = self.model.data.width / max(self.model.data.height, 1)
+        p = plan(width, height, aspect)
+        self.layout_plan = p
+        main = self.screen_stack[0]
+        main.set_class(p.strip, "-strip")
+        main.set_class(p.inspector, "-side")
+        self.query_one("#bottom").styles.height = p.bottom_h
+        self.query_one("#fb-box").styles.width = p.fb_w
+        nav = self.query_one(StageNavigator)
+        if nav.strip != p.strip:
+            nav.strip = p.strip
+            nav.refresh(layout=True)
 
     def on_mount(self) -> None:
         self.query_one("#nav").border_title = "stages"
@@ -323,6 +360,11 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.set_unit(unit)
             self.refresh_views(table=False, pixel=False)
+
+    def action_cycle_preset(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.cycle_preset(direction)
+            self.refresh_views(pixel=False)
 
     def action_cycle_overlay(self, direction: int) -> None:
         if self.model is not None:

@@ -24,7 +24,7 @@ from rtgp_lab.tui.follow import VIEW_KIND, VIEW_TABLE, Related, Selection
 from rtgp_lab.tui.overlays import OVERLAYS, GeometryLayer, OverlayPainter
 from rtgp_lab.tui.stages import SEGMENT_STAGE, SEGMENTS, STAGE_KEYS, STAGES, Stage, stage
 from rtgp_lab.tui.timeline import UNITS, Timeline
-from rtgp_lab.tui.views import VIEWS, Formatter, View
+from rtgp_lab.tui.views import VIEWS, Column, Formatter, Preset, View, preset_columns, presets
 
 #: The trace table whose rows are the units of work of each step segment.
 SEGMENT_TABLE: dict[str, str] = {
@@ -58,6 +58,7 @@ class DebuggerModel:
         self.stage_key = "application"
         self.rows: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.columns: dict[str, int] = dict.fromkeys(VIEWS, 0)
+        self.presets: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.selection: Selection | None = None
         self._related: Related | None = None
         self.pixel = (data.width // 2, data.height // 2)
@@ -108,8 +109,24 @@ class DebuggerModel:
         self.select(Selection(VIEW_KIND[self.view.name], row))
 
     def move_column(self, delta: int) -> None:
-        n = len(self.view.all_columns)
+        n = len(self.view.fixed) + len(self.value_columns())
         self.columns[self.view.name] = min(max(self.columns[self.view.name] + delta, 0), n - 1)
+
+    @property
+    def preset(self) -> Preset:
+        """The current view's column preset (``views.PRESETS``; the last is ``all``)."""
+        return presets(self.view)[self.presets[self.view.name]]
+
+    def value_columns(self, view: View | None = None) -> tuple[Column, ...]:
+        """The value columns ``view`` (default: the current one) shows under its preset."""
+        view = view or self.view
+        return preset_columns(view, presets(view)[self.presets[view.name]])
+
+    def cycle_preset(self, direction: int = 1) -> None:
+        """The next (or previous) column preset of the current view."""
+        name = self.view.name
+        self.presets[name] = (self.presets[name] + direction) % len(presets(self.view))
+        self.columns[name] = min(self.columns[name], len(self.view.fixed))
 
     @property
     def column(self) -> int:

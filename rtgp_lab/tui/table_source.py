@@ -24,7 +24,7 @@ class ViewSource:
 
     @property
     def columns(self) -> Sequence[Column]:
-        return self.view.columns
+        return self.model.value_columns(self.view)
 
     @property
     def n_rows(self) -> int:
@@ -57,7 +57,7 @@ class ViewSource:
         empty = "no rows"
         if self.view.table == "texture_samples":
             empty = "no rows: the frame has no textured draws"
-        parts = [m.stage.title, f"row {self.cursor}/{n}" if n else empty]
+        parts = [m.stage.title, f"row {self.cursor}/{n}" if n else empty, f"cols {m.preset.name}"]
         if m.selection is not None:
             parts.append(
                 f"{m.related.count(self.view.name)} related to {m.selection.label(m.data.width)}"
@@ -65,5 +65,5 @@ class ViewSource:
         return " · ".join(parts)
 
     def column_help(self) -> str:
-        cols = self.view.all_columns
+        cols = (*self.view.fixed, *self.columns)
         return describe(self.view, cols[min(self.column, len(cols) - 1)])

@@ -384,3 +384,100 @@ class Formatter:
         if column.kind in ("str", "func", "decision", "status", "setup", "plane"):
             return [s[:w].ljust(w) for s in out]
         return [s[:w].rjust(w) for s in out]
+
+
+# Column presets ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Preset:
+    """A named choice of a view's value columns, shown after its fixed columns in this order."""
+
+    name: str
+    columns: tuple[str, ...]
+
+
+def _names(prefix: str, comps: str) -> tuple[str, ...]:
+    return tuple(f"{prefix}_{c}" for c in comps)
+
+
+def _k(prefix: str) -> tuple[str, ...]:
+    return tuple(f"{prefix}{k}" for k in range(3))
+
+
+#: Each view's presets, the first being the one a stage opens with: its *key columns*, the
+#: ones the layout keeps on screen at every width from 80 columns (``c`` cycles them; the last,
+#: ``all``, is every column, scrolled with ← →).
+PRESETS: dict[str, tuple[Preset, ...]] = {
+    "draws": (
+        Preset("calls", ("name", "shading", "triangles", "fragments", "written", "depth_test")),
+        Preset("state", ("name", "cull", "depth_test", "depth_write", "blend", "stencil")),
+    ),
+    "vertices": (
+        Preset("clip", _names("clip", "xyzw")),
+        Preset("window", _names("window", "xyz")),
+        Preset("model", _names("model", "xyzw")),
+        Preset("world", _names("world", "xyz")),
+        Preset("view", _names("view", "xyz")),
+        Preset("ndc", _names("ndc", "xyz")),
+    ),
+    "screen": (
+        Preset("mapping", _names("ndc", "xyz") + _names("window", "xyz")),
+        Preset("clip", _names("clip", "xyzw")),
+    ),
+    "primitives": (
+        Preset("status", ("status", "decision", "area2", "eye_facing", "pieces")),
+        Preset("outcodes", _k("v") + _k("outcode")),
+    ),
+    "clip_vertices": (
+        Preset("clip", ("vertex_id", "plane", "t", *_names("clip", "xyzw"))),
+        Preset("distances", ("plane", "t", *(f"d_{p}" for p in PLANES))),
+        Preset("barycentric", ("vertex_id", "plane", "t", *_k("b"))),
+    ),
+    "setup": (
+        Preset("status", ("status", "facing", "area2", "x0", "y0", "x1", "y1")),
+        Preset("snapped", _k("X") + _k("Y")),
+        Preset("edges", _k("A") + _k("B")),
+        Preset("offsets", _k("C") + _k("bias")),
+        Preset("window", _k("wx") + _k("wy") + _k("wz")),
+    ),
+    "traversal": (Preset("coverage", ("x", "y", "row", *_k("lam"), "z")),),
+    "texturing": (
+        Preset("lod", ("u", "v", "rho", "lam_raw", "lam", "level_a", "level_b", "weight")),
+        Preset("derivatives", ("u", "v", "dudx", "dvdx", "dudy", "dvdy", "helpers")),
+        Preset(
+            "taps",
+            ("level_a", "i0_a", "j0_a", "alpha_a", "beta_a", "level_b", "i0_b", "j0_b"),
+        ),
+        Preset("result", ("level_a", "level_b", "weight", "r", "g", "b", "a")),
+    ),
+    "shading": (
+        Preset("colour", ("x", "row", *_names("color", "rgba"))),
+        Preset("weights", ("x", "row", *_k("p"))),
+    ),
+    "merge": (
+        Preset("test", ("x", "y", "depth", "func", "depth_before", "depth_pass", "written")),
+        Preset("colour", _names("src", "rgba") + _names("before", "rgba") + _names("after", "rgba")),
+    ),
+}
+
+
+def presets(view: View) -> tuple[Preset, ...]:
+    """The view's presets, ending with ``all`` (every value column)."""
+    return (*PRESETS.get(view.name, ()), Preset("all", tuple(c.name for c in view.columns)))
+
+
+def preset_columns(view: View, preset: Preset) -> tuple[Column, ...]:
+    """The value columns of ``preset`` (KeyError naming a column the view does not have)."""
+    by_name = {c.name: c for c in view.columns}
+    return tuple(by_name[name] for name in preset.columns)
+
+
+def columns_width(columns: tuple[Column, ...] | list[Column]) -> int:
+    """Terminal cells the columns take in a RowTable (each is followed by a space)."""
+    return sum(c.width + 1 for c in columns)
+
+
+def key_width(view: View) -> int:
+    """Cells a RowTable needs to show ``view``'s fixed and key columns (its first preset)."""
+    key = presets(view)[0]
+    # The gutter (2), the fixed columns, the separator (1), the key columns.
+    return 2 + columns_width(view.fixed) + 1 + columns_width(preset_columns(view, key))

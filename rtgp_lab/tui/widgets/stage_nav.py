@@ -7,7 +7,13 @@
       ...
 
 ``▶`` marks the stage segment the step cursor is in; the highlighted line is the stage whose
-table is shown. Up / down (or a click) post ``StageNavigator.Chosen``.
+table is shown. Up / down (or a click) post ``StageNavigator.Chosen``. When the layout has
+no room beside the table (``strip``), the list folds into one line of numbered short names:
+
+    1 draws 2 vertex 3 proj [4 clip] 5 screen 6 setup 7 trav 8 tex 9 shade 0 merge
+
+Each key press moves from the stage the last press chose, so a burst of presses moves as
+many stages as there were presses, before the app has redrawn.
 """
 
 from __future__ import annotations
@@ -35,12 +41,29 @@ class NavLine:
     stepping: bool = False
 
 
+#: The strip's names of the stages.
+SHORT: dict[str, str] = {
+    "application": "draws",
+    "vertex": "vertex",
+    "projection": "proj",
+    "clipping": "clip",
+    "screen": "screen",
+    "setup": "setup",
+    "traversal": "trav",
+    "texturing": "tex",
+    "shading": "shade",
+    "merge": "merge",
+}
+
+
 class StageNavigator(Widget, can_focus=True):
     """The stage list; the app supplies the lines and the current stage."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("up,k", "move(-1)", "prev stage", show=False),
         Binding("down,j", "move(1)", "next stage", show=False),
+        Binding("left", "move(-1)", "prev stage", show=False),
+        Binding("right", "move(1)", "next stage", show=False),
     ]
 
     class Chosen(Message):
@@ -54,6 +77,8 @@ class StageNavigator(Widget, can_focus=True):
         super().__init__(id=id, classes=classes)
         self.lines: list[NavLine] = []
         self.current: str | None = None
+        self.strip = False
+        self._spans: list[tuple[int, int, str]] = []  # the strip's (start, end, key)
 
     def show(self, lines: list[NavLine], current: str | None) -> None:
         if lines == self.lines and current == self.current:
@@ -70,15 +95,49 @@ class StageNavigator(Widget, can_focus=True):
         if not keys:
             return
         k = keys.index(self.current) if self.current in keys else 0
-        self.post_message(self.Chosen(keys[(k + delta) % len(keys)]))
+        # Move from this press's stage at once: the next press of a burst starts from it.
+        self.current = keys[(k + delta) % len(keys)]
+        self.refresh()
+        self.post_message(self.Chosen(self.current))
 
     def on_click(self, event: Click) -> None:
+        if self.strip:
+            for start, end, key in self._spans:
+                if start <= event.x < end:
+                    self.post_message(self.Chosen(key))
+            return
         y = event.y
         if 0 <= y < len(self.lines) and self.lines[y].key is not None:
             self.post_message(self.Chosen(str(self.lines[y].key)))
 
+    def _strip_line(self, width: int) -> Strip:
+        base = self.rich_style
+        segs: list[Segment] = []
+        self._spans = []
+        x = 0
+        number = 0
+        for line in self.lines:
+            if line.key is None:
+                continue
+            number += 1
+            text = f"{number % 10} {SHORT.get(line.key, line.key)}"
+            style = base
+            if line.key == self.current:
+                style = base + Style(reverse=True, bold=True)
+            elif line.stepping:
+                style = base + Style(underline=True)
+            if segs:
+                segs.append(Segment(" ", base))
+                x += 1
+            segs.append(Segment(text, style))
+            self._spans.append((x, x + len(text), line.key))
+            x += len(text)
+        return Strip(segs).crop_extend(0, width, base)
+
     def render_line(self, y: int) -> Strip:
         width = self.size.width
+        if self.strip:
+            return self._strip_line(width) if y == 0 else Strip.blank(width, self.rich_style)
         if y >= len(self.lines):
             return Strip.blank(width, self.rich_style)
         line = self.lines[y]
@@ -97,4 +156,4 @@ class StageNavigator(Widget, can_focus=True):
         return Strip([Segment(text, style)], width)
 
     def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
-        return max(len(self.lines), 1)
+        return 1 if self.strip else max(len(self.lines), 1)
