@@ -112,7 +112,7 @@ class DebuggerApp(App[None]):
         Binding("G", "goto(1)", "end", show=False,
                 tooltip="step cursor to the end (the finished frame)"),
         Binding("i", "toggle_inspector", "inspector", show=False,
-                tooltip="the pixel inspector in place of the formulas (when it has no panel of its own)"),
+                tooltip="the pixel inspector in place of the formulas (when it has no panel)"),
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
         Binding("t", "texture", "texture",

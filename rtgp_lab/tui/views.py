@@ -399,7 +399,7 @@ def _names(prefix: str, comps: str) -> tuple[str, ...]:
     return tuple(f"{prefix}_{c}" for c in comps)
 
 
-def _k(prefix: str) -> tuple[str, ...]:
+def _three(prefix: str) -> tuple[str, ...]:
     return tuple(f"{prefix}{k}" for k in range(3))
 
 
@@ -425,21 +425,21 @@ PRESETS: dict[str, tuple[Preset, ...]] = {
     ),
     "primitives": (
         Preset("status", ("status", "decision", "area2", "eye_facing", "pieces")),
-        Preset("outcodes", _k("v") + _k("outcode")),
+        Preset("outcodes", _three("v") + _three("outcode")),
     ),
     "clip_vertices": (
         Preset("clip", ("vertex_id", "plane", "t", *_names("clip", "xyzw"))),
         Preset("distances", ("plane", "t", *(f"d_{p}" for p in PLANES))),
-        Preset("barycentric", ("vertex_id", "plane", "t", *_k("b"))),
+        Preset("barycentric", ("vertex_id", "plane", "t", *_three("b"))),
     ),
     "setup": (
         Preset("status", ("status", "facing", "area2", "x0", "y0", "x1", "y1")),
-        Preset("snapped", _k("X") + _k("Y")),
-        Preset("edges", _k("A") + _k("B")),
-        Preset("offsets", _k("C") + _k("bias")),
-        Preset("window", _k("wx") + _k("wy") + _k("wz")),
+        Preset("snapped", _three("X") + _three("Y")),
+        Preset("edges", _three("A") + _three("B")),
+        Preset("offsets", _three("C") + _three("bias")),
+        Preset("window", _three("wx") + _three("wy") + _three("wz")),
     ),
-    "traversal": (Preset("coverage", ("x", "y", "row", *_k("lam"), "z")),),
+    "traversal": (Preset("coverage", ("x", "y", "row", *_three("lam"), "z")),),
     "texturing": (
         Preset("lod", ("u", "v", "rho", "lam_raw", "lam", "level_a", "level_b", "weight")),
         Preset("derivatives", ("u", "v", "dudx", "dvdx", "dudy", "dvdy", "helpers")),
@@ -451,11 +451,13 @@ PRESETS: dict[str, tuple[Preset, ...]] = {
     ),
     "shading": (
         Preset("colour", ("x", "row", *_names("color", "rgba"))),
-        Preset("weights", ("x", "row", *_k("p"))),
+        Preset("weights", ("x", "row", *_three("p"))),
     ),
     "merge": (
         Preset("test", ("x", "y", "depth", "func", "depth_before", "depth_pass", "written")),
-        Preset("colour", _names("src", "rgba") + _names("before", "rgba") + _names("after", "rgba")),
+        Preset(
+            "colour", (*_names("src", "rgba"), *_names("before", "rgba"), *_names("after", "rgba"))
+        ),
     ),
 }
 
