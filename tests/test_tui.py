@@ -15,6 +15,7 @@ from textual.pilot import Pilot
 import rtgp_lab
 from rtgp_lab.tui.app import DebuggerApp
 from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.follow import Selection
 from rtgp_lab.tui.model import DebuggerModel
 from rtgp_lab.tui.screens.help_screen import HelpScreen
 from rtgp_lab.tui.stages import STAGES
@@ -155,7 +156,10 @@ def test_selection_follows_a_triangle_to_its_fragments_and_pixel(data):
         assert m.selection is not None and m.selection.id == 0
         await pilot.press("f")
         assert m.stage_key == "clipping"
-        assert "clip vertex" not in app.query_one(FormulaPanel).plain  # still the triangle
+        formula = app.query_one(FormulaPanel).plain
+        # The triangle is still followed; the formula explains the row under the cursor.
+        assert "following triangle 0" in formula and "clip vertex 0 of triangle 0" in formula
+        assert m.selection == Selection("prim", 0) and m.focus == Selection("cv", 0)
         await pilot.press("7")  # traversal: the cursor lands on the triangle's first fragment
         f = m.data.tables["fragments"]
         assert f["prim_id"][m.row] == 0
@@ -178,7 +182,7 @@ def test_stepping_forward_and_back(data):
         await pilot.press("n")  # wraps to the start
         assert m.cursor < m.timeline.end and m.segment == "vertices"
         assert "wrapped" in app.status_line
-        await pilot.press("right_square_bracket", "right_square_bracket", "right_square_bracket")
+        await pilot.press(*("right_curly_bracket",) * 3)  # to the end of each segment
         assert m.cursor == m.timeline.bounds[3]
         start = fb.image.copy() if fb.image is not None else None
         shown = []
@@ -198,7 +202,7 @@ def test_stepping_forward_and_back(data):
         assert m.cursor == before + 1
         await pilot.press("G")
         assert m.cursor == m.timeline.end and np.array_equal(fb.image, final)
-        await pilot.press("left_square_bracket")
+        await pilot.press("left_curly_bracket")
         assert m.cursor == m.timeline.bounds[3]
 
     drive(app, body)
@@ -214,11 +218,14 @@ def test_pixel_inspector_and_framebuffer_keys(data):
         fb.focus()
         await pilot.pause()
         assert m.pixel == (80, 60)
-        for _ in range(4):
-            await pilot.press("shift+right")
-        await pilot.press("right", "left", "right")
-        assert m.pixel == (121, 60)
-        await pilot.press("left")
+        assert fb.viewport is not None and fb.viewport.scale < 1
+        cell = round(1 / fb.viewport.scale)  # image pixels per terminal pixel
+        await pilot.press("right", "right", "left")  # one terminal pixel per press
+        assert m.pixel == (80 + cell, 60)
+        await pilot.press("shift+left")  # one image pixel
+        assert m.pixel == (79 + cell, 60)
+        m.set_pixel(120, 60)
+        app.refresh_views()
         await pilot.press("enter")  # select pixel (120, 60): near_red over far_green
         assert m.selection is not None and m.selection.kind == "pixel"
         text = app.query_one(PixelInspector).plain

@@ -131,8 +131,18 @@ def test_step_to_a_row(model):
     assert model.step_to_row()
     assert model.timeline.done(model.cursor, "fragments") == 43
     assert model.buildup.k == 43 and model.selection is not None and model.selection.id == 42
+
+
+def test_the_frame_after_a_draw(model):
+    """A row of the draw list runs the frame to the end of that draw's fragments."""
     model.set_stage("application")
-    assert not model.step_to_row()
+    model.move_row(to=2)
+    assert model.step_to_row()
+    frag_draw = model.data.tables["fragments"]["draw_id"]
+    done = model.timeline.done(model.cursor, "fragments")
+    assert done == int((frag_draw <= 2).sum()) and frag_draw[done - 1] == 2
+    assert model.stage_key == "application" and model.selection == Selection("draw", 2)
+    assert "after draw 2" in model.message
 
 
 def test_step_at_the_end_wraps(model):

@@ -31,6 +31,7 @@ from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
 from rtgp_lab.tui.widgets.framebuffer_view import FramebufferView
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
 from rtgp_lab.tui.widgets.pixel_inspector import PixelInspector
+from rtgp_lab.tui.widgets.prompt import Prompt
 from rtgp_lab.tui.widgets.row_table import RowTable
 from rtgp_lab.tui.widgets.stage_nav import NavLine, StageNavigator
 
@@ -83,23 +84,39 @@ class DebuggerApp(App[None]):
     CSS = CSS
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("q", "quit", "quit", tooltip="quit the debugger"),
-        Binding("question_mark", "help", "help", tooltip="this list of keys"),
+        Binding("question_mark", "help", "keys", tooltip="this list of keys"),
+        # Priority: a burst typed right after the sigil reaches the prompt, not the panels.
+        Binding("colon", "prompt('goto')", "go to", priority=True,
+                tooltip="go to: pixel 320,240 · tri 1280 · vertex 17 · frag 5000 · draw 2 · "
+                "cv 3 · piece 12 · sample 40 · a stage"),
+        Binding("slash", "prompt('find')", "find", priority=True,
+                tooltip="find rows of the table by an expression over its columns: "
+                "status == clipped, depth_pass == false and x > 300 (> < next, previous)"),
+        Binding("greater_than_sign", "find_next(1)", "next match", show=False,
+                tooltip="the next row of the last find"),
+        Binding("less_than_sign", "find_next(-1)", "previous match", show=False,
+                tooltip="the previous row of the last find"),
         Binding("n", "step(1)", "step",
                 tooltip="step forward one unit of work (at the end: back to the start)"),
         Binding("N", "step(-1)", "back", tooltip="step back one unit of work"),
-        Binding("right_square_bracket", "jump_stage(1)", "stage ▶",
-                tooltip="step to the end of the stage (vertices, triangles, pieces, fragments)"),
-        Binding("left_square_bracket", "jump_stage(-1)", "◀ stage",
-                tooltip="step back to the start of the stage"),
-        Binding("u", "cycle_unit", "unit",
+        Binding("right_square_bracket", "next_stage(1)", "stage", show=False,
+                tooltip="the next stage's table (the selection is followed into it)"),
+        Binding("left_square_bracket", "next_stage(-1)", "◀ stage", show=False,
+                tooltip="the previous stage's table"),
+        Binding("right_curly_bracket", "jump_stage(1)", "segment ▶", show=False,
+                tooltip="step cursor to the end of its segment (vertices, triangles, pieces, "
+                "fragments)"),
+        Binding("left_curly_bracket", "jump_stage(-1)", "◀ segment", show=False,
+                tooltip="step cursor back to the start of its segment"),
+        Binding("u", "cycle_unit", "unit", show=False,
                 tooltip="the step unit: vertex, triangle, fragment, draw"),
-        Binding("c", "cycle_preset(1)", "columns",
+        Binding("c", "cycle_preset(1)", "cols",
                 tooltip="the table's next column preset (the first is the stage's key columns; "
                 "the last, all, scrolls with ← →)"),
         Binding("C", "cycle_preset(-1)", "columns back", show=False,
                 tooltip="the table's previous column preset"),
-        Binding("o", "cycle_overlay(1)", "overlay", tooltip="framebuffer overlay: colour, "
-                "depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
+        Binding("o", "cycle_overlay(1)", "overlay", show=False, tooltip="framebuffer overlay: "
+                "colour, depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
         Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
                 tooltip="the previous overlay"),
         Binding("f", "follow(1)", "follow",
@@ -108,7 +125,7 @@ class DebuggerApp(App[None]):
                 tooltip="follow the selection back to its sources"),
         Binding("g", "goto(0)", "start", show=False, tooltip="step cursor to the start"),
         Binding("x", "step_to_row", "run to row", show=False,
-                tooltip="step cursor to just after the table's selected row"),
+                tooltip="step cursor to just after the table's row (a draw: the frame after it)"),
         Binding("G", "goto(1)", "end", show=False,
                 tooltip="step cursor to the end (the finished frame)"),
         Binding("i", "toggle_inspector", "inspector", show=False,
@@ -169,6 +186,7 @@ class DebuggerApp(App[None]):
                     yield Static("", id="fb-legend")
                 yield FormulaPanel(id="formula", classes="panel")
                 yield PixelInspector(id="inspector", classes="panel")
+        yield Prompt(id="prompt")
         yield Footer()
 
     def on_resize(self, event: events.Resize) -> None:
@@ -303,7 +321,7 @@ class DebuggerApp(App[None]):
             _set_title(self.query_one("#table-box"), src.title())
             self.query_one("#column-help", Static).update(src.column_help(), layout=False)
         fb = self.query_one(FramebufferView)
-        fb.show(m.image(), m.pixel, m.image_pool)
+        fb.show(m.image(), m.pixel, m.image_pool, m.selection_mask())
         x, row = m.pixel
         _set_title(self.query_one("#fb-box"), f"frame · {m.overlay}")
         status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
@@ -335,6 +353,49 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.step(direction)
             self.refresh_views()
+
+    def action_next_stage(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.next_stage(direction)
+            self.refresh_views()
+
+    def action_find_next(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.find_next(direction)
+            self.refresh_views()
+
+    def action_prompt(self, kind: str) -> None:
+        """Open the goto (``:``) or find (``/``) prompt above the footer."""
+        if self.model is not None:
+            self.query_one(Prompt).open(kind)
+
+    def on_prompt_submitted(self, message: Prompt.Submitted) -> None:
+        from rtgp_lab.tui.query import QueryError
+
+        m = self.model
+        prompt = self.query_one(Prompt)
+        if m is None:
+            return
+        try:
+            if message.kind == "goto":
+                m.go(message.text)
+            else:
+                m.find(message.text)
+        except QueryError as exc:
+            prompt.error(str(exc))
+            return
+        prompt.close()
+        self.query_one(RowTable).focus()
+        self.refresh_views()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The debugger's keys act only on the debugger's own screen: a key pressed in the
+        texture view, a snapshot or the help never changes the debugger behind it."""
+        if len(self.screen_stack) > 1 and action in _SCREEN_ACTIONS:
+            return False
+        if action == "prompt" and self.query_one(Prompt).is_open:
+            return False  # the key is typed into the open prompt
+        return True
 
     def action_jump_stage(self, direction: int) -> None:
         if self.model is not None:
@@ -477,6 +538,18 @@ class DebuggerApp(App[None]):
             self.model.move_row(message.delta, message.to)
             self.refresh_views()
 
+    def on_row_table_chosen(self, message: RowTable.Chosen) -> None:
+        """Enter: in the draw list, the frame after the draw; elsewhere, follow the row."""
+        m = self.model
+        if m is None:
+            return
+        if m.view.name == "draws":
+            m.step_to_row()
+        else:
+            m.move_row(0)  # the cursor row becomes the followed selection
+            m.follow(1)
+        self.refresh_views()
+
     def on_row_table_column_moved(self, message: RowTable.ColumnMoved) -> None:
         if self.model is not None:
             self.model.move_column(message.delta)
@@ -507,6 +580,14 @@ class DebuggerApp(App[None]):
         yield from super().get_system_commands(screen)
         if self.model is not None:
             yield from debugger_commands(self)
+
+
+#: The debugger's actions that belong to its main screen (everything but quit and help).
+_SCREEN_ACTIONS = frozenset(
+    b.action.split("(")[0]
+    for b in DebuggerApp.BINDINGS
+    if isinstance(b, Binding) and b.action not in ("quit", "help")
+)
 
 
 def _set_title(widget: Widget, title: str) -> None:

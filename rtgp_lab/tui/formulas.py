@@ -42,16 +42,27 @@ def _matrix(name: str, m: np.ndarray) -> list[str]:
 
 def explain(model: DebuggerModel) -> Text:
     """The formula text for the model's selection (or a hint when nothing is selected)."""
-    sel = model.selection
+    sel = model.focus
     out = Lines()
     if sel is None:
-        out.add(("Nothing selected.", HEAD))
+        empty = model.n_rows() == 0
         out.add(
-            "Move in a table (↑ ↓) or step (n) to select a row: its equation appears here "
-            "with the actual numbers, and ● marks the rows linked to it in every stage's "
-            "table. f follows it to its products, b to its sources; ? lists every key."
+            ("Nothing to explain: this table has no rows." if empty else "Nothing selected.", HEAD)
+        )
+        out.add(
+            "Move in a table (↑ ↓) or step (n): the row under the cursor is the selection, "
+            "its equation appears here with the actual numbers, and ● marks the rows linked "
+            "to it in every stage's table. f (or Enter) follows it to its products, b to its "
+            "sources; : goes to a pixel, triangle, vertex or fragment; ? lists every key."
         )
         return out.text
+    anchor = model.selection
+    if anchor is not None and anchor != sel:
+        n = model.related.count(model.view.name)
+        out.add(
+            (f"following {anchor.label(model.data.width)}", EQ),
+            f" · {n} related row{'s' * (n != 1)} here (●) · this row:",
+        )
     handler = {
         "draw": _draw,
         "vertex": _vertex,

@@ -121,6 +121,26 @@ class Viewport:
             self._mark(out, image, cursor)
         return out
 
+    def sample_mask(self, mask: np.ndarray) -> np.ndarray:
+        """(2·rows, cols) bool: the terminal pixels whose area holds any pixel of ``mask``
+        (H, W) (any-pooling, so one selected pixel stays visible at every zoom)."""
+        h, w = mask.shape
+        rows2 = 2 * self.rows
+        k = 1 if self.scale >= 1 else int(np.ceil(1 / self.scale))
+        offsets = (np.arange(k) + 0.5) / k
+        xs = np.floor(self.x0 + (np.arange(self.cols)[:, None] + offsets) / self.scale)
+        ys = np.floor(self.y0 + (np.arange(rows2)[:, None] + offsets) / self.scale)
+        xs, ys = xs.astype(np.int64).ravel(), ys.astype(np.int64).ravel()
+        inside_x = (xs >= 0) & (xs < w)
+        inside_y = (ys >= 0) & (ys < h)
+        grid = mask.take(np.clip(ys, 0, h - 1), axis=0).take(np.clip(xs, 0, w - 1), axis=1)
+        grid &= inside_y[:, None] & inside_x[None, :]
+        return np.asarray(grid.reshape(rows2, k, self.cols, k).any(axis=(1, 3)))
+
+    def mark_cursor(self, out: np.ndarray, image: np.ndarray, cursor: tuple[int, int]) -> None:
+        """Mark image pixel ``cursor`` on a sampled view ``out`` (see ``sample``)."""
+        self._mark(out, image, cursor)
+
     def _mark(self, out: np.ndarray, image: np.ndarray, cursor: tuple[int, int]) -> None:
         """Paint the terminal pixels showing image pixel ``cursor`` in a contrasting colour."""
         h, w = image.shape[:2]

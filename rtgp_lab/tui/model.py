@@ -15,6 +15,8 @@ cursor and the overlay. Widgets only draw what it says; the app turns keys into 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from rtgp_lab.trace.trace import PixelEvent
@@ -22,9 +24,42 @@ from rtgp_lab.tui.buildup import FrameBuildup
 from rtgp_lab.tui.data import FrameData
 from rtgp_lab.tui.follow import VIEW_KIND, VIEW_TABLE, Related, Selection
 from rtgp_lab.tui.overlays import OVERLAYS, GeometryLayer, OverlayPainter
+from rtgp_lab.tui.query import (
+    QueryError,
+    Resolved,
+    enum_encoder,
+    evaluate,
+    parse_find,
+    parse_goto,
+)
 from rtgp_lab.tui.stages import SEGMENT_STAGE, SEGMENTS, STAGE_KEYS, STAGES, Stage, stage
 from rtgp_lab.tui.timeline import UNITS, Timeline
 from rtgp_lab.tui.views import VIEWS, Column, Formatter, Preset, View, preset_columns, presets
+
+#: The stage a goto of each kind shows, and the trace table its ids index.
+GOTO_STAGE: dict[str, tuple[str, str]] = {
+    "draw": ("application", "draws"),
+    "vertex": ("vertex", "vertices"),
+    "prim": ("projection", "primitives"),
+    "cv": ("clipping", "clip_vertices"),
+    "piece": ("setup", "setup"),
+    "frag": ("traversal", "fragments"),
+    "sample": ("texturing", "texture_samples"),
+}
+
+
+@dataclass(frozen=True)
+class Search:
+    """A find in the current view: the expression and the rows matching it (sorted)."""
+
+    text: str
+    rows: np.ndarray
+
+    def index(self, row: int) -> int | None:
+        """The match's number (0-based) when ``row`` is a match."""
+        k = int(np.searchsorted(self.rows, row))
+        return k if k < len(self.rows) and int(self.rows[k]) == row else None
+
 
 #: The trace table whose rows are the units of work of each step segment.
 SEGMENT_TABLE: dict[str, str] = {
@@ -60,18 +95,25 @@ class DebuggerModel:
         self.columns: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.presets: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.selection: Selection | None = None
+        # What the formula panel explains: the selection, or the table row the cursor landed
+        # on when a stage was shown (the selection then stays the thing being followed).
+        self.explained: Selection | None = None
         self._related: Related | None = None
         self.pixel = (data.width // 2, data.height // 2)
         self.cursor = 0
         self._image: tuple[tuple[int, str], np.ndarray] | None = None
         self._history: tuple[tuple[int, int], list[PixelEvent]] | None = None
         self.message = ""
-        # Open on the finished frame, at the application stage, with nothing selected.
+        self._mask: tuple[Selection, np.ndarray] | None = None
+        self.search: Search | None = None
+        # Open on the finished frame (the step label says so), at the draw-call list, with
+        # its first row under the cursor and explained.
         self.goto(self.timeline.end)
         self.select(None)
         self.stage_key = "application"
         self.rows = dict.fromkeys(VIEWS, 0)
         self.pixel = (data.width // 2, data.height // 2)
+        self.set_stage("application")
 
     # Stages and views ---------------------------------------------------------------------
     @property
@@ -86,12 +128,34 @@ class DebuggerModel:
         return self.data.n_rows((view or self.view).table)
 
     def set_stage(self, key: str) -> None:
-        """Show stage ``key``; with a selection, put the table cursor on its first related row."""
+        """Show stage ``key``; with a selection, put the table cursor on its first related row.
+
+        The formula then explains the row under the cursor; the selection stays what ●
+        marks and what f / b follow.
+        """
         self.stage_key = stage(key).key
+        self.search = None
         if self.selection is not None:
             row = self.related.first_row(self.view.name)
             if row is not None:
                 self.rows[self.view.name] = row
+        self.explained = self.cursor_selection()
+
+    def cursor_selection(self) -> Selection | None:
+        """The row under the table cursor as a selection (None: the table is empty)."""
+        if self.n_rows() == 0:
+            return None
+        return Selection(VIEW_KIND[self.view.name], self.row)
+
+    @property
+    def focus(self) -> Selection | None:
+        """What the formula panel explains (the cursor row, or an explicit selection)."""
+        return self.explained if self.explained is not None else self.selection
+
+    def next_stage(self, direction: int) -> None:
+        """Show the next (+1) or previous (−1) stage of the list (wrapping)."""
+        k = STAGE_KEYS.index(self.stage_key)
+        self.set_stage(STAGE_KEYS[(k + direction) % len(STAGE_KEYS)])
 
     # Table cursor and selection -----------------------------------------------------------
     @property
@@ -135,6 +199,7 @@ class DebuggerModel:
     def select(self, selection: Selection | None) -> None:
         """Follow ``selection``; a fragment moves the pixel cursor to its pixel."""
         self.selection = selection
+        self.explained = selection
         self._related = None
         if selection is not None and selection.kind in ("frag", "sample"):
             f = self.data.tables["fragments"]
@@ -168,7 +233,7 @@ class DebuggerModel:
                 continue
             if self.related.count(view):
                 self.set_stage(STAGE_KEYS[j])
-                self.message = ""
+                self.message = f"following {self.selection.label(self.data.width)}"
                 return True
         if direction > 0 and self.related.pixel is not None:
             w = self.data.width
@@ -177,6 +242,116 @@ class DebuggerModel:
             return True
         self.message = "no further stage holds rows related to the selection"
         return False
+
+    # Prompts ------------------------------------------------------------------------------
+    def go(self, text: str) -> None:
+        """Go to what ``text`` names (``pixel 320,240``, ``tri 5``, ``clipping``, …): show its
+        stage with the cursor on it, selected. QueryError (one line) when it does not exist."""
+        g = parse_goto(text, STAGE_KEYS)
+        if g.kind == "stage":
+            self.set_stage(g.stage)
+            self.message = ""
+            return
+        if g.kind == "pixel":
+            x, row = g.values
+            w, h = self.data.width, self.data.height
+            if not (0 <= x < w and 0 <= row < h):
+                raise QueryError(f"pixel ({x}, {row}) is outside the {w}x{h} frame")
+            self.set_pixel(x, row)
+            self.select_pixel()
+            self.set_stage("merge")
+            self.explained = self.selection  # the formula shows the pixel's history
+            n = self.related.count("merge")
+            self.message = f"pixel ({x}, {row}): {n} fragment{'s' * (n != 1)}"
+            return
+        key, table = GOTO_STAGE[g.kind]
+        (i,) = g.values
+        n = self.data.n_rows(table)
+        names = {"prim": "triangle", "cv": "clip vertex", "frag": "fragment"}
+        name = names.get(g.kind, g.kind)
+        if i >= n:
+            have = f"ids 0..{n - 1}" if n else "none"
+            raise QueryError(f"no {name} {i}: the frame has {n} ({have})")
+        self.select(Selection(g.kind, i))
+        self.set_stage(key)
+        self.rows[self.view.name] = i
+        self.explained = self.selection
+        self.message = f"{name} {i}"
+
+    def column_values(self, name: str) -> Resolved | None:
+        """The current view's column ``name`` (or header) over every row, for a find."""
+        from rtgp_lab.pipeline.assemble import PLANES, STATUS
+        from rtgp_lab.pipeline.setup import SETUP_STATUS
+        from rtgp_lab.tui.data import DECISIONS
+
+        view = self.view
+        table = self.data.tables[view.table]
+        col = next((c for c in view.all_columns if c.name == name), None)
+        if col is None:
+            col = next((c for c in view.all_columns if c.header.lower() == name.lower()), None)
+        if col is None:
+            if name in table:
+                return np.asarray(table[name]), None
+            return None
+        if col.kind == "func":
+            funcs = np.asarray([str(x) for x in self.data.tables["draws"]["depth_test"]])
+            return funcs[self.data.tables["fragments"]["draw_id"]], None
+        values = np.asarray(table[col.name])
+        encoders = {
+            "status": lambda: enum_encoder(col.name, STATUS),
+            "setup": lambda: enum_encoder(col.name, SETUP_STATUS),
+            "decision": lambda: enum_encoder(col.name, {d: k for k, d in enumerate(DECISIONS)}),
+            "plane": lambda: enum_encoder(
+                col.name, {**{p: k for k, p in enumerate(PLANES)}, "none": -1}
+            ),
+            "vertex": lambda: enum_encoder(col.name, {"new": -1}),
+        }
+        if col.kind == "src":
+
+            def src(word: str) -> float:
+                if len(word) > 1 and word[0] in "vc" and word[1:].isdigit():
+                    k = int(word[1:])
+                    return float(k if word[0] == "v" else -1 - k)
+                raise QueryError(f"{col.name} is vN (vertex N) or cN (clip vertex N); not {word!r}")
+
+            return values, src
+        make = encoders.get(col.kind)
+        return values, (make() if make else None)
+
+    def find(self, text: str) -> None:
+        """Find the rows of the current table where ``text`` holds; the cursor goes to the
+        first one at or after it (wrapping). QueryError (one line) on a bad expression."""
+        node = parse_find(text)
+        names = [c.name for c in self.view.all_columns]
+        rows = np.flatnonzero(evaluate(node, self.column_values, names))
+        self.search = Search(text.strip(), rows)
+        if len(rows) == 0:
+            self.message = f"no row of {self.stage.title} has {text.strip()}"
+            return
+        k = int(np.searchsorted(rows, self.row))
+        self.move_row(to=int(rows[k % len(rows)]))
+        self._search_message()
+
+    def find_next(self, direction: int) -> None:
+        """To the next (+1) or previous (−1) row of the last find (wrapping)."""
+        s = self.search
+        if s is None or len(s.rows) == 0:
+            self.message = "nothing to repeat: / finds rows (e.g. status == clipped)"
+            return
+        rows = s.rows
+        if direction > 0:
+            k = int(np.searchsorted(rows, self.row, side="right")) % len(rows)
+        else:
+            k = (int(np.searchsorted(rows, self.row, side="left")) - 1) % len(rows)
+        self.move_row(to=int(rows[k]))
+        self._search_message()
+
+    def _search_message(self) -> None:
+        s = self.search
+        assert s is not None
+        k = s.index(self.row)
+        where = f"match {k + 1} of {len(s.rows)}" if k is not None else f"{len(s.rows)} matches"
+        self.message = f"/{s.text}: {where} (> next, < previous)"
 
     def texture_sample(self, at_pixel: bool = False) -> tuple[int | None, str]:
         """The texture sample to show: the selection's, else (or with ``at_pixel`` first) the
@@ -268,8 +443,24 @@ class DebuggerModel:
             prim = int(self.data.tables["clip_vertices"]["prim_id"][self.row])
             self.goto(self.timeline.position("primitives", prim))
             return True
-        self.message = "the draw table has no step position: pick a row of a stage"
+        if table == "draws" and self.n_rows():
+            draw = self.row
+            self.goto(self.after_draw(draw))
+            # Stay on the draw list, the draw selected: the framebuffer shows what it left.
+            self.stage_key = "application"
+            self.rows["draws"] = draw
+            self.select(Selection("draw", draw))
+            self.message = f"the frame after draw {draw} ({self.data.draw_name(draw)})"
+            return True
         return False
+
+    def after_draw(self, draw: int) -> int:
+        """The step cursor just after draw ``draw``'s last fragment: the framebuffer as the
+        draw left it (every vertex, triangle and piece of the frame is done by then: our
+        pipeline runs each stage over the whole frame)."""
+        frag_draw = self.data.tables["fragments"]["draw_id"]
+        done = int(np.searchsorted(frag_draw, draw, side="right"))
+        return int(self.timeline.bounds[3]) + done
 
     def step_row(self, view: View) -> int | None:
         """The row of ``view`` the step cursor just did, if it is a row of that table."""
@@ -306,7 +497,7 @@ class DebuggerModel:
         if event is None:
             where = "start of the frame"
         elif self.cursor >= tl.end:
-            where = "frame complete"
+            where = "end of the frame (every stage done; n starts over)"
         else:
             seg = event.segment
             where = f"{seg} {tl.done(self.cursor, seg)}/{tl.sizes[seg]}"
@@ -346,6 +537,26 @@ class DebuggerModel:
     def image_pool(self) -> str:
         """How a shrunk view should pool the image: ``max`` keeps wireframes visible."""
         return "max" if self.cursor < int(self.timeline.bounds[3]) else "mean"
+
+    def selection_mask(self) -> np.ndarray | None:
+        """(H, W) bool: the pixels of the fragments of what the formula explains (a pixel:
+        itself), for the framebuffer to tint; None when nothing is."""
+        sel = self.focus
+        if sel is None:
+            return None
+        if self._mask is not None and self._mask[0] == sel:
+            return self._mask[1]
+        w, h = self.data.width, self.data.height
+        mask = np.zeros(h * w, dtype=bool)
+        if sel.kind == "pixel":
+            mask[sel.id] = True
+        else:
+            related = self.related if sel == self.selection else Related(self.data, sel)
+            frags = related.frag_rows()
+            f = self.data.tables["fragments"]
+            mask[np.asarray(f["row"])[frags] * w + np.asarray(f["x"])[frags]] = True
+        self._mask = (sel, mask.reshape(h, w))
+        return self._mask[1]
 
     def set_pixel(self, x: int, row: int) -> None:
         self.pixel = (min(max(x, 0), self.data.width - 1), min(max(row, 0), self.data.height - 1))

@@ -1,9 +1,12 @@
 """FramebufferView: the frame in half-block cells with a pixel cursor, zoom and pan.
 
 It draws the (H, W, 3) picture it is given (the model composes it for the overlay and step
-cursor) through a half-block Viewport. Zoom is 2^k times the fitted size; when zoomed in,
-the view pans to keep the pixel cursor on screen. Arrow keys (shift: 10 pixels) and clicks
-post ``PixelMoved`` / ``PixelPicked``; ``enter`` picks the pixel under the cursor.
+cursor) through a half-block Viewport, the selection's pixels tinted (``SELECTION``; a
+terminal pixel is tinted when any image pixel under it is selected, so the tint survives
+zooming out). Zoom is 2^k times the fitted size; when zoomed in, the view pans to keep the
+pixel cursor on screen. Arrow keys move the pixel cursor by one terminal pixel (half a cell:
+at 1:10, ten image pixels), shift+arrow by one image pixel; arrows and clicks post
+``PixelMoved`` / ``PixelPicked``; ``enter`` picks the pixel under the cursor.
 """
 
 from __future__ import annotations
@@ -21,20 +24,21 @@ from rtgp_lab.tui.halfblock import HalfBlockPainter, Viewport
 from rtgp_lab.tui.widgets.lines import refresh_changed
 
 MAX_ZOOM = 6
+SELECTION = np.array([0, 230, 255], dtype=np.float32)  # the selection's tint (cyan)
 
 
 class FramebufferView(Widget, can_focus=True):
     """Half-block picture of the framebuffer; view state (zoom, pan) lives here."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("up,k", "move(0, -1)", "pixel up", show=False),
-        Binding("down,j", "move(0, 1)", "pixel down", show=False),
-        Binding("left,h", "move(-1, 0)", "pixel left", show=False),
-        Binding("right,l", "move(1, 0)", "pixel right", show=False),
-        Binding("shift+up", "move(0, -10)", "10 up", show=False),
-        Binding("shift+down", "move(0, 10)", "10 down", show=False),
-        Binding("shift+left", "move(-10, 0)", "10 left", show=False),
-        Binding("shift+right", "move(10, 0)", "10 right", show=False),
+        Binding("up,k", "move(0, -1, 1)", "terminal pixel up", show=False),
+        Binding("down,j", "move(0, 1, 1)", "terminal pixel down", show=False),
+        Binding("left,h", "move(-1, 0, 1)", "terminal pixel left", show=False),
+        Binding("right,l", "move(1, 0, 1)", "terminal pixel right", show=False),
+        Binding("shift+up", "move(0, -1)", "image pixel up", show=False),
+        Binding("shift+down", "move(0, 1)", "image pixel down", show=False),
+        Binding("shift+left", "move(-1, 0)", "image pixel left", show=False),
+        Binding("shift+right", "move(1, 0)", "image pixel right", show=False),
         Binding("plus,equals_sign", "zoom(1)", "zoom in"),
         Binding("minus", "zoom(-1)", "zoom out"),
         Binding("0", "zoom(0)", "fit", show=False),
@@ -64,15 +68,25 @@ class FramebufferView(Widget, can_focus=True):
         self._built: tuple[int, int] | None = None
         self._centre: tuple[float, float] | None = None
         self.pool = "mean"
+        self.mask: np.ndarray | None = None
 
-    def show(self, image: np.ndarray | None, cursor: tuple[int, int], pool: str = "mean") -> None:
-        """Draw ``image`` (H, W, 3) with the pixel cursor; ``pool``: how zooming out shrinks
-        it (``mean``, or ``max`` to keep the dots and lines of the geometry stages)."""
-        if image is self.image and cursor == self.cursor and pool == self.pool:
+    def show(
+        self,
+        image: np.ndarray | None,
+        cursor: tuple[int, int],
+        pool: str = "mean",
+        mask: np.ndarray | None = None,
+    ) -> None:
+        """Draw ``image`` (H, W, 3) with the pixel cursor and the selection ``mask`` (H, W)
+        tinted; ``pool``: how zooming out shrinks it (``mean``, or ``max`` to keep the dots
+        and lines of the geometry stages)."""
+        same = image is self.image and cursor == self.cursor and pool == self.pool
+        if same and mask is self.mask:
             return
         self.image = image
         self.cursor = cursor
         self.pool = pool
+        self.mask = mask
         self._redraw()
 
     def _ensure(self) -> None:
@@ -103,9 +117,18 @@ class FramebufferView(Widget, can_focus=True):
             self._centre = (self.cursor[0] + 0.5, self.cursor[1] + 0.5)
         vp = Viewport.fit(cols, rows, w, h, self.zoom, self._centre)
         self.viewport = vp
-        self._strips = self._painter.strips(vp.sample(self.image, self.cursor, self.pool))
+        out = vp.sample(self.image, None, self.pool)
+        if self.mask is not None:
+            hit = vp.sample_mask(self.mask)
+            out[hit] = (0.45 * out[hit] + 0.55 * SELECTION).astype(np.uint8)
+        vp.mark_cursor(out, self.image, self.cursor)
+        self._strips = self._painter.strips(out)
 
-    def action_move(self, dx: int, dy: int) -> None:
+    def action_move(self, dx: int, dy: int, cells: int = 0) -> None:
+        """Move the pixel cursor by (dx, dy) image pixels, or (``cells``) terminal pixels."""
+        if cells and self.viewport is not None and self.viewport.scale < 1:
+            step = max(round(1 / self.viewport.scale), 1)
+            dx, dy = dx * step, dy * step
         self.post_message(self.PixelMoved(dx, dy))
 
     def action_zoom(self, direction: int) -> None:

@@ -66,7 +66,12 @@ class RowTable(Widget, can_focus=True):
         Binding("end", "edge(1)", "last row", show=False),
         Binding("left,h", "column(-1)", "column left", show=False),
         Binding("right,l", "column(1)", "column right", show=False),
-    ]
+        Binding("enter", "choose", "follow", show=False,
+                tooltip="follow the row (a draw: the frame after it)"),
+    ]  # fmt: skip
+
+    class Chosen(Message):
+        """Enter on the cursor row."""
 
     class Moved(Message):
         """Move the table cursor by ``delta`` rows, or to row ``to``."""
@@ -123,6 +128,9 @@ class RowTable(Widget, can_focus=True):
     def action_edge(self, end: int) -> None:
         n = self.source.n_rows if self.source else 0
         self.post_message(self.Moved(to=n - 1 if end else 0))
+
+    def action_choose(self) -> None:
+        self.post_message(self.Chosen())
 
     def action_column(self, delta: int) -> None:
         self.post_message(self.ColumnMoved(delta))
