@@ -37,9 +37,9 @@ def test_step_keys_and_jumps(trace):
     async def body(pilot: Pilot, app: CollisionApp) -> None:
         m = app.model
         assert m is not None and m.step == 0
-        await pilot.press("n", "n", "right")
+        await pilot.press("n", "n", "n")
         assert m.step == 3 and "step 3/39" in app.status_line
-        await pilot.press("N", "left")
+        await pilot.press("N", "N")
         assert m.step == 1
         await pilot.press("G")
         assert m.step == STEPS - 1
@@ -82,7 +82,7 @@ def test_filter_cycles_and_counts(trace):
         assert m is not None
         counts = m.filter_counts()
         for name in ("broad", "narrow", "contact", "all"):
-            await pilot.press("f")
+            await pilot.press("slash")
             assert m.filter == name and len(m.rows) == counts[name]
             assert f"pairs · {name}: {counts[name]} of" in str(
                 app.query_one("#table-box").border_title
@@ -104,10 +104,10 @@ def test_timeline_click_counters_toggle_and_bars(trace):
         assert m.step == 0
         counters = app.query_one("#counters", TextView)
         assert not counters.display  # narrow screen: the pair's tests first
-        await pilot.press("c")
+        await pilot.press("i")
         assert counters.display and not app.query_one("#detail").display
         assert "t = n_v c_v + n_p c_p + n_u c_u" in counters.plain
-        await pilot.press("t")
+        await pilot.press("o")
         assert m.metric == "broad" and "broad-phase pairs per step" in str(
             app.query_one("#strip-box").border_title
         )

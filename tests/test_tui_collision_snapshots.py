@@ -24,16 +24,17 @@ from rtgp_lab.tui.collision.model import CollisionModel
 SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...]]] = {
     "start": ((), ((80, 24), (160, 48))),
     # plank-a · plank-b at step 0: dropped by the OBBs.
-    "obb": (("f", *("down",) * 6), ((80, 24), (160, 48))),
+    "obb": (("slash", *("down",) * 6), ((80, 24), (160, 48))),
     # The second contact event, the contact filter, the counters panel.
     "contact": (
-        ("right_square_bracket", "right_square_bracket", "f", "f", "f", "c"),
+        ("right_square_bracket", "right_square_bracket", "slash", "slash", "slash", "i"),
         ((80, 24), (160, 48)),
     ),
     # Step 16: ball-c has knocked the beam, which slides on the ground: the friction column
     # (l: four phase columns to the right) and the pair's friction lines (Tab, page down).
     "friction": (
-        ("n",) * 16 + ("f", "f", "f", "down", "l", "l", "l", "l", "tab", *("pagedown",) * 3),
+        ("n",) * 16
+        + ("slash", "slash", "slash", "down", "l", "l", "l", "l", "tab", *("pagedown",) * 3),
         ((160, 48),),
     ),
 }

@@ -25,6 +25,7 @@ from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import Footer, Static
 
+from rtgp_lab.tui.keymap import key, keymap_rows
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.stages import STAGES
 from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
@@ -83,26 +84,24 @@ class DebuggerApp(App[None]):
     TITLE = "rtgp"
     CSS = CSS
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("q", "quit", "quit", tooltip="quit the debugger"),
-        Binding("question_mark", "help", "keys", tooltip="this list of keys"),
+        key("q", "quit", "quit the debugger"),
+        key("question_mark", "help"),
         # Priority: a burst typed right after the sigil reaches the prompt, not the panels.
         Binding("colon", "prompt('goto')", "go to", priority=True,
                 tooltip="go to: pixel 320,240 · tri 1280 · vertex 17 · frag 5000 · draw 2 · "
                 "cv 3 · piece 12 · sample 40 · a stage"),
-        Binding("slash", "prompt('find')", "find", priority=True,
+        key("slash", "prompt('find')", priority=True,
                 tooltip="find rows of the table by an expression over its columns: "
                 "status == clipped, depth_pass == false and x > 300 (> < next, previous)"),
         Binding("greater_than_sign", "find_next(1)", "next match", show=False,
                 tooltip="the next row of the last find"),
         Binding("less_than_sign", "find_next(-1)", "previous match", show=False,
                 tooltip="the previous row of the last find"),
-        Binding("n", "step(1)", "step",
-                tooltip="step forward one unit of work (at the end: back to the start)"),
-        Binding("N", "step(-1)", "back", tooltip="step back one unit of work"),
-        Binding("right_square_bracket", "next_stage(1)", "stage", show=False,
-                tooltip="the next stage's table (the selection is followed into it)"),
-        Binding("left_square_bracket", "next_stage(-1)", "◀ stage", show=False,
-                tooltip="the previous stage's table"),
+        key("n", "step(1)", "step forward one unit of work (at the end: back to the start)"),
+        key("N", "step(-1)", "step back one unit of work"),
+        key("right_square_bracket", "next_stage(1)", show=False,
+            tooltip="the next stage's table (the selection is followed into it)"),
+        key("left_square_bracket", "next_stage(-1)", "the previous stage's table", show=False),
         Binding("right_curly_bracket", "jump_stage(1)", "segment ▶", show=False,
                 tooltip="step cursor to the end of its segment (vertices, triangles, pieces, "
                 "fragments)"),
@@ -115,32 +114,30 @@ class DebuggerApp(App[None]):
                 "the last, all, scrolls with ← →)"),
         Binding("C", "cycle_preset(-1)", "columns back", show=False,
                 tooltip="the table's previous column preset"),
-        Binding("o", "cycle_overlay(1)", "overlay", show=False, tooltip="framebuffer overlay: "
-                "colour, depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
+        key("o", "cycle_overlay(1)", show=False, tooltip="framebuffer overlay: colour, depth, "
+            "triangle id, overdraw, depth fail, culled, clipped, λ level"),
         Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
                 tooltip="the previous overlay"),
         Binding("f", "follow(1)", "follow",
                 tooltip="follow the selection to the next stage holding its products"),
         Binding("b", "follow(-1)", "sources", show=False,
                 tooltip="follow the selection back to its sources"),
-        Binding("g", "goto(0)", "start", show=False, tooltip="step cursor to the start"),
+        key("g", "goto(0)", "step cursor to the start", show=False),
         Binding("x", "step_to_row", "run to row", show=False,
                 tooltip="step cursor to just after the table's row (a draw: the frame after it)"),
-        Binding("G", "goto(1)", "end", show=False,
-                tooltip="step cursor to the end (the finished frame)"),
-        Binding("i", "toggle_inspector", "inspector", show=False,
-                tooltip="the pixel inspector in place of the formulas (when it has no panel)"),
+        key("G", "goto(1)", "step cursor to the end (the finished frame)", show=False),
+        key("i", "toggle_inspector", show=False,
+            tooltip="the pixel inspector in place of the formulas (when it has no panel)"),
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
         Binding("t", "texture", "texture",
                 tooltip="texture view: the mip chain and the selected sample's footprint "
                 "(in the framebuffer: the pixel cursor's)"),
-        Binding("s", "snapshot('world')", "3D", show=False,
-                tooltip="3D snapshot: world space, camera frustum, the selection"),
+        key("s", "snapshot('world')", "3D snapshot: world space, camera frustum, the selection",
+            show=False),
         Binding("S", "snapshot('ndc')", "3D NDC", show=False,
                 tooltip="3D snapshot: NDC, the view volume, clipping of the selection"),
-        Binding("m", "screen.maximize", "maximize", show=False,
-                tooltip="maximize the focused panel (escape restores)"),
+        key("m", "screen.maximize", show=False),
         Binding("escape", "screen.minimize", "restore", show=False,
                 tooltip="restore a maximized panel"),
         *(
@@ -467,7 +464,8 @@ class DebuggerApp(App[None]):
 
     def key_rows(self) -> list[tuple[str, str, str]]:
         """Every binding of the app and its widgets, for the help screen."""
-        rows = binding_rows(
+        rows = keymap_rows()
+        rows += binding_rows(
             [
                 ("everywhere", self.BINDINGS),
                 ("stage table", RowTable.BINDINGS),

@@ -6,7 +6,8 @@
     │ (kept, or why it was dropped)                 │ the step's counters and the cost model │
     └ footer: main keys ────────────────────────────────────────────────────────────────────┘
 
-Below 120 columns the pair panel and the counters share the lower panel (``c`` switches).
+Below 120 columns the pair panel and the counters share the lower panel (``i`` switches).
+The keys it shares with the debugger (n N ] [ g G / o i s m q ?) come from ``tui/keymap.py``.
 The screen appears at once; the world is stepped (or a trace loaded) in a worker thread with
 a progress bar. Keys become CollisionModel calls, then every panel redraws from the model.
 """
@@ -27,6 +28,7 @@ from textual.widgets import Footer, Static
 from rtgp_lab.collision.record import WorldTrace
 from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
+from rtgp_lab.tui.keymap import key, keymap_rows
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
 from rtgp_lab.tui.widgets.row_table import RowTable
@@ -59,11 +61,11 @@ Screen.-wide #table-box { row-span: 2; }
 
 INTRO = (
     "rtgp collide: a recorded collision world, step by step. The timeline has a bar per "
-    "step; n / N (or → / ←) step, ] / [ jump to the next / previous step where a pair starts "
+    "step; n / N step, ] / [ jump to the next / previous step where a pair starts "
     "touching after 10 or more steps apart (a landing, an impact). The pair table lists every "
     "pair of bodies (all of them for worlds of up to 64 bodies) with what each phase made of "
     "it: kept, or the test and the numbers that dropped it (pair: the index in the step's "
-    "broad-phase list, — when the broad phase dropped it; h / l move the column cursor over "
+    "broad-phase list, — when the broad phase dropped it; ← → (h / l) move the column cursor over "
     "the phases). The panel beside it shows the "
     "selected pair's tests as formulas; the one below, the step's counters and the cost "
     "model t = n_v c_v + n_p c_p + n_u c_u. s makes a 3D picture of the step (pyvista): "
@@ -77,67 +79,29 @@ class CollisionApp(App[None]):
     TITLE = "rtgp collide"
     CSS = CSS
     HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (120, "-wide")]  # noqa: RUF012
+    # The keys shared with the debugger come from the one keymap (tui/keymap.py).
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("q", "quit", "quit", tooltip="quit"),
-        Binding("question_mark", "help", "help", tooltip="this list of keys"),
-        Binding("n", "step(1)", "step", tooltip="the next step"),
-        Binding("N", "step(-1)", "back", tooltip="the previous step"),
-        Binding(
-            "right",
-            "step(1)",
-            "step",
-            show=False,
-            priority=True,
-            tooltip="the next step (h / l scroll the table's columns)",
-        ),
-        Binding("left", "step(-1)", "back", show=False, priority=True, tooltip="the previous step"),
-        Binding(
-            "right_square_bracket",
-            "event(1)",
-            "event ▶",
-            tooltip="the next step where a pair starts touching (after 10+ steps apart)",
-        ),
-        Binding(
-            "left_square_bracket",
-            "event(-1)",
-            "◀ event",
-            tooltip="the previous step where a pair starts touching (after 10+ steps apart)",
-        ),
-        Binding("g", "goto(0)", "start", show=False, tooltip="the first step"),
-        Binding("G", "goto(1)", "end", show=False, tooltip="the last step"),
-        Binding("f", "cycle_filter", "filter", tooltip="list: " + " / ".join(FILTERS.values())),
-        Binding(
-            "t",
-            "cycle_metric",
-            "bars",
-            show=False,
-            tooltip="timeline bars: " + " / ".join(label for _, label in STRIP_METRICS.values()),
-        ),
-        Binding(
-            "c",
-            "toggle_counters",
-            "counters",
-            show=False,
-            tooltip="below 120 columns: the step's counters in place of the pair's tests",
-        ),
-        Binding(
-            "s",
-            "snapshot",
-            "3D",
-            tooltip="3D snapshot of the step: bodies, AABBs, the "
-            "selected pair's volumes, contacts and normals (pyvista)",
-        ),
-        Binding(
-            "m",
-            "screen.maximize",
-            "maximize",
-            show=False,
-            tooltip="maximize the focused panel (escape restores)",
-        ),
-        Binding(
-            "escape", "screen.minimize", "restore", show=False, tooltip="restore a maximized panel"
-        ),
-    ]
+        key("q", "quit"),
+        key("question_mark", "help"),
+        key("n", "step(1)", "the next step"),
+        key("N", "step(-1)", "the previous step"),
+        key("right_square_bracket", "event(1)",
+            "the next step where a pair starts touching (after 10+ steps apart)"),
+        key("left_square_bracket", "event(-1)",
+            "the previous step where a pair starts touching (after 10+ steps apart)"),
+        key("g", "goto(0)", "the first step", show=False),
+        key("G", "goto(1)", "the last step", show=False),
+        key("slash", "cycle_filter", "list: " + " / ".join(FILTERS.values())),
+        key("o", "cycle_metric", show=False, tooltip="timeline bars: "
+            + " / ".join(label for _, label in STRIP_METRICS.values())),
+        key("i", "toggle_counters", show=False,
+            tooltip="below 120 columns: the step's counters in place of the pair's tests"),
+        key("s", "snapshot", "3D snapshot of the step: bodies, AABBs, the selected pair's "
+            "volumes, contacts and normals (pyvista)"),
+        key("m", "screen.maximize", show=False),
+        Binding("escape", "screen.minimize", "restore", show=False,
+                tooltip="restore a maximized panel"),
+    ]  # fmt: skip
 
     def __init__(
         self,
@@ -285,14 +249,11 @@ class CollisionApp(App[None]):
         """Every binding of the app and its widgets, for the help screen."""
         from rtgp_lab.tui.screens.collision_snapshot_screen import CollisionSnapshotScreen
 
-        rows = binding_rows(
+        rows = keymap_rows()
+        rows += binding_rows(
             [
                 ("everywhere", self.BINDINGS),
-                (
-                    "pair table",
-                    [b for b in RowTable.BINDINGS if "column" not in str(getattr(b, "action", ""))],
-                ),
-                ("pair table", [Binding("h", "", "column left"), Binding("l", "", "column right")]),
+                ("pair table", [b for b in RowTable.BINDINGS if "choose" not in str(b)]),
                 ("text panels", TextView.BINDINGS),
                 ("3D snapshot", CollisionSnapshotScreen.BINDINGS),
             ]
@@ -347,10 +308,10 @@ class CollisionApp(App[None]):
         for name, what in FILTERS.items():
             yield SystemCommand(
                 f"Filter: {what}",
-                f"list {what} (f)",
+                f"list {what} (/)",
                 lambda name=name: self.action_set_filter(name),
             )
-        yield SystemCommand("Timeline bars: next metric", "t", self.action_cycle_metric)
+        yield SystemCommand("Timeline bars: next metric", "o", self.action_cycle_metric)
         yield SystemCommand("Step: first", "g", lambda: self.action_goto(0))
         yield SystemCommand("Step: last", "G", lambda: self.action_goto(1))
         yield SystemCommand("Step: next contact event", "]", lambda: self.action_event(1))

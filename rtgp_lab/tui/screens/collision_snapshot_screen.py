@@ -24,7 +24,8 @@ class CollisionSnapshotScreen(SnapshotScreen):
     """Shows ``picture(step, pair, view)`` for the views ``world`` and ``pair``."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("escape,q", "app.pop_screen", "back", tooltip="back to the collision screen"),
+        Binding("escape", "app.pop_screen", "back", tooltip="back to the collision screen"),
+        Binding("q", "app.quit", "quit", tooltip="quit"),
         Binding("v", "toggle_view", "world / pair",
                 tooltip="the whole world, or framed on the selected pair"),
         Binding("w", "write", "write PNG", tooltip="write the picture as a PNG in this folder"),

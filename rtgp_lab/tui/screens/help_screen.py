@@ -1,5 +1,5 @@
-"""HelpScreen: every key binding, grouped by where it works (``?`` opens it, any of
-escape, ``?`` or ``q`` closes it)."""
+"""HelpScreen: every key binding, grouped by where it works (``?`` opens it, escape or ``?``
+closes it, ``q`` quits as everywhere)."""
 
 from __future__ import annotations
 
@@ -62,7 +62,8 @@ class HelpScreen(ModalScreen[None]):
     """A scrolling table of (where, keys, what)."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("escape,question_mark,q", "dismiss", "close help"),
+        Binding("escape,question_mark", "dismiss", "close help"),
+        Binding("q", "app.quit", "quit"),
     ]
 
     DEFAULT_CSS = """

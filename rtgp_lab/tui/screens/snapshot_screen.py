@@ -2,7 +2,7 @@
 
 ``v`` switches between world space (meshes, frustum, selection) and NDC (canonical view
 volume, the triangle before and after clipping); ``w`` writes the picture as a PNG in the
-current folder; escape goes back.
+current folder; escape goes back, q quits. The debugger's keys do nothing here.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ class SnapshotScreen(Screen[None]):
     """Shows ``render(view)``; the picture is made in a thread so the UI never freezes."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("escape,q", "app.pop_screen", "back"),
+        Binding("escape", "app.pop_screen", "back", tooltip="back to the debugger"),
+        Binding("q", "app.quit", "quit", tooltip="quit"),
         Binding("v", "toggle_view", "world / NDC"),
         Binding("w", "write", "write PNG"),
     ]

@@ -8,7 +8,7 @@
 Below 120 columns the numbers go under the chain and the level. ← → (or [ ]) change the
 level shown, ``r`` goes back to the level the sample read, ``z`` toggles between the level
 zoomed around the footprint and the whole level, n / N move to the next / previous
-textured fragment (the debugger's selection follows), escape or q goes back. The state is
+textured fragment (the debugger's selection follows), escape goes back, q quits. The state is
 a ``texture_view.TextureView``; this screen turns keys into its calls and redraws.
 """
 
@@ -41,7 +41,8 @@ class TextureScreen(Screen[None]):
     """The texture view of one texture sample; the model's selection follows it."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("escape,q", "dismiss", "back", tooltip="back to the debugger"),
+        Binding("escape", "dismiss", "back", tooltip="back to the debugger"),
+        Binding("q", "app.quit", "quit", tooltip="quit"),
         Binding("right,l,right_square_bracket", "level(1)", "level ▶",
                 tooltip="show the next (smaller) mip level"),
         Binding("left,h,left_square_bracket", "level(-1)", "◀ level",
