@@ -61,7 +61,6 @@ CSS = """
 #inspector { width: 40; display: none; }
 Screen.-strip #top { layout: vertical; }
 Screen.-strip #nav { width: 1fr; height: 1; border-top: none; }
-Screen.-strip #fb-legend { display: none; }
 Screen.-side #inspector { display: block; }
 Screen.-inspect #inspector { display: block; width: 1fr; }
 Screen.-inspect #formula { display: none; }
@@ -520,15 +519,16 @@ class DebuggerApp(App[None]):
 
     def _snapshot_selection(self) -> tuple[int | None, int | None]:
         """The triangle (and vertex) the 3D pictures highlight, from the selection."""
+        from rtgp_lab.tui.follow import Related
+
         m = self.model
-        if m is None or m.selection is None:
+        if m is None or m.focus is None:
             return None, None
-        sel = m.selection
-        if sel.kind == "vertex":
-            tris = m.related.ids["primitives"]
-            return (int(tris[0]) if len(tris) else None), sel.id
-        prims = m.related.ids["primitives"]
-        return (int(prims[0]) if len(prims) else None), None
+        sel = m.focus  # the row under the cursor (or the picked pixel)
+        related = m.related if sel == m.selection else Related(m.data, sel)
+        prims = related.ids["primitives"]
+        prim = int(prims[0]) if len(prims) else None
+        return prim, (sel.id if sel.kind == "vertex" else None)
 
     # Widget messages ----------------------------------------------------------------------
     def on_row_table_moved(self, message: RowTable.Moved) -> None:

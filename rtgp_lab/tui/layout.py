@@ -60,7 +60,7 @@ def plan(width: int, height: int, aspect: float = 4 / 3) -> Plan:
     nav_w = width if strip else NAV_W
     table_w = width if strip else width - NAV_W
     # The frame's rows: the bottom panel less its border, the status and the legend line.
-    rows = max(bottom - 1 - (1 if strip else 2), 1)
+    rows = max(bottom - 3, 1)
     fb_w = round(2 * rows * aspect)
     fb_w = min(max(fb_w, FB_MIN), max(width * 2 // 5, FB_MIN))
     inspector = width - fb_w - INSPECTOR_W >= FORMULA_MIN

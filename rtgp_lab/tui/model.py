@@ -360,7 +360,7 @@ class DebuggerModel:
         if not self.data.textured:
             return None, "this frame has no textured draws (try: rtgp tui textured)"
         sample_of = self.data.tables["fragments"]["sample"]
-        sel = None if at_pixel else self.selection
+        sel = None if at_pixel else self.focus
         if sel is not None and sel.kind == "sample":
             return sel.id, ""
         if sel is not None and sel.kind == "frag" and sample_of[sel.id] >= 0:
