@@ -262,7 +262,7 @@ def test_opens_with_the_cursor_row_explained_and_says_where_the_step_cursor_is(f
     async def body(pilot: Pilot, app: DebuggerApp) -> None:
         m = app.model
         assert m is not None
-        assert "end of the frame" in app.status_line and "n starts over" in app.status_line
+        assert "end of frame (n restarts)" in app.status_line
         assert m.focus == Selection("draw", 0) and "draw 0 · floor" in formula(app)
         await pilot.press("down", "enter")  # draw 1: the frame after it
         frag_draw = m.data.tables["fragments"]["draw_id"]

@@ -1,4 +1,4 @@
-"""Golden pictures of the debugger's main screens at 80x24 and 160x48.
+"""Golden pictures of the debugger's main screens at 80x24, 120x40 and 160x48.
 
 Each screen is exported as plain text (``.txt``, the characters) and as styled text
 (``.ansi``, characters with their colours: ``cat`` it in a terminal to see the screen),
@@ -30,11 +30,16 @@ GOLDENS = Path(__file__).parent / "snapshots"
 MODE = os.environ.get("RTGP_GOLDENS", "")
 
 BOTH = ((80, 24), (160, 48))
+THREE = ((80, 24), (120, 40), (160, 48))
 #: name -> (keys pressed after the frame is shown, terminal sizes, scene)
 SCREENS: dict[str, tuple[tuple[str, ...], tuple[tuple[int, int], ...], str]] = {
-    "start": ((), BOTH, "default"),
-    "fragment": (("n", *("right_square_bracket",) * 3, "n", "n"), BOTH, "default"),
-    "setup": (("6", "down", "down", "right", "right"), BOTH, "default"),
+    "start": ((), THREE, "default"),
+    "fragment": (("n", *("right_curly_bracket",) * 3, "n", "n"), BOTH, "default"),
+    "setup": (("6", "down", "down", "right", "right"), THREE, "default"),
+    # The clipping stage's key columns, a find and its match count.
+    "clipping": (("4", "slash", *"plane == left", "enter"), THREE, "default"),
+    # Go to an overlapped pixel: its fragments in the merging table, its history.
+    "goto": (("colon", *"pixel 120,60", "enter"), THREE, "default"),
     "pixel": (("tab", *("shift+right",) * 4, "enter", "o", "o"), ((160, 48),), "default"),
     "help": (("question_mark",), ((80, 24),), "default"),
     # The texturing stage with a sample selected, under the λ level overlay.

@@ -376,7 +376,7 @@ def test_texture_key_without_a_sample_says_how(untextured, textured):
         assert isinstance(app.screen, TextureScreen)
         frag = int(model.buildup.frag[110 * W + 80])
         assert app.screen.view.frag == frag
-        await pilot.press("q")
+        await pilot.press("escape")
         assert not isinstance(app.screen, TextureScreen)
         # With a sample selected, the framebuffer's t still takes the pixel cursor's.
         model.select_sample(0)  # moves the pixel cursor to sample 0's pixel

@@ -52,7 +52,7 @@ CSS = """
 }
 #top { height: 1fr; }
 #bottom { height: 12; }
-#nav { width: 26; height: 1fr; }
+#nav { width: 27; height: 1fr; }
 #table-box { width: 1fr; }
 #fb-box { width: 28; }
 #fb { height: 1fr; }
@@ -97,7 +97,7 @@ class DebuggerApp(App[None]):
         Binding("less_than_sign", "find_next(-1)", "previous match", show=False,
                 tooltip="the previous row of the last find"),
         key("n", "step(1)", "step forward one unit of work (at the end: back to the start)"),
-        key("N", "step(-1)", "step back one unit of work"),
+        key("N", "step(-1)", "step back one unit of work", show=False),
         key("right_square_bracket", "next_stage(1)", show=False,
             tooltip="the next stage's table (the selection is followed into it)"),
         key("left_square_bracket", "next_stage(-1)", "the previous stage's table", show=False),
@@ -183,7 +183,8 @@ class DebuggerApp(App[None]):
                 yield FormulaPanel(id="formula", classes="panel")
                 yield PixelInspector(id="inspector", classes="panel")
         yield Prompt(id="prompt")
-        yield Footer()
+        # Compact: every key the footer shows fits in 80 columns (? lists the rest).
+        yield Footer(compact=True)
 
     def on_resize(self, event: events.Resize) -> None:
         self.apply_layout(event.size.width, event.size.height)
@@ -535,6 +536,10 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.move_row(message.delta, message.to)
             self.refresh_views()
+
+    def on_framebuffer_view_resized(self, message: FramebufferView.Resized) -> None:
+        """The zoom label depends on the panel's size: redraw the status under it."""
+        self.refresh_views(table=False, pixel=False)
 
     def on_row_table_chosen(self, message: RowTable.Chosen) -> None:
         """Enter: in the draw list, the frame after the draw; elsewhere, follow the row."""

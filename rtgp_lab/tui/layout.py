@@ -28,7 +28,7 @@ from rtgp_lab.tui.views import VIEWS, key_width
 
 #: The widest stage's fixed and key columns (the table's minimum width).
 TABLE_MIN: int = max(key_width(v) for v in VIEWS.values())
-NAV_W = 26  # the stage list beside the table: "▶ triangle traversal  172k"
+NAV_W = 27  # the stage list beside the table: "▶ triangle traversal 10.8k"
 NAV_LINES = 15  # its lines (groups and stages) and its border
 INSPECTOR_W = 40
 FORMULA_MIN = 60

@@ -351,7 +351,7 @@ class DebuggerModel:
         assert s is not None
         k = s.index(self.row)
         where = f"match {k + 1} of {len(s.rows)}" if k is not None else f"{len(s.rows)} matches"
-        self.message = f"/{s.text}: {where} (> next, < previous)"
+        self.message = f"/{s.text}: {where} (> <)"
 
     def texture_sample(self, at_pixel: bool = False) -> tuple[int | None, str]:
         """The texture sample to show: the selection's, else (or with ``at_pixel`` first) the
@@ -497,7 +497,7 @@ class DebuggerModel:
         if event is None:
             where = "start of the frame"
         elif self.cursor >= tl.end:
-            where = "end of the frame (every stage done; n starts over)"
+            where = "end of frame (n restarts)"
         else:
             seg = event.segment
             where = f"{seg} {tl.done(self.cursor, seg)}/{tl.sizes[seg]}"

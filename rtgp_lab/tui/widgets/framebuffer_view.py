@@ -50,6 +50,9 @@ class FramebufferView(Widget, can_focus=True):
             super().__init__()
             self.dx, self.dy = dx, dy
 
+    class Resized(Message):
+        """The view's size changed (its zoom label with it)."""
+
     class PixelPicked(Message):
         """Select image pixel (x, row)."""
 
@@ -130,6 +133,9 @@ class FramebufferView(Widget, can_focus=True):
             step = max(round(1 / self.viewport.scale), 1)
             dx, dy = dx * step, dy * step
         self.post_message(self.PixelMoved(dx, dy))
+
+    def on_resize(self) -> None:
+        self.post_message(self.Resized())
 
     def action_zoom(self, direction: int) -> None:
         self.zoom = 0 if direction == 0 else min(max(self.zoom + direction, 0), MAX_ZOOM)

@@ -63,6 +63,14 @@ class TextView(Widget, can_focus=True):
         event.stop()
         self.action_scroll_text(-3)
 
+    def on_focus(self) -> None:
+        self._built = None
+        self.refresh()
+
+    def on_blur(self) -> None:
+        self._built = None
+        self.refresh()
+
     def _update(self) -> None:
         if self._built is not None and self._built[:2] == (self.size.width, self.size.height):
             old = self._lines
@@ -87,7 +95,9 @@ class TextView(Widget, can_focus=True):
         below = len(self._wrapped) - self.top - height
         strips = [Strip(Segment.simplify(line)).crop_extend(0, width, None) for line in lines]
         if below > 0 and strips:
-            more = f"… {below + 1} more line{'s' * (below > 0)} (↓ to scroll)"
+            # ↓ scrolls this panel only when it has the focus (elsewhere it moves the table).
+            how = "↓ to scroll" if self.has_focus else "Tab here, then ↓; or the wheel"
+            more = f"… {below + 1} more line{'s' * (below > 0)} ({how})"
             strips[-1] = Strip([Segment(more[:width].ljust(width), Style(dim=True))], width)
         self._lines = strips
 
