@@ -99,6 +99,9 @@ def _build_parser(command: str | None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rtgp", description="rtgp_lab: watch the real-time graphics pipeline at work."
     )
+    from rtgp_lab import __version__
+
+    parser.add_argument("--version", action="version", version=f"rtgp {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, text in COMMANDS.items():
         p = sub.add_parser(name, help=text)
@@ -111,7 +114,7 @@ def _build_parser(command: str | None) -> argparse.ArgumentParser:
 
 def _command_name(argv: Sequence[str]) -> str | None:
     """The command in ``argv``: its first word that is not an option (``rtgp`` has no
-    options of its own besides --help)."""
+    options of its own besides --help and --version)."""
     word = next((a for a in argv if not a.startswith("-")), None)
     return word if word in COMMANDS else None
 

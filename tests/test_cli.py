@@ -14,6 +14,15 @@ from PIL import Image
 from rtgp_lab.cli import main
 
 
+def test_version(capsys):
+    import rtgp_lab
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.strip() == f"rtgp {rtgp_lab.__version__}"
+
+
 def test_render_writes_color_depth_and_trace(tmp_path, capsys):
     out = tmp_path / "out"
     assert (

@@ -236,8 +236,11 @@ def test_pixel_inspector_and_framebuffer_keys(data):
         assert fb.zoom == 2 and fb.viewport is not None
         assert fb.viewport.scale == pytest.approx(4 * fit)
         assert fb.viewport.contains(120, 60)
-        await pilot.press("0")
+        await pilot.press("z")
         assert fb.zoom == 0
+        await pilot.press("0")  # a stage key here too
+        assert m.stage_key == "merge" and fb.zoom == 0
+        fb.focus()
         await pilot.press("o")
         assert m.overlay == "depth"
         await pilot.press("m")  # the framebuffer fills the screen

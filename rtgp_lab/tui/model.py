@@ -170,6 +170,7 @@ class DebuggerModel:
         row = self.row + delta if to is None else to
         row = min(max(row, 0), n - 1)
         self.rows[self.view.name] = row
+        self.message = ""  # a message is about the last action, not this one
         self.select(Selection(VIEW_KIND[self.view.name], row))
 
     def move_column(self, delta: int) -> None:

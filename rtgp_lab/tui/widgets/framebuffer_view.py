@@ -41,7 +41,8 @@ class FramebufferView(Widget, can_focus=True):
         Binding("shift+right", "move(1, 0)", "image pixel right", show=False),
         Binding("plus,equals_sign", "zoom(1)", "zoom in"),
         Binding("minus", "zoom(-1)", "zoom out"),
-        Binding("0", "zoom(0)", "fit", show=False),
+        # z, not 0: the number keys choose stages everywhere, the framebuffer included.
+        Binding("z", "zoom(0)", "fit", show=False),
         Binding("enter", "pick", "select pixel"),
     ]
 
