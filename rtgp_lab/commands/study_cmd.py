@@ -1,7 +1,8 @@
-"""``rtgp study NAME [--out DIR | --no-figures]``: run a speed-versus-accuracy study.
+"""``rtgp study NAME [--out DIR | --plot DIR | --no-figures]``: run a speed-versus-accuracy
+study.
 
-The studies are those of ``rtgp_lab.study.registry.STUDIES``; charts go to ``DIR`` (default
-``./out/study_NAME``).
+The studies are those of ``rtgp_lab.study.registry.STUDIES``; each prints its table and its
+charts drawn in characters, and writes the PNGs to ``DIR`` (default ``./out/study_NAME``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from rtgp_lab.study.registry import STUDIES
 def add_arguments(s: argparse.ArgumentParser) -> None:
     """The ``study`` command's arguments."""
     s.add_argument("name", nargs="?", help=f"one of: {', '.join(STUDIES)}")
-    s.add_argument("--out", help="folder for the charts (default ./out/study_NAME)")
+    s.add_argument("--out", "--plot", dest="out", metavar="DIR",
+                   help="folder for the PNG charts (default ./out/study_NAME); the same charts "
+                   "are drawn in the terminal either way")  # fmt: skip
     s.add_argument("--no-figures", action="store_true", help="print only, write no files")
     s.add_argument("--list", action="store_true", help="list the studies")
 

@@ -69,3 +69,103 @@ def loglog(series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
 def _failed(failed: Mapping[str, Sequence[bool]], name: str, i: int) -> bool:
     flags = failed.get(name)
     return bool(flags[i]) if flags is not None else False
+
+
+# A matplotlib figure in characters ------------------------------------------------------------
+SYMBOLS = "o+x*#@%&=~^v"
+
+
+def figure_chart(fig: object, width: int = 64, height: int = 14) -> str:
+    """Every axes of a matplotlib figure drawn with characters: the same lines and scatter
+    points, the same log or linear axes, titles and labels, one symbol per series.
+
+    This is how each study's terminal chart is the chart its PNG shows: ``report`` draws it
+    from the figure the study's ``chart`` made.
+    """
+    axes = getattr(fig, "axes", [])
+    return "\n\n".join(axes_chart(ax, width, height) for ax in axes)
+
+
+def _series(ax: object) -> list[tuple[str, list[float], list[float]]]:
+    """(label, xs, ys) of the axes' data lines and scatter collections."""
+    out = []
+    for line in ax.get_lines():  # type: ignore[attr-defined]
+        if line.get_transform() != ax.transData:  # type: ignore[attr-defined]
+            continue  # axhline / axvline: drawn in axes coordinates
+        xs, ys = _numbers(line.get_xdata()), _numbers(line.get_ydata())
+        if xs:
+            out.append((str(line.get_label()), xs, ys))
+    for coll in ax.collections:  # type: ignore[attr-defined]
+        offsets = coll.get_offsets()
+        if len(offsets):
+            out.append(
+                (str(coll.get_label()), [float(p[0]) for p in offsets],
+                 [float(p[1]) for p in offsets])
+            )  # fmt: skip
+    return out
+
+
+def _numbers(values: object) -> list[float]:
+    """Floats of a line's data; categories (strings) become their positions 0, 1, 2, …"""
+    items = list(values)  # type: ignore[call-overload]
+    try:
+        return [float(v) for v in items]
+    except (TypeError, ValueError):
+        return [float(k) for k in range(len(items))]
+
+
+def axes_chart(ax: object, width: int = 64, height: int = 14) -> str:
+    """One matplotlib axes drawn with characters (see ``figure_chart``)."""
+    log_x = ax.get_xscale() == "log"  # type: ignore[attr-defined]
+    log_y = ax.get_yscale() == "log"  # type: ignore[attr-defined]
+
+    def fx(v: float) -> float | None:
+        if not math.isfinite(v) or (log_x and v <= 0):
+            return None
+        return math.log10(v) if log_x else v
+
+    def fy(v: float) -> float | None:
+        if not math.isfinite(v) or (log_y and v <= 0):
+            return None
+        return math.log10(v) if log_y else v
+
+    series = _series(ax)
+    title = str(ax.get_title())  # type: ignore[attr-defined]
+    points = [
+        (k, px, py)
+        for k, (_, xs, ys) in enumerate(series)
+        for x, y in zip(xs, ys, strict=False)
+        if (px := fx(x)) is not None and (py := fy(y)) is not None
+    ]
+    if not points:
+        return f"{title}\n(nothing to chart)"
+    x_lo, x_hi = min(p[1] for p in points), max(p[1] for p in points)
+    y_lo, y_hi = min(p[2] for p in points), max(p[2] for p in points)
+    x_hi, y_hi = max(x_hi, x_lo + 1e-9), max(y_hi, y_lo + 1e-9)
+    grid = [[" "] * width for _ in range(height)]
+    for k, px, py in points:
+        c = min(width - 1, round((px - x_lo) / (x_hi - x_lo) * (width - 1)))
+        r = height - 1 - round((py - y_lo) / (y_hi - y_lo) * (height - 1))
+        grid[r][c] = SYMBOLS[k % len(SYMBOLS)]
+
+    def tick(v: float, log: bool) -> str:
+        return f"1e{v:.1f}" if log else f"{v:.3g}"
+
+    y_label = str(ax.get_ylabel()) + (" (log)" if log_y else "")  # type: ignore[attr-defined]
+    x_label = str(ax.get_xlabel()) + (" (log)" if log_x else "")  # type: ignore[attr-defined]
+    lines = [text for text in (title, y_label) if text]
+    for r, row in enumerate(grid):
+        value = y_hi - r * (y_hi - y_lo) / (height - 1)
+        label = tick(value, log_y) if r in (0, height // 2, height - 1) else ""
+        lines.append(f"{label:>8} |{''.join(row)}")
+    lines.append(" " * 9 + "+" + "-" * width)
+    lo, hi = tick(x_lo, log_x), tick(x_hi, log_x)
+    lines.append(f"{' ' * 10}{lo:<10}{x_label[: width - 20]:^{width - 20}}{hi:>10}")
+    legend = [
+        f"{SYMBOLS[k % len(SYMBOLS)]} {name}"
+        for k, (name, _, _) in enumerate(series)
+        if not name.startswith("_")
+    ]
+    if legend:
+        lines.append("  " + "   ".join(legend))
+    return "\n".join(lines)

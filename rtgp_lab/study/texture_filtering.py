@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from rtgp_lab.study.figures import save_figure
+from rtgp_lab.study.figures import report, save_figure
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.quad import quad_derivatives
 from rtgp_lab.texture.sample import sample
@@ -193,8 +193,4 @@ def chart(result: dict[str, Any], out: Path) -> Path:
 
 def run(out: Path | None, settings: FilteringSettings = FilteringSettings()) -> dict[str, Any]:
     """Measure, print the table, write the chart into ``out`` (None: print only)."""
-    result = measure(settings)
-    print(format_table(result))
-    if out is not None:
-        result["chart"] = str(chart(result, out))
-    return result
+    return report(measure(settings), format_table, chart, out)
