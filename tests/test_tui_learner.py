@@ -59,6 +59,12 @@ def header(app: DebuggerApp) -> str:
     return table.render_line(table.header_lines - 1).text
 
 
+def table_lines(table: RowTable) -> list[str]:
+    """The table's row lines (below its headers), as text."""
+    lines = [table.render_line(y).text for y in range(table.header_lines, table.size.height)]
+    return [line for line in lines if "│" in line]
+
+
 async def type_prompt(pilot: Pilot, sigil: str, text: str) -> None:
     """The sigil (one keystroke), the given text, Enter (one keystroke)."""
     await pilot.press(sigil, *text, "enter")
@@ -251,6 +257,19 @@ def test_find_filters_by_an_expression_over_the_columns(frames):
         assert m.row == int(want[1])
         await pilot.press("less_than_sign", "less_than_sign")  # wraps to the last match
         assert m.row == int(want[-1])
+        # F: only the matches are shown; the arrows and Home move among them.
+        await pilot.press("F", "home")
+        table = app.query_one(RowTable)
+        assert table.source is not None and table.source.n_rows == len(want)
+        assert m.row == int(want[0])
+        await pilot.press("down")
+        assert m.row == int(want[1])
+        shown = [int(line.split("│")[0].split()[-1]) for line in table_lines(table)]
+        assert shown == [int(r) for r in want[: len(shown)]]  # frag ids are merge rows
+        assert f"only the {len(want)} where" in str(app.query_one("#table-box").border_title)
+        await pilot.press("F")
+        assert table.source is not None and table.source.n_rows == m.n_rows()
+        assert m.row == int(want[1])
 
     drive(app, body)
 

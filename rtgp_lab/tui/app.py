@@ -92,6 +92,8 @@ class DebuggerApp(App[None]):
         key("slash", "prompt('find')", priority=True,
                 tooltip="find rows of the table by an expression over its columns: "
                 "status == clipped, depth_pass == false and x > 300 (> < next, previous)"),
+        Binding("F", "toggle_filter", "only matches", show=False,
+                tooltip="show only the rows of the last find, or every row again"),
         Binding("greater_than_sign", "find_next(1)", "next match", show=False,
                 tooltip="the next row of the last find"),
         Binding("less_than_sign", "find_next(-1)", "previous match", show=False,
@@ -356,6 +358,11 @@ class DebuggerApp(App[None]):
             self.model.next_stage(direction)
             self.refresh_views()
 
+    def action_toggle_filter(self) -> None:
+        if self.model is not None:
+            self.model.toggle_filter()
+            self.refresh_views()
+
     def action_find_next(self, direction: int) -> None:
         if self.model is not None:
             self.model.find_next(direction)
@@ -534,7 +541,7 @@ class DebuggerApp(App[None]):
     # Widget messages ----------------------------------------------------------------------
     def on_row_table_moved(self, message: RowTable.Moved) -> None:
         if self.model is not None:
-            self.model.move_row(message.delta, message.to)
+            self.model.move_shown(message.delta, message.to)
             self.refresh_views()
 
     def on_framebuffer_view_resized(self, message: FramebufferView.Resized) -> None:

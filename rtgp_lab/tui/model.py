@@ -106,6 +106,7 @@ class DebuggerModel:
         self.message = ""
         self._mask: tuple[Selection, np.ndarray] | None = None
         self.search: Search | None = None
+        self.filtering = False  # show only the search's rows
         # Open on the finished frame (the step label says so), at the draw-call list, with
         # its first row under the cursor and explained.
         self.goto(self.timeline.end)
@@ -135,6 +136,7 @@ class DebuggerModel:
         """
         self.stage_key = stage(key).key
         self.search = None
+        self.filtering = False
         if self.selection is not None:
             row = self.related.first_row(self.view.name)
             if row is not None:
@@ -172,6 +174,46 @@ class DebuggerModel:
         self.rows[self.view.name] = row
         self.message = ""  # a message is about the last action, not this one
         self.select(Selection(VIEW_KIND[self.view.name], row))
+
+    # Showing only the rows of a find ------------------------------------------------------
+    @property
+    def shown(self) -> np.ndarray | None:
+        """The table rows shown when only a find's matches are (None: every row is)."""
+        s = self.search
+        return s.rows if s is not None and self.filtering and len(s.rows) else None
+
+    def toggle_filter(self) -> None:
+        """Show only the rows of the last find, or every row again."""
+        if self.search is None or len(self.search.rows) == 0:
+            self.filtering = False
+            self.message = "nothing to filter by: / finds rows first (e.g. status == clipped)"
+            return
+        self.filtering = not self.filtering
+        if self.filtering and self.search.index(self.row) is None:
+            self.find_next(1)
+        n = len(self.search.rows)
+        self.message = (
+            f"showing the {n} rows where {self.search.text} (F: every row)"
+            if self.filtering
+            else f"showing every row ({n} match {self.search.text}; F: only those)"
+        )
+
+    def shown_position(self) -> int:
+        """The cursor's position among the rows shown."""
+        shown = self.shown
+        if shown is None:
+            return self.row
+        return min(int(np.searchsorted(shown, self.row)), len(shown) - 1)
+
+    def move_shown(self, delta: int = 0, to: int | None = None) -> None:
+        """``move_row`` counted in the rows shown (a position ``to``, ``delta`` positions)."""
+        shown = self.shown
+        if shown is None:
+            self.move_row(delta, to)
+            return
+        pos = self.shown_position() + delta if to is None else to
+        self.move_row(to=int(shown[min(max(pos, 0), len(shown) - 1)]))
+        self._search_message()
 
     def move_column(self, delta: int) -> None:
         n = len(self.view.fixed) + len(self.value_columns())
@@ -327,6 +369,7 @@ class DebuggerModel:
         rows = np.flatnonzero(evaluate(node, self.column_values, names))
         self.search = Search(text.strip(), rows)
         if len(rows) == 0:
+            self.filtering = False
             self.message = f"no row of {self.stage.title} has {text.strip()}"
             return
         k = int(np.searchsorted(rows, self.row))
@@ -352,7 +395,7 @@ class DebuggerModel:
         assert s is not None
         k = s.index(self.row)
         where = f"match {k + 1} of {len(s.rows)}" if k is not None else f"{len(s.rows)} matches"
-        self.message = f"/{s.text}: {where} (> <)"
+        self.message = f"/{s.text}: {where} (> < · F only these)"
 
     def texture_sample(self, at_pixel: bool = False) -> tuple[int | None, str]:
         """The texture sample to show: the selection's, else (or with ``at_pixel`` first) the

@@ -28,11 +28,17 @@ class ViewSource:
 
     @property
     def n_rows(self) -> int:
-        return self.model.n_rows(self.view)
+        shown = self.model.shown
+        return self.model.n_rows(self.view) if shown is None else len(shown)
 
     @property
     def cursor(self) -> int:
-        return self.model.rows[self.view.name]
+        return self.model.shown_position()
+
+    def _rows(self, positions: np.ndarray) -> np.ndarray:
+        """Table rows of the positions drawn (the same, unless only matches are shown)."""
+        shown = self.model.shown
+        return positions if shown is None else shown[positions]
 
     @property
     def column(self) -> int:
@@ -40,15 +46,21 @@ class ViewSource:
 
     def cells(self, column: ColumnLike, rows: np.ndarray) -> list[str]:
         assert isinstance(column, Column)
-        return self.model.formatter.cells(self.view, column, rows)
+        return self.model.formatter.cells(self.view, column, self._rows(rows))
 
     def marks(self, rows: np.ndarray) -> tuple[np.ndarray, int | None, int | None]:
         """(related mask, the step cursor's row, rows done) for the visible rows."""
-        return (
-            self.model.related_mask(rows),
-            self.model.step_row(self.view),
-            self.model.rows_done(self.view),
-        )
+        m = self.model
+        shown = m.shown
+        step = m.step_row(self.view)
+        if shown is None:
+            return m.related_mask(rows), step, m.rows_done(self.view)
+        # Only matches shown: positions, not rows (and no dimming by the step cursor).
+        at = None
+        if step is not None:
+            k = int(np.searchsorted(shown, step))
+            at = k if k < len(shown) and int(shown[k]) == step else None
+        return m.related_mask(shown[rows]), at, None
 
     def title(self) -> str:
         """``vertex shading · row 12/654 · 3 related``."""
@@ -57,7 +69,10 @@ class ViewSource:
         empty = "no rows"
         if self.view.table == "texture_samples":
             empty = "no rows: the frame has no textured draws"
-        parts = [m.stage.title, f"row {self.cursor}/{n}" if n else empty, f"cols {m.preset.name}"]
+        parts = [m.stage.title, f"row {m.row}/{m.n_rows(self.view)}" if n else empty]
+        if m.shown is not None and m.search is not None:
+            parts.append(f"only the {n} where {m.search.text}")
+        parts.append(f"cols {m.preset.name}")
         if m.selection is not None:
             parts.append(
                 f"{m.related.count(self.view.name)} related to {m.selection.label(m.data.width)}"
