@@ -88,3 +88,20 @@ def test_each_stage_shows_its_key_columns(data, size):
 
 def _header_groups(table: RowTable) -> str:
     return table.render_line(0).text
+
+
+def test_the_selection_tint_survives_zooming_out():
+    """One selected pixel of a 640x480 frame tints exactly the terminal pixel over it at
+    1:13 (any-pooling), where mean pooling would have averaged it away."""
+    import numpy as np
+
+    from rtgp_lab.tui.halfblock import Viewport
+
+    mask = np.zeros((480, 640), dtype=bool)
+    mask[241, 333] = True
+    vp = Viewport.fit(48, 18, 640, 480)
+    assert vp.scale < 0.1
+    hit = vp.sample_mask(mask)
+    assert hit.shape == (36, 48) and hit.sum() == 1
+    cy, cx = np.argwhere(hit)[0]
+    assert vp.image_pixel(int(cx), int(cy)) == pytest.approx((333, 241), abs=1 / vp.scale)
