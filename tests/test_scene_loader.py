@@ -261,6 +261,8 @@ def test_load_scene_names_and_paths(tmp_path: Path) -> None:
         load_scene("no_such_scene")
     with pytest.raises(SceneError, match="no such file"):
         load_scene(tmp_path / "missing.toml")
+    with pytest.raises(SceneError, match="a directory"):
+        load_scene(tmp_path)
 
 
 def test_load_scene_takes_a_dict_as_the_loader_does() -> None:

@@ -473,6 +473,8 @@ def load_toml(path: str | os.PathLike[str]) -> Scene:
     """Read and validate a scene TOML file (see the module docstring for the structure)."""
     path = Path(path)
     source = str(path)
+    if path.is_dir():
+        raise SceneError(source, "(file)", "a .toml scene file", "a directory")
     if not path.is_file():
         raise SceneError(source, "(file)", "an existing .toml scene file", "no such file")
     try:
