@@ -471,3 +471,28 @@ def test_q_quits_from_the_texture_view(frames):
         assert not app.is_running
 
     drive(app, body)
+
+
+def test_overlay_markers_keep_their_legend_colours_zoomed_out(frames):
+    """The clipped overlay's new vertices (cyan) and outlines (yellow) are drawn after the
+    frame is shrunk, so at 80x24 (1:7) they show in exactly the legend's colours."""
+    app = DebuggerApp(model=DebuggerModel(frames("default")))
+
+    async def body(pilot: Pilot, app: DebuggerApp) -> None:
+        m = app.model
+        assert m is not None
+        m.set_overlay("clipped")
+        app.refresh_views()
+        await pilot.pause()
+        fb = app.query_one(FramebufferView)
+        assert fb.viewport is not None and fb.viewport.scale < 0.2
+        colours = set()
+        for y in range(fb.size.height):
+            for seg in fb.render_line(y):
+                for c in (seg.style.color, seg.style.bgcolor) if seg.style else ():
+                    if c is not None and c.triplet is not None:
+                        colours.add(tuple(c.triplet))
+        legend = {label: rgb for label, rgb in m.painter.legend("clipped") if rgb}
+        assert (60, 230, 240) in colours and (240, 210, 40) in colours, legend
+
+    drive(app, body)

@@ -320,7 +320,7 @@ class DebuggerApp(App[None]):
             _set_title(self.query_one("#table-box"), src.title())
             self.query_one("#column-help", Static).update(src.column_help(), layout=False)
         fb = self.query_one(FramebufferView)
-        fb.show(m.image(), m.pixel, m.image_pool, m.selection_mask())
+        fb.show(m.image(), m.pixel, m.image_pool, m.selection_mask(), m.painter.marks(m.overlay))
         x, row = m.pixel
         _set_title(self.query_one("#fb-box"), f"frame · {m.overlay}")
         status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
@@ -334,7 +334,7 @@ class DebuggerApp(App[None]):
             )
 
     def _legend(self, overlay: str) -> None:
-        """The overlay's colours under the framebuffer (wide layout only)."""
+        """The overlay's colours under the framebuffer, and how the selection shows."""
         from rich.text import Text
 
         if self._legend_for == overlay or self.model is None:
@@ -345,6 +345,7 @@ class DebuggerApp(App[None]):
             if rgb is not None:
                 text.append("██", style=f"rgb({rgb[0]},{rgb[1]},{rgb[2]})")
             text.append(f"{label} ")
+        text.append("· lighter: the selection", style="italic")
         self.query_one("#fb-legend", Static).update(text, layout=False)
 
     # Actions ------------------------------------------------------------------------------

@@ -184,6 +184,7 @@ class OverlayPainter:
         self.palette = prim_palette(np.arange(data.n_rows("primitives")))
         self.lam = fragment_lods(data)
         self._lod_rgb: np.ndarray | None = None
+        self._marks: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None
 
     def lod_rgb(self) -> np.ndarray:
         """(F, 3) uint8 λ level colour of every fragment (computed once, on first use)."""
@@ -220,6 +221,21 @@ class OverlayPainter:
             img[outline] = (240, 210, 40)
             img[dots] = (60, 230, 240)
         return img.reshape(b.height, b.width, 3)
+
+    def marks(self, mode: str) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
+        """The overlay's thin markers, (flat bool mask, legend colour) each: the framebuffer
+        view draws them after shrinking the picture (a marker pixel marks the whole
+        terminal pixel over it), so their colours match the legend at any zoom."""
+        if mode != "clipped":
+            return []
+        if self._marks is None:
+            outline, dots, _ = self.geometry.clipped_marks()
+            n = self.buildup.width * self.buildup.height
+            line, dot = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+            line[outline] = True
+            dot[dots] = True
+            self._marks = [(line, (240, 210, 40)), (dot, (60, 230, 240))]
+        return self._marks
 
     def _fragment_mode(self, mode: str) -> np.ndarray:
         b = self.buildup

@@ -24,7 +24,8 @@ from rtgp_lab.tui.halfblock import HalfBlockPainter, Viewport
 from rtgp_lab.tui.widgets.lines import refresh_changed
 
 MAX_ZOOM = 6
-SELECTION = np.array([0, 230, 255], dtype=np.float32)  # the selection's tint (cyan)
+# The selection is lightened (towards white): no overlay or legend uses white for a meaning.
+SELECTION = np.array([255, 255, 255], dtype=np.float32)
 
 
 class FramebufferView(Widget, can_focus=True):
@@ -73,6 +74,8 @@ class FramebufferView(Widget, can_focus=True):
         self._centre: tuple[float, float] | None = None
         self.pool = "mean"
         self.mask: np.ndarray | None = None
+        self.marks: list[tuple[np.ndarray, tuple[int, int, int]]] = []
+        self._mark_ids: list[int] = []
 
     def show(
         self,
@@ -80,13 +83,17 @@ class FramebufferView(Widget, can_focus=True):
         cursor: tuple[int, int],
         pool: str = "mean",
         mask: np.ndarray | None = None,
+        marks: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None,
     ) -> None:
         """Draw ``image`` (H, W, 3) with the pixel cursor and the selection ``mask`` (H, W)
         tinted; ``pool``: how zooming out shrinks it (``mean``, or ``max`` to keep the dots
         and lines of the geometry stages)."""
         same = image is self.image and cursor == self.cursor and pool == self.pool
-        if same and mask is self.mask:
+        marks = marks or []
+        if same and mask is self.mask and [id(m) for m, _ in marks] == self._mark_ids:
             return
+        self.marks = marks
+        self._mark_ids = [id(m) for m, _ in marks]
         self.image = image
         self.cursor = cursor
         self.pool = pool
@@ -124,7 +131,9 @@ class FramebufferView(Widget, can_focus=True):
         out = vp.sample(self.image, None, self.pool)
         if self.mask is not None:
             hit = vp.sample_mask(self.mask)
-            out[hit] = (0.45 * out[hit] + 0.55 * SELECTION).astype(np.uint8)
+            out[hit] = (0.6 * out[hit] + 0.4 * SELECTION).astype(np.uint8)
+        for flat, rgb in self.marks:  # markers keep their legend colour at any zoom
+            out[vp.sample_mask(flat.reshape(h, w))] = rgb
         vp.mark_cursor(out, self.image, self.cursor)
         self._strips = self._painter.strips(out)
 
