@@ -496,3 +496,48 @@ def test_overlay_markers_keep_their_legend_colours_zoomed_out(frames):
         assert (60, 230, 240) in colours and (240, 210, 40) in colours, legend
 
     drive(app, body)
+
+
+def test_the_study_screen_runs_a_study_and_shows_its_table_and_chart(frames, monkeypatch):
+    """y opens the studies; Enter runs the highlighted one in a worker (here a fake study
+    that reports a table and one chart through the studies' report()); the debugger's keys
+    do nothing there."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rtgp_lab.study import registry
+    from rtgp_lab.study.figures import report, save_figure
+    from rtgp_lab.tui.screens.study_screen import StudyScreen
+
+    def chart(result, out):
+        fig, ax = plt.subplots()
+        ax.loglog([1, 10, 100], [1, 0.1, 0.01], label="fake method")
+        ax.set(title="error against time")
+        return save_figure(fig, out / "fake.png")
+
+    def fake(out):
+        return report({"ok": 1}, lambda r: "method  error\nfake    0.01", chart, out)
+
+    monkeypatch.setattr(registry, "STUDIES", {"fake": fake, **registry.STUDIES})
+    app = DebuggerApp(model=DebuggerModel(frames("default")))
+
+    async def body(pilot: Pilot, app: DebuggerApp) -> None:
+        before = _state(app)
+        await pilot.press("y")
+        assert isinstance(app.screen, StudyScreen)
+        await pilot.press("home", "enter")
+        await app.screen.workers.wait_for_complete()
+        await pilot.pause()
+        text = app.screen.query_one(TextView).plain
+        assert "method  error" in text and "error against time" in text
+        assert "fake method" in text and "done in" in str(
+            app.screen.query_one("#study-caption").render()
+        )
+        for k in ("n", "o", "u", "c", "2", "right_square_bracket"):
+            await pilot.press(k)
+        await pilot.press("escape")
+        assert not isinstance(app.screen, StudyScreen) and _state(app) == before
+
+    drive(app, body, (120, 40))

@@ -139,6 +139,7 @@ class DebuggerApp(App[None]):
         Binding("S", "snapshot('ndc')", "3D NDC", show=False,
                 tooltip="3D snapshot: NDC, the view volume, clipping of the selection"),
         key("m", "screen.maximize", show=False),
+        key("y", "studies", show=False),
         Binding("escape", "screen.minimize", "restore", show=False,
                 tooltip="restore a maximized panel"),
         *(
@@ -466,6 +467,13 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.select_pixel()
             self.refresh_views()
+
+    def action_studies(self) -> None:
+        """The study screen (its keys are its own)."""
+        from rtgp_lab.tui.screens.study_screen import StudyScreen
+
+        if not isinstance(self.screen, StudyScreen):
+            self.push_screen(StudyScreen())
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen(self.key_rows(), INTRO))

@@ -26,6 +26,7 @@ KEYMAP: dict[str, tuple[str, str]] = {
     "i": ("panel", "the other panel in place of the detail: inspector; counters"),
     "s": ("3D", "a 3D snapshot (pyvista) of the selection"),
     "m": ("maximize", "maximize the focused panel (escape restores)"),
+    "y": ("studies", "the speed-versus-accuracy studies: run one, its table and charts"),
 }
 
 

@@ -99,6 +99,7 @@ class CollisionApp(App[None]):
         key("s", "snapshot", "3D snapshot of the step: bodies, AABBs, the selected pair's "
             "volumes, contacts and normals (pyvista)"),
         key("m", "screen.maximize", show=False),
+        key("y", "studies", show=False),
         Binding("escape", "screen.minimize", "restore", show=False,
                 tooltip="restore a maximized panel"),
     ]  # fmt: skip
@@ -241,6 +242,13 @@ class CollisionApp(App[None]):
 
     def action_toggle_counters(self) -> None:
         self.screen.toggle_class("-counters")
+
+    def action_studies(self) -> None:
+        """The study screen (its keys are its own)."""
+        from rtgp_lab.tui.screens.study_screen import StudyScreen
+
+        if not isinstance(self.screen, StudyScreen):
+            self.push_screen(StudyScreen())
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen(self.key_rows(), INTRO))
