@@ -9,7 +9,9 @@
 Enter runs the highlighted study in a worker thread (an indeterminate progress bar while it
 measures: the studies time themselves, so nothing else should compete for the cores); its
 printed report is captured and shown, and kept while the screen is open. Escape goes back,
-q quits; the screen below never sees these keys.
+q quits. Over the debugger, the debugger's keys do nothing here (``DebuggerApp.check_action``);
+over ``rtgp collide``, its step keys still step the world below, as they do under its
+snapshot screen.
 """
 
 from __future__ import annotations
