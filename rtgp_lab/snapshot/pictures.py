@@ -33,7 +33,11 @@ FLIP_Z = np.array([1.0, 1.0, -1.0])
 
 def _plotter(size: tuple[int, int]):
     import pyvista as pv
+    from vtkmodules.vtkCommonCore import vtkLogger
 
+    # Headless, VTK tries an X display before EGL and logs "bad X server connection" on the
+    # way: noise, not a fault (the picture is made either way).
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     plotter.background_color = pv.Color(BACKGROUND)
     return plotter
