@@ -225,9 +225,18 @@ class DebuggerModel:
         return presets(self.view)[self.presets[self.view.name]]
 
     def value_columns(self, view: View | None = None) -> tuple[Column, ...]:
-        """The value columns ``view`` (default: the current one) shows under its preset."""
+        """The value columns ``view`` (default: the current one) shows under its preset: the
+        preset's first, then the others from the one after its last (wrapping round), so a
+        wide table shows more and ← → still reach every column."""
         view = view or self.view
-        return preset_columns(view, presets(view)[self.presets[view.name]])
+        key = preset_columns(view, presets(view)[self.presets[view.name]])
+        names = {c.name for c in key}
+        cols = view.columns
+        if not key:
+            return cols
+        after = cols.index(key[-1]) + 1
+        rest = [c for c in (*cols[after:], *cols[:after]) if c.name not in names]
+        return (*key, *rest)
 
     def cycle_preset(self, direction: int = 1) -> None:
         """The next (or previous) column preset of the current view."""
