@@ -105,6 +105,7 @@ class Clipping:
     new_ndc: np.ndarray  # (k, 3) the clip vertices the clipper made (in front of the eye)
     new_ids: np.ndarray  # (k,) their cv ids
     edges_ndc: list[np.ndarray]  # polylines of the original edges where w > 0
+    made: int = 0  # every clip vertex the clipper made (its rows of the clipping table)
 
 
 def clipping(trace: Trace, prim: int, samples: int = 256, limit: float = 3.0) -> Clipping:
@@ -136,7 +137,8 @@ def clipping(trace: Trace, prim: int, samples: int = 256, limit: float = 3.0) ->
     ).astype(np.float64)
     pieces = win / size * 2.0 - 1.0
     cv_clip = np.stack([cv[f"clip_{c}"] for c in "xyzw"], axis=1).astype(np.float64)
-    new = np.flatnonzero((cv["prim_id"] == prim) & (cv["vertex_id"] < 0) & (cv["clip_w"] > 0))
+    made = (cv["prim_id"] == prim) & (cv["vertex_id"] < 0)
+    new = np.flatnonzero(made & (cv["clip_w"] > 0))
     new_ndc = cv_clip[new, :3] / cv_clip[new, 3:4] if len(new) else np.zeros((0, 3))
     return Clipping(
         prim=prim,
@@ -145,4 +147,5 @@ def clipping(trace: Trace, prim: int, samples: int = 256, limit: float = 3.0) ->
         new_ndc=new_ndc,
         new_ids=new,
         edges_ndc=edges,
+        made=int(made.sum()),
     )

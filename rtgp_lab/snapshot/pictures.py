@@ -201,6 +201,14 @@ def ndc_picture(trace: Trace, prim: int | None = None, size: tuple[int, int] = (
             f"\ntriangle {prim}: red before clipping (where w > 0), green the "
             f"{len(c.pieces_ndc)} piece(s) after, cyan the {len(c.new_ndc)} new vertices"
         )
+        if c.made > len(c.new_ndc):
+            # The clipping table lists every vertex the clipper made; those with w <= 0 lie
+            # outside the near or far plane (z >= -w and z <= w cannot both hold), so a later
+            # plane cuts them away: they reach no piece and have no NDC point to draw.
+            label += (
+                f" (the clipping table's {c.made} new rows include "
+                f"{c.made - len(c.new_ndc)} with w ≤ 0, cut away by a later plane)"
+            )
     plotter.add_text(label, font_size=9, color="white")
     # In front of the near face (z = −1, drawn at +1), to the right and above.
     plotter.camera_position = [(2.4, 2.0, 5.2), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)]
