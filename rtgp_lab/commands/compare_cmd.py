@@ -122,7 +122,7 @@ def format_comparison(cmp: Comparison) -> str:
         lines.extend(f"              {f}" for f in cmp.failures)
     legend = ", ".join(f"{name} {colour}" for name, (colour, _) in DIFF_COLORS.items())
     lines.append(
-        f"diff.png      {legend}; colour differences in grey (brighter = larger); "
+        f"diff.png      {legend}; colour differences in grey (log scale: 1 LSB dim, 255 white); "
         f"elsewhere ours x{DIM}"
     )
     return "\n".join(lines)

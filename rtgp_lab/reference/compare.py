@@ -453,8 +453,9 @@ def _diff_image(
     img[bary, :3] = DIFF_COLORS["barycentrics over tolerance"][1]
     differs = color_diff > 0
     if differs.any():
-        # 1 LSB is already clearly visible (80 + 175 / max), the largest difference is white.
-        grey = 80.0 + 175.0 * color_diff / float(color_diff.max())
+        # On a fixed log scale, not relative to the largest difference (which made a 1-LSB
+        # difference white when it was the largest): 1 LSB is 102, 15 LSB 168, 255 white.
+        grey = np.minimum(80.0 + 175.0 * np.log2(1.0 + color_diff.astype(np.float64)) / 8.0, 255)
         img[differs, :3] = np.round(grey[differs]).astype(np.uint8)[:, None]
     img[depth, :3] = DIFF_COLORS["depth over tolerance"][1]
     img[prim, :3] = DIFF_COLORS["prim id mismatch"][1]
