@@ -74,6 +74,23 @@ def _screenshot(plotter, size: tuple[int, int]) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(img)[:, :, :3], dtype=np.uint8)
 
 
+def _mesh_labels(plotter, trace: Trace, geo: SceneGeometry) -> None:
+    """Each mesh's name at the middle of its vertices (world space)."""
+    draw = np.asarray(trace.table("vertices")["draw_id"])
+    names = [m.name for m in trace.scene().meshes]
+    at, text = [], []
+    for d, name in enumerate(names):
+        pts = geo.points[draw == d]
+        if len(pts):
+            at.append((pts.min(axis=0) + pts.max(axis=0)) / 2)
+            text.append(name)
+    if at:
+        plotter.add_point_labels(
+            np.array(at), text, font_size=11, text_color=(1.0, 0.95, 0.6), shape=None,
+            show_points=False, always_visible=True,
+        )  # fmt: skip
+
+
 def _scene_mesh(geo: SceneGeometry):
     import pyvista as pv
 
@@ -120,6 +137,8 @@ def world_picture(
         show_points=False,
         always_visible=True,
     )
+    _mesh_labels(plotter, trace, geo)
+    plotter.add_axes(xlabel="x", ylabel="y", zlabel="z", line_width=2)  # world axes, corner
     label = "world space · camera frustum"
     # Where the picture is taken from: the camera's right, above and a little behind.
     world_from_view = np.linalg.inv(geo.view_from_world)
@@ -163,6 +182,8 @@ def ndc_picture(trace: Trace, prim: int | None = None, size: tuple[int, int] = (
     v = trace.table("vertices")
     plotter = _plotter(size)
     cube = pv.Box(bounds=(-1, 1, -1, 1, -1, 1))
+    # NDC is drawn as (x, y, −z): the axes say so.
+    plotter.add_axes(xlabel="x", ylabel="y", zlabel="-z", line_width=2)
     plotter.add_mesh(cube, color=(0.5, 0.7, 1.0), opacity=0.08)
     plotter.add_mesh(cube.extract_all_edges(), color=(0.6, 0.8, 1.0), line_width=2)
     ndc = np.stack([v[f"ndc_{c}"] for c in "xyz"], axis=1).astype(np.float64)
