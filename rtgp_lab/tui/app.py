@@ -1,11 +1,14 @@
 """DebuggerApp: the step-through debugger over a frame's trace.
 
-    ┌ title bar: the frame, the step cursor ─────────────────────────────────────┐
-    │ stages (counters)  │ the stage's table: ▶ step row, ● related to selection  │
-    │ framebuffer (▀)    │ formula panel (or the pixel inspector, key i)          │
-    └ footer: main keys ─────────────────────────────────────────────────────────┘
+    ┌ title bar: the frame, the step cursor, the last action's message ──────────────────┐
+    │ stages (counters) │ the stage's table: ▶ step row, ● related to the selection      │
+    │ framebuffer (▀)   │ formula panel: the cursor row's equation  │ pixel inspector    │
+    │ : goto / find prompt (when open)                                                   │
+    └ footer: main keys ─────────────────────────────────────────────────────────────────┘
 
-From 120 columns the pixel inspector gets its own panel and the framebuffer its own column.
+``tui/layout.py`` sizes the panels: the table keeps every stage's key columns at any width
+from 80 columns (the stage list folds into a strip above it when both do not fit); the
+inspector has its own panel when the formula keeps room beside it, else ``i`` swaps them.
 The screen appears at once; the frame renders (or a trace loads and replays) in a worker
 thread with a progress bar. Keys become DebuggerModel calls, then every panel redraws from
 the model (``refresh_views``); widgets hold only their own view state (scroll, zoom).

@@ -6,8 +6,11 @@ cursor and the overlay. Widgets only draw what it says; the app turns keys into 
 
     model.step(+1)            one unit of work forward (model.unit), selects what it did
     model.jump_stage(-1)      to the start of the stage segment
-    model.set_stage("setup")  show a stage's table; the cursor lands on a related row
+    model.set_stage("setup")  show a stage's table; the cursor lands on a related row,
+                              which the formula explains (model.focus)
     model.move_row(+1)        move in the table, selecting the row under the cursor
+    model.go("pixel 3,4")     the goto prompt: a pixel, triangle, vertex, fragment, draw
+    model.find("x > 3")       the find prompt: the cursor to the next matching row
     model.follow(+1)          to the next stage that holds products of the selection
     model.image()             (H, W, 3) uint8 of the frame so far under model.overlay
     model.texture_sample()    the texture sample the texture screen opens on (or why none)
@@ -135,6 +138,7 @@ class DebuggerModel:
         marks and what f / b follow.
         """
         self.stage_key = stage(key).key
+        self.message = ""
         self.search = None
         self.filtering = False
         if self.selection is not None:
