@@ -316,7 +316,8 @@ class DebuggerApp(App[None]):
         if m is None:
             return
         label = m.step_label().removeprefix("step: ")
-        self._status(label + (f" · {m.message}" if m.message else ""))
+        # The last action's message first: on a narrow screen it is what must not be cut.
+        self._status((f"{m.message} · " if m.message else "") + label)
         self.query_one(StageNavigator).show(self.nav_lines(), m.stage_key)
         if table:
             src = ViewSource(m)
