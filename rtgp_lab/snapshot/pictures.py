@@ -33,7 +33,11 @@ FLIP_Z = np.array([1.0, 1.0, -1.0])
 
 def _plotter(size: tuple[int, int]):
     import pyvista as pv
+    from vtkmodules.vtkCommonCore import vtkLogger
 
+    # Headless, VTK tries an X display before EGL and logs "bad X server connection" on the
+    # way: noise, not a fault (the picture is made either way).
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     plotter.background_color = pv.Color(BACKGROUND)
     return plotter
@@ -68,6 +72,23 @@ def _screenshot(plotter, size: tuple[int, int]) -> np.ndarray:
     finally:
         plotter.close()
     return np.ascontiguousarray(np.asarray(img)[:, :, :3], dtype=np.uint8)
+
+
+def _mesh_labels(plotter, trace: Trace, geo: SceneGeometry) -> None:
+    """Each mesh's name at the middle of its vertices (world space)."""
+    draw = np.asarray(trace.table("vertices")["draw_id"])
+    names = [m.name for m in trace.scene().meshes]
+    at, text = [], []
+    for d, name in enumerate(names):
+        pts = geo.points[draw == d]
+        if len(pts):
+            at.append((pts.min(axis=0) + pts.max(axis=0)) / 2)
+            text.append(name)
+    if at:
+        plotter.add_point_labels(
+            np.array(at), text, font_size=11, text_color=(1.0, 0.95, 0.6), shape=None,
+            show_points=False, always_visible=True,
+        )  # fmt: skip
 
 
 def _scene_mesh(geo: SceneGeometry):
@@ -116,6 +137,8 @@ def world_picture(
         show_points=False,
         always_visible=True,
     )
+    _mesh_labels(plotter, trace, geo)
+    plotter.add_axes(xlabel="x", ylabel="y", zlabel="z", line_width=2)  # world axes, corner
     label = "world space · camera frustum"
     # Where the picture is taken from: the camera's right, above and a little behind.
     world_from_view = np.linalg.inv(geo.view_from_world)
@@ -159,6 +182,8 @@ def ndc_picture(trace: Trace, prim: int | None = None, size: tuple[int, int] = (
     v = trace.table("vertices")
     plotter = _plotter(size)
     cube = pv.Box(bounds=(-1, 1, -1, 1, -1, 1))
+    # NDC is drawn as (x, y, −z): the axes say so.
+    plotter.add_axes(xlabel="x", ylabel="y", zlabel="-z", line_width=2)
     plotter.add_mesh(cube, color=(0.5, 0.7, 1.0), opacity=0.08)
     plotter.add_mesh(cube.extract_all_edges(), color=(0.6, 0.8, 1.0), line_width=2)
     ndc = np.stack([v[f"ndc_{c}"] for c in "xyz"], axis=1).astype(np.float64)
@@ -197,6 +222,14 @@ def ndc_picture(trace: Trace, prim: int | None = None, size: tuple[int, int] = (
             f"\ntriangle {prim}: red before clipping (where w > 0), green the "
             f"{len(c.pieces_ndc)} piece(s) after, cyan the {len(c.new_ndc)} new vertices"
         )
+        if c.made > len(c.new_ndc):
+            # The clipping table lists every vertex the clipper made; those with w <= 0 lie
+            # outside the near or far plane (z >= -w and z <= w cannot both hold), so a later
+            # plane cuts them away: they reach no piece and have no NDC point to draw.
+            label += (
+                f" (the clipping table's {c.made} new rows include "
+                f"{c.made - len(c.new_ndc)} with w ≤ 0, cut away by a later plane)"
+            )
     plotter.add_text(label, font_size=9, color="white")
     # In front of the near face (z = −1, drawn at +1), to the right and above.
     plotter.camera_position = [(2.4, 2.0, 5.2), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)]

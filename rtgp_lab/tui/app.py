@@ -1,11 +1,14 @@
 """DebuggerApp: the step-through debugger over a frame's trace.
 
-    ┌ title bar: the frame, the step cursor ─────────────────────────────────────┐
-    │ stages (counters)  │ the stage's table: ▶ step row, ● related to selection  │
-    │ framebuffer (▀)    │ formula panel (or the pixel inspector, key i)          │
-    └ footer: main keys ─────────────────────────────────────────────────────────┘
+    ┌ title bar: the frame, the step cursor, the last action's message ──────────────────┐
+    │ stages (counters) │ the stage's table: ▶ step row, ● related to the selection      │
+    │ framebuffer (▀)   │ formula panel: the cursor row's equation  │ pixel inspector    │
+    │ : goto / find prompt (when open)                                                   │
+    └ footer: main keys ─────────────────────────────────────────────────────────────────┘
 
-From 120 columns the pixel inspector gets its own panel and the framebuffer its own column.
+``tui/layout.py`` sizes the panels: the table keeps every stage's key columns at any width
+from 80 columns (the stage list folds into a strip above it when both do not fit); the
+inspector has its own panel when the formula keeps room beside it, else ``i`` swaps them.
 The screen appears at once; the frame renders (or a trace loads and replays) in a worker
 thread with a progress bar. Keys become DebuggerModel calls, then every panel redraws from
 the model (``refresh_views``); widgets hold only their own view state (scroll, zoom).
@@ -17,24 +20,27 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-from textual import work
+from textual import events, work
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
-from textual.containers import Grid, Vertical
+from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import Footer, Static
 
+from rtgp_lab.tui.keymap import key, keymap_rows
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.stages import STAGES
 from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
 from rtgp_lab.tui.widgets.framebuffer_view import FramebufferView
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
 from rtgp_lab.tui.widgets.pixel_inspector import PixelInspector
+from rtgp_lab.tui.widgets.prompt import Prompt
 from rtgp_lab.tui.widgets.row_table import RowTable
 from rtgp_lab.tui.widgets.stage_nav import NavLine, StageNavigator
 
 if TYPE_CHECKING:
+    from rtgp_lab.tui.layout import Plan
     from rtgp_lab.tui.model import DebuggerModel
 
 CSS = """
@@ -47,18 +53,22 @@ CSS = """
 #column-help, #fb-status, #fb-legend {
     height: 1; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis;
 }
-Screen.-narrow #fb-legend { display: none; }
+#top { height: 1fr; }
+#bottom { height: 12; }
+#nav { width: 27; height: 1fr; }
+#table-box { width: 1fr; }
+#fb-box { width: 28; }
 #fb { height: 1fr; }
 #table { height: 1fr; }
-Screen.-narrow #body { grid-size: 2 2; grid-columns: 28 1fr; grid-rows: 1fr 8; }
-Screen.-narrow #inspector { display: none; }
-Screen.-narrow.-inspect #inspector { display: block; }
-Screen.-narrow.-inspect #formula { display: none; }
-Screen.-wide #body { grid-size: 3 3; grid-columns: 28 1fr 64; grid-rows: 15 1fr 16; }
-Screen.-wide #table-box { row-span: 2; }
-Screen.-wide #fb-box { row-span: 2; }
-Screen.-wide #inspector { row-span: 2; }
-Screen.-wide #formula { column-span: 2; }
+#formula { width: 1fr; }
+#inspector { width: 40; display: none; }
+Screen.-strip #top { layout: vertical; }
+Screen.-strip #nav { width: 1fr; height: 1; border-top: none; }
+Screen.-side #inspector { display: block; }
+Screen.-inspect #inspector { display: block; width: 1fr; }
+Screen.-inspect #formula { display: none; }
+Screen.-side.-inspect #inspector { width: 40; }
+Screen.-side.-inspect #formula { display: block; }
 """
 
 INTRO = (
@@ -75,45 +85,64 @@ class DebuggerApp(App[None]):
 
     TITLE = "rtgp"
     CSS = CSS
-    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (120, "-wide")]  # noqa: RUF012
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("q", "quit", "quit", tooltip="quit the debugger"),
-        Binding("question_mark", "help", "help", tooltip="this list of keys"),
-        Binding("n", "step(1)", "step",
-                tooltip="step forward one unit of work (at the end: back to the start)"),
-        Binding("N", "step(-1)", "back", tooltip="step back one unit of work"),
-        Binding("right_square_bracket", "jump_stage(1)", "stage ▶",
-                tooltip="step to the end of the stage (vertices, triangles, pieces, fragments)"),
-        Binding("left_square_bracket", "jump_stage(-1)", "◀ stage",
-                tooltip="step back to the start of the stage"),
-        Binding("u", "cycle_unit", "unit",
+        key("q", "quit", "quit the debugger"),
+        key("question_mark", "help"),
+        # Priority: a burst typed right after the sigil reaches the prompt, not the panels.
+        Binding("colon", "prompt('goto')", "go to", priority=True,
+                tooltip="go to: pixel 320,240 · tri 1280 · vertex 17 · frag 5000 · draw 2 · "
+                "cv 3 · piece 12 · sample 40 · a stage"),
+        key("slash", "prompt('find')", priority=True,
+                tooltip="find rows of the table by an expression over its columns: "
+                "status == clipped, depth_pass == false and x > 300 (> < next, previous)"),
+        Binding("F", "toggle_filter", "only matches", show=False,
+                tooltip="show only the rows of the last find, or every row again"),
+        Binding("greater_than_sign", "find_next(1)", "next match", show=False,
+                tooltip="the next row of the last find"),
+        Binding("less_than_sign", "find_next(-1)", "previous match", show=False,
+                tooltip="the previous row of the last find"),
+        key("n", "step(1)", "step forward one unit of work (at the end: back to the start)"),
+        key("N", "step(-1)", "step back one unit of work", show=False),
+        key("right_square_bracket", "next_stage(1)", show=False,
+            tooltip="the next stage's table (the selection is followed into it)"),
+        key("left_square_bracket", "next_stage(-1)", "the previous stage's table", show=False),
+        Binding("right_curly_bracket", "jump_stage(1)", "segment ▶", show=False,
+                tooltip="step cursor to the end of its segment (vertices, triangles, pieces, "
+                "fragments)"),
+        Binding("left_curly_bracket", "jump_stage(-1)", "◀ segment", show=False,
+                tooltip="step cursor back to the start of its segment"),
+        Binding("u", "cycle_unit", "unit", show=False,
                 tooltip="the step unit: vertex, triangle, fragment, draw"),
-        Binding("o", "cycle_overlay(1)", "overlay", tooltip="framebuffer overlay: colour, "
-                "depth, triangle id, overdraw, depth fail, culled, clipped, λ level"),
+        Binding("c", "cycle_preset(1)", "cols",
+                tooltip="the table's next column preset (the first is the stage's key columns; "
+                "the last, all, scrolls with ← →)"),
+        Binding("C", "cycle_preset(-1)", "columns back", show=False,
+                tooltip="the table's previous column preset"),
+        key("o", "cycle_overlay(1)", show=False, tooltip="framebuffer overlay: colour, depth, "
+            "triangle id, overdraw, depth fail, culled, clipped, λ level"),
         Binding("O", "cycle_overlay(-1)", "overlay back", show=False,
                 tooltip="the previous overlay"),
         Binding("f", "follow(1)", "follow",
                 tooltip="follow the selection to the next stage holding its products"),
         Binding("b", "follow(-1)", "sources", show=False,
                 tooltip="follow the selection back to its sources"),
-        Binding("g", "goto(0)", "start", show=False, tooltip="step cursor to the start"),
+        key("g", "goto(0)", "step cursor to the start", show=False),
         Binding("x", "step_to_row", "run to row", show=False,
-                tooltip="step cursor to just after the table's selected row"),
-        Binding("G", "goto(1)", "end", show=False,
-                tooltip="step cursor to the end (the finished frame)"),
-        Binding("i", "toggle_inspector", "inspector", show=False,
-                tooltip="below 120 columns: the pixel inspector in place of the formulas"),
+                tooltip="step cursor to just after the table's row (a draw: the frame after it)"),
+        key("G", "goto(1)", "step cursor to the end (the finished frame)", show=False),
+        key("i", "toggle_inspector", show=False,
+            tooltip="the pixel inspector in place of the formulas (when it has no panel)"),
         Binding("p", "pick_pixel", "pick pixel", show=False,
                 tooltip="select the pixel under the pixel cursor (its history everywhere)"),
         Binding("t", "texture", "texture",
                 tooltip="texture view: the mip chain and the selected sample's footprint "
                 "(in the framebuffer: the pixel cursor's)"),
-        Binding("s", "snapshot('world')", "3D", show=False,
-                tooltip="3D snapshot: world space, camera frustum, the selection"),
+        key("s", "snapshot('world')", "3D snapshot: world space, camera frustum, the selection",
+            show=False),
         Binding("S", "snapshot('ndc')", "3D NDC", show=False,
                 tooltip="3D snapshot: NDC, the view volume, clipping of the selection"),
-        Binding("m", "screen.maximize", "maximize", show=False,
-                tooltip="maximize the focused panel (escape restores)"),
+        key("m", "screen.maximize", show=False),
+        key("y", "studies", show=False),
         Binding("escape", "screen.minimize", "restore", show=False,
                 tooltip="restore a maximized panel"),
         *(
@@ -140,23 +169,52 @@ class DebuggerApp(App[None]):
         self.load_error: str | None = None
         self.status_line = ""
         self._legend_for: str | None = None
+        self.layout_plan: Plan | None = None
 
     # Layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
         yield Static("rtgp", id="titlebar")
         yield LoadingPanel(id="loading")
-        with Grid(id="body"):
-            yield StageNavigator(id="nav", classes="panel")
-            with Vertical(id="table-box", classes="panel"):
-                yield RowTable(id="table")
-                yield Static("", id="column-help")
-            with Vertical(id="fb-box", classes="panel"):
-                yield FramebufferView(id="fb")
-                yield Static("", id="fb-status")
-                yield Static("", id="fb-legend")
-            yield PixelInspector(id="inspector", classes="panel")
-            yield FormulaPanel(id="formula", classes="panel")
-        yield Footer()
+        with Vertical(id="body"):
+            with Horizontal(id="top"):
+                yield StageNavigator(id="nav", classes="panel")
+                with Vertical(id="table-box", classes="panel"):
+                    yield RowTable(id="table")
+                    yield Static("", id="column-help")
+            with Horizontal(id="bottom"):
+                with Vertical(id="fb-box", classes="panel"):
+                    yield FramebufferView(id="fb")
+                    yield Static("", id="fb-status")
+                    yield Static("", id="fb-legend")
+                yield FormulaPanel(id="formula", classes="panel")
+                yield PixelInspector(id="inspector", classes="panel")
+        yield Prompt(id="prompt")
+        # Compact: every key the footer shows fits in 80 columns (? lists the rest).
+        yield Footer(compact=True)
+
+    def on_resize(self, event: events.Resize) -> None:
+        self.apply_layout(event.size.width, event.size.height)
+        # The zoom label and the table's columns depend on the panels' new sizes.
+        self.call_after_refresh(self.refresh_views)
+
+    def apply_layout(self, width: int, height: int) -> None:
+        """Size the panels for the terminal (``layout.plan``)."""
+        from rtgp_lab.tui.layout import plan
+
+        aspect = self.frame_size[0] / max(self.frame_size[1], 1)
+        if self.model is not None:
+            aspect = self.model.data.width / max(self.model.data.height, 1)
+        p = plan(width, height, aspect)
+        self.layout_plan = p
+        main = self.screen_stack[0]
+        main.set_class(p.strip, "-strip")
+        main.set_class(p.inspector, "-side")
+        self.query_one("#bottom").styles.height = p.bottom_h
+        self.query_one("#fb-box").styles.width = p.fb_w
+        nav = self.query_one(StageNavigator)
+        if nav.strip != p.strip:
+            nav.strip = p.strip
+            nav.refresh(layout=True)
 
     def on_mount(self) -> None:
         self.query_one("#nav").border_title = "stages"
@@ -258,7 +316,8 @@ class DebuggerApp(App[None]):
         if m is None:
             return
         label = m.step_label().removeprefix("step: ")
-        self._status(label + (f" · {m.message}" if m.message else ""))
+        # The last action's message first: on a narrow screen it is what must not be cut.
+        self._status((f"{m.message} · " if m.message else "") + label)
         self.query_one(StageNavigator).show(self.nav_lines(), m.stage_key)
         if table:
             src = ViewSource(m)
@@ -266,7 +325,7 @@ class DebuggerApp(App[None]):
             _set_title(self.query_one("#table-box"), src.title())
             self.query_one("#column-help", Static).update(src.column_help(), layout=False)
         fb = self.query_one(FramebufferView)
-        fb.show(m.image(), m.pixel, m.image_pool)
+        fb.show(m.image(), m.pixel, m.image_pool, m.selection_mask(), m.painter.marks(m.overlay))
         x, row = m.pixel
         _set_title(self.query_one("#fb-box"), f"frame · {m.overlay}")
         status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
@@ -280,7 +339,7 @@ class DebuggerApp(App[None]):
             )
 
     def _legend(self, overlay: str) -> None:
-        """The overlay's colours under the framebuffer (wide layout only)."""
+        """The overlay's colours under the framebuffer, and how the selection shows."""
         from rich.text import Text
 
         if self._legend_for == overlay or self.model is None:
@@ -291,6 +350,7 @@ class DebuggerApp(App[None]):
             if rgb is not None:
                 text.append("██", style=f"rgb({rgb[0]},{rgb[1]},{rgb[2]})")
             text.append(f"{label} ")
+        text.append("· lighter: the selection", style="italic")
         self.query_one("#fb-legend", Static).update(text, layout=False)
 
     # Actions ------------------------------------------------------------------------------
@@ -298,6 +358,54 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.step(direction)
             self.refresh_views()
+
+    def action_next_stage(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.next_stage(direction)
+            self.refresh_views()
+
+    def action_toggle_filter(self) -> None:
+        if self.model is not None:
+            self.model.toggle_filter()
+            self.refresh_views()
+
+    def action_find_next(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.find_next(direction)
+            self.refresh_views()
+
+    def action_prompt(self, kind: str) -> None:
+        """Open the goto (``:``) or find (``/``) prompt above the footer."""
+        if self.model is not None:
+            self.query_one(Prompt).open(kind)
+
+    def on_prompt_submitted(self, message: Prompt.Submitted) -> None:
+        from rtgp_lab.tui.query import QueryError
+
+        m = self.model
+        prompt = self.query_one(Prompt)
+        if m is None:
+            return
+        try:
+            if message.kind == "goto":
+                m.go(message.text)
+            else:
+                m.find(message.text)
+        except QueryError as exc:
+            prompt.error(str(exc))
+            return
+        prompt.close()
+        self.query_one(RowTable).focus()
+        self.refresh_views()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The debugger's keys act only on the debugger's own screen: a key pressed in the
+        texture view, a snapshot or the help never changes the debugger behind it."""
+        if len(self.screen_stack) > 1 and action in _SCREEN_ACTIONS:
+            return False
+        if action == "prompt" and self.query_one(Prompt).is_open:
+            return False  # the key is typed into the open prompt
+        return True
 
     def action_jump_stage(self, direction: int) -> None:
         if self.model is not None:
@@ -323,6 +431,11 @@ class DebuggerApp(App[None]):
         if self.model is not None:
             self.model.set_unit(unit)
             self.refresh_views(table=False, pixel=False)
+
+    def action_cycle_preset(self, direction: int) -> None:
+        if self.model is not None:
+            self.model.cycle_preset(direction)
+            self.refresh_views(pixel=False)
 
     def action_cycle_overlay(self, direction: int) -> None:
         if self.model is not None:
@@ -359,12 +472,20 @@ class DebuggerApp(App[None]):
             self.model.select_pixel()
             self.refresh_views()
 
+    def action_studies(self) -> None:
+        """The study screen (its keys are its own)."""
+        from rtgp_lab.tui.screens.study_screen import StudyScreen
+
+        if not isinstance(self.screen, StudyScreen):
+            self.push_screen(StudyScreen())
+
     def action_help(self) -> None:
         self.push_screen(HelpScreen(self.key_rows(), INTRO))
 
     def key_rows(self) -> list[tuple[str, str, str]]:
         """Every binding of the app and its widgets, for the help screen."""
-        rows = binding_rows(
+        rows = keymap_rows()
+        rows += binding_rows(
             [
                 ("everywhere", self.BINDINGS),
                 ("stage table", RowTable.BINDINGS),
@@ -419,21 +540,38 @@ class DebuggerApp(App[None]):
 
     def _snapshot_selection(self) -> tuple[int | None, int | None]:
         """The triangle (and vertex) the 3D pictures highlight, from the selection."""
+        from rtgp_lab.tui.follow import Related
+
         m = self.model
-        if m is None or m.selection is None:
+        if m is None or m.focus is None:
             return None, None
-        sel = m.selection
-        if sel.kind == "vertex":
-            tris = m.related.ids["primitives"]
-            return (int(tris[0]) if len(tris) else None), sel.id
-        prims = m.related.ids["primitives"]
-        return (int(prims[0]) if len(prims) else None), None
+        sel = m.focus  # the row under the cursor (or the picked pixel)
+        related = m.related if sel == m.selection else Related(m.data, sel)
+        prims = related.ids["primitives"]
+        prim = int(prims[0]) if len(prims) else None
+        return prim, (sel.id if sel.kind == "vertex" else None)
 
     # Widget messages ----------------------------------------------------------------------
     def on_row_table_moved(self, message: RowTable.Moved) -> None:
         if self.model is not None:
-            self.model.move_row(message.delta, message.to)
+            self.model.move_shown(message.delta, message.to)
             self.refresh_views()
+
+    def on_framebuffer_view_resized(self, message: FramebufferView.Resized) -> None:
+        """The zoom label depends on the panel's size: redraw the status under it."""
+        self.refresh_views(table=False, pixel=False)
+
+    def on_row_table_chosen(self, message: RowTable.Chosen) -> None:
+        """Enter: in the draw list, the frame after the draw; elsewhere, follow the row."""
+        m = self.model
+        if m is None:
+            return
+        if m.view.name == "draws":
+            m.step_to_row()
+        else:
+            m.move_row(0)  # the cursor row becomes the followed selection
+            m.follow(1)
+        self.refresh_views()
 
     def on_row_table_column_moved(self, message: RowTable.ColumnMoved) -> None:
         if self.model is not None:
@@ -465,6 +603,14 @@ class DebuggerApp(App[None]):
         yield from super().get_system_commands(screen)
         if self.model is not None:
             yield from debugger_commands(self)
+
+
+#: The debugger's actions that belong to its main screen (everything but quit and help).
+_SCREEN_ACTIONS = frozenset(
+    b.action.split("(")[0]
+    for b in DebuggerApp.BINDINGS
+    if isinstance(b, Binding) and b.action not in ("quit", "help")
+)
 
 
 def _set_title(widget: Widget, title: str) -> None:

@@ -6,14 +6,19 @@ cursor and the overlay. Widgets only draw what it says; the app turns keys into 
 
     model.step(+1)            one unit of work forward (model.unit), selects what it did
     model.jump_stage(-1)      to the start of the stage segment
-    model.set_stage("setup")  show a stage's table; the cursor lands on a related row
+    model.set_stage("setup")  show a stage's table; the cursor lands on a related row,
+                              which the formula explains (model.focus)
     model.move_row(+1)        move in the table, selecting the row under the cursor
+    model.go("pixel 3,4")     the goto prompt: a pixel, triangle, vertex, fragment, draw
+    model.find("x > 3")       the find prompt: the cursor to the next matching row
     model.follow(+1)          to the next stage that holds products of the selection
     model.image()             (H, W, 3) uint8 of the frame so far under model.overlay
     model.texture_sample()    the texture sample the texture screen opens on (or why none)
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,9 +27,42 @@ from rtgp_lab.tui.buildup import FrameBuildup
 from rtgp_lab.tui.data import FrameData
 from rtgp_lab.tui.follow import VIEW_KIND, VIEW_TABLE, Related, Selection
 from rtgp_lab.tui.overlays import OVERLAYS, GeometryLayer, OverlayPainter
+from rtgp_lab.tui.query import (
+    QueryError,
+    Resolved,
+    enum_encoder,
+    evaluate,
+    parse_find,
+    parse_goto,
+)
 from rtgp_lab.tui.stages import SEGMENT_STAGE, SEGMENTS, STAGE_KEYS, STAGES, Stage, stage
 from rtgp_lab.tui.timeline import UNITS, Timeline
-from rtgp_lab.tui.views import VIEWS, Formatter, View
+from rtgp_lab.tui.views import VIEWS, Column, Formatter, Preset, View, preset_columns, presets
+
+#: The stage a goto of each kind shows, and the trace table its ids index.
+GOTO_STAGE: dict[str, tuple[str, str]] = {
+    "draw": ("application", "draws"),
+    "vertex": ("vertex", "vertices"),
+    "prim": ("projection", "primitives"),
+    "cv": ("clipping", "clip_vertices"),
+    "piece": ("setup", "setup"),
+    "frag": ("traversal", "fragments"),
+    "sample": ("texturing", "texture_samples"),
+}
+
+
+@dataclass(frozen=True)
+class Search:
+    """A find in the current view: the expression and the rows matching it (sorted)."""
+
+    text: str
+    rows: np.ndarray
+
+    def index(self, row: int) -> int | None:
+        """The match's number (0-based) when ``row`` is a match."""
+        k = int(np.searchsorted(self.rows, row))
+        return k if k < len(self.rows) and int(self.rows[k]) == row else None
+
 
 #: The trace table whose rows are the units of work of each step segment.
 SEGMENT_TABLE: dict[str, str] = {
@@ -58,19 +96,28 @@ class DebuggerModel:
         self.stage_key = "application"
         self.rows: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.columns: dict[str, int] = dict.fromkeys(VIEWS, 0)
+        self.presets: dict[str, int] = dict.fromkeys(VIEWS, 0)
         self.selection: Selection | None = None
+        # What the formula panel explains: the selection, or the table row the cursor landed
+        # on when a stage was shown (the selection then stays the thing being followed).
+        self.explained: Selection | None = None
         self._related: Related | None = None
         self.pixel = (data.width // 2, data.height // 2)
         self.cursor = 0
         self._image: tuple[tuple[int, str], np.ndarray] | None = None
         self._history: tuple[tuple[int, int], list[PixelEvent]] | None = None
         self.message = ""
-        # Open on the finished frame, at the application stage, with nothing selected.
+        self._mask: tuple[Selection, np.ndarray] | None = None
+        self.search: Search | None = None
+        self.filtering = False  # show only the search's rows
+        # Open on the finished frame (the step label says so), at the draw-call list, with
+        # its first row under the cursor and explained.
         self.goto(self.timeline.end)
         self.select(None)
         self.stage_key = "application"
         self.rows = dict.fromkeys(VIEWS, 0)
         self.pixel = (data.width // 2, data.height // 2)
+        self.set_stage("application")
 
     # Stages and views ---------------------------------------------------------------------
     @property
@@ -85,12 +132,36 @@ class DebuggerModel:
         return self.data.n_rows((view or self.view).table)
 
     def set_stage(self, key: str) -> None:
-        """Show stage ``key``; with a selection, put the table cursor on its first related row."""
+        """Show stage ``key``; with a selection, put the table cursor on its first related row.
+
+        The formula then explains the row under the cursor; the selection stays what ●
+        marks and what f / b follow.
+        """
         self.stage_key = stage(key).key
+        self.message = ""
+        self.search = None
+        self.filtering = False
         if self.selection is not None:
             row = self.related.first_row(self.view.name)
             if row is not None:
                 self.rows[self.view.name] = row
+        self.explained = self.cursor_selection()
+
+    def cursor_selection(self) -> Selection | None:
+        """The row under the table cursor as a selection (None: the table is empty)."""
+        if self.n_rows() == 0:
+            return None
+        return Selection(VIEW_KIND[self.view.name], self.row)
+
+    @property
+    def focus(self) -> Selection | None:
+        """What the formula panel explains (the cursor row, or an explicit selection)."""
+        return self.explained if self.explained is not None else self.selection
+
+    def next_stage(self, direction: int) -> None:
+        """Show the next (+1) or previous (−1) stage of the list (wrapping)."""
+        k = STAGE_KEYS.index(self.stage_key)
+        self.set_stage(STAGE_KEYS[(k + direction) % len(STAGE_KEYS)])
 
     # Table cursor and selection -----------------------------------------------------------
     @property
@@ -105,11 +176,77 @@ class DebuggerModel:
         row = self.row + delta if to is None else to
         row = min(max(row, 0), n - 1)
         self.rows[self.view.name] = row
+        self.message = ""  # a message is about the last action, not this one
         self.select(Selection(VIEW_KIND[self.view.name], row))
 
+    # Showing only the rows of a find ------------------------------------------------------
+    @property
+    def shown(self) -> np.ndarray | None:
+        """The table rows shown when only a find's matches are (None: every row is)."""
+        s = self.search
+        return s.rows if s is not None and self.filtering and len(s.rows) else None
+
+    def toggle_filter(self) -> None:
+        """Show only the rows of the last find, or every row again."""
+        if self.search is None or len(self.search.rows) == 0:
+            self.filtering = False
+            self.message = "nothing to filter by: / finds rows first (e.g. status == clipped)"
+            return
+        self.filtering = not self.filtering
+        if self.filtering and self.search.index(self.row) is None:
+            self.find_next(1)
+        n = len(self.search.rows)
+        self.message = (
+            f"showing the {n} rows where {self.search.text} (F: every row)"
+            if self.filtering
+            else f"showing every row ({n} match {self.search.text}; F: only those)"
+        )
+
+    def shown_position(self) -> int:
+        """The cursor's position among the rows shown."""
+        shown = self.shown
+        if shown is None:
+            return self.row
+        return min(int(np.searchsorted(shown, self.row)), len(shown) - 1)
+
+    def move_shown(self, delta: int = 0, to: int | None = None) -> None:
+        """``move_row`` counted in the rows shown (a position ``to``, ``delta`` positions)."""
+        shown = self.shown
+        if shown is None:
+            self.move_row(delta, to)
+            return
+        pos = self.shown_position() + delta if to is None else to
+        self.move_row(to=int(shown[min(max(pos, 0), len(shown) - 1)]))
+        self._search_message()
+
     def move_column(self, delta: int) -> None:
-        n = len(self.view.all_columns)
+        n = len(self.view.fixed) + len(self.value_columns())
         self.columns[self.view.name] = min(max(self.columns[self.view.name] + delta, 0), n - 1)
+
+    @property
+    def preset(self) -> Preset:
+        """The current view's column preset (``views.PRESETS``; the last is ``all``)."""
+        return presets(self.view)[self.presets[self.view.name]]
+
+    def value_columns(self, view: View | None = None) -> tuple[Column, ...]:
+        """The value columns ``view`` (default: the current one) shows under its preset: the
+        preset's first, then the others from the one after its last (wrapping round), so a
+        wide table shows more and ← → still reach every column."""
+        view = view or self.view
+        key = preset_columns(view, presets(view)[self.presets[view.name]])
+        names = {c.name for c in key}
+        cols = view.columns
+        if not key:
+            return cols
+        after = cols.index(key[-1]) + 1
+        rest = [c for c in (*cols[after:], *cols[:after]) if c.name not in names]
+        return (*key, *rest)
+
+    def cycle_preset(self, direction: int = 1) -> None:
+        """The next (or previous) column preset of the current view."""
+        name = self.view.name
+        self.presets[name] = (self.presets[name] + direction) % len(presets(self.view))
+        self.columns[name] = min(self.columns[name], len(self.view.fixed))
 
     @property
     def column(self) -> int:
@@ -118,6 +255,7 @@ class DebuggerModel:
     def select(self, selection: Selection | None) -> None:
         """Follow ``selection``; a fragment moves the pixel cursor to its pixel."""
         self.selection = selection
+        self.explained = selection
         self._related = None
         if selection is not None and selection.kind in ("frag", "sample"):
             f = self.data.tables["fragments"]
@@ -151,7 +289,7 @@ class DebuggerModel:
                 continue
             if self.related.count(view):
                 self.set_stage(STAGE_KEYS[j])
-                self.message = ""
+                self.message = f"following {self.selection.label(self.data.width)}"
                 return True
         if direction > 0 and self.related.pixel is not None:
             w = self.data.width
@@ -161,6 +299,117 @@ class DebuggerModel:
         self.message = "no further stage holds rows related to the selection"
         return False
 
+    # Prompts ------------------------------------------------------------------------------
+    def go(self, text: str) -> None:
+        """Go to what ``text`` names (``pixel 320,240``, ``tri 5``, ``clipping``, …): show its
+        stage with the cursor on it, selected. QueryError (one line) when it does not exist."""
+        g = parse_goto(text, STAGE_KEYS)
+        if g.kind == "stage":
+            self.set_stage(g.stage)
+            self.message = ""
+            return
+        if g.kind == "pixel":
+            x, row = g.values
+            w, h = self.data.width, self.data.height
+            if not (0 <= x < w and 0 <= row < h):
+                raise QueryError(f"pixel ({x}, {row}) is outside the {w}x{h} frame")
+            self.set_pixel(x, row)
+            self.select_pixel()
+            self.set_stage("merge")
+            self.explained = self.selection  # the formula shows the pixel's history
+            n = self.related.count("merge")
+            self.message = f"pixel ({x}, {row}): {n} fragment{'s' * (n != 1)}"
+            return
+        key, table = GOTO_STAGE[g.kind]
+        (i,) = g.values
+        n = self.data.n_rows(table)
+        names = {"prim": "triangle", "cv": "clip vertex", "frag": "fragment"}
+        name = names.get(g.kind, g.kind)
+        if i >= n:
+            have = f"ids 0..{n - 1}" if n else "none"
+            raise QueryError(f"no {name} {i}: the frame has {n} ({have})")
+        self.select(Selection(g.kind, i))
+        self.set_stage(key)
+        self.rows[self.view.name] = i
+        self.explained = self.selection
+        self.message = f"{name} {i}"
+
+    def column_values(self, name: str) -> Resolved | None:
+        """The current view's column ``name`` (or header) over every row, for a find."""
+        from rtgp_lab.pipeline.assemble import PLANES, STATUS
+        from rtgp_lab.pipeline.setup import SETUP_STATUS
+        from rtgp_lab.tui.data import DECISIONS
+
+        view = self.view
+        table = self.data.tables[view.table]
+        col = next((c for c in view.all_columns if c.name == name), None)
+        if col is None:
+            col = next((c for c in view.all_columns if c.header.lower() == name.lower()), None)
+        if col is None:
+            if name in table:
+                return np.asarray(table[name]), None
+            return None
+        if col.kind == "func":
+            funcs = np.asarray([str(x) for x in self.data.tables["draws"]["depth_test"]])
+            return funcs[self.data.tables["fragments"]["draw_id"]], None
+        values = np.asarray(table[col.name])
+        encoders = {
+            "status": lambda: enum_encoder(col.name, STATUS),
+            "setup": lambda: enum_encoder(col.name, SETUP_STATUS),
+            "decision": lambda: enum_encoder(col.name, {d: k for k, d in enumerate(DECISIONS)}),
+            "plane": lambda: enum_encoder(
+                col.name, {**{p: k for k, p in enumerate(PLANES)}, "none": -1}
+            ),
+            "vertex": lambda: enum_encoder(col.name, {"new": -1}),
+        }
+        if col.kind == "src":
+
+            def src(word: str) -> float:
+                if len(word) > 1 and word[0] in "vc" and word[1:].isdigit():
+                    k = int(word[1:])
+                    return float(k if word[0] == "v" else -1 - k)
+                raise QueryError(f"{col.name} is vN (vertex N) or cN (clip vertex N); not {word!r}")
+
+            return values, src
+        make = encoders.get(col.kind)
+        return values, (make() if make else None)
+
+    def find(self, text: str) -> None:
+        """Find the rows of the current table where ``text`` holds; the cursor goes to the
+        first one at or after it (wrapping). QueryError (one line) on a bad expression."""
+        node = parse_find(text)
+        names = [c.name for c in self.view.all_columns]
+        rows = np.flatnonzero(evaluate(node, self.column_values, names))
+        self.search = Search(text.strip(), rows)
+        if len(rows) == 0:
+            self.filtering = False
+            self.message = f"no row of {self.stage.title} has {text.strip()}"
+            return
+        k = int(np.searchsorted(rows, self.row))
+        self.move_row(to=int(rows[k % len(rows)]))
+        self._search_message()
+
+    def find_next(self, direction: int) -> None:
+        """To the next (+1) or previous (−1) row of the last find (wrapping)."""
+        s = self.search
+        if s is None or len(s.rows) == 0:
+            self.message = "nothing to repeat: / finds rows (e.g. status == clipped)"
+            return
+        rows = s.rows
+        if direction > 0:
+            k = int(np.searchsorted(rows, self.row, side="right")) % len(rows)
+        else:
+            k = (int(np.searchsorted(rows, self.row, side="left")) - 1) % len(rows)
+        self.move_row(to=int(rows[k]))
+        self._search_message()
+
+    def _search_message(self) -> None:
+        s = self.search
+        assert s is not None
+        k = s.index(self.row)
+        where = f"match {k + 1} of {len(s.rows)}" if k is not None else f"{len(s.rows)} matches"
+        self.message = f"/{s.text}: {where} (> < · F only these)"
+
     def texture_sample(self, at_pixel: bool = False) -> tuple[int | None, str]:
         """The texture sample to show: the selection's, else (or with ``at_pixel`` first) the
         one of the fragment shown at the pixel cursor; (None, what to do) when there is none.
@@ -168,7 +417,7 @@ class DebuggerModel:
         if not self.data.textured:
             return None, "this frame has no textured draws (try: rtgp tui textured)"
         sample_of = self.data.tables["fragments"]["sample"]
-        sel = None if at_pixel else self.selection
+        sel = None if at_pixel else self.focus
         if sel is not None and sel.kind == "sample":
             return sel.id, ""
         if sel is not None and sel.kind == "frag" and sample_of[sel.id] >= 0:
@@ -251,8 +500,24 @@ class DebuggerModel:
             prim = int(self.data.tables["clip_vertices"]["prim_id"][self.row])
             self.goto(self.timeline.position("primitives", prim))
             return True
-        self.message = "the draw table has no step position: pick a row of a stage"
+        if table == "draws" and self.n_rows():
+            draw = self.row
+            self.goto(self.after_draw(draw))
+            # Stay on the draw list, the draw selected: the framebuffer shows what it left.
+            self.stage_key = "application"
+            self.rows["draws"] = draw
+            self.select(Selection("draw", draw))
+            self.message = f"the frame after draw {draw} ({self.data.draw_name(draw)})"
+            return True
         return False
+
+    def after_draw(self, draw: int) -> int:
+        """The step cursor just after draw ``draw``'s last fragment: the framebuffer as the
+        draw left it (every vertex, triangle and piece of the frame is done by then: our
+        pipeline runs each stage over the whole frame)."""
+        frag_draw = self.data.tables["fragments"]["draw_id"]
+        done = int(np.searchsorted(frag_draw, draw, side="right"))
+        return int(self.timeline.bounds[3]) + done
 
     def step_row(self, view: View) -> int | None:
         """The row of ``view`` the step cursor just did, if it is a row of that table."""
@@ -289,7 +554,7 @@ class DebuggerModel:
         if event is None:
             where = "start of the frame"
         elif self.cursor >= tl.end:
-            where = "frame complete"
+            where = "end of frame (n restarts)"
         else:
             seg = event.segment
             where = f"{seg} {tl.done(self.cursor, seg)}/{tl.sizes[seg]}"
@@ -329,6 +594,26 @@ class DebuggerModel:
     def image_pool(self) -> str:
         """How a shrunk view should pool the image: ``max`` keeps wireframes visible."""
         return "max" if self.cursor < int(self.timeline.bounds[3]) else "mean"
+
+    def selection_mask(self) -> np.ndarray | None:
+        """(H, W) bool: the pixels of the fragments of what the formula explains (a pixel:
+        itself), for the framebuffer to tint; None when nothing is."""
+        sel = self.focus
+        if sel is None:
+            return None
+        if self._mask is not None and self._mask[0] == sel:
+            return self._mask[1]
+        w, h = self.data.width, self.data.height
+        mask = np.zeros(h * w, dtype=bool)
+        if sel.kind == "pixel":
+            mask[sel.id] = True
+        else:
+            related = self.related if sel == self.selection else Related(self.data, sel)
+            frags = related.frag_rows()
+            f = self.data.tables["fragments"]
+            mask[np.asarray(f["row"])[frags] * w + np.asarray(f["x"])[frags]] = True
+        self._mask = (sel, mask.reshape(h, w))
+        return self._mask[1]
 
     def set_pixel(self, x: int, row: int) -> None:
         self.pixel = (min(max(x, 0), self.data.width - 1), min(max(row, 0), self.data.height - 1))
