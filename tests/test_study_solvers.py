@@ -26,7 +26,7 @@ SMALL = SolverStudySettings(
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Any, str]:
-    out = tmp_path_factory.mktemp("study_solvers")
+    out = tmp_path_factory.mktemp("study_solvers") / "not" / "yet"  # made by the study
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
         result = run(out, SMALL)

@@ -19,7 +19,7 @@ SMALL = SpringStudySettings(zetas=(0.0, 0.1, 0.5, 1.0), steps=(0.5, 1.0, 1.9, 2.
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Any, str]:
-    out = tmp_path_factory.mktemp("study_springs")
+    out = tmp_path_factory.mktemp("study_springs") / "not" / "yet"  # made by the study
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
         result = run(out, SMALL)

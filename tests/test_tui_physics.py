@@ -69,16 +69,16 @@ def test_keys_drive_the_screen(trace):
     async def body(pilot: Pilot, app: PhysicsApp) -> None:
         m = app.model
         assert m is not None and m.step == 0
-        await pilot.press("n", "n", "right")
+        await pilot.press("n", "n", "n")
         assert m.step == 3 and "frame 3/11" in app.status_line
         await pilot.press("G", "n")
         assert m.step == 11 and "at the last frame" in app.status_line
         await pilot.press("b")
         assert m.body == 1 and m.names[1] in app.query_one("#detail", TextView).plain
-        await pilot.press("o")
+        await pilot.press("j")
         panel = app.query_one("#joint", TextView).plain
         assert ("iter" in panel) if m.joint_names else ("contacts this frame" in panel)
-        await pilot.press("t")
+        await pilot.press("o")
         assert m.metric == "momentum"
 
     drive(app, body, size=(140, 40))

@@ -250,6 +250,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
         ax.set_ylabel("worst rod error |C| (m)")
         ax.legend(fontsize=8)
     fig.tight_layout()
+    out.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, out / "solvers.png")
 
 

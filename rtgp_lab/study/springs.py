@@ -220,6 +220,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
            title="Spring chain: stiff springs set the step (dotted: theory)")  # fmt: skip
     ax.legend(fontsize=6)
     fig.tight_layout()
+    out.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, out / "springs.png")
 
 

@@ -1,5 +1,5 @@
-"""One keymap for ``rtgp`` (the debugger) and ``rtgp collide``: a key means the same thing in
-both, and ``?`` lists these keys first.
+"""One keymap for ``rtgp`` (the debugger), ``rtgp collide`` and ``rtgp physics``: a key means
+the same thing in each, and ``?`` lists these keys first.
 
 Each screen binds the keys it uses through ``key()``, which takes the footer's word from
 KEYMAP, so the same key cannot be described (or, by review, used) two ways. Keys a screen

@@ -23,6 +23,7 @@ from textual.widgets import Footer, Static
 
 from rtgp_lab.physics.record import PhysicsTrace
 from rtgp_lab.tui.app import _set_title
+from rtgp_lab.tui.keymap import key
 from rtgp_lab.tui.physics.model import METRICS, PhysicsModel
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
@@ -47,10 +48,10 @@ CSS = """
 
 INTRO = (
     "rtgp physics: a recorded physics world, frame by frame. The timeline has a bar per "
-    "frame (t cycles energy, momentum and the worst joint error); • marks a frame where the "
+    "frame (o cycles energy, momentum and the worst joint error); • marks a frame where the "
     "total energy rose. b / B select the next / previous body: its panel shows the forces of "
     "every term, the method's stages (RK4's k1..k4) and the update as formulas with its "
-    "numbers. o / O select a joint: its panel shows every solver iteration's residual "
+    "numbers. j / J select a joint: its panel shows every solver iteration's residual "
     "|J u + b|, the position error it would leave, the impulse and the accumulated impulse. "
     "s makes a 3D picture of the frame (pyvista): bodies, joints, springs, the selected "
     "body's force and the contacts."
@@ -63,19 +64,19 @@ class PhysicsApp(App[None]):
     TITLE = "rtgp physics"
     CSS = CSS
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("q", "quit", "quit", tooltip="quit"),
-        Binding("question_mark", "help", "help", tooltip="this list of keys"),
-        Binding("n,right", "step(1)", "step", tooltip="the next frame"),
-        Binding("N,left", "step(-1)", "back", tooltip="the previous frame"),
-        Binding("g", "goto(0)", "start", show=False, tooltip="the first frame"),
-        Binding("G", "goto(1)", "end", show=False, tooltip="the last frame"),
+        key("q", "quit"),
+        key("question_mark", "help", "this list of keys"),
+        key("n", "step(1)", "the next frame"),
+        key("N", "step(-1)", "the previous frame"),
+        key("g", "goto(0)", "the first frame", show=False),
+        key("G", "goto(1)", "the last frame", show=False),
         Binding("b", "body(1)", "body", tooltip="the next body"),
         Binding("B", "body(-1)", "body ◀", show=False, tooltip="the previous body"),
-        Binding("o", "joint(1)", "joint", tooltip="the next joint"),
-        Binding("O", "joint(-1)", "joint ◀", show=False, tooltip="the previous joint"),
-        Binding("t", "metric", "bars", tooltip="timeline: " + " / ".join(METRICS)),
-        Binding("s", "snapshot", "3D", tooltip="3D snapshot of the frame: bodies, joints, "
-                "springs, the selected body's force, contacts (pyvista)"),
+        Binding("j", "joint(1)", "joint", tooltip="the next joint"),
+        Binding("J", "joint(-1)", "joint ◀", show=False, tooltip="the previous joint"),
+        key("o", "metric", "the timeline's bars: " + " / ".join(METRICS)),
+        key("s", "snapshot", "3D snapshot of the frame: bodies, joints, springs, the selected "
+            "body's force, contacts (pyvista)"),
     ]  # fmt: skip
 
     def __init__(self, model: PhysicsModel | None = None, loader: Loader | None = None,
