@@ -190,7 +190,8 @@ def test_a_world_file_runs(tmp_path, capsys):
         ({"terms__1__rest_length": [0.0]}, [], "spring 0 has rest length 0.0: must be > 0"),
         ({"joints__0__b": 7}, [], "joins bodies 0 and 7, but the world has 2"),
         ({"joints__0__kind": "weld"}, [], "kind 'weld': expected one of distance"),
-        ({"bodies__0__mas": 3}, [], "body 0: got an unexpected keyword argument 'mas'"),
+        ({"bodies__0__mas": 3}, [], "body 0: unknown field 'mas' (expected name, mass,"),
+        ({"bodies__0__mass": "heavy"}, [], "body 'a': mass 'heavy': expected a number"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, edit, args, message):
@@ -208,3 +209,13 @@ def test_list_and_the_screen_needs_a_terminal(capsys):
     assert all(name in text for name in WORLDS)
     assert main(["physics", "chain"]) == 2
     assert "needs a terminal; --out DIR" in capsys.readouterr().err
+
+
+def test_a_body_without_its_inertia_is_named(tmp_path, capsys):
+    path = world_file(tmp_path)
+    meta = json.loads(path.read_text())
+    del meta["bodies"][1]["inertia"]
+    path.write_text(json.dumps(meta))
+    assert main(["physics", str(path), "--out", str(tmp_path / "out")]) == 2
+    assert "body 1: the field 'inertia' is required" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

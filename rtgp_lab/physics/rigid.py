@@ -111,7 +111,10 @@ class RigidBody:
 
     def __post_init__(self) -> None:
         label = f"body {self.name!r}"
-        mass = float(self.mass)
+        try:
+            mass = float(self.mass)
+        except (TypeError, ValueError):
+            raise ValueError(f"{label}: mass {self.mass!r}: expected a number") from None
         if math.isnan(mass) or mass <= 0.0:
             raise ValueError(f"{label}: mass {self.mass} must be > 0 (math.inf: static)")
         if self.shape not in SHAPES:

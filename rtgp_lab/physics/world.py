@@ -47,6 +47,7 @@ The world is deterministic (no wall time, no randomness, fixed summation order),
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
@@ -241,10 +242,15 @@ class PhysicsWorld:
             values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v
                                       for k, v in d.items()}  # fmt: skip
             values.setdefault("name", f"body {i}")
-            try:
-                bodies.append(RigidBody(**values))
-            except TypeError as exc:
-                raise ValueError(f"body {i}: {exc}".replace("RigidBody.__init__() ", "")) from None
+            fields = [f.name for f in dataclasses.fields(RigidBody)]
+            unknown = sorted(set(values) - set(fields))
+            if unknown:
+                raise ValueError(f"body {i}: unknown field {unknown[0]!r} (expected "
+                                 f"{', '.join(fields)})")  # fmt: skip
+            missing = [f for f in ("mass", "inertia") if f not in values]
+            if missing:
+                raise ValueError(f"body {i}: the field {missing[0]!r} is required")
+            bodies.append(RigidBody(**values))
         terms = []
         for i, d in enumerate(meta.get("terms", [])):
             if not isinstance(d, Mapping):
