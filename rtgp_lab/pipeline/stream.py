@@ -146,33 +146,34 @@ def _mix(p0, p1, p2, corners, j):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _weights(l0, l1, l2, iw, beta, perspective):  # pragma: no cover - numba
+    """The fragment's perspective weights against the original triangle (interpolate.py)."""
+    w0, w1, w2 = perspective_weights(l0, l1, l2, iw, perspective)
+    return (against_original(w0, w1, w2, beta, 0), against_original(w0, w1, w2, beta, 1),
+            against_original(w0, w1, w2, beta, 2))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
     mode, l0, l1, l2, iw, beta, colors, normals, positions, material, n_lights, lights, eye,
-    perspective, tex, texels, levels, sampler, uvs, derivs,
+    perspective, tex, texel,
 ):  # fmt: skip
     """The fragment shader of a draw at the piece's (λ0, λ1, λ2): RGBA, unclamped.
 
     ``colors``, ``normals``, ``positions`` are the primitive's corner values
-    (``_corners``); ``material`` (ambient, specular, shininess). With ``tex`` the texel
-    at the fragment's uv (corner uvs ``uvs``, quad derivatives ``derivs``; the draw's
-    ``levels`` of ``texels`` and its ``sampler`` row) multiplies the colour before
-    lighting (pipeline/texturing.py).
+    (``_corners``); ``material`` (ambient, specular, shininess). With ``tex`` the
+    ``texel`` (RGBA) multiplies the colour before lighting (pipeline/texturing.py).
+    Scalars and tuples only: an array handed to an inlined function costs a reference
+    count per fragment.
     """
-    w0, w1, w2 = perspective_weights(l0, l1, l2, iw, perspective)
-    p0 = against_original(w0, w1, w2, beta, 0)
-    p1 = against_original(w0, w1, w2, beta, 1)
-    p2 = against_original(w0, w1, w2, beta, 2)
+    p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
     if mode == _FLAT:  # the provoking (last) vertex
         r, g, b, a = colors[8], colors[9], colors[10], colors[11]
     else:
         r, g, b, a = (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
                       _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
     if tex:
-        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
-        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
-        t = tk.sample_one(texels, levels, u, v, derivs[0], derivs[1], derivs[2], derivs[3],
-                          sampler)[0]  # fmt: skip
-        r, g, b, a = r * t[0], g * t[1], b * t[2], a * t[3]
+        r, g, b, a = r * texel[0], g * texel[1], b * texel[2], a * texel[3]
     if mode == _LAMBERT or mode == _BLINN:
         r, g, b = lit_rgb(
             _mix(p0, p1, p2, normals, 0), _mix(p0, p1, p2, normals, 1),
@@ -235,8 +236,8 @@ def _band(  # pragma: no cover - numba
         normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
         positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
         # A textured draw: its levels, sampler, corner uvs and window corners (quad.py).
-        tex = draw_levels[draw, 1] > 0
-        levels = level_table[draw_levels[draw, 0] : draw_levels[draw, 0] + draw_levels[draw, 1]]
+        first_level, n_levels = draw_levels[draw, 0], draw_levels[draw, 1]
+        tex = n_levels > 0
         sampler = _sampler(draw_sampler[draw])
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
@@ -304,12 +305,22 @@ def _band(  # pragma: no cover - numba
                     if constant and abs(l0) + abs(l1) <= 4.0:
                         out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
                     else:
-                        if tex and x & ~1 != quad_x:
-                            quad_x = x & ~1
-                            derivs = tk.quad_derivs_one(win, iw, beta, uvs, x, y, perspective)
+                        texel = (1.0, 1.0, 1.0, 1.0)
+                        if tex:  # the texel at the fragment's uv, λ from its quad
+                            if x & ~1 != quad_x:
+                                quad_x = x & ~1
+                                derivs = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
+                                                            perspective)  # fmt: skip
+                            p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+                            texel = tk.sample_one(
+                                texels, level_table, first_level, n_levels,
+                                p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4],
+                                p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5],
+                                derivs[0], derivs[1], derivs[2], derivs[3], sampler,
+                            )[0]  # fmt: skip
                         sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
-                                    material, n_lights, lights, eye, perspective, tex, texels,
-                                    levels, sampler, uvs, derivs)  # fmt: skip
+                                    material, n_lights, lights, eye, perspective, tex,
+                                    texel)  # fmt: skip
                         s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                               mg.unorm8(sf[3]))  # fmt: skip
                         out = mg.blend(s8, sf, d8, blend, float_blend)

@@ -304,20 +304,22 @@ def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy")
-def levels_one(texels, table, u, v, level_a, level_b, weight, magnified, p):  # pragma: no cover
-    """One probe at (u, v): level_a and level_b filtered and blended (sample.py's docstring).
+def levels_one(
+    texels, table, first, u, v, level_a, level_b, weight, magnified, p
+):  # pragma: no cover
+    """One probe at (u, v): level_a and level_b filtered and blended (sample.py's docstring);
+    the texture's level k is row first + k of ``table``.
 
     Returns:
         (r, g, b, a as texel values in [0, 1], taps of level_a (6), taps of level_b (6)).
     """
     linear = (p[P_MAG_LINEAR] if magnified else p[P_MIN_LINEAR]) != 0.0
-    fa = filter_one(texels, (table[level_a, 0], table[level_a, 1], table[level_a, 2]), u, v,
-                    linear, p)  # fmt: skip
+    ka, kb = first + level_a, first + level_b
+    fa = filter_one(texels, (table[ka, 0], table[ka, 1], table[ka, 2]), u, v, linear, p)
     if level_b == level_a:  # the blend with itself is itself (8-bit: lerp8 weight 0)
         fb = fa
     else:
-        fb = filter_one(texels, (table[level_b, 0], table[level_b, 1], table[level_b, 2]), u,
-                        v, linear, p)  # fmt: skip
+        fb = filter_one(texels, (table[kb, 0], table[kb, 1], table[kb, 2]), u, v, linear, p)
     ta = (fa[4], fa[5], fa[6], fa[7], fa[8], fa[9])
     tb = (fb[4], fb[5], fb[6], fb[7], fb[8], fb[9])
     if p[P_EIGHT_BIT] != 0.0:
@@ -332,22 +334,27 @@ def levels_one(texels, table, u, v, level_a, level_b, weight, magnified, p):  # 
 
 
 @njit(cache=True, error_model="numpy")
-def sample_one(texels, table, u, v, d0, d1, d2, d3, p):  # pragma: no cover - numba
+def sample_one(texels, table, first, n_levels, u, v, d0, d1, d2, d3, p):  # pragma: no cover
     """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend.
+
+    Args:
+        texels, table: packed levels (``Texture.packed``; several textures may share them).
+        first, n_levels: the texture's levels are rows first .. first + n_levels − 1.
+        u, v, d0 .. d3: the uv and its derivatives (du/dx, dv/dx, du/dy, dv/dy).
+        p: the sampler row as a tuple (or the row).
 
     Returns:
         (rgba (4), lod (ρ, λ_raw, λ', level_a, level_b, weight, probes, axis_u, axis_v),
         taps_a (6), taps_b (6)); with probes the taps are those of the probe nearest the
         centre.
     """
-    n_levels = table.shape[0]
-    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[0, 1],
-                                                        table[0, 2], p)  # fmt: skip
+    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[first, 1],
+                                                        table[first, 2], p)  # fmt: skip
     level_a, level_b, weight = select_one(lam, n_levels, p)
     magnified = not lam > 0.0
     lod = (rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v)
     if probes <= 1:
-        r, g, b, a, ta, tb = levels_one(texels, table, u, v, level_a, level_b, weight,
+        r, g, b, a, ta, tb = levels_one(texels, table, first, u, v, level_a, level_b, weight,
                                         magnified, p)  # fmt: skip
         return (r, g, b, a), lod, ta, tb
     # Anisotropic probes at uv + ((k + ½)/N − ½)·axis along the major axis, averaged.
@@ -355,7 +362,7 @@ def sample_one(texels, table, u, v, d0, d1, d2, d3, p):  # pragma: no cover - nu
     ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
     for k in range(probes):
         offset = (k + 0.5) / probes - 0.5
-        c = levels_one(texels, table, u + offset * axis_u, v + offset * axis_v, level_a,
+        c = levels_one(texels, table, first, u + offset * axis_u, v + offset * axis_v, level_a,
                        level_b, weight, magnified, p)  # fmt: skip
         r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
         if k == probes // 2:

@@ -159,8 +159,9 @@ def _sample_all(texels, table, uv, derivs, p, rgba, lod_f, lod_i, axis, taps, we
     """``sample_one`` for every fragment; taps (F, 8) and weights (F, 4) hold level_a's
     then level_b's."""  # pragma: no cover - numba
     for k in range(uv.shape[0]):
-        c, lod, ta, tb = sample_one(texels, table, uv[k, 0], uv[k, 1], derivs[k, 0],
-                                    derivs[k, 1], derivs[k, 2], derivs[k, 3], p)  # fmt: skip
+        c, lod, ta, tb = sample_one(texels, table, 0, table.shape[0], uv[k, 0], uv[k, 1],
+                                    derivs[k, 0], derivs[k, 1], derivs[k, 2], derivs[k, 3],
+                                    p)  # fmt: skip
         rgba[k, 0], rgba[k, 1], rgba[k, 2], rgba[k, 3] = c
         lod_f[k, 0], lod_f[k, 1], lod_f[k, 2], lod_f[k, 3] = lod[0], lod[1], lod[2], lod[5]
         lod_i[k, 0], lod_i[k, 1], lod_i[k, 2] = lod[3], lod[4], lod[6]
