@@ -113,3 +113,8 @@ def test_text_chart_places_points_and_failures() -> None:
     assert grid[0][0] == FAILED  # b failed at x = 1
     assert grid[0][20] == "b" and grid[4][20] == "a"  # y = 1 at the top, 0.01 at the bottom
     assert grid[2][10] == "a"  # x = 10, y = 0.1: the middle of both log axes
+    # Every point failed (a configuration that never holds): the failures still show.
+    text = loglog({"c": ([1, 10], [math.inf, 2.0])}, {"c": "c"}, {"c": [True, True]},
+                  width=21, height=5)  # fmt: skip
+    top = text.splitlines()[1].split("|", 1)[1]
+    assert top[0] == FAILED and top[20] == FAILED

@@ -40,10 +40,11 @@ def loglog(series: Mapping[str, tuple[Sequence[float], Sequence[float]]],
         if x > 0 and 0 < y < math.inf and (failed_at_value or not _failed(failed, name, i))
     ]
     all_x = [math.log10(x) for xs, _ in series.values() for x in xs if x > 0]
-    if not points or not all_x:
+    if not all_x or not (points or any(flag for flags in failed.values() for flag in flags)):
         return "(nothing to chart)"
     x_lo, x_hi = min(all_x), max(all_x)
-    y_lo, y_hi = min(p[1] for p in points), max(p[1] for p in points)
+    # Every point failed: no y range, the failures on the top row show where.
+    y_lo, y_hi = (min(p[1] for p in points), max(p[1] for p in points)) if points else (0.0, 1.0)
     x_hi, y_hi = max(x_hi, x_lo + 1e-9), max(y_hi, y_lo + 1e-9)
     grid = [[" "] * width for _ in range(height)]
 
