@@ -37,6 +37,7 @@ import numpy as np
 
 from rtgp_lab.collision.bodies import Body
 from rtgp_lab.collision.settings import WorldSettings
+from rtgp_lab.trace.steps import StepTables
 from rtgp_lab.trace.store import TraceError, read_trace, write_trace
 
 FORMAT = "rtgp-collision-trace"
@@ -159,11 +160,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 OPTIONAL_TABLES: tuple[str, ...] = ("timings",)
 
 
-def _empty(table: str) -> dict[str, np.ndarray]:
-    return {col: np.zeros(0, dtype=spec[0]) for col, spec in TABLES[table].items()}
-
-
-class WorldTrace:
+class WorldTrace(StepTables):
     """Per-step batches of the collision tables, and their metadata.
 
     Args:
@@ -173,72 +170,17 @@ class WorldTrace:
             ``bodies()`` need not rebuild them from ``meta``.
     """
 
+    TABLES = TABLES
+    KIND = "collision"
+
     def __init__(self, meta: dict[str, Any], bodies: Sequence[Body] | None = None) -> None:
-        self.meta: dict[str, Any] = {**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION}
-        self._batches: dict[str, list[dict[str, np.ndarray]]] = {t: [] for t in TABLES}
-        self._cache: dict[str, dict[str, np.ndarray]] = {}
-        self._starts: dict[str, np.ndarray] = {}
+        super().__init__({**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION})
         self._bodies: tuple[Body, ...] | None = None if bodies is None else tuple(bodies)
-
-    def record(self, table: str, batch: dict[str, np.ndarray]) -> None:
-        """Append a copy of one batch (equal-length columns named as in TABLES[table])."""
-        expected = set(TABLES[table])
-        if set(batch) != expected:
-            raise ValueError(
-                f"WorldTrace.record({table!r}): columns {sorted(set(batch) ^ expected)} "
-                "missing or unknown"
-            )
-        # Copies: a batch's columns may be views of state the world changes in place later.
-        self._batches[table].append(
-            {c: np.array(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
-        )
-        self._cache.pop(table, None)
-        self._starts.pop(table, None)
-
-    def table(self, name: str) -> dict[str, np.ndarray]:
-        """All rows of one table, concatenated over the steps."""
-        if name not in TABLES:
-            raise KeyError(f"no collision trace table {name!r}; tables are {', '.join(TABLES)}")
-        if name not in self._cache:
-            parts = self._batches[name]
-            self._cache[name] = (
-                {c: np.concatenate([p[c] for p in parts]) for c in TABLES[name]}
-                if parts
-                else _empty(name)
-            )
-        return self._cache[name]
-
-    @property
-    def tables(self) -> dict[str, dict[str, np.ndarray]]:
-        """Every table by name."""
-        return {name: self.table(name) for name in TABLES}
-
-    # Reading one step -----------------------------------------------------------------------
-    @property
-    def n_steps(self) -> int:
-        """Steps recorded."""
-        return len(self.table("steps")["step"])
 
     @property
     def has_timings(self) -> bool:
         """Whether the wall times of the steps are here (not in a file saved without them)."""
         return len(self.table("timings")["step"]) == self.n_steps > 0
-
-    def rows(self, name: str, step: int) -> slice:
-        """The rows of table ``name`` that belong to ``step`` (a contiguous run)."""
-        starts = self._starts.get(name)
-        if starts is None:
-            steps = self.table(name)["step"]
-            starts = np.searchsorted(steps, np.arange(self.n_steps + 1), side="left")
-            self._starts[name] = starts
-        if not 0 <= step < self.n_steps:
-            raise IndexError(f"step {step}: the trace has steps 0..{self.n_steps - 1}")
-        return slice(int(starts[step]), int(starts[step + 1]))
-
-    def step_table(self, name: str, step: int) -> dict[str, np.ndarray]:
-        """The rows of table ``name`` for one step (views, not copies)."""
-        rows = self.rows(name, step)
-        return {c: v[rows] for c, v in self.table(name).items()}
 
     def bodies(self) -> tuple[Body, ...]:
         """The bodies, rebuilt from ``meta["bodies"]`` (once) when the trace was loaded.
@@ -298,7 +240,8 @@ class WorldTrace:
             raise TraceError(f"{path}: lacks the tables {', '.join(missing)}")
         trace = cls({k: v for k, v in meta.items() if k not in ("format", "schema_version")})
         for name in TABLES:
-            trace._batches[name] = [tables[name]] if name in tables else []
+            if name in tables:
+                trace._set_table(name, tables[name])
         try:
             trace.bodies()
             trace.settings()

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.trace.steps import StepTables
 from rtgp_lab.trace.store import TraceError, read_trace, write_trace
 
 FORMAT = "rtgp-physics-trace"
@@ -120,68 +121,14 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 }
 
 
-def _empty(table: str) -> dict[str, np.ndarray]:
-    return {col: np.zeros(0, dtype=spec[0]) for col, spec in TABLES[table].items()}
+class PhysicsTrace(StepTables):
+    """Per-frame batches of the physics tables (trace/steps.py), and their metadata."""
 
-
-class PhysicsTrace:
-    """Per-frame batches of the physics tables, and their metadata."""
+    TABLES = TABLES
+    KIND = "physics"
 
     def __init__(self, meta: dict[str, Any]) -> None:
-        self.meta: dict[str, Any] = {**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION}
-        self._batches: dict[str, list[dict[str, np.ndarray]]] = {t: [] for t in TABLES}
-        self._cache: dict[str, dict[str, np.ndarray]] = {}
-        self._starts: dict[str, np.ndarray] = {}
-
-    def record(self, table: str, batch: dict[str, np.ndarray]) -> None:
-        """Append a copy of one batch (columns named as in TABLES[table])."""
-        expected = set(TABLES[table])
-        if set(batch) != expected:
-            raise ValueError(
-                f"PhysicsTrace.record({table!r}): columns {sorted(set(batch) ^ expected)} "
-                "missing or unknown"
-            )
-        self._batches[table].append(
-            {c: np.array(v, dtype=TABLES[table][c][0]) for c, v in batch.items()}
-        )
-        self._cache.pop(table, None)
-        self._starts.pop(table, None)
-
-    def table(self, name: str) -> dict[str, np.ndarray]:
-        """All rows of one table, concatenated over the frames."""
-        if name not in TABLES:
-            raise KeyError(f"no physics trace table {name!r}; tables are {', '.join(TABLES)}")
-        if name not in self._cache:
-            parts = self._batches[name]
-            self._cache[name] = (
-                {c: np.concatenate([p[c] for p in parts]) for c in TABLES[name]}
-                if parts
-                else _empty(name)
-            )
-        return self._cache[name]
-
-    @property
-    def tables(self) -> dict[str, dict[str, np.ndarray]]:
-        return {name: self.table(name) for name in TABLES}
-
-    @property
-    def n_steps(self) -> int:
-        return len(self.table("steps")["step"])
-
-    def rows(self, name: str, step: int) -> slice:
-        """The rows of table ``name`` that belong to frame ``step`` (a contiguous run)."""
-        starts = self._starts.get(name)
-        if starts is None:
-            steps = self.table(name)["step"]
-            starts = np.searchsorted(steps, np.arange(self.n_steps + 1), side="left")
-            self._starts[name] = starts
-        if not 0 <= step < self.n_steps:
-            raise IndexError(f"step {step}: the trace has steps 0..{self.n_steps - 1}")
-        return slice(int(starts[step]), int(starts[step + 1]))
-
-    def step_table(self, name: str, step: int) -> dict[str, np.ndarray]:
-        rows = self.rows(name, step)
-        return {c: v[rows] for c, v in self.table(name).items()}
+        super().__init__({**meta, "format": FORMAT, "schema_version": SCHEMA_VERSION})
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the trace (deterministic bytes, atomic)."""
@@ -203,7 +150,7 @@ class PhysicsTrace:
             raise TraceError(f"{path}: lacks the tables {', '.join(missing)}")
         trace = cls({k: v for k, v in meta.items() if k not in ("format", "schema_version")})
         for name in TABLES:
-            trace._batches[name] = [tables[name]]
+            trace._set_table(name, tables[name])
         steps = trace.table("steps")["step"]
         if not np.array_equal(steps, np.arange(len(steps))):
             raise TraceError(f"{path}: table 'steps' is not one row per step 0..n−1")
