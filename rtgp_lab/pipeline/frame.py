@@ -43,7 +43,7 @@ from rtgp_lab.pipeline.assemble import (
 from rtgp_lab.pipeline.clip import clip
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
-from rtgp_lab.pipeline.procedural import procedural_run, procedural_table
+from rtgp_lab.pipeline.procedural import procedural_run
 from rtgp_lab.pipeline.raster import rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
 from rtgp_lab.pipeline.screen import perspective_divide, viewport_transform
@@ -471,7 +471,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
                 staged.texture_records, staged.frags, height, roi, settings.prims
             )
         if staged.procedural_records:
-            tables["procedural_samples"] = procedural_table(
+            tables["procedural_samples"] = samples_table(
                 staged.procedural_records, staged.frags, height, roi, settings.prims
             )
     trace = None

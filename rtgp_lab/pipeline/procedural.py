@@ -99,33 +99,3 @@ def procedural_run(
     a, b = (np.asarray(c, dtype=np.float64) for c in (mp.color_a, mp.color_b))
     rgba = a[None, :] * (1.0 - mask[:, None]) + b[None, :] * mask[:, None]
     return ProceduralSamples(q, dqdx, dqdy, width, mask, terms, rgba), helpers
-
-
-def procedural_table(
-    records: list[tuple[slice, int, ProceduralSamples, np.ndarray]],
-    frags: Fragments,
-    height: int,
-    roi: tuple[int, int, int, int] | None,
-    prim_filter: tuple[int, ...] | None,
-) -> dict[str, np.ndarray]:
-    """The ``procedural_samples`` table: one row per fragment of a procedural draw."""
-    if not records:
-        return {}
-    cols: dict[str, list[np.ndarray]] = {"frag_id": [], "draw_id": [], "helpers": []}
-    for run, draw_id, samples, helpers in records:
-        ids = frags.frag_id[run]
-        cols["frag_id"].append(ids)
-        cols["draw_id"].append(np.full(len(ids), draw_id, dtype=np.int32))
-        cols["helpers"].append(helpers.astype(np.int8))
-        for name, values in samples.columns().items():
-            cols.setdefault(name, []).append(values)
-    table = {k: np.concatenate(v) for k, v in cols.items()}
-    f = table["frag_id"]
-    keep = np.ones(len(f), dtype=bool)
-    if prim_filter is not None:
-        keep &= np.isin(frags.prim_id[f], np.asarray(prim_filter, dtype=np.int64))
-    if roi is not None:
-        x0, y0, x1, y1 = roi
-        row = height - 1 - frags.y[f]
-        keep &= (frags.x[f] >= x0) & (frags.x[f] < x1) & (row >= y0) & (row < y1)
-    return {k: np.ascontiguousarray(v[keep]) for k, v in table.items()}

@@ -18,6 +18,8 @@ Shapes: F fragments of the draw (a contiguous run of the frame's fragments).
 
 from __future__ import annotations
 
+from typing import Protocol
+
 import numpy as np
 
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate_varying
@@ -58,28 +60,34 @@ def texture_run(
     return sample(mt.texture, mt.sampler, uv, derivs), helpers
 
 
+class _Sampled(Protocol):
+    def columns(self) -> dict[str, np.ndarray]: ...
+
+
 def samples_table(
-    records: list[tuple[slice, int, Samples, np.ndarray]],
+    records: list[tuple[slice, int, _Sampled, np.ndarray]],
     frags: Fragments,
     height: int,
     roi: tuple[int, int, int, int] | None,
     prim_filter: tuple[int, ...] | None,
 ) -> dict[str, np.ndarray]:
-    """The ``texture_samples`` table: one row per textured fragment, ROI / prims applied."""
-    from rtgp_lab.texture.sample import SAMPLE_COLUMNS
+    """A per-sample table (``texture_samples``, ``procedural_samples``): one row per
+    fragment of the recorded draws, frag_id, draw_id and helpers first, then the record's
+    ``columns()``; ROI / prims applied.
 
+    Args:
+        records: (run of the draw's fragments, draw id, the samples, helpers) per draw.
+    """
+    if not records:
+        return {}
     cols: dict[str, list[np.ndarray]] = {"frag_id": [], "draw_id": [], "helpers": []}
-    for name in SAMPLE_COLUMNS:
-        cols[name] = []
     for run, draw_id, samples, helpers in records:
         ids = frags.frag_id[run]
         cols["frag_id"].append(ids)
         cols["draw_id"].append(np.full(len(ids), draw_id, dtype=np.int32))
         cols["helpers"].append(helpers.astype(np.int8))
         for name, values in samples.columns().items():
-            cols[name].append(values)
-    if not records:
-        return {}
+            cols.setdefault(name, []).append(values)
     table = {k: np.concatenate(v) for k, v in cols.items()}
     f = table["frag_id"]
     keep = np.ones(len(f), dtype=bool)
