@@ -33,7 +33,7 @@ from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.stages import STAGES
 from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
 from rtgp_lab.tui.widgets.framebuffer_view import FramebufferView
-from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
+from rtgp_lab.tui.widgets.loading_panel import LoadingPanel, load_then_install
 from rtgp_lab.tui.widgets.pixel_inspector import PixelInspector
 from rtgp_lab.tui.widgets.prompt import Prompt
 from rtgp_lab.tui.widgets.row_table import RowTable
@@ -235,23 +235,10 @@ class DebuggerApp(App[None]):
         from rtgp_lab.trace.store import TraceError
         from rtgp_lab.tui.source import load_model
 
-        panel = self.query_one(LoadingPanel)
-
-        def progress(message: str, done: int, total: int) -> None:
-            self.call_from_thread(panel.progress, f"{self.source}: {message}…", done, total)
-
-        try:
-            model = load_model(self.source, self.frame_size, progress)
-        except (SceneError, TraceError, RenderError, ValueError, KeyError, OSError) as exc:
-            message = str(exc.args[0]) if isinstance(exc, KeyError) else str(exc)
-            self.call_from_thread(self._failed, message)
-            return
-        self.call_from_thread(self.install, model)
-
-    def _failed(self, message: str) -> None:
-        self.load_error = message
-        self.query_one(LoadingPanel).progress(f"cannot open {self.source}: {message}", 0, 1)
-        self._status("error (q quits)")
+        load_then_install(
+            self, self.source, lambda progress: load_model(self.source, self.frame_size, progress),
+            self.install, (SceneError, TraceError, RenderError, ValueError, KeyError, OSError),
+        )  # fmt: skip
 
     def install(self, model: DebuggerModel) -> None:
         """Show ``model``: hide the loading panel, draw every panel."""

@@ -30,7 +30,7 @@ from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
 from rtgp_lab.tui.keymap import key, keymap_rows
 from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
-from rtgp_lab.tui.widgets.loading_panel import LoadingPanel
+from rtgp_lab.tui.widgets.loading_panel import LoadingPanel, load_then_install
 from rtgp_lab.tui.widgets.row_table import RowTable
 from rtgp_lab.tui.widgets.step_strip import StepStrip
 from rtgp_lab.tui.widgets.text_view import TextView
@@ -146,24 +146,11 @@ class CollisionApp(App[None]):
         """Step the world (or read the trace) off the UI thread, with a progress bar."""
         from rtgp_lab.trace.store import TraceError
 
-        assert self.loader is not None
-        panel = self.query_one(LoadingPanel)
-
-        def progress(message: str, done: int, total: int) -> None:
-            self.call_from_thread(panel.progress, f"{self.source_name}: {message}…", done, total)
-
-        try:
-            model = CollisionModel(self.loader(progress), self.source_name)
-        except (TraceError, ValueError, KeyError, OSError) as exc:
-            message = str(exc.args[0]) if isinstance(exc, KeyError) else str(exc)
-            self.call_from_thread(self._failed, message)
-            return
-        self.call_from_thread(self.install, model)
-
-    def _failed(self, message: str) -> None:
-        self.load_error = message
-        self.query_one(LoadingPanel).progress(f"cannot open {self.source_name}: {message}", 0, 1)
-        self._status("error (q quits)")
+        loader = self.loader
+        assert loader is not None
+        name = self.source_name
+        load_then_install(self, name, lambda progress: CollisionModel(loader(progress), name),
+                          self.install, (TraceError, ValueError, KeyError, OSError))  # fmt: skip
 
     def install(self, model: CollisionModel) -> None:
         """Show ``model``: hide the loading panel, draw every panel."""
