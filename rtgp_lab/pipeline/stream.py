@@ -155,10 +155,10 @@ def _weights(l0, l1, l2, iw, beta, perspective):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
-    mode, l0, l1, l2, iw, beta, colors, normals, positions, material, n_lights, lights, eye,
-    perspective, tex, texel,
+    mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye, tex, texel,
 ):  # fmt: skip
-    """The fragment shader of a draw at the piece's (λ0, λ1, λ2): RGBA, unclamped.
+    """The fragment shader of a draw at the fragment's perspective weights (p0, p1, p2)
+    against the original triangle (``_weights``): RGBA, unclamped.
 
     ``colors``, ``normals``, ``positions`` are the primitive's corner values
     (``_corners``); ``material`` (ambient, specular, shininess). With ``tex`` the
@@ -166,7 +166,6 @@ def _shade(  # pragma: no cover - numba
     Scalars and tuples only: an array handed to an inlined function costs a reference
     count per fragment.
     """
-    p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
     if mode == _FLAT:  # the provoking (last) vertex
         r, g, b, a = colors[8], colors[9], colors[10], colors[11]
     else:
@@ -305,22 +304,21 @@ def _band(  # pragma: no cover - numba
                     if constant and abs(l0) + abs(l1) <= 4.0:
                         out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
                     else:
+                        p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                         texel = (1.0, 1.0, 1.0, 1.0)
                         if tex:  # the texel at the fragment's uv, λ from its quad
                             if x & ~1 != quad_x:
                                 quad_x = x & ~1
                                 derivs = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
                                                             perspective)  # fmt: skip
-                            p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                             texel = tk.sample_one(
                                 texels, level_table, first_level, n_levels,
                                 p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4],
                                 p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5],
                                 derivs[0], derivs[1], derivs[2], derivs[3], sampler,
                             )[0]  # fmt: skip
-                        sf = _shade(mode, l0, l1, l2, iw, beta, colors, normals, positions,
-                                    material, n_lights, lights, eye, perspective, tex,
-                                    texel)  # fmt: skip
+                        sf = _shade(mode, p0, p1, p2, colors, normals, positions, material,
+                                    n_lights, lights, eye, tex, texel)  # fmt: skip
                         s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                               mg.unorm8(sf[3]))  # fmt: skip
                         out = mg.blend(s8, sf, d8, blend, float_blend)
