@@ -122,6 +122,8 @@ def format_comparison(cmp: Comparison) -> str:
         *_pixels(cmp.coverage_examples, cmp.coverage_mismatches),
         f"prim ids      {cmp.prim_mismatches} mismatches among {cmp.both_cover} pixels both cover",
         *_pixels(cmp.prim_examples, cmp.prim_mismatches),
+        f"stencil       {cmp.stencil_mismatches} pixels with a different stencil value",
+        *_pixels(cmp.stencil_examples, cmp.stencil_mismatches),
         f"colour        max |diff| r {r.value:.0f} {_at(r)}, g {g.value:.0f} {_at(g)}, "
         f"b {b.value:.0f} {_at(b)}, a {a.value:.0f} {_at(a)}",
         f"              {cmp.color_pixels} pixels differ, {cmp.color_over} untextured ones "

@@ -12,6 +12,7 @@ from rtgp_lab.geometry.camera import (
     look_at,
     orthographic,
     perspective,
+    perspective_infinite,
     perspective_reversed_z,
     viewport,
 )
@@ -69,6 +70,7 @@ __all__ = [
     "normal_matrix",
     "orthographic",
     "perspective",
+    "perspective_infinite",
     "perspective_reversed_z",
     "quat_conjugate",
     "quat_from_axis_angle",

@@ -100,6 +100,26 @@ def perspective(fovy: float, aspect: float, near: float, far: float) -> np.ndarr
     return m
 
 
+def perspective_infinite(fovy: float, aspect: float, near: float) -> np.ndarray:
+    """clip_from_view of ``perspective`` with the far plane at infinity (far -> inf):
+
+        m22 = −1, m23 = −2·near, m32 = −1
+
+    A view point (x, y, z, 0) at infinity in front of the eye (z < 0) has clip z = w = −z,
+    window depth exactly 1: on the far plane, never beyond it (z-fail shadow volumes'
+    far caps, ``geometry/shadow_volume.py``). Depth precision near the eye is that of a
+    very large far plane.
+    """
+    c = _check_perspective_args("perspective_infinite", fovy, aspect, near)
+    m = np.zeros((4, 4))
+    m[0, 0] = c / aspect
+    m[1, 1] = c
+    m[2, 2] = -1.0
+    m[2, 3] = -2.0 * near
+    m[3, 2] = -1.0
+    return m
+
+
 def orthographic(
     left: float, right: float, bottom: float, top: float, near: float, far: float
 ) -> np.ndarray:

@@ -14,8 +14,8 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (procedural draws and EWA or float textures take the recording driver's batches in
-      a streamed frame)
+      (procedural draws, EWA or float textures, two-sided stencil and colour masks take
+      the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
@@ -175,7 +175,7 @@ class _DrawTables:
     """Per-draw constants both drivers read, computed once per frame."""
 
     modes: list[str]  # resolved shading mode of every draw
-    state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
+    state: np.ndarray  # (2D, 12) int64 merge state, front rows then back (merge.py)
     shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
     const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
     batched: np.ndarray  # (D,) bool: draws whose fragments take the recording batches
@@ -211,11 +211,13 @@ class _DrawTables:
                     shade[d, stream.SHADE_CONSTANT] = 1.0
                     const8[d] = c8
         n_lights, lights = light_table(scene.lights)
-        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others, and
-        # procedural patterns, take the recording driver's batches (texture/sample.py,
+        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others,
+        # procedural patterns and a back-face stencil or colour mask (merge.separate_state)
+        # take the recording driver's batches (texture/sample.py,
         # ewa.py, pipeline/procedural.py).
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
-                            for m, mode in zip(scene.meshes, modes, strict=True)],
+                            or mg.separate_state(scene.draw_state(d))
+                            for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
                            bool)  # fmt: skip
         draw_levels = np.zeros((n, 2), dtype=np.int64)
         samplers = np.zeros((n, tk.N_PARAMS))
@@ -333,7 +335,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     if centroid and fb.samples > 1:  # over the samples that survive the early tests
         survive = ms.surviving_masks(
             st, (piece, fx, fy, mask), st.prim_id[piece],
-            prims.draw_id[st.prim_id[piece]].astype(np.int64),
+            mg.state_rows(prims.draw_id[st.prim_id[piece]], st.facing[piece], len(scene.meshes)),
             (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw), draws.state,
             (fb.samples, fb.width, rules.subpixel_bits, rules.depth_bits,
              rules.depth_rounding == "nearest", rules.blend_math == "float"),
@@ -419,10 +421,10 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     rec = mg.merge_records(n if record else 0)
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     pixel = fy.astype(np.int64) * fb.width + fx
+    state_row = mg.state_rows(draw_of_frag, st.facing[frags.piece], len(scene.meshes))
     if fb.samples > 1:
         rec, sample_table = ms.merge_samples(
-            st, (piece, fx, fy, mask), src8, color, frags.prim_id,
-            draw_of_frag.astype(np.int64),
+            st, (piece, fx, fy, mask), src8, color, frags.prim_id, state_row,
             (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw), draws.state,
             (fb.samples, fb.width, rules.subpixel_bits, rules.depth_bits,
              rules.depth_rounding == "nearest", rules.blend_math == "float"),
@@ -434,7 +436,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                        counters, procedural_records, lighting_records, brdf_evaluations,
                        forward_evaluations, sample_table)  # fmt: skip
     mg.merge_fragments(
-        pixel, depth_q, src8, color, frags.prim_id, draw_of_frag.astype(np.int64), fb.back,
+        pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
         rules.blend_math == "float", record, rec["depth_before"], rec["depth_pass"],
         rec["stencil_pass"], rec["stencil_before"], rec["stencil_after"], rec["color_before"],

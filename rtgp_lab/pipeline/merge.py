@@ -3,7 +3,12 @@
 docs/conformance.md R13–R15, GL §17.3. Fragments are processed one at a time in primitive order:
 
     stencil test -> depth test -> stencil op (fail / depth-fail / pass) -> depth write
-    -> blend -> colour write
+    -> blend -> colour write (the channels glColorMask leaves open)
+
+Two-sided stencil (glStencilFuncSeparate / glStencilOpSeparate): a back-facing fragment is
+tested and updated with its draw's back-face state, row D + draw of the (2D, 12) state
+table (``state_rows``); rows D.. repeat the front rows where a draw has one state. A
+fragment with every channel masked changes no colour, primitive id or overdraw.
 
 Depth is compared as the buffer's fixed-point value d = round(clamp(z, 0, 1)·(2^b − 1)).
 Colour is converted to unorm8 (round(clamp(c, 0, 1)·255)) before blending; the llvmpipe
@@ -48,14 +53,19 @@ STENCIL_OPS: dict[str, int] = {
 }
 BLEND: dict[str, int] = {"none": 0, "alpha": 1, "additive": 2}
 
-#: Columns of the (D, 11) int64 per-draw state table the merge kernel reads.
+#: Columns of the (2D, 12) int64 per-draw state table the merge kernel reads (rows 0..D−1
+#: the front faces', D..2D−1 the back faces'); color_mask has bit k set when channel k
+#: (r, g, b, a) is written.
 DRAW_STATE_COLUMNS: tuple[str, ...] = (
     "depth_func", "depth_write", "blend", "stencil_enabled", "stencil_func", "stencil_ref",
     "stencil_mask", "stencil_fail", "stencil_depth_fail", "stencil_depth_pass",
-    "stencil_write_mask",
+    "stencil_write_mask", "color_mask",
 )  # fmt: skip
 (S_DEPTH_FUNC, S_DEPTH_WRITE, S_BLEND, S_ST_ENABLED, S_ST_FUNC, S_ST_REF, S_ST_MASK,
- S_ST_FAIL, S_ST_ZFAIL, S_ST_ZPASS, S_ST_WMASK) = range(len(DRAW_STATE_COLUMNS))  # fmt: skip
+ S_ST_FAIL, S_ST_ZFAIL, S_ST_ZPASS, S_ST_WMASK, S_COLOR_MASK) = range(
+    len(DRAW_STATE_COLUMNS))  # fmt: skip
+#: color_mask of a draw that writes every channel.
+ALL_CHANNELS = 0b1111
 
 #: Indices into the counters array the merge kernel increments.
 C_STENCIL_FAIL, C_DEPTH_PASS, C_DEPTH_FAIL, C_WRITTEN = 0, 1, 2, 3
@@ -63,17 +73,34 @@ N_MERGE_COUNTERS = 4
 
 
 def draw_state_table(states: Sequence[State]) -> np.ndarray:
-    """(D, 11) int64 table of every draw's depth, blend and stencil state (DRAW_STATE_COLUMNS)."""
+    """(2D, 12) int64 table of every draw's depth, blend, stencil and colour-mask state
+    (DRAW_STATE_COLUMNS): the front faces' rows, then the back faces'."""
     rows = []
-    for st in states:
-        sten = st.stencil
-        depth_func = DEPTH_DISABLED if st.depth_test == "false" else COMPARE[st.depth_test]
-        rows.append([
-            depth_func, int(st.depth_write), BLEND[st.blend], int(sten.enabled),
-            COMPARE[sten.func], sten.ref, sten.mask, STENCIL_OPS[sten.fail],
-            STENCIL_OPS[sten.depth_fail], STENCIL_OPS[sten.depth_pass], sten.write_mask,
-        ])  # fmt: skip
+    for back in (False, True):
+        for st in states:
+            sten = st.stencil.back_face if back else st.stencil
+            depth_func = DEPTH_DISABLED if st.depth_test == "false" else COMPARE[st.depth_test]
+            color_mask = sum(1 << k for k, on in enumerate(st.color_mask) if on)
+            rows.append([
+                depth_func, int(st.depth_write), BLEND[st.blend], int(st.stencil.enabled),
+                COMPARE[sten.func], sten.ref, sten.mask, STENCIL_OPS[sten.fail],
+                STENCIL_OPS[sten.depth_fail], STENCIL_OPS[sten.depth_pass], sten.write_mask,
+                color_mask,
+            ])  # fmt: skip
     return np.asarray(rows, dtype=np.int64).reshape(-1, len(DRAW_STATE_COLUMNS))
+
+
+def state_rows(draw: np.ndarray, facing: np.ndarray, n_draws: int) -> np.ndarray:
+    """(F,) int64 each fragment's row of the state table: its draw's, D + its draw's when
+    it faces back (``facing`` −1, setup.py's window-space winding)."""
+    return draw.astype(np.int64) + np.where(facing < 0, n_draws, 0)
+
+
+def separate_state(state: State) -> bool:
+    """Whether a draw needs what only the recording driver's merge does: a back-face stencil
+    state of its own, or a colour mask (the streaming kernel merges every fragment with
+    its draw's front row and writes every channel)."""
+    return state.stencil.back is not None or state.color_mask != (True, True, True, True)
 
 
 def merge_records(n: int) -> dict[str, np.ndarray]:
@@ -182,9 +209,9 @@ def _mul8(a, b):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def state_scalars(draw_state, draw):  # pragma: no cover - numba
-    """Row ``draw`` of the (D, 11) state table as a tuple (kernels keep it in registers)."""
+    """Row ``draw`` of the state table as a tuple (kernels keep it in registers)."""
     r = draw_state[draw]
-    return (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10])
+    return (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -304,10 +331,10 @@ def merge_fragments(  # pragma: no cover - numba
 ):
     """Merge every fragment into the buffers, in order (one readable loop, GL §17.3).
 
-    ``draw_state`` (D, 11) holds each draw's state (DRAW_STATE_COLUMNS); ``draw`` (F,) says
-    which draw a fragment belongs to.
+    ``draw_state`` (2D, 12) holds each draw's state (DRAW_STATE_COLUMNS); ``draw`` (F,) is
+    a fragment's row of it (``state_rows``: its draw, or D + its draw facing back).
     """
-    n_stencil_fail = n_depth_pass = n_depth_fail = 0
+    n_stencil_fail = n_depth_pass = n_depth_fail = n_written = 0
     for f in range(pixel.shape[0]):
         pix = pixel[f]
         ds = state_scalars(draw_state, draw[f])
@@ -329,22 +356,26 @@ def merge_fragments(  # pragma: no cover - numba
             n_depth_fail += 1
         else:
             n_depth_pass += 1
-            s8 = (src8[f, 0], src8[f, 1], src8[f, 2], src8[f, 3])
-            sf = (src_f[f, 0], src_f[f, 1], src_f[f, 2], src_f[f, 3])
-            d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
-            color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = blend(
-                s8, sf, d8, ds[S_BLEND], float_blend
-            )
-            prim_image[pix] = prim[f]
-            overdraw[pix] += 1
+            mask = ds[S_COLOR_MASK]
+            if mask != 0:
+                s8 = (src8[f, 0], src8[f, 1], src8[f, 2], src8[f, 3])
+                sf = (src_f[f, 0], src_f[f, 1], src_f[f, 2], src_f[f, 3])
+                d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+                out = blend(s8, sf, d8, ds[S_BLEND], float_blend)
+                for c in range(4):
+                    if (mask >> c) & 1:
+                        color[pix, c] = out[c]
+                prim_image[pix] = prim[f]
+                overdraw[pix] += 1
+                n_written += 1
         if record:
             rec_depth_pass[f] = d_pass
             rec_stencil_pass[f] = s_pass
             rec_stencil_after[f] = s_after
-            rec_written[f] = d_pass
+            rec_written[f] = d_pass and ds[S_COLOR_MASK] != 0
             for c in range(4):
                 rec_color_after[f, c] = color[pix, c]
     counters[C_STENCIL_FAIL] += n_stencil_fail
     counters[C_DEPTH_PASS] += n_depth_pass
     counters[C_DEPTH_FAIL] += n_depth_fail
-    counters[C_WRITTEN] += n_depth_pass  # every fragment that passes is written
+    counters[C_WRITTEN] += n_written  # the fragments that pass with a channel open

@@ -257,9 +257,10 @@ def merge_samples(
     Args:
         setup: the pieces.
         frags: (piece, x, y, mask) of every fragment (rasterize_samples).
-        src8, color, prim, draw: each fragment's unorm8 and float colour, primitive, draw.
+        src8, color, prim, draw: each fragment's unorm8 and float colour, primitive, and
+            row of the state table (merge.state_rows).
         buffers: (color, depth, stencil, prim_image, overdraw), flat per sample.
-        draw_state: merge.DRAW_STATE_COLUMNS of every draw.
+        draw_state: merge.DRAW_STATE_COLUMNS of every draw, front rows then back.
         settings: (samples, frame width, subpixel bits, depth bits, nearest depth rounding,
             float blend).
         counters: merge counters (merge.C_*), incremented per sample.

@@ -9,6 +9,7 @@ the top), the image convention of the whole program):
 What is compared, following the gates of docs/conformance.md (and tests/test_conformance.py):
     coverage      pixels covered by one renderer and not the other             exact
     prim ids      pixels both cover whose last written primitive differs        exact
+    stencil       pixels whose stencil value differs (after the resolve)        exact
     colour        |rgba_ours − rgba_gl| at every pixel                          ≤ color LSB
     depth         |z_ours − z_gl| at pixels both cover with the same primitive:
                   every pixel of an unclipped triangle ≤ depth; pixels of clipped
@@ -87,6 +88,8 @@ class Comparison:
         coverage_examples: up to MAX_EXAMPLES of them, in raster order from the top.
         prim_mismatches: pixels both cover whose last written primitive differs.
         prim_examples: up to MAX_EXAMPLES of them.
+        stencil_mismatches: pixels whose stencil values differ; ``stencil_examples`` up
+            to MAX_EXAMPLES of them (with each renderer's primitive id).
         compared: pixels both cover with the same primitive (depth and barycentrics).
         clipped: of those, pixels of triangles that need clipping at ±w (R3 bound).
         color_max: per channel r, g, b, a: largest |difference| in LSB over all pixels.
@@ -158,6 +161,8 @@ class Comparison:
     diff_image: np.ndarray
     samples: int = 1
     both_cover: int = 0
+    stencil_mismatches: int = 0
+    stencil_examples: tuple[Mismatch, ...] = ()
 
 
 def rules_name(rules: Rules) -> str:
@@ -346,6 +351,11 @@ def compare(
     if n_prim:
         failures.append(f"prim ids: {n_prim} pixels with a different last primitive")
 
+    # Stencil at every pixel (exact: the stencil ops are integer arithmetic).
+    stencil_bad = frame.stencil != gl.stencil
+    if n_stencil := int(stencil_bad.sum()):
+        failures.append(f"stencil: {n_stencil} pixels with a different stencil value")
+
     # Colour at every pixel.
     cdiff = np.abs(frame.color.astype(np.int64) - gl.color.astype(np.int64))
     everywhere = np.ones(cdiff.shape[:2], dtype=bool)
@@ -451,6 +461,8 @@ def compare(
         diff_image=diff,
         samples=samples,
         both_cover=int(both.sum()),
+        stencil_mismatches=n_stencil,
+        stencil_examples=_examples(stencil_bad, ours_id, gl_id),
     )
 
 

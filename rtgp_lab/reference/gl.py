@@ -556,7 +556,8 @@ class Framebuffer(glr.RenderbufferFBO):
         gl.check("clear")
 
     def set_draw_state(self, state: State) -> None:
-        """The fixed-function state of the next draw call (cull, depth, stencil, blend)."""
+        """The fixed-function state of the next draw call (cull, depth, stencil, colour mask,
+        blend)."""
         gl = self.gl
         # Culling: counter-clockwise front faces (GL §14.6.1).
         gl.glFrontFace(glr.CCW)
@@ -572,17 +573,23 @@ class Framebuffer(glr.RenderbufferFBO):
             gl.glEnable(glr.DEPTH_TEST)
             gl.glDepthFunc(_DEPTH_FUNCS[state.depth_test])
         gl.glDepthMask(1 if state.depth_write else 0)
-        # Stencil: one state for both faces.
-        st = state.stencil
-        if st.enabled:
+        # Stencil: each face's own state (two-sided stencil, glStencil*Separate).
+        if state.stencil.enabled:
             gl.glEnable(glr.STENCIL_TEST)
-            gl.glStencilFunc(_DEPTH_FUNCS[st.func], int(st.ref), int(st.mask) & 0xFFFFFFFF)
-            gl.glStencilOp(
-                _STENCIL_OPS[st.fail], _STENCIL_OPS[st.depth_fail], _STENCIL_OPS[st.depth_pass]
-            )
-            gl.glStencilMask(int(st.write_mask) & 0xFFFFFFFF)
+            for face, st in ((glr.FRONT, state.stencil), (glr.BACK, state.stencil.back_face)):
+                gl.glStencilFuncSeparate(face, _DEPTH_FUNCS[st.func], int(st.ref),
+                                         int(st.mask) & 0xFFFFFFFF)  # fmt: skip
+                gl.glStencilOpSeparate(face, _STENCIL_OPS[st.fail], _STENCIL_OPS[st.depth_fail],
+                                       _STENCIL_OPS[st.depth_pass])  # fmt: skip
+                gl.glStencilMaskSeparate(face, int(st.write_mask) & 0xFFFFFFFF)
         else:
             gl.glDisable(glr.STENCIL_TEST)
+        # Colour mask: the RGBA8 target's channels; the float records (primitive id,
+        # barycentrics) are written with any of them, as ours are (pipeline/merge.py).
+        gl.glColorMaski(0, *(1 if c else 0 for c in state.color_mask))
+        written = 1 if any(state.color_mask) else 0
+        for i in range(1, 1 + self.n_float):
+            gl.glColorMaski(i, written, written, written, written)
         # Blending on the RGBA8 target only; the float records are plain writes.
         for i in range(1, 1 + self.n_float):
             gl.glDisablei(glr.BLEND, i)

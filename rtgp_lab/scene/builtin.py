@@ -27,6 +27,10 @@ Built in code (their arrays or textures are too big for a readable file):
 Where antialiasing methods fail (``scene/antialiasing.py``): aa_star, aa_edges,
     aa_zone_plate, aa_fine_texture, aa_wire.
 
+Stencil shadows (``scene/shadows.py``): planar_shadow, shadow_volume_zpass,
+    shadow_volume_zfail, and with the eye inside the volume (where z-pass fails)
+    shadow_volume_inside_zpass, shadow_volume_inside_zfail.
+
 For benchmarks:
     icosphere: a lit 81920-triangle icosphere (subdivisions 6) filling most of the frame.
     layers: 20 full-screen quads drawn back to front with alpha blending (fill-bound).
@@ -53,7 +57,7 @@ import numpy as np
 
 from rtgp_lab.geometry.camera import look_at, perspective
 from rtgp_lab.geometry.transforms import rotate_y, scale, translate
-from rtgp_lab.scene import antialiasing, meshes
+from rtgp_lab.scene import antialiasing, meshes, shadows
 from rtgp_lab.scene.catalog import builtin_names, toml_names
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.loader import DEFAULT_ASPECT, load_toml
@@ -318,6 +322,7 @@ _BUILDERS: dict[str, Callable[[], Scene]] = {
     "textured": textured_scene,
     "textured_levels": lambda: textured_scene(levels=True),
     **antialiasing.SCENES,
+    **shadows.SCENES,
 }
 
 

@@ -31,7 +31,7 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``emission`` (RGB), ``[mesh.material.brdf]`` (more ``brdf()`` parameters),
     ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
     ``scene/procedural_table.py``). ``[mesh.state]``: this
-    draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend`` and
+    draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend``, ``color_mask`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).
 ``[[light]]``
@@ -48,8 +48,11 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
 ``[state]``
     ``cull``, ``depth_test`` (a DEPTH_FUNCS name; TOML ``false`` disables it and ``true``
     means ``less``), ``depth_write``, ``blend``, ``clear_color`` (RGBA), ``clear_depth``,
-    ``clear_stencil`` and ``[state.stencil]`` (``enabled``, ``func``, ``ref``, ``mask``,
-    ``fail``, ``depth_fail``, ``depth_pass``, ``write_mask``). Defaults are OpenGL's.
+    ``clear_stencil``, ``color_mask`` (glColorMask: a boolean or [r, g, b, a] booleans) and
+    ``[state.stencil]`` (``enabled``, ``func``, ``ref``, ``mask``, ``fail``,
+    ``depth_fail``, ``depth_pass``, ``write_mask``, and ``[state.stencil.back]``: the
+    back faces' own func, ref, mask, ops and write_mask, two-sided stencil; the keys it
+    omits are the front's). Defaults are OpenGL's.
 ``[[node]]``
     The scene graph: ``name`` (required, unique), ``parent`` (a node's name), the transform
     (parent_from_node, same keys as a mesh's) and ``mesh`` (a mesh's name). A mesh that
@@ -142,13 +145,16 @@ STATE_KEYS = (
     "depth_write",
     "blend",
     "stencil",
+    "color_mask",
     "clear_color",
     "clear_depth",
     "clear_stencil",
 )
 #: The keys a ``[[mesh]]``'s own ``state`` table may set (clearing is per frame).
-DRAW_STATE_KEYS = ("cull", "depth_test", "depth_write", "blend", "stencil")
-STENCIL_KEYS = ("enabled", "func", "ref", "mask", "fail", "depth_fail", "depth_pass", "write_mask")
+DRAW_STATE_KEYS = ("cull", "depth_test", "depth_write", "blend", "stencil", "color_mask")
+#: The keys of a ``[state.stencil.back]`` table (the back faces' own, GL_BACK).
+STENCIL_FACE_KEYS = ("func", "ref", "mask", "fail", "depth_fail", "depth_pass", "write_mask")
+STENCIL_KEYS = ("enabled", *STENCIL_FACE_KEYS, "back")
 NODE_KEYS = ("name", "parent", "mesh", *f.TRANSFORM_KEYS)
 DEFAULT_ASPECT = 4.0 / 3.0
 
@@ -308,8 +314,13 @@ def _attenuation(value: Any, where: Where) -> tuple[float, float, float]:
     return c, lin, q
 
 
-def _stencil(value: Any, where: Where, d: StencilState) -> StencilState:
-    t = f.table(value, where, STENCIL_KEYS)
+def _stencil(
+    value: Any, where: Where, d: StencilState, keys: tuple[str, ...] = STENCIL_KEYS
+) -> StencilState:
+    """A [state.stencil] table (or its ``back`` table, ``keys`` = STENCIL_FACE_KEYS);
+    keys it omits take the values of ``d``. A ``back`` table's omitted keys take the
+    front's values as read."""
+    t = f.table(value, where, keys)
 
     def op(key: str) -> StencilOp:
         return cast(StencilOp, f.choice(t.get(key, getattr(d, key)), where.at(key), STENCIL_OPS))
@@ -317,7 +328,7 @@ def _stencil(value: Any, where: Where, d: StencilState) -> StencilState:
     def byte(key: str) -> int:
         return f.integer(t.get(key, getattr(d, key)), where.at(key), 0, 255)
 
-    return StencilState(
+    front = StencilState(
         enabled=f.boolean(t.get("enabled", d.enabled), where.at("enabled")),
         func=cast(StencilFunc, f.choice(t.get("func", d.func), where.at("func"), STENCIL_FUNCS)),
         ref=byte("ref"),
@@ -327,6 +338,20 @@ def _stencil(value: Any, where: Where, d: StencilState) -> StencilState:
         depth_pass=op("depth_pass"),
         write_mask=byte("write_mask"),
     )
+    if "back" not in t:
+        return replace(front, back=d.back) if keys is STENCIL_KEYS else front
+    return replace(front, back=_stencil(t["back"], where.at("back"), front, STENCIL_FACE_KEYS))
+
+
+def _color_mask(value: Any, where: Where) -> tuple[bool, bool, bool, bool]:
+    """glColorMask: one boolean for every channel, or [red, green, blue, alpha]."""
+    if isinstance(value, bool):
+        return (value, value, value, value)
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        where.fail("a boolean or a list of 4 booleans [red, green, blue, alpha]",
+                   f.describe(value))  # fmt: skip
+    r, g, b, a = (f.boolean(v, where.at(k)) for k, v in enumerate(value))
+    return (r, g, b, a)
 
 
 def _state(
@@ -344,6 +369,7 @@ def _state(
         depth_write=f.boolean(t.get("depth_write", d.depth_write), where.at("depth_write")),
         blend=cast(BlendMode, f.choice(t.get("blend", d.blend), where.at("blend"), BLEND_MODES)),
         stencil=_stencil(t.get("stencil", {}), where.at("stencil"), d.stencil),
+        color_mask=_color_mask(t.get("color_mask", d.color_mask), where.at("color_mask")),
         clear_color=f.rgba(t.get("clear_color", d.clear_color), where.at("clear_color")),
         clear_depth=f.number(t.get("clear_depth", d.clear_depth), where.at("clear_depth"), 0, 1),
         clear_stencil=f.integer(
@@ -485,24 +511,33 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
     return d
 
 
+def _stencil_to_dict(st: StencilState) -> dict[str, Any]:
+    d: dict[str, Any] = {
+        "enabled": bool(st.enabled),
+        "func": st.func,
+        "ref": int(st.ref),
+        "mask": int(st.mask),
+        "fail": st.fail,
+        "depth_fail": st.depth_fail,
+        "depth_pass": st.depth_pass,
+        "write_mask": int(st.write_mask),
+    }
+    if st.back is not None:  # (one-state scenes stay as they were)
+        back = _stencil_to_dict(st.back)
+        d["back"] = {k: back[k] for k in STENCIL_FACE_KEYS}
+    return d
+
+
 def _state_to_dict(s: State, clears: bool) -> dict[str, Any]:
-    st = s.stencil
     d: dict[str, Any] = {
         "cull": s.cull,
         "depth_test": s.depth_test,
         "depth_write": bool(s.depth_write),
         "blend": s.blend,
-        "stencil": {
-            "enabled": bool(st.enabled),
-            "func": st.func,
-            "ref": int(st.ref),
-            "mask": int(st.mask),
-            "fail": st.fail,
-            "depth_fail": st.depth_fail,
-            "depth_pass": st.depth_pass,
-            "write_mask": int(st.write_mask),
-        },
+        "stencil": _stencil_to_dict(s.stencil),
     }
+    if s.color_mask != (True, True, True, True):
+        d["color_mask"] = [bool(c) for c in s.color_mask]
     if clears:
         d["clear_color"] = [float(x) for x in s.clear_color]
         d["clear_depth"] = float(s.clear_depth)

@@ -220,7 +220,16 @@ class Light:
 
 @dataclass(frozen=True)
 class StencilState:
-    """glStencilFunc / glStencilOp / glStencilMask for both faces."""
+    """glStencilFunc / glStencilOp / glStencilMask of the front faces, and of the back
+    faces too unless ``back`` is given.
+
+    Attributes:
+        back: the back faces' func, ref, mask, ops and write mask
+            (glStencilFuncSeparate / glStencilOpSeparate / glStencilMaskSeparate with
+            GL_BACK), a StencilState whose own ``enabled`` and ``back`` are not used; None
+            is two faces alike. Facing is the window-space winding (GL §14.6.1,
+            counter-clockwise front), the one culling uses.
+    """
 
     enabled: bool = False
     func: StencilFunc = "always"
@@ -230,6 +239,12 @@ class StencilState:
     depth_fail: StencilOp = "keep"
     depth_pass: StencilOp = "keep"
     write_mask: int = 0xFF
+    back: StencilState | None = None
+
+    @property
+    def back_face(self) -> StencilState:
+        """The state the back faces' fragments are tested and updated with."""
+        return self if self.back is None else self.back
 
 
 @dataclass(frozen=True)
@@ -237,6 +252,8 @@ class State:
     """Fixed-function state of the frame; defaults are OpenGL's.
 
     ``depth_test = "false"`` disables the depth test (and with it depth writes, as in GL).
+    ``color_mask`` is glColorMask's (red, green, blue, alpha): false keeps the channel's
+    stored value (a shadow volume's pass writes none, only stencil).
     """
 
     cull: CullMode = "none"
@@ -244,6 +261,7 @@ class State:
     depth_write: bool = True
     blend: BlendMode = "none"
     stencil: StencilState = field(default_factory=StencilState)
+    color_mask: tuple[bool, bool, bool, bool] = (True, True, True, True)
     clear_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     clear_depth: float = 1.0
     clear_stencil: int = 0
