@@ -32,6 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rtgp_lab.geometry.camera import look_at, perspective_infinite
 from rtgp_lab.geometry.planar_shadow import plane_from_point_normal, shadow_matrix
@@ -67,9 +68,13 @@ VOLUME_STENCIL: dict[str, StencilState] = {
 }
 
 
-def camera(view: str = "outside", near: float = 0.1) -> Camera:
-    """A 50° camera of the view ``view`` (VIEWS) with the far plane at infinity."""
-    eye, target = VIEWS[view]
+View = str | tuple[tuple[float, float, float], tuple[float, float, float]]
+
+
+def camera(view: View = "outside", near: float = 0.1) -> Camera:
+    """A 50° camera of the view ``view`` (a VIEWS name, or an (eye, target) pair) with
+    the far plane at infinity."""
+    eye, target = VIEWS[view] if isinstance(view, str) else view
     return Camera(
         view_from_world=look_at(eye, target, [0.0, 1.0, 0.0]),
         clip_from_view=perspective_infinite(math.radians(50.0), SIZE[0] / SIZE[1], near),
@@ -96,10 +101,12 @@ def box_volume() -> ShadowVolume:
     return shadow_volume(box.positions, box.indices, light, box.name)
 
 
-def volume_scene(method: str, view: str = "outside") -> Scene:
+def volume_scene(method: str, view: View = "outside", caps: bool = True) -> Scene:
     """A shadow-volume scene (module docstring), counted by ``method`` (zpass or zfail)
-    seen from ``view`` (VIEWS)."""
+    seen from ``view`` (``camera``); without ``caps`` the volume is its sides only (all
+    z-pass needs with the eye outside)."""
     volume = box_volume()
+    indices = volume.indices if caps else volume.indices[sum(volume.parts[:2]) :]
     ambient = [
         (AMBIENT * r, AMBIENT * g, AMBIENT * b, 1.0) for r, g, b, _ in (FLOOR_COLOR, BOX_COLOR)
     ]
@@ -107,7 +114,7 @@ def volume_scene(method: str, view: str = "outside") -> Scene:
                 stencil=StencilState(enabled=True, func="equal", ref=0))  # fmt: skip
     counting = State(depth_write=False, color_mask=(False, False, False, False),
                      stencil=VOLUME_STENCIL[method])  # fmt: skip
-    suffix = "" if view == "outside" else "_inside"
+    suffix = "_inside" if view == "inside" else ""
     return Scene(
         name=f"shadow_volume{suffix}_{method}",
         camera=camera(view),
@@ -117,7 +124,7 @@ def volume_scene(method: str, view: str = "outside") -> Scene:
             Mesh(
                 "box shadow volume",
                 volume.positions,
-                volume.indices,
+                indices,
                 world_from_model=BOX_FROM_MODEL,
                 material=Material(shading="unlit"),
                 state=counting,
@@ -128,6 +135,14 @@ def volume_scene(method: str, view: str = "outside") -> Scene:
         lights=(Light("point", LIGHT),),
         state=State(cull="back", clear_color=(0.1, 0.1, 0.15, 1.0)),
     )
+
+
+def eye_in_shadow(eye: ArrayLike) -> bool:
+    """Whether the point ``eye`` is inside the box's shadow volume: its ray to LIGHT hits
+    the box (``shadow_rays.in_shadow``)."""
+    point = np.asarray(eye, dtype=np.float64).reshape(1, 3)
+    box = _world_triangles(_box(Material()))
+    return bool(in_shadow(point, homogeneous_light("point", LIGHT), box)[0])
 
 
 def planar_shadow_scene(stencil: bool = True) -> Scene:
@@ -200,8 +215,8 @@ def floor_pixels(scene: Scene, prim_id: np.ndarray) -> np.ndarray:
     return np.isin(prim_id, np.concatenate(floor))
 
 
-def shadow_truth(view: str, width: int, height: int) -> ShadowTruth:
-    """The floor's ray-traced shadows seen from ``view`` (VIEWS) at width x height."""
+def shadow_truth(view: View, width: int, height: int) -> ShadowTruth:
+    """The floor's ray-traced shadows seen from ``view`` (``camera``) at width x height."""
     cam = camera(view)
     floor = _world_triangles(_floor(Material()))
     box = _world_triangles(_box(Material()))

@@ -108,6 +108,12 @@ def _lod(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _shadow_volumes(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.shadow_volumes import run
+
+    return run(out)
+
+
 def _culling(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.culling import run
 
@@ -127,6 +133,7 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "procedural-aa": _procedural_aa,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "shadow-volumes": _shadow_volumes,
     "simplification": _simplification,
     "solvers": _solvers,
     "spatial": _spatial,
