@@ -92,6 +92,13 @@ def test_shadow_scenes_match_opengl(name):
         assert (render_gl(scene, W, H).stencil != 0).any()
 
 
+def test_multisampled_two_sided_stencil_matches_opengl():
+    """Per sample, the back faces' ops too: 4 samples, every gate (stencil after the
+    resolve, sample 0's as glBlitFramebuffer NEAREST takes it)."""
+    cmp = compare(builtin_scene("shadow_volume_inside_zfail"), W, H, samples=4)
+    assert cmp.within_tolerance and cmp.stencil_mismatches == 0, cmp.failures
+
+
 # --- shadow volumes against ray-traced truth -------------------------------------------
 
 
@@ -133,6 +140,13 @@ def test_stencil_per_pixel_is_traced():
     last[flat] = m["stencil_after"]  # later rows overwrite earlier ones: merge order
     assert np.array_equal(last, plain.stencil.reshape(-1))
     assert (m["stencil_after"] != m["stencil_before"]).any()
+    # A shadowed pixel's history: the volume's fragments count ±1, the lit pass fails the
+    # stencil test (the count is not 0) and leaves the value.
+    row, x = (int(v) for v in np.argwhere(plain.stencil == 1)[0])
+    events = traced.trace.pixel_history(x, row)
+    volume = [e for e in events if e.draw_id == 2]
+    assert volume and all(abs(e.stencil_after - e.stencil_before) <= 1 for e in volume)
+    assert events[-1].stencil_after == 1 and not events[-1].stencil_pass
 
 
 def test_volume_is_closed_and_outward():

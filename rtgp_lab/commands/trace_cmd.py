@@ -59,7 +59,8 @@ def _format(result: Any, args: argparse.Namespace) -> str:
             return f"pixel {args.pixel}: no fragments (the clear value stands)"
         head = (
             f"{'piece':>6} {'prim':>6} {'draw':>4} {'depth':>10} {'before':>10} "
-            f"{'test':>5} {'src rgba':>18} {'before rgba':>18} {'after rgba':>18}"
+            f"{'test':>6} {'stencil':>9} {'src rgba':>18} {'before rgba':>18} "
+            f"{'after rgba':>18}"
         )
         lines = [
             f"history of pixel {args.pixel} (x from the left, y from the top), in draw order",
@@ -68,7 +69,8 @@ def _format(result: Any, args: argparse.Namespace) -> str:
         for e in result:
             lines.append(
                 f"{e['piece_id']:>6} {e['prim_id']:>6} {e['draw_id']:>4} {e['depth']:>10.7f} "
-                f"{e['depth_before']:>10.7f} {'pass' if e['depth_pass'] else 'fail':>5} "
+                f"{e['depth_before']:>10.7f} {_verdict(e):>6} "
+                f"{e['stencil_before']:>3}->{e['stencil_after']:<3}  "
                 f"{_rgba(e['src']):>18} {_rgba(e['color_before']):>18} "
                 f"{_rgba(e['color_after']):>18}"
             )
@@ -90,6 +92,13 @@ def _format(result: Any, args: argparse.Namespace) -> str:
         else:
             lines.append(f"{key:<26} {_num(value)}")
     return "\n".join(lines)
+
+
+def _verdict(e: dict[str, Any]) -> str:
+    """A fragment's merge verdict: ``s-fail`` (stencil test), ``fail`` (depth), ``pass``."""
+    if not e["stencil_pass"]:
+        return "s-fail"
+    return "pass" if e["depth_pass"] else "fail"
 
 
 def _num(v: Any) -> str:

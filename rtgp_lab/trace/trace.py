@@ -72,6 +72,10 @@ class PixelEvent:
     # Multisampled frames: per covered sample (sample k, depth as depth, depth test passed,
     # written); empty for single-sampled ones.
     samples: tuple[tuple[int, float, bool, bool], ...] = ()
+    # The stencil value before and after the fragment's tests and op (after = before
+    # where the stencil test is off).
+    stencil_before: int = 0
+    stencil_after: int = 0
 
 
 def _samples_by_fragment(
@@ -368,6 +372,8 @@ class Trace:
                     color_after=tuple(int(m[f"after_{c}"][r]) for c in "rgba"),  # type: ignore[arg-type]
                     barycentric=tuple(float(f[f"p{k}"][r]) for k in range(3)),  # type: ignore[arg-type]
                     samples=per_sample.get(int(f["frag_id"][r]), ()),
+                    stencil_before=int(m["stencil_before"][r]),
+                    stencil_after=int(m["stencil_after"][r]),
                 )
             )
         return events
