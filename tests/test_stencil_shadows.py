@@ -7,6 +7,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from rtgp_lab.cli import main
 from rtgp_lab.geometry.planar_shadow import plane_from_point_normal, shadow_matrix
@@ -22,6 +24,7 @@ from rtgp_lab.reference.gl import render_gl
 from rtgp_lab.scene import SceneError, scene_from_dict, scene_to_dict, shadows
 from rtgp_lab.scene.builtin import builtin_scene
 from rtgp_lab.scene.meshes import cube
+from rtgp_lab.scene.model import STENCIL_FUNCS, STENCIL_OPS
 
 W, H = 160, 120
 
@@ -68,6 +71,28 @@ def test_two_sided_stencil_and_colour_mask_match_opengl(front, back, color_mask)
     assert cmp.stencil_mismatches == 0 and cmp.within_tolerance, cmp.failures
     ours = render(scene, 48, 40).stencil
     assert len(np.unique(ours)) >= 3  # the faces left different counts
+
+
+_FACES = st.fixed_dictionaries({
+    "func": st.sampled_from(STENCIL_FUNCS), "ref": st.integers(0, 255),
+    "mask": st.integers(0, 255), "fail": st.sampled_from(STENCIL_OPS),
+    "depth_fail": st.sampled_from(STENCIL_OPS), "depth_pass": st.sampled_from(STENCIL_OPS),
+    "write_mask": st.integers(0, 255),
+})  # fmt: skip
+_FEW = settings(max_examples=4, deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
+
+
+@_FEW
+@given(_FACES, _FACES, st.lists(st.booleans(), min_size=4, max_size=4))
+def test_any_two_sided_state_matches_opengl(front, back, color_mask):
+    """Any front and back func, ref, masks and ops (a property over the whole state):
+    the stencil buffer equals llvmpipe's, the colour within 1 LSB. (Few examples: llvmpipe
+    compiles a fragment pipeline for every new state, about 2 s each.)"""
+    scene = scene_from_dict(_two_sided_scene(front, back, color_mask))
+    ours, gl = render(scene, 32, 24), render_gl(scene, 32, 24)
+    assert np.array_equal(ours.stencil, gl.stencil)
+    assert np.abs(ours.color.astype(int) - gl.color.astype(int)).max() <= 1
 
 
 def test_masked_channels_keep_the_cleared_colour():
@@ -243,6 +268,18 @@ def test_back_stencil_and_mask_round_trip_and_inherit_the_front():
     assert (st.stencil.back.depth_pass, st.color_mask) == ("decr", (False,) * 4)
     again = scene_from_dict(json.loads(json.dumps(scene_to_dict(scene))))
     assert again.draw_state(0) == st and again.draw_state(1) == scene.draw_state(1)
+
+
+def test_far_plane_at_infinity_from_toml():
+    """far = "infinity" is the limit of the finite perspective as far grows (closed form:
+    m22 -> −1, m23 -> −2·near); any other string is a clear error naming camera.far."""
+    cam = {"eye": [0, 0, 5], "target": [0, 0, 0], "fovy": 50, "near": 0.1}
+    inf = scene_from_dict({"camera": {**cam, "far": "infinity"}}).camera.clip_from_view
+    big = scene_from_dict({"camera": {**cam, "far": 1e12}}).camera.clip_from_view
+    np.testing.assert_allclose(inf, big, rtol=1e-9, atol=1e-9)
+    assert inf[2, 2] == -1.0 and inf[2, 3] == -0.2
+    with pytest.raises(SceneError, match=r"camera\.far"):
+        scene_from_dict({"camera": {**cam, "far": "forever"}})
 
 
 def test_cli_rejects_a_bad_color_mask(tmp_path, capsys):

@@ -10,7 +10,8 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``eye``, ``target`` and ``up`` (default [0, 1, 0]) for look_at; or nothing (identity).
     The projection part, one of: ``projection`` (clip_from_view, row-major 4x4); ``fovy``
     (vertical field of view in DEGREES), ``near``, ``far`` and ``aspect`` (default 4/3, the
-    640x480 frame; it is not adapted to the render size) for a perspective; ``ortho =
+    640x480 frame; it is not adapted to the render size) for a perspective (``far =
+    "infinity"``: the far plane at infinity, ``perspective_infinite``); ``ortho =
     [left, right, bottom, top]`` with ``near`` and ``far``; or nothing (identity). A missing
     camera is identity view and projection: positions are clip coordinates.
 ``[[mesh]]``
@@ -76,7 +77,7 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
-from rtgp_lab.geometry.camera import look_at, orthographic, perspective
+from rtgp_lab.geometry.camera import look_at, orthographic, perspective, perspective_infinite
 from rtgp_lab.scene import fields as f
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.fields import Where
@@ -205,7 +206,9 @@ def _camera(value: Any, where: Where) -> Camera:
                 where.at(key).fail(
                     "a value (near and far are required with fovy or ortho)", "nothing"
                 )
-        far = f.number(t["far"], where.at("far"))
+        # far = "infinity": a perspective's far plane at infinity (z-fail shadow volumes).
+        infinite = "fovy" in t and t["far"] == "infinity"
+        far = math.inf if infinite else f.number(t["far"], where.at("far"))
         if "fovy" in t:
             fovy = f.number(
                 t["fovy"],
@@ -222,7 +225,8 @@ def _camera(value: Any, where: Where) -> Camera:
             near = f.number(t["near"], where.at("near"), 0.0, lo_open=True)
             if not far > near:
                 where.at("far").fail(f"a finite number > near = {near}", repr(far))
-            projection = perspective(math.radians(fovy), aspect, near, far)
+            projection = (perspective_infinite(math.radians(fovy), aspect, near) if infinite
+                          else perspective(math.radians(fovy), aspect, near, far))  # fmt: skip
         else:
             if "aspect" in t:
                 where.at("aspect").fail(
