@@ -12,6 +12,12 @@ from pathlib import Path
 from typing import Any
 
 
+def _ao(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.ao import run
+
+    return run(out)
+
+
 def _brdf_furnace(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.brdf_furnace import run
 
@@ -116,6 +122,7 @@ def _culling(out: Path | None) -> dict[str, Any]:
 
 STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "antialiasing": _antialiasing,
+    "ao": _ao,
     "bounding-volumes": _bounding_volumes,
     "brdf-furnace": _brdf_furnace,
     "broad-phase": _broad_phase,

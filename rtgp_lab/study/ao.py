@@ -1,0 +1,337 @@
+"""``rtgp study ao``: SSAO against ray-cast ambient occlusion, error against time.
+
+The scene (``ao_scene``): a floor, a back wall, two boxes and a sphere, one box cut by the
+image's left edge. It is drawn deferred through the pipeline; SSAO (``gi/ao.py``) reads the
+frame's depth buffer and the G-buffer's normals (turned into view space); the truth is
+ray-cast AO (``gi/ao.py``, BVH over the scene's triangles) at the G-buffer's world
+positions and normals with ``truth_rays`` rays and the same distance R as SSAO's radius.
+
+For each radius R and kernel size K: the mean |SSAO − AO| over the covered pixels, and apart
+in two bands where SSAO is known to fail:
+
+    halo band     covered pixels within ``band`` pixels of a depth discontinuity (view z
+                  jumps by more than R between 4-neighbours)
+    edge band     pixels some of whose kernel points fell off the screen (occluders there
+                  are missed)
+
+and the time of one SSAO image (the best of ``repeats``; the JIT compile excluded). Ray-cast
+AO with fewer rays is charted the same way (error against the truth, time), the cost of the
+truth itself. A configuration fails (×) where its halo band's error is over twice the error
+elsewhere and above FAIL_ERROR: the halo dominates what the eye sees.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rtgp_lab.gi.ao import SsaoSettings, raycast_ao, ssao
+from rtgp_lab.spatial.bvh import BVH
+from rtgp_lab.study.figures import report, save_figure
+from rtgp_lab.study.textplot import loglog
+from rtgp_lab.study.timing import timed
+
+#: Mean |error| of the halo band above which (and above twice the rest's) a config fails.
+FAIL_ERROR = 0.1
+
+
+def ao_scene() -> dict[str, Any]:
+    """The study's scene as a scene dict (``load_scene`` takes it)."""
+    lambert = {"shading": "oren_nayar", "roughness": 0.0, "color": [0.8, 0.8, 0.8]}
+    return {
+        "name": "ao",
+        "camera": {
+            "eye": [0.6, 2.2, 5.2],
+            "target": [0.0, 0.5, 0.0],
+            "fovy": 45.0,
+            "aspect": 4.0 / 3.0,
+            "near": 0.5,
+            "far": 30.0,
+        },
+        "state": {"cull": "back"},
+        "light": [{"kind": "directional", "direction": [-0.3, -1.0, -0.4]}],
+        "mesh": [
+            {"name": "floor", "primitive": "plane", "size": [10.0, 10.0], "material": lambert},
+            {
+                "name": "wall",
+                "primitive": "plane",
+                "size": [10.0, 4.0],
+                "rotate": [1.0, 0.0, 0.0, 90.0],
+                "translate": [0.0, 2.0, -1.5],
+                "material": lambert,
+            },
+            {
+                "name": "box",
+                "primitive": "cube",
+                "size": 1.0,
+                "translate": [0.3, 0.5, -0.4],
+                "rotate": [0.0, 1.0, 0.0, 25.0],
+                "material": lambert,
+            },
+            {
+                "name": "edge_box",
+                "primitive": "cube",
+                "size": 1.2,
+                "translate": [-3.0, 0.6, 0.2],
+                "material": lambert,
+            },
+            {
+                "name": "ball",
+                "primitive": "icosphere",
+                "subdivisions": 3,
+                "radius": 0.45,
+                "translate": [1.3, 0.45, 0.9],
+                "normals": "auto",
+                "material": lambert,
+            },
+        ],
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class AoBuffers:
+    """What AO needs of a frame, images y up (row 0 = bottom).
+
+    Attributes:
+        depth: (H, W) window depth (1 where nothing was drawn).
+        view_normal: (H, W, 3) unit view-space normals (0 where nothing was drawn).
+        position, normal: (P, 3) world position and unit normal of the covered pixels.
+        pixel: (P,) their index y·W + x; covered: (H, W) bool.
+        clip_from_view: (4, 4); view_z: (H, W) view-space z (−inf where nothing was drawn).
+        bvh: the scene's triangles in world space.
+    """
+
+    depth: np.ndarray
+    view_normal: np.ndarray
+    position: np.ndarray
+    normal: np.ndarray
+    pixel: np.ndarray
+    covered: np.ndarray
+    clip_from_view: np.ndarray
+    view_z: np.ndarray
+    bvh: BVH
+
+
+def ao_buffers(scene_dict: dict[str, Any], width: int, height: int) -> AoBuffers:
+    """Render ``scene_dict`` deferred and gather the depth, normals and positions."""
+    from rtgp_lab.pipeline.frame import render
+    from rtgp_lab.scene.load import load_scene
+
+    scene = load_scene(scene_dict)
+    frame = render(scene, width, height, deferred=True)
+    g = frame.gbuffer
+    depth = np.ascontiguousarray(frame.depth[::-1], dtype=np.float64)
+    normal = g.normal / np.linalg.norm(g.normal, axis=1, keepdims=True)
+    view_from_world = scene.camera.view_from_world
+    view_normal = np.zeros((height, width, 3))
+    view_normal.reshape(-1, 3)[g.pixel] = normal @ view_from_world[:3, :3].T
+    view_z = np.full((height, width), -np.inf)
+    pos_h = np.c_[g.position, np.ones(len(g.position))] @ view_from_world.T
+    view_z.reshape(-1)[g.pixel] = pos_h[:, 2]
+    covered = np.zeros((height, width), dtype=bool)
+    covered.reshape(-1)[g.pixel] = True
+    tris = []
+    for mesh in scene.meshes:
+        m = np.asarray(mesh.world_from_model, dtype=np.float64)
+        p = np.asarray(mesh.positions, dtype=np.float64)[:, :3] @ m[:3, :3].T + m[:3, 3]
+        tris.append(p[np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)])
+    bvh = BVH.from_triangles(np.concatenate(tris))
+    return AoBuffers(depth, view_normal, g.position, normal, g.pixel, covered,
+                     np.asarray(scene.camera.clip_from_view, dtype=np.float64), view_z,
+                     bvh)  # fmt: skip
+
+
+def halo_band(view_z: np.ndarray, covered: np.ndarray, jump: float, band: int) -> np.ndarray:
+    """(H, W) bool covered pixels within ``band`` pixels (Chebyshev) of a pixel whose view
+    z differs from a 4-neighbour's by more than ``jump`` (or borders the background)."""
+    z = np.where(covered, view_z, -1e9)
+    edge = np.zeros_like(covered)
+    for axis in (0, 1):
+        d = np.abs(np.diff(z, axis=axis)) > jump
+        lo = [slice(None)] * 2
+        hi = [slice(None)] * 2
+        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
+        edge[tuple(lo)] |= d
+        edge[tuple(hi)] |= d
+    grown = edge.copy()
+    h, w = edge.shape
+    for dy in range(-band, band + 1):
+        for dx in range(-band, band + 1):
+            shifted = np.zeros_like(edge)
+            ys, xs = slice(max(dy, 0), h + min(dy, 0)), slice(max(dx, 0), w + min(dx, 0))
+            yd, xd = slice(max(-dy, 0), h + min(-dy, 0)), slice(max(-dx, 0), w + min(-dx, 0))
+            shifted[yd, xd] = edge[ys, xs]
+            grown |= shifted
+    return grown & covered
+
+
+@dataclass(frozen=True)
+class AoStudySettings:
+    width: int = 128
+    height: int = 96
+    radii: tuple[float, ...] = (0.25, 0.5, 1.0)
+    kernels: tuple[int, ...] = (4, 8, 16, 32, 64)
+    truth_rays: int = 256
+    ray_counts: tuple[int, ...] = (4, 16, 64)
+    band: int = 2
+    repeats: int = 3
+
+
+def _errors(ao: np.ndarray, truth: np.ndarray, masks: dict[str, np.ndarray]) -> dict[str, float]:
+    err = np.abs(ao - truth)
+    return {k: float(err[m].mean()) if m.any() else 0.0 for k, m in masks.items()}
+
+
+def measure(settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
+    s = settings
+    buf = ao_buffers(ao_scene(), s.width, s.height)
+    cov = buf.covered
+    ys, xs = np.divmod(buf.pixel, s.width)
+    radii: dict[str, Any] = {}
+    images: dict[str, Any] = {}
+    for radius in s.radii:
+        truth_px = raycast_ao(buf.bvh, buf.position, buf.normal, s.truth_rays, radius).occlusion
+        truth = np.zeros(cov.shape)
+        truth[ys, xs] = truth_px
+        band = halo_band(buf.view_z, cov, radius, s.band)
+        rows = []
+        for k in s.kernels:
+            st = SsaoSettings(samples=k, radius=radius)
+            ssao(buf.depth, buf.view_normal, buf.clip_from_view, st)  # compile, warm
+            call = functools.partial(ssao, buf.depth, buf.view_normal, buf.clip_from_view, st)
+            result, seconds = timed(call, s.repeats, best=True)
+            edge = (result.off_screen > 0) & cov
+            masks = {"all": cov, "halo": band, "edge": edge & ~band, "rest": cov & ~band & ~edge}
+            e = _errors(result.occlusion, truth, masks)
+            rows.append({
+                "samples": k, "seconds": seconds, **{f"error_{n}": v for n, v in e.items()},
+                "rejected": int(result.rejected.sum()), "off_screen": int(result.off_screen.sum()),
+                "occluded": int(result.occluded.sum()), "halo_pixels": int(band.sum()),
+                "edge_pixels": int((edge & ~band).sum()),
+                "fails": bool(e["halo"] > FAIL_ERROR and e["halo"] > 2 * e["rest"]),
+            })  # fmt: skip
+            if k == 16 or (k == s.kernels[-1] and str(radius) not in images):
+                images[str(radius)] = {"truth": truth, "ssao": result.occlusion, "band": band,
+                                       "edge": edge}  # fmt: skip
+        rays = []
+        for n in s.ray_counts:
+            cast = functools.partial(raycast_ao, buf.bvh, buf.position, buf.normal, n, radius,
+                                     seed=1)  # fmt: skip
+            r, seconds = timed(cast, 1, best=True)
+            est = np.zeros(cov.shape)
+            est[ys, xs] = r.occlusion
+            rays.append(
+                {
+                    "rays": n,
+                    "seconds": seconds,
+                    **{f"error_{m}": v for m, v in _errors(est, truth, {"all": cov}).items()},
+                }
+            )
+        radii[str(radius)] = {"ssao": rows, "raycast": rays,
+                              "truth_mean": float(truth[cov].mean())}  # fmt: skip
+    return {
+        "settings": {
+            "width": s.width,
+            "height": s.height,
+            "truth_rays": s.truth_rays,
+            "band": s.band,
+            "covered": int(cov.sum()),
+        },
+        "radii": radii,
+        "images": images,
+    }
+
+
+def format_table(result: dict[str, Any]) -> str:
+    st = result["settings"]
+    lines = [
+        f"AO: SSAO (normal-oriented hemisphere, range check, 4x4 blur) against ray-cast AO "
+        f"({st['truth_rays']} cosine rays, BVH) on {st['width']}x{st['height']}, "
+        f"{st['covered']} covered pixels; mean |SSAO - AO|; halo band: {st['band']} px around "
+        f"depth jumps > R; edge: kernel points off-screen; × = fails (halo > {FAIL_ERROR:g} "
+        f"and > 2x the rest)",
+        f"{'R':>5} {'K':>4} {'ms':>8} {'all':>7} {'halo':>7} {'edge':>7} {'rest':>7} "
+        f"{'occluded':>9} {'rejected':>9} {'off-scr':>8}",
+    ]
+    for radius, r in result["radii"].items():
+        for row in r["ssao"]:
+            mark = "  ×" if row["fails"] else ""
+            lines.append(f"{float(radius):5.2f} {row['samples']:4d} {1e3 * row['seconds']:8.2f} "
+                         f"{row['error_all']:7.4f} {row['error_halo']:7.4f} "
+                         f"{row['error_edge']:7.4f} {row['error_rest']:7.4f} "
+                         f"{row['occluded']:9d} {row['rejected']:9d} "
+                         f"{row['off_screen']:8d}{mark}")  # fmt: skip
+        for row in r["raycast"]:
+            lines.append(f"{float(radius):5.2f} ray-cast AO {row['rays']:4d} rays: "
+                         f"{1e3 * row['seconds']:9.1f} ms, mean |error| {row['error_all']:.4f} "
+                         f"(mean AO {r['truth_mean']:.3f})")  # fmt: skip
+    symbols = "abcdefghij"
+    series: dict[str, tuple[list[float], list[float]]] = {}
+    marks: dict[str, str] = {}
+    failed: dict[str, list[bool]] = {}
+    for i, (radius, r) in enumerate(result["radii"].items()):
+        name = f"SSAO R={float(radius):g}"
+        series[name] = ([row["seconds"] for row in r["ssao"]],
+                        [row["error_all"] for row in r["ssao"]])  # fmt: skip
+        failed[name] = [row["fails"] for row in r["ssao"]]
+        marks[name] = symbols[i]
+        ray = f"rays R={float(radius):g}"
+        series[ray] = ([row["seconds"] for row in r["raycast"]],
+                       [row["error_all"] for row in r["raycast"]])  # fmt: skip
+        marks[ray] = symbols[i].upper()
+    lines += ["", "seconds per AO image against mean |error| (× = halo failure)"]
+    lines.append(loglog(series, marks, failed=failed, width=60, height=12, x_label="seconds",
+                        y_label="mean |AO error|", failed_at_value=True))  # fmt: skip
+    return "\n".join(lines)
+
+
+def chart(result: dict[str, Any], out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    fig = plt.figure(figsize=(15, 8))
+    ax = fig.add_subplot(2, 3, (1, 4))
+    for radius, r in result["radii"].items():
+        t = [row["seconds"] for row in r["ssao"]]
+        e = [row["error_all"] for row in r["ssao"]]
+        line = ax.loglog(t, e, "o-", label=f"SSAO R={float(radius):g} (K = "
+                         f"{r['ssao'][0]['samples']} … {r['ssao'][-1]['samples']})")[0]  # fmt: skip
+        eh = [row["error_halo"] for row in r["ssao"]]
+        ax.loglog(t, eh, ":", color=line.get_color(), label=f"  halo band R={float(radius):g}")
+        for row in r["ssao"]:
+            if row["fails"]:
+                ax.scatter(row["seconds"], row["error_halo"], marker="x", color="red", s=60,
+                           zorder=3)  # fmt: skip
+        tr = [row["seconds"] for row in r["raycast"]]
+        er = [row["error_all"] for row in r["raycast"]]
+        ax.loglog(tr, er, "s--", color=line.get_color(), label=f"ray-cast R={float(radius):g}")
+    ax.set(xlabel="seconds per image", ylabel="mean |AO − ray-cast truth|",
+           title="SSAO and ray-cast AO: error against time (× = halo failure)")  # fmt: skip
+    ax.legend(fontsize=7)
+    radius = sorted(result["images"])[len(result["images"]) // 2]
+    im = result["images"][radius]
+    panels = [("ray-cast AO (truth)", im["truth"]), ("SSAO K=16", im["ssao"]),
+              ("|SSAO − truth|", np.abs(im["ssao"] - im["truth"])),
+              ("halo band (white), edge band (grey)",
+               np.where(im["band"], 1.0, np.where(im["edge"], 0.5, 0.0)))]  # fmt: skip
+    for k, (title, img) in enumerate(panels):
+        a = fig.add_subplot(2, 3, (2, 3, 5, 6)[k])
+        a.imshow(np.asarray(img), origin="lower", cmap="gray_r" if k < 3 else "gray",
+                 vmin=0, vmax=1)  # fmt: skip
+        a.set_title(f"{title}, R={float(radius):g}", fontsize=9)
+        a.set_xticks([])
+        a.set_yticks([])
+    fig.tight_layout()
+    return save_figure(fig, out / "ao.png")
+
+
+def run(out: Path | None, settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
+    """Measure, print the table, write the chart to ``out`` (unless None); the results."""
+    return report(measure(settings), format_table, chart, out)
