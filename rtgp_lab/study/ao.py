@@ -18,6 +18,18 @@ and the time of one SSAO image (the best of ``repeats``; the JIT compile exclude
 AO with fewer rays is charted the same way (error against the truth, time), the cost of the
 truth itself. A configuration fails (×) where its halo band's error is over twice the error
 elsewhere and above FAIL_ERROR: the halo dominates what the eye sees.
+
+What it shows (128 × 96, 256 truth rays; times on a shared 2-core machine): SSAO costs
+10–70 ms an image, ray-cast AO 0.5–2.6 s (30–100× more), and ray-cast AO's error falls as
+1/√rays (R = 0.5: 0.023, 0.009, 0.003 at 4, 16, 64 rays). SSAO's error does not fall with K
+(R = 0.5: 0.041 at K = 4, 0.031–0.034 from 8 to 64): it is bias, not noise. The kernel
+crowds towards p (scale lerp(0.1, 1, (i/K)²)), so SSAO measures occlusion nearer than R and
+reads creases lighter than the truth, and its volume measure is not the cosine-weighted one.
+The halo band's error is 2–4× the rest's at every K (R = 0.5: 0.071–0.077 against
+0.029–0.039), and at R = 1 it is over 0.15 (marked ×). The edge band's error is lower than
+the rest's here (R = 0.5: 0.012–0.024), because the image border is mostly open floor and
+wall; what it counts (up to 16 000 kernel points off-screen at R = 0.5, K = 64) is what SSAO
+cannot see, and a scene with occluders just outside the view would pay for it.
 """
 
 from __future__ import annotations
