@@ -20,35 +20,21 @@ import numpy as np
 from rtgp_lab.gi.cubemap import CubeMap, check_directions
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference.context import make_current
+from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS
 from rtgp_lab.reference.gl_texture import (
-    GL_FILTERS,
-    PIXEL_UNPACK_BUFFER,
     TEXTURE0,
-    TEXTURE_BASE_LEVEL,
-    TEXTURE_LOD_BIAS,
-    TEXTURE_MAG_FILTER,
-    TEXTURE_MAX_LEVEL,
-    TEXTURE_MAX_LOD,
-    TEXTURE_MIN_FILTER,
-    TEXTURE_MIN_LOD,
     TEXTURE_WRAP_S,
     TEXTURE_WRAP_T,
-    UNPACK_ALIGNMENT,
     _create_reference,
+    new_texture,
+    set_filtering,
+    tex_image,
 )
 from rtgp_lab.texture.sampler import Sampler
 
 TEXTURE_CUBE_MAP, CUBE_MAP_POSITIVE_X = 0x8513, 0x8515
 TEXTURE_WRAP_R, CLAMP_TO_EDGE = 0x8072, 0x812F
 TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
-
-_VS = """
-#version 450 core
-void main() {
-    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 _FS = """
 #version 450 core
@@ -68,39 +54,21 @@ void main() {
 @functools.lru_cache(maxsize=1)
 def _program() -> moderngl.Program:
     ref = _create_reference()
-    return ref.ctx.program(vertex_shader=_VS, fragment_shader=_FS)
+    return ref.ctx.program(vertex_shader=FULLSCREEN_TRIANGLE_VS, fragment_shader=_FS)
 
 
 def _upload(cube: CubeMap, sampler: Sampler) -> int:
     """A GL cube-map object with every level of every face and ``sampler``'s filters."""
     gl = _create_reference().gl
-    fn = gl.fn
-    name = ctypes.c_uint(0)
-    fn.glGenTextures(1, ctypes.byref(name))
-    fn.glActiveTexture(TEXTURE0)
-    fn.glBindTexture(TEXTURE_CUBE_MAP, name.value)
-    gl.raw.glBindBuffer(PIXEL_UNPACK_BUFFER, 0)
-    gl.raw.glPixelStorei(UNPACK_ALIGNMENT, 1)
-    rgba8 = cube.format == "rgba8"
+    name = new_texture(gl, TEXTURE_CUBE_MAP)
     for k, face in enumerate(cube.faces):
         for level, texels in enumerate(face.levels):
-            data = np.ascontiguousarray(texels, dtype=np.uint8 if rgba8 else np.float32)
-            h, w = data.shape[:2]
-            fn.glTexImage2D(
-                CUBE_MAP_POSITIVE_X + k, level, glr.RGBA8 if rgba8 else glr.RGBA32F, w, h, 0,
-                glr.RGBA, glr.UNSIGNED_BYTE if rgba8 else glr.FLOAT, data.ctypes.data,
-            )  # fmt: skip
-    fn.glTexParameteri(TEXTURE_CUBE_MAP, TEXTURE_BASE_LEVEL, 0)
-    fn.glTexParameteri(TEXTURE_CUBE_MAP, TEXTURE_MAX_LEVEL, cube.n_levels - 1)
+            tex_image(gl, CUBE_MAP_POSITIVE_X + k, level, texels, cube.format == "rgba8")
+    set_filtering(gl, TEXTURE_CUBE_MAP, cube.n_levels, sampler)
     for wrap in (TEXTURE_WRAP_S, TEXTURE_WRAP_T, TEXTURE_WRAP_R):
-        fn.glTexParameteri(TEXTURE_CUBE_MAP, wrap, CLAMP_TO_EDGE)
-    fn.glTexParameteri(TEXTURE_CUBE_MAP, TEXTURE_MAG_FILTER, GL_FILTERS[sampler.mag_filter])
-    fn.glTexParameteri(TEXTURE_CUBE_MAP, TEXTURE_MIN_FILTER, GL_FILTERS[sampler.min_filter])
-    fn.glTexParameterf(TEXTURE_CUBE_MAP, TEXTURE_LOD_BIAS, float(sampler.lod_bias))
-    fn.glTexParameterf(TEXTURE_CUBE_MAP, TEXTURE_MIN_LOD, float(sampler.min_lod))
-    fn.glTexParameterf(TEXTURE_CUBE_MAP, TEXTURE_MAX_LOD, float(sampler.max_lod))
+        gl.fn.glTexParameteri(TEXTURE_CUBE_MAP, wrap, CLAMP_TO_EDGE)
     gl.raw.check("cube map upload")
-    return int(name.value)
+    return name
 
 
 def sample_cube_gl(

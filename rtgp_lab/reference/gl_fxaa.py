@@ -18,7 +18,8 @@ import numpy as np
 from rtgp_lab.antialias.fxaa import PRESETS, QUALITY, FxaaSettings
 from rtgp_lab.reference.context import gl_context, make_current
 
-_VS = """
+#: A vertex shader drawing one triangle over the viewport from gl_VertexID (3 vertices).
+FULLSCREEN_TRIANGLE_VS = """
 #version 450 core
 void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
@@ -103,7 +104,7 @@ void main() {
 
 @functools.lru_cache(maxsize=1)
 def _program() -> moderngl.Program:
-    return gl_context().program(vertex_shader=_VS, fragment_shader=_FS)
+    return gl_context().program(vertex_shader=FULLSCREEN_TRIANGLE_VS, fragment_shader=_FS)
 
 
 @functools.lru_cache(maxsize=8)

@@ -197,37 +197,54 @@ def max_anisotropy_gl() -> float:
     return float(out[0])
 
 
+def new_texture(gl: _TexGL, target: int) -> int:
+    """A new texture object bound to ``target`` on unit 0, pixels unpacked from client
+    memory with alignment 1."""
+    name = ctypes.c_uint(0)
+    gl.fn.glGenTextures(1, ctypes.byref(name))
+    gl.fn.glActiveTexture(TEXTURE0)
+    gl.fn.glBindTexture(target, name.value)
+    gl.raw.glBindBuffer(PIXEL_UNPACK_BUFFER, 0)
+    gl.raw.glPixelStorei(UNPACK_ALIGNMENT, 1)
+    return int(name.value)
+
+
+def tex_image(gl: _TexGL, target: int, level: int, texels: np.ndarray, rgba8: bool) -> None:
+    """glTexImage2D of one (h, w, 4) level: RGBA8 from uint8 or RGBA32F from float32."""
+    data = np.ascontiguousarray(texels, dtype=np.uint8 if rgba8 else np.float32)
+    h, w = data.shape[:2]
+    gl.fn.glTexImage2D(
+        target, level, glr.RGBA8 if rgba8 else glr.RGBA32F, w, h, 0, glr.RGBA,
+        glr.UNSIGNED_BYTE if rgba8 else glr.FLOAT, data.ctypes.data,
+    )  # fmt: skip
+
+
+def set_filtering(gl: _TexGL, target: int, n_levels: int, sampler: Sampler) -> None:
+    """Levels 0 … n_levels − 1, ``sampler``'s filters, LOD bias and LOD clamps."""
+    fn = gl.fn
+    fn.glTexParameteri(target, TEXTURE_BASE_LEVEL, 0)
+    fn.glTexParameteri(target, TEXTURE_MAX_LEVEL, n_levels - 1)
+    fn.glTexParameteri(target, TEXTURE_MAG_FILTER, GL_FILTERS[sampler.mag_filter])
+    fn.glTexParameteri(target, TEXTURE_MIN_FILTER, GL_FILTERS[sampler.min_filter])
+    fn.glTexParameterf(target, TEXTURE_LOD_BIAS, float(sampler.lod_bias))
+    fn.glTexParameterf(target, TEXTURE_MIN_LOD, float(sampler.min_lod))
+    fn.glTexParameterf(target, TEXTURE_MAX_LOD, float(sampler.max_lod))
+
+
 def _upload(gl: _TexGL, texture: Texture, sampler: Sampler) -> int:
     """A GL texture object with every level of ``texture`` and ``sampler``'s state."""
     fn = gl.fn
-    name = ctypes.c_uint(0)
-    fn.glGenTextures(1, ctypes.byref(name))
-    fn.glActiveTexture(TEXTURE0)
-    fn.glBindTexture(TEXTURE_2D, name.value)
-    gl.raw.glBindBuffer(PIXEL_UNPACK_BUFFER, 0)
-    gl.raw.glPixelStorei(UNPACK_ALIGNMENT, 1)
-    rgba8 = texture.format == "rgba8"
+    name = new_texture(gl, TEXTURE_2D)
     for k, level in enumerate(texture.levels):
-        data = np.ascontiguousarray(level, dtype=np.uint8 if rgba8 else np.float32)
-        h, w = data.shape[:2]
-        fn.glTexImage2D(
-            TEXTURE_2D, k, glr.RGBA8 if rgba8 else glr.RGBA32F, w, h, 0, glr.RGBA,
-            glr.UNSIGNED_BYTE if rgba8 else glr.FLOAT, data.ctypes.data,
-        )  # fmt: skip
-    fn.glTexParameteri(TEXTURE_2D, TEXTURE_BASE_LEVEL, 0)
-    fn.glTexParameteri(TEXTURE_2D, TEXTURE_MAX_LEVEL, texture.n_levels - 1)
+        tex_image(gl, TEXTURE_2D, k, level, texture.format == "rgba8")
+    set_filtering(gl, TEXTURE_2D, texture.n_levels, sampler)
     fn.glTexParameteri(TEXTURE_2D, TEXTURE_WRAP_S, GL_WRAPS[sampler.wrap_s])
     fn.glTexParameteri(TEXTURE_2D, TEXTURE_WRAP_T, GL_WRAPS[sampler.wrap_t])
-    fn.glTexParameteri(TEXTURE_2D, TEXTURE_MAG_FILTER, GL_FILTERS[sampler.mag_filter])
-    fn.glTexParameteri(TEXTURE_2D, TEXTURE_MIN_FILTER, GL_FILTERS[sampler.min_filter])
     border = (ctypes.c_float * 4)(*(float(c) for c in sampler.border_color))
     fn.glTexParameterfv(TEXTURE_2D, TEXTURE_BORDER_COLOR, border)
-    fn.glTexParameterf(TEXTURE_2D, TEXTURE_LOD_BIAS, float(sampler.lod_bias))
-    fn.glTexParameterf(TEXTURE_2D, TEXTURE_MIN_LOD, float(sampler.min_lod))
-    fn.glTexParameterf(TEXTURE_2D, TEXTURE_MAX_LOD, float(sampler.max_lod))
     fn.glTexParameterf(TEXTURE_2D, TEXTURE_MAX_ANISOTROPY, float(sampler.max_anisotropy))
     gl.raw.check("texture upload")
-    return int(name.value)
+    return name
 
 
 def _delete_texture(gl: _TexGL, name: int) -> None:
