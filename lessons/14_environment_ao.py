@@ -1,6 +1,6 @@
 """Lesson 14 (environment maps and ambient occlusion; notes: "Shadows and global illumination").
 
-Four small experiments, each printing its numbers with the formula behind them:
+Five small experiments, each printing its numbers with the formula behind them:
 
 1. A cube-map lookup by hand: the major axis, sc, tc, ma of GL's Table 8.19 and (s, t);
    then the same lookup beside an edge with and without seamless filtering.
@@ -11,6 +11,8 @@ Four small experiments, each printing its numbers with the formula behind them:
    hemisphere light, exact for a sky-and-ground environment.
 4. Ambient occlusion: ray-cast AO against its closed forms, then SSAO on a rendered frame's
    depth and normals against ray-cast AO, with a halo pixel's sample counts.
+5. A light map: direct light with its shadow and ambient occlusion baked into the floor's
+   texels.
 
 Run: ``python lessons/14_environment_ao.py [--out DIR | --no-figures]``; images go to ``DIR``
 (default folder ``./out/lesson_14``).
@@ -26,6 +28,7 @@ import numpy as np
 from rtgp_lab.gi.ao import SsaoSettings, raycast_ao, ssao
 from rtgp_lab.gi.cubemap import FACE_NAMES, CubeMap, face_coords_one, sample_cube, st_one
 from rtgp_lab.gi.envmap import reflect, refract, sphere_map_st, sphere_map_texgen
+from rtgp_lab.gi.lightmap import Chart, bake_lightmap
 from rtgp_lab.gi.sh import irradiance_mc, irradiance_sh, project_cube
 from rtgp_lab.lesson import lesson_main
 from rtgp_lab.scene.model import Light
@@ -208,8 +211,29 @@ def ambient_occlusion(out: pathlib.Path | None) -> dict[str, float]:
             "ssao_off_screen": float(result.off_screen.sum())}  # fmt: skip
 
 
+def light_map(out: pathlib.Path | None) -> dict[str, float]:
+    """Part 5: bake the ao scene's floor under its directional light."""
+    print("\n5. A light map: texel = direct (n·l, shadow ray) + ambient·(1 − AO), baked offline")
+    buf = ao_buffers(ao_scene(), 8, 6)  # only its BVH is needed
+    light = ao_scene()["light"][0]["direction"]
+    chart = Chart(origin=(-5.0, 0.0, 5.0), u_axis=(10.0, 0.0, 0.0), v_axis=(0.0, 0.0, -10.0))
+    lm = bake_lightmap(buf.bvh, chart, 64, 64, tuple(light), ambient=0.3, ao_rays=16,
+                       ao_distance=0.5)  # fmt: skip
+    l = -np.asarray(light) / np.linalg.norm(light)
+    cos = float(l[1])
+    shadow = float((lm.direct == 0).mean())
+    print(f"   64 x 64 texels over the 10 x 10 floor: lit texels hold n·l = {cos:.4f}, "
+          f"{100 * shadow:.1f} % are in shadow (their ray to the light hits a box, the ball "
+          f"or the wall),\n   the darkest AO {lm.ao.max():.3f}; the frame pays one texture "
+          f"read for all of it, and nothing may move")  # fmt: skip
+    if out is not None:
+        write_image(out / "lightmap.png", np.clip(lm.texture.levels[0], 0.0, 1.0))
+    return {"lightmap_lit": float(lm.direct.max()), "lightmap_cos": cos,
+            "lightmap_shadow": shadow, "lightmap_ao_max": float(lm.ao.max())}  # fmt: skip
+
+
 def run(out: pathlib.Path | None) -> dict[str, float]:
-    """Run the four parts; write the images to ``out`` unless it is None.
+    """Run the five parts; write the images to ``out`` unless it is None.
 
     Returns:
         The printed key figures by name.
@@ -221,6 +245,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     figures |= reflection_and_refraction()
     figures |= sh_irradiance()
     figures |= ambient_occlusion(out)
+    figures |= light_map(out)
     return figures
 
 

@@ -54,3 +54,11 @@ def test_ambient_occlusion(lesson) -> None:
     assert f["ssao_rejected"] > 0 and f["ssao_off_screen"] > 0
     for name in ("ao_raycast", "ao_ssao", "ao_error"):
         assert (out / f"{name}.png").is_file()
+
+
+def test_light_map(lesson) -> None:
+    """Lit texels hold exactly n·l; some are shadowed, and AO darkens the contacts."""
+    f, out = lesson
+    assert f["lightmap_lit"] == pytest.approx(f["lightmap_cos"], abs=1e-15)
+    assert 0.01 < f["lightmap_shadow"] < 0.5 and f["lightmap_ao_max"] > 0.2
+    assert (out / "lightmap.png").is_file()
