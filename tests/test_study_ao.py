@@ -28,13 +28,15 @@ def test_registered_and_charted(study) -> None:
     assert result["settings"]["covered"] == 64 * 48  # the floor and wall fill the view
 
 
-def test_ssao_fails_at_halos_and_edges(study) -> None:
-    """In every configuration the halo band's mean error is the largest of the bands, kernel
-    points leave the screen and the range check rejects some samples; ray-cast AO with more
-    rays converges to the truth (its error falls with the ray count)."""
+def test_ssao_fails_at_halos_and_off_screen_occluders(study) -> None:
+    """In every configuration the halo band's mean error exceeds the rest's, and where the
+    truth's occluders are off-screen (the box the left edge cuts) SSAO misses them: that
+    band fails (> 0.1 and > twice the rest); kernel points leave the screen and the range
+    check rejects some samples. Ray-cast AO's error falls with the ray count."""
     for r in study[0]["radii"].values():
         for row in r["ssao"]:
             assert row["error_halo"] > row["error_rest"]
+            assert row["fails_off_screen"] and row["edge_pixels"] > 0
             assert row["halo_pixels"] > 0 and row["off_screen"] > 0 and row["rejected"] > 0
         errors = [row["error_all"] for row in r["raycast"]]
         assert errors[1] < errors[0]

@@ -48,11 +48,13 @@ from rtgp_lab.spatial.bvh import BVH
 
 @dataclass(frozen=True, eq=False)
 class RayAo:
-    """Ray-cast AO of n points: ``occlusion`` (n,) = ``occluded`` (n,) / ``samples``."""
+    """Ray-cast AO of n points: ``occlusion`` (n,) = ``occluded`` (n,) / ``samples``;
+    ``hit_points`` (n, samples, 3) where each ray hit (NaN where it escaped)."""
 
     occlusion: np.ndarray
     occluded: np.ndarray
     samples: int
+    hit_points: np.ndarray
 
 
 def raycast_ao(
@@ -83,7 +85,9 @@ def raycast_ao(
     origins = np.repeat(p + offset * n, samples, axis=0)
     hits = bvh.ray_cast(origins, dirs, 0.0, float(max_distance))
     occluded = (hits.prim >= 0).reshape(len(p), samples).sum(axis=1)
-    return RayAo(occluded / samples, occluded, samples)
+    with np.errstate(invalid="ignore"):
+        points_hit = np.where((hits.prim >= 0)[:, None], origins + hits.t[:, None] * dirs, np.nan)
+    return RayAo(occluded / samples, occluded, samples, points_hit.reshape(len(p), samples, 3))
 
 
 @dataclass(frozen=True)

@@ -11,13 +11,14 @@ in two bands where SSAO is known to fail:
 
     halo band     covered pixels within ``band`` pixels of a depth discontinuity (view z
                   jumps by more than R between 4-neighbours)
-    edge band     pixels some of whose kernel points fell off the screen (occluders there
-                  are missed)
+    off-screen    pixels at least OFF_SCREEN_AO of whose truth rays hit geometry outside
+                  the view (their hit points project off the image): occluders the depth
+                  buffer does not hold, which SSAO misses
 
 and the time of one SSAO image (the best of ``repeats``; the JIT compile excluded). Ray-cast
 AO with fewer rays is charted the same way (error against the truth, time), the cost of the
-truth itself. A configuration fails (×) where its halo band's error is over twice the error
-elsewhere and above FAIL_ERROR: the halo dominates what the eye sees.
+truth itself. A configuration fails (×) in a band whose error is over twice the error
+elsewhere and above FAIL_ERROR: there the failure dominates what the eye sees.
 
 What it shows (128 × 96, 256 truth rays; times on a shared 2-core machine): SSAO costs
 10–70 ms an image, ray-cast AO 0.5–2.6 s (30–100× more), and ray-cast AO's error falls as
@@ -25,11 +26,11 @@ What it shows (128 × 96, 256 truth rays; times on a shared 2-core machine): SSA
 (R = 0.5: 0.041 at K = 4, 0.031–0.034 from 8 to 64): it is bias, not noise. The kernel
 crowds towards p (scale lerp(0.1, 1, (i/K)²)), so SSAO measures occlusion nearer than R and
 reads creases lighter than the truth, and its volume measure is not the cosine-weighted one.
-The halo band's error is 2–4× the rest's at every K (R = 0.5: 0.071–0.077 against
-0.029–0.039), and at R = 1 it is over 0.15 (marked ×). The edge band's error is lower than
-the rest's here (R = 0.5: 0.012–0.024), because the image border is mostly open floor and
-wall; what it counts (up to 16 000 kernel points off-screen at R = 0.5, K = 64) is what SSAO
-cannot see, and a scene with occluders just outside the view would pay for it.
+The halo band's error is 2–5× the rest's at every K (R = 0.5: 0.071–0.077 against
+0.026–0.037), and at R = 1 it is over 0.15 (marked ×). Where a pixel's occluders are outside
+the view (the box the left edge cuts; ≥ 5 % of the truth's rays hit off-screen geometry)
+SSAO cannot see them at all: that band's error is 0.23–0.28 at every R and K, 4–20× the
+rest's, and every configuration fails there (×).
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ from rtgp_lab.study.timing import timed
 
 #: Mean |error| of the halo band above which (and above twice the rest's) a config fails.
 FAIL_ERROR = 0.1
+#: The share of a pixel's truth rays hitting off-screen geometry that puts it in that band.
+OFF_SCREEN_AO = 0.05
 
 
 def ao_scene() -> dict[str, Any]:
@@ -114,6 +117,7 @@ class AoBuffers:
         position, normal: (P, 3) world position and unit normal of the covered pixels.
         pixel: (P,) their index y·W + x; covered: (H, W) bool.
         clip_from_view: (4, 4); view_z: (H, W) view-space z (−inf where nothing was drawn).
+        clip_from_world: (4, 4) the camera's whole projection.
         bvh: the scene's triangles in world space.
     """
 
@@ -125,6 +129,7 @@ class AoBuffers:
     covered: np.ndarray
     clip_from_view: np.ndarray
     view_z: np.ndarray
+    clip_from_world: np.ndarray
     bvh: BVH
 
 
@@ -152,9 +157,19 @@ def ao_buffers(scene_dict: dict[str, Any], width: int, height: int) -> AoBuffers
         p = np.asarray(mesh.positions, dtype=np.float64)[:, :3] @ m[:3, :3].T + m[:3, 3]
         tris.append(p[np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)])
     bvh = BVH.from_triangles(np.concatenate(tris))
-    return AoBuffers(depth, view_normal, g.position, normal, g.pixel, covered,
-                     np.asarray(scene.camera.clip_from_view, dtype=np.float64), view_z,
-                     bvh)  # fmt: skip
+    clip_from_view = np.asarray(scene.camera.clip_from_view, dtype=np.float64)
+    return AoBuffers(depth, view_normal, g.position, normal, g.pixel, covered, clip_from_view,
+                     view_z, clip_from_view @ view_from_world, bvh)  # fmt: skip
+
+
+def off_screen_share(hit_points: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
+    """(n,) the share of each point's rays whose hit point (n, k, 3) projects outside the
+    image (|x_ndc| > 1 or |y_ndc| > 1 or behind the eye); escaped rays (NaN) count as 0."""
+    h = hit_points @ clip_from_world[:3, :3].T + clip_from_world[:3, 3]
+    w = hit_points @ clip_from_world[3, :3] + clip_from_world[3, 3]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        outside = (w <= 0) | (np.abs(h[..., 0] / w) > 1) | (np.abs(h[..., 1] / w) > 1)
+    return (outside & np.isfinite(w)).mean(axis=1)
 
 
 def halo_band(view_z: np.ndarray, covered: np.ndarray, jump: float, band: int) -> np.ndarray:
@@ -206,9 +221,12 @@ def measure(settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
     radii: dict[str, Any] = {}
     images: dict[str, Any] = {}
     for radius in s.radii:
-        truth_px = raycast_ao(buf.bvh, buf.position, buf.normal, s.truth_rays, radius).occlusion
+        cast = raycast_ao(buf.bvh, buf.position, buf.normal, s.truth_rays, radius)
         truth = np.zeros(cov.shape)
-        truth[ys, xs] = truth_px
+        truth[ys, xs] = cast.occlusion
+        hidden = np.zeros(cov.shape)
+        hidden[ys, xs] = off_screen_share(cast.hit_points, buf.clip_from_world)
+        edge = hidden >= OFF_SCREEN_AO
         band = halo_band(buf.view_z, cov, radius, s.band)
         rows = []
         for k in s.kernels:
@@ -216,7 +234,6 @@ def measure(settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
             ssao(buf.depth, buf.view_normal, buf.clip_from_view, st)  # compile, warm
             call = functools.partial(ssao, buf.depth, buf.view_normal, buf.clip_from_view, st)
             result, seconds = timed(call, s.repeats, best=True)
-            edge = (result.off_screen > 0) & cov
             masks = {"all": cov, "halo": band, "edge": edge & ~band, "rest": cov & ~band & ~edge}
             e = _errors(result.occlusion, truth, masks)
             rows.append({
@@ -225,15 +242,16 @@ def measure(settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
                 "occluded": int(result.occluded.sum()), "halo_pixels": int(band.sum()),
                 "edge_pixels": int((edge & ~band).sum()),
                 "fails": bool(e["halo"] > FAIL_ERROR and e["halo"] > 2 * e["rest"]),
+                "fails_off_screen": bool(e["edge"] > FAIL_ERROR and e["edge"] > 2 * e["rest"]),
             })  # fmt: skip
             if k == 16 or (k == s.kernels[-1] and str(radius) not in images):
                 images[str(radius)] = {"truth": truth, "ssao": result.occlusion, "band": band,
                                        "edge": edge}  # fmt: skip
         rays = []
         for n in s.ray_counts:
-            cast = functools.partial(raycast_ao, buf.bvh, buf.position, buf.normal, n, radius,
+            again = functools.partial(raycast_ao, buf.bvh, buf.position, buf.normal, n, radius,
                                      seed=1)  # fmt: skip
-            r, seconds = timed(cast, 1, best=True)
+            r, seconds = timed(again, 1, best=True)
             est = np.zeros(cov.shape)
             est[ys, xs] = r.occlusion
             rays.append(
@@ -264,14 +282,15 @@ def format_table(result: dict[str, Any]) -> str:
         f"AO: SSAO (normal-oriented hemisphere, range check, 4x4 blur) against ray-cast AO "
         f"({st['truth_rays']} cosine rays, BVH) on {st['width']}x{st['height']}, "
         f"{st['covered']} covered pixels; mean |SSAO - AO|; halo band: {st['band']} px around "
-        f"depth jumps > R; edge: kernel points off-screen; × = fails (halo > {FAIL_ERROR:g} "
-        f"and > 2x the rest)",
+        f"depth jumps > R; edge: >= {100 * OFF_SCREEN_AO:g} % of the truth's rays hit off-screen "
+        f"geometry; × = that band fails (> {FAIL_ERROR:g} and > 2x the rest)",
         f"{'R':>5} {'K':>4} {'ms':>8} {'all':>7} {'halo':>7} {'edge':>7} {'rest':>7} "
         f"{'occluded':>9} {'rejected':>9} {'off-scr':>8}",
     ]
     for radius, r in result["radii"].items():
         for row in r["ssao"]:
-            mark = "  ×" if row["fails"] else ""
+            mark = ("  × halo" if row["fails"] else "") + (
+                "  × off-screen" if row["fails_off_screen"] else "")  # fmt: skip
             lines.append(f"{float(radius):5.2f} {row['samples']:4d} {1e3 * row['seconds']:8.2f} "
                          f"{row['error_all']:7.4f} {row['error_halo']:7.4f} "
                          f"{row['error_edge']:7.4f} {row['error_rest']:7.4f} "
@@ -289,13 +308,14 @@ def format_table(result: dict[str, Any]) -> str:
         name = f"SSAO R={float(radius):g}"
         series[name] = ([row["seconds"] for row in r["ssao"]],
                         [row["error_all"] for row in r["ssao"]])  # fmt: skip
-        failed[name] = [row["fails"] for row in r["ssao"]]
+        failed[name] = [row["fails"] or row["fails_off_screen"] for row in r["ssao"]]
         marks[name] = symbols[i]
         ray = f"rays R={float(radius):g}"
         series[ray] = ([row["seconds"] for row in r["raycast"]],
                        [row["error_all"] for row in r["raycast"]])  # fmt: skip
         marks[ray] = symbols[i].upper()
-    lines += ["", "seconds per AO image against mean |error| (× = halo failure)"]
+    lines += ["", "seconds per AO image against mean |error| (× = the halo or off-screen band "
+              "fails)"]  # fmt: skip
     lines.append(loglog(series, marks, failed=failed, width=60, height=12, x_label="seconds",
                         y_label="mean |AO error|", failed_at_value=True))  # fmt: skip
     return "\n".join(lines)
@@ -317,21 +337,25 @@ def chart(result: dict[str, Any], out: Path) -> Path:
                          f"{r['ssao'][0]['samples']} … {r['ssao'][-1]['samples']})")[0]  # fmt: skip
         eh = [row["error_halo"] for row in r["ssao"]]
         ax.loglog(t, eh, ":", color=line.get_color(), label=f"  halo band R={float(radius):g}")
+        eo = [row["error_edge"] for row in r["ssao"]]
+        ax.loglog(t, eo, "-.", color=line.get_color(),
+                  label=f"  off-screen occluders R={float(radius):g}")  # fmt: skip
         for row in r["ssao"]:
-            if row["fails"]:
-                ax.scatter(row["seconds"], row["error_halo"], marker="x", color="red", s=60,
-                           zorder=3)  # fmt: skip
+            for flag, key in (("fails", "error_halo"), ("fails_off_screen", "error_edge")):
+                if row[flag]:
+                    ax.scatter(row["seconds"], row[key], marker="x", color="red", s=60,
+                               zorder=3)  # fmt: skip
         tr = [row["seconds"] for row in r["raycast"]]
         er = [row["error_all"] for row in r["raycast"]]
         ax.loglog(tr, er, "s--", color=line.get_color(), label=f"ray-cast R={float(radius):g}")
     ax.set(xlabel="seconds per image", ylabel="mean |AO − ray-cast truth|",
-           title="SSAO and ray-cast AO: error against time (× = halo failure)")  # fmt: skip
+           title="SSAO and ray-cast AO: error against time (× = a band fails)")  # fmt: skip
     ax.legend(fontsize=7)
     radius = sorted(result["images"])[len(result["images"]) // 2]
     im = result["images"][radius]
     panels = [("ray-cast AO (truth)", im["truth"]), ("SSAO K=16", im["ssao"]),
               ("|SSAO − truth|", np.abs(im["ssao"] - im["truth"])),
-              ("halo band (white), edge band (grey)",
+              ("halo band (white), off-screen occluders (grey)",
                np.where(im["band"], 1.0, np.where(im["edge"], 0.5, 0.0)))]  # fmt: skip
     for k, (title, img) in enumerate(panels):
         a = fig.add_subplot(2, 3, (2, 3, 5, 6)[k])
