@@ -30,7 +30,7 @@ from rtgp_lab.gi.envmap import (
     sphere_map_texgen,
 )
 from rtgp_lab.reference.gl_cubemap import sample_cube_gl
-from rtgp_lab.texture import Sampler, Texture
+from rtgp_lab.texture import MAG_FILTERS, MIN_FILTERS, Sampler, Texture
 
 N = 8
 NEAREST = Sampler(mag_filter="nearest", min_filter="nearest")
@@ -90,6 +90,24 @@ def test_filtered_colour_within_one_lsb_of_gl(seamless: bool, sampler: Sampler) 
     assert np.abs(ours8 - rgba).max() <= 1
     other = sample_cube(cube, sampler, d, lod, seamless=not seamless)
     assert np.abs(np.rint(other.rgba * 255.0) - rgba).max() > 10
+
+
+@pytest.mark.parametrize("mag", MAG_FILTERS)
+def test_every_filter_and_lod_clamp_within_one_lsb_seamless(mag: str) -> None:
+    """Seamless lookups under every minification filter, with and without a LOD bias and a
+    min LOD, are within 1 LSB of llvmpipe (directions and lods rounded to float32, as GL
+    receives them)."""
+    cube = random_cube(6)
+    rng = np.random.default_rng(7)
+    d = rng.normal(size=(3000, 3)).astype(np.float32).astype(np.float64)
+    lod = rng.uniform(-1.0, 4.0, len(d)).astype(np.float32).astype(np.float64)
+    for min_filter in MIN_FILTERS:
+        for bias, min_lod in ((0.0, -1000.0), (0.75, 0.25)):
+            sampler = Sampler(mag_filter=mag, min_filter=min_filter, lod_bias=bias,  # type: ignore[arg-type]
+                              min_lod=min_lod)  # fmt: skip
+            rgba, _ = sample_cube_gl(cube, sampler, d, lod)
+            ours = np.rint(np.clip(sample_cube(cube, sampler, d, lod).rgba, 0, 1) * 255)
+            assert np.abs(ours - rgba).max() <= 1, (min_filter, bias)
 
 
 def test_corner_tap_is_the_mean_of_three() -> None:

@@ -323,7 +323,10 @@ def texel_solid_angles(size: int) -> np.ndarray:
 def cube_sampler_row(cube: CubeMap, sampler: Sampler, seamless: bool) -> np.ndarray:
     """The kernel's sampler row for a cube map: CLAMP_TO_EDGE on both axes (a face is never
     repeated); llvmpipe filters a seamless cube map in float, a non-seamless RGBA8 one on
-    its 8-bit path (R12), measured against it (``tests/test_gi_cubemap.py``)."""
+    its 8-bit path (R12), measured against it (``tests/test_gi_cubemap.py``). One known
+    exception: a non-seamless map with a NEAREST magnification and a LINEAR minification
+    filter is filtered in float by llvmpipe, 2 LSB apart from the 8-bit path on about 1
+    lookup in 4000."""
     edge = dataclasses.replace(sampler, wrap_s="clamp_to_edge", wrap_t="clamp_to_edge")
     row = tk.sampler_row(edge, cube.faces[0])
     if seamless:
