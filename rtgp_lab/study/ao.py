@@ -245,8 +245,8 @@ def measure(settings: AoStudySettings = AoStudySettings()) -> dict[str, Any]:
                 "fails_off_screen": bool(e["edge"] > FAIL_ERROR and e["edge"] > 2 * e["rest"]),
             })  # fmt: skip
             if k == 16 or (k == s.kernels[-1] and str(radius) not in images):
-                images[str(radius)] = {"truth": truth, "ssao": result.occlusion, "band": band,
-                                       "edge": edge}  # fmt: skip
+                images[str(radius)] = {"truth": truth.tolist(), "ssao": result.occlusion.tolist(),
+                                       "band": band.tolist(), "edge": edge.tolist()}  # fmt: skip
         rays = []
         for n in s.ray_counts:
             again = functools.partial(raycast_ao, buf.bvh, buf.position, buf.normal, n, radius,
@@ -352,7 +352,7 @@ def chart(result: dict[str, Any], out: Path) -> Path:
            title="SSAO and ray-cast AO: error against time (× = a band fails)")  # fmt: skip
     ax.legend(fontsize=7)
     radius = sorted(result["images"])[len(result["images"]) // 2]
-    im = result["images"][radius]
+    im = {k: np.asarray(v) for k, v in result["images"][radius].items()}
     panels = [("ray-cast AO (truth)", im["truth"]), ("SSAO K=16", im["ssao"]),
               ("|SSAO − truth|", np.abs(im["ssao"] - im["truth"])),
               ("halo band (white), off-screen occluders (grey)",
