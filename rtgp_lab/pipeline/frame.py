@@ -14,8 +14,8 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (procedural draws, EWA or float textures, two-sided stencil and colour masks take
-      the recording driver's batches in a streamed frame)
+      (procedural and environment-mapped draws, EWA or float textures, two-sided stencil
+      and colour masks take the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -51,6 +51,7 @@ from rtgp_lab.pipeline.deferred import (
     deferred_table,
     lighting_pass,
 )
+from rtgp_lab.pipeline.environment import environment_run, mix_environment
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
 from rtgp_lab.pipeline.lighting import light_samples, shade_brdf, uses_brdf, vertex_lit_problem
@@ -216,6 +217,7 @@ class _DrawTables:
         # take the recording driver's batches (texture/sample.py,
         # ewa.py, pipeline/procedural.py).
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
+                            or m.material.environment is not None
                             or mg.separate_state(scene.draw_state(d))
                             for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
                            bool)  # fmt: skip
@@ -314,6 +316,7 @@ class _Staged:
     brdf_evaluations: int
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
+    environment_records: list[Any] = field(default_factory=list)
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -364,6 +367,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     eye = scene.camera.eye
     texture_records: list[Any] = []
     procedural_records: list[Any] = []
+    environment_records: list[Any] = []
     lighting_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
@@ -413,6 +417,12 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = shade_fragments(
                 DrawShading.of(material, mode), c, normal, position, scene.lights, eye
             )
+        environment = scene.meshes[draw_id].material.environment
+        if environment is not None:  # mixed into the shaded colour (pipeline/environment.py)
+            env = environment_run(environment, vertices, prims.vertex_ids, frags, run, eye)
+            c = mix_environment(environment, c, env.rgba)
+            if record:
+                environment_records.append((run, draw_id, env, np.zeros(len(env.face))))
         color[run] = c
 
     # Merge into the framebuffer, in primitive order.
@@ -434,7 +444,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         reached[pixel] = 1
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
-                       forward_evaluations, sample_table)  # fmt: skip
+                       forward_evaluations, sample_table, environment_records)  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
@@ -449,7 +459,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                      color, g_normal, g_position, frags.z)  # fmt: skip
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
-                   forward_evaluations)  # fmt: skip
+                   forward_evaluations, environment_records=environment_records)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -854,6 +864,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             rows = end
             for name, records in (("texture_samples", part.texture_records),
                                   ("procedural_samples", part.procedural_records),
+                                  ("environment_samples", part.environment_records),
                                   ("lighting", part.lighting_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
@@ -951,6 +962,7 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
                                                 frags.p[keep, k])  # fmt: skip
     for name, records in (("texture_samples", staged.texture_records),
                           ("procedural_samples", staged.procedural_records),
+                          ("environment_samples", staged.environment_records),
                           ("lighting", staged.lighting_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)

@@ -6,7 +6,8 @@ Shapes (N vertices of all draws, concatenated in draw order):
     clip: (N, 4) float32, as gl_Position (computed in float32 from a float32 clip_from_model,
         like a GPU vertex shader)
     color: (N, 4) float64 base colour, or the lit colour for gouraud / flat shading
-    normal: (N, 3) float64 world-space unit normal (zeros when the draw is unlit)
+    normal: (N, 3) float64 world-space unit normal (zeros when the draw is unlit and not
+        environment-mapped)
     position: (N, 3) float64 world position (the point-light and view vectors need it)
     uv: (N, 2) float64 (zeros when the mesh has none)
 """
@@ -90,7 +91,7 @@ def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
         )
         normal = np.zeros((n, 3))
         color = base
-        if mode != "unlit":
+        if mode != "unlit" or mesh.material.environment is not None:
             normals = (
                 mesh.normals
                 if mesh.normals is not None

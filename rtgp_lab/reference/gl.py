@@ -58,6 +58,11 @@ from rtgp_lab.reference import gl_texture
 from rtgp_lab.reference.brdf_glsl import BRDF_GLSL, brdf_light_uniforms, brdf_uniforms
 from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
 from rtgp_lab.reference.context import gl_context, make_current
+from rtgp_lab.reference.gl_cubemap import (
+    ENVIRONMENT_GLSL,
+    bind_environment,
+    environment_uniforms,
+)
 from rtgp_lab.reference.procedural_glsl import PATTERN_CODES, PROCEDURAL_GLSL, SPACE_CODES
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import MAX_LIGHTS, Mesh, Scene, State
@@ -184,6 +189,7 @@ _FRAGMENT_SHADER = (
     + LIT_GLSL
     + BRDF_GLSL
     + PROCEDURAL_GLSL
+    + ENVIRONMENT_GLSL
     + """
 uniform int proc_space;  // SPACE_CODES: uv, object, world
 uniform int shading;
@@ -231,6 +237,9 @@ void main() {
     } else {
         vec4 albedo = v_base * t;
         c = vec4(lit(normalize(v_normal), v_world, albedo.rgb, shading == 4), albedo.a);
+    }
+    if (environment != 0) {
+        c = environment_mixed(c, normalize(v_normal), v_world);
     }
     f_color = c;
     f_bary_persp_id = vec4(v_bary_persp, float(gl_PrimitiveID + prim_base));
@@ -715,7 +724,7 @@ class MeshAttributes:
         position: (n, 4) float64 homogeneous model positions (w = 1 when given as xyz).
         color: (n, 4) float64 base colours (the material colour without vertex colours).
         normal: (n, 3) float64 model-space normals (the mesh's, or area-weighted vertex
-            normals when it has none); zeros for unlit meshes.
+            normals when it has none); zeros for unlit meshes without an environment.
         uv: (n, 2) float64 texture coordinates, zeros without them.
     """
 
@@ -747,7 +756,7 @@ def mesh_attributes(scene: Scene, mesh: Mesh, what: str = "render_gl") -> MeshAt
         else np.tile(np.asarray(mesh.material.color, dtype=np.float64), (n, 1))
     )
     normals = np.zeros((n, 3))
-    if mode != "unlit":
+    if mode != "unlit" or mesh.material.environment is not None:
         normals = (
             np.asarray(mesh.normals, dtype=np.float64)
             if mesh.normals is not None
@@ -768,7 +777,7 @@ def draw_uniforms(scene: Scene, mesh: Mesh, mode: str) -> dict[str, np.ndarray |
     cam = scene.camera
     world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
     clip_from_model = cam.clip_from_view @ cam.view_from_world @ world_from_model
-    lit = mode != "unlit"
+    lit = mode != "unlit" or mesh.material.environment is not None
     normal_from_model = np.linalg.inv(world_from_model[:3, :3]).T if lit else np.eye(3)
     return {
         "clip_from_model": clip_from_model.T.astype(np.float32),
@@ -824,8 +833,12 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
             "prim_base": np.int32(prim_base),
             "textured": np.int32(mt is not None),
             **procedural_uniforms(mesh),
+            **environment_uniforms(mesh.material.environment),
         },
     )
+    cube = None
+    if mesh.material.environment is not None:  # unit 1, before the 2D texture's upload
+        cube = bind_environment(mesh.material.environment)
     texture = None
     if mt is not None:
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)
@@ -849,3 +862,5 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
             buffer.release()
         if texture is not None:
             texture.release()
+        if cube is not None:
+            cube.release()

@@ -7,17 +7,23 @@ pixel (x, y) (window, y up) fetches direction n = y·W + x and its lod from an R
 (texelFetch, no filtering) and writes textureLod(cube, r, lod) into an RGBA8 attachment (the
 colour the comparison is made on) and an RGBA32F one (the unquantized value). A float32 cube
 map whose texels hold (face, i, j, level) read with NEAREST tells the face and texel GL chose.
+
+``bind_environment(me)`` puts a material's environment cube map (``gi/skies.py``) on texture
+unit ENVIRONMENT_UNIT for the scene draws of ``reference/gl.py`` (``ENVIRONMENT_GLSL``).
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
+from dataclasses import dataclass
 
 import moderngl
 import numpy as np
 
 from rtgp_lab.gi.cubemap import CubeMap, check_directions
+from rtgp_lab.gi.skies import environment_cube
+from rtgp_lab.pipeline.environment import ENVIRONMENT_SAMPLER
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference.context import make_current
 from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS
@@ -30,6 +36,7 @@ from rtgp_lab.reference.gl_texture import (
     set_filtering,
     tex_image,
 )
+from rtgp_lab.scene.model import ENVIRONMENT_MODES, MaterialEnvironment
 from rtgp_lab.texture.sampler import Sampler
 
 TEXTURE_CUBE_MAP, CUBE_MAP_POSITIVE_X = 0x8513, 0x8515
@@ -49,6 +56,66 @@ void main() {
     f_value = c;
 }
 """
+
+
+#: The texture unit of a draw's environment cube map (unit 0 holds its 2D texture).
+ENVIRONMENT_UNIT = 1
+#: ``pipeline/environment.py`` in GLSL: ``environment`` 0 (none) or 1 + ENVIRONMENT_MODES'
+#: index; ``vec4 environment_mixed(vec4 c, vec3 N, vec3 X)`` needs LIT_GLSL's ``eye``.
+ENVIRONMENT_GLSL = """
+uniform int environment;
+uniform samplerCube env_cube;
+uniform float env_eta;  // 1 / ior
+uniform float env_mix;
+
+vec4 environment_mixed(vec4 c, vec3 N, vec3 X) {
+    vec3 I = -normalize(eye - X);
+    vec3 R = environment == 1 ? reflect(I, N) : refract(I, N, env_eta);
+    vec4 e = textureLod(env_cube, R, 0.0);
+    return vec4(mix(c.rgb, e.rgb, env_mix), c.a);
+}
+"""
+
+
+def environment_uniforms(me: MaterialEnvironment | None) -> dict[str, np.ndarray | np.generic]:
+    """The uniforms of ENVIRONMENT_GLSL for a material's environment (None: none)."""
+    out: dict[str, np.ndarray | np.generic] = {
+        "environment": np.int32(0), "env_cube": np.int32(ENVIRONMENT_UNIT)}  # fmt: skip
+    if me is not None:
+        out["environment"] = np.int32(1 + ENVIRONMENT_MODES.index(me.mode))
+        out["env_eta"] = np.float32(1.0 / me.ior)
+        out["env_mix"] = np.float32(me.mix)
+    return out
+
+
+@dataclass(frozen=True)
+class BoundCube:
+    """An environment cube map on ENVIRONMENT_UNIT; ``release`` deletes it and turns
+    seamless filtering off again."""
+
+    name: int
+
+    def release(self) -> None:
+        ref = _create_reference()
+        ref.gl.raw.glDisable(TEXTURE_CUBE_MAP_SEAMLESS)
+        t = ctypes.c_uint(self.name)
+        ref.gl.fn.glDeleteTextures(1, ctypes.byref(t))
+
+
+def bind_environment(me: MaterialEnvironment) -> BoundCube:
+    """Upload ``me``'s cube map with the pipeline's sampler (``ENVIRONMENT_SAMPLER``), bind
+    it to ENVIRONMENT_UNIT and set GL_TEXTURE_CUBE_MAP_SEAMLESS as ``me.seamless``."""
+    ref = _create_reference()
+    make_current(ref.ctx)
+    name = _upload(environment_cube(me.map, me.size), ENVIRONMENT_SAMPLER)
+    fn = ref.gl.fn
+    fn.glBindTexture(TEXTURE_CUBE_MAP, 0)  # off unit 0, where _upload made it
+    fn.glActiveTexture(TEXTURE0 + ENVIRONMENT_UNIT)
+    fn.glBindTexture(TEXTURE_CUBE_MAP, name)
+    fn.glActiveTexture(TEXTURE0)
+    (ref.gl.raw.glEnable if me.seamless else ref.gl.raw.glDisable)(TEXTURE_CUBE_MAP_SEAMLESS)
+    ref.gl.raw.check("environment cube map")
+    return BoundCube(name)
 
 
 @functools.lru_cache(maxsize=1)

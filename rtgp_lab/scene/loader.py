@@ -31,7 +31,8 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ([0, 1]), ``metallic`` ([0, 1]), ``f0`` ([0, 1]) or ``ior``, ``anisotropy`` ((−1, 1)),
     ``emission`` (RGB), ``[mesh.material.brdf]`` (more ``brdf()`` parameters),
     ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
-    ``scene/procedural_table.py``). ``[mesh.state]``: this
+    ``scene/procedural_table.py``), ``environment`` (see ``scene/environment_table.py``).
+    ``[mesh.state]``: this
     draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend``, ``color_mask`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).
@@ -79,6 +80,7 @@ import numpy as np
 
 from rtgp_lab.geometry.camera import look_at, orthographic, perspective, perspective_infinite
 from rtgp_lab.scene import fields as f
+from rtgp_lab.scene.environment_table import environment_to_dict
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.graph import NodeSpec, build_graph, walk
@@ -510,6 +512,8 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
         d["material"]["texture"] = texture_to_dict(m.texture)
     if m.procedural is not None:
         d["material"]["procedural"] = procedural_to_dict(m.procedural)
+    if m.environment is not None:
+        d["material"]["environment"] = environment_to_dict(m.environment)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d

@@ -17,6 +17,7 @@ import numpy as np
 
 from rtgp_lab.scene import fields as f
 from rtgp_lab.scene import meshes
+from rtgp_lab.scene.environment_table import read_environment
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import BRDF_SHADINGS, SHADINGS, Material, Mesh, Shading
 from rtgp_lab.scene.procedural_table import read_procedural
@@ -40,7 +41,7 @@ PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
 }
 MATERIAL_KEYS = (
     "shading", "color", "ambient", "specular", "shininess", "texture", "procedural",
-    "roughness", "metallic", "f0", "ior", "anisotropy", "emission", "brdf",
+    "environment", "roughness", "metallic", "f0", "ior", "anisotropy", "emission", "brdf",
 )  # fmt: skip
 
 
@@ -64,6 +65,11 @@ def _material(value: Any, where: Where) -> Material:
         texture=read_texture(t["texture"], where.at("texture")) if "texture" in t else None,
         procedural=(
             read_procedural(t["procedural"], where.at("procedural")) if "procedural" in t else None
+        ),
+        environment=(
+            read_environment(t["environment"], where.at("environment"))
+            if "environment" in t
+            else None
         ),
         roughness=unit("roughness"),
         metallic=unit("metallic"),

@@ -87,6 +87,11 @@ PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", 
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
 MAX_OCTAVES = 8
+#: The generated cube maps an environment-mapped material may reflect (``gi/skies.py``).
+ENVIRONMENT_MAPS: tuple[str, ...] = ("sky", "checker")
+ENVIRONMENT_MODES: tuple[str, ...] = ("reflect", "refract")
+#: Largest face side of a generated environment cube map.
+MAX_ENVIRONMENT_SIZE = 1024
 
 
 def _identity() -> np.ndarray:
@@ -137,6 +142,33 @@ class MaterialProcedural:
 
 
 @dataclass(frozen=True)
+class MaterialEnvironment:
+    """A cube map the fragment reflects or refracts (``pipeline/environment.py``): per
+    fragment, with n the unit normal and v the unit vector to the eye,
+
+        r = reflect(−v, n)   or   refract(−v, n, 1/ior)
+
+    the cube map is sampled along r (LINEAR, no mipmaps, seamless as asked) and the shaded
+    colour becomes rgb = (1 − mix)·rgb + mix·env.rgb (alpha kept).
+
+    Attributes:
+        map: one of ENVIRONMENT_MAPS, generated at ``size`` × ``size`` texels a face.
+        mode: one of ENVIRONMENT_MODES.
+        ior: index of refraction (≥ 1: light enters the denser medium, so refract never
+            reflects totally); used by ``refract``.
+        mix: the environment's weight in [0, 1] (1: a perfect mirror or lens).
+        seamless: GL_TEXTURE_CUBE_MAP_SEAMLESS.
+    """
+
+    map: Literal["sky", "checker"]
+    size: int = 64
+    mode: Literal["reflect", "refract"] = "reflect"
+    ior: float = 1.5
+    mix: float = 1.0
+    seamless: bool = True
+
+
+@dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
 
@@ -150,6 +182,8 @@ class Material:
             colour (the base colour before lighting, see ``pipeline/texturing.py``).
         procedural: a pattern computed per fragment, multiplying the colour like a texel
             (``pipeline/procedural.py``); a material has a texture or a pattern, not both.
+        environment: a cube map reflected or refracted per fragment and mixed into the
+            shaded colour (``pipeline/environment.py``).
         roughness, metallic, f0, ior, anisotropy: the BRDF's parameters (BRDF shadings,
             ``pipeline/lighting.py`` maps them onto ``rtgp_lab.shading.brdf``); f0 None is
             0.04 unless ior is given.
@@ -165,6 +199,7 @@ class Material:
     shininess: float = 32.0
     texture: MaterialTexture | None = None
     procedural: MaterialProcedural | None = None
+    environment: MaterialEnvironment | None = None
     roughness: float = 0.5
     metallic: float = 0.0
     f0: float | None = None

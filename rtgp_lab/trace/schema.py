@@ -98,6 +98,24 @@ def _procedural_samples() -> dict[str, tuple[str, str, str]]:
     return cols
 
 
+def _environment_samples() -> dict[str, tuple[str, str, str]]:
+    """Columns of the environment_samples table (rtgp_lab/pipeline/environment.py)."""
+    cols: dict[str, tuple[str, str, str]] = {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "always 0 (the lookup reads no quad neighbours)"),
+    }
+    cols |= _xyz("n", "world", "unit normal n, renormalized after interpolation")
+    cols |= _xyz("v", "world", "unit vector v from the fragment to the eye")
+    cols |= _xyz("dir", "world", "lookup direction r = reflect(−v, n) or refract(−v, n, 1/ior)")
+    cols["face"] = ("int8", "enum", "cube face of r: +x, −x, +y, −y, +z, −z (GL Table 8.19)")
+    cols["s"] = ("float64", "face", "face coordinate s = ½(sc/|ma| + 1)")
+    cols["t"] = ("float64", "face", "face coordinate t = ½(tc/|ma| + 1)")
+    for c in "rgba":
+        cols[c] = ("float64", "", f"the sampled environment colour, {c}")
+    return cols
+
+
 def _lighting() -> dict[str, tuple[str, str, str]]:
     """Columns of the lighting table (rtgp_lab/pipeline/lighting.py): one row per fragment
     of a BRDF-shaded draw and per light sample."""
@@ -231,6 +249,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
     },
     "texture_samples": _texture_samples(),
     "procedural_samples": _procedural_samples(),
+    "environment_samples": _environment_samples(),
     # Multisampled frames only (pipeline/multisample.py): every covered sample's merge.
     "samples": {
         "frag_id": ("int64", "id", "fragment"),
@@ -285,6 +304,7 @@ TABLE_LEVEL: dict[str, str] = {
     "merge": "fragments",
     "texture_samples": "fragments",
     "procedural_samples": "fragments",
+    "environment_samples": "fragments",
     "samples": "fragments",
     "lighting": "fragments",
 }
