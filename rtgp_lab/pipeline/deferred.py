@@ -109,8 +109,12 @@ class GBufferBuilder:
 
 
 def check_deferred(scene: Scene) -> str | None:
-    """Why ``scene`` cannot be shaded deferred (a blending draw), or None."""
+    """Why ``scene`` cannot be shaded deferred (a blending or environment-mapped draw),
+    or None."""
     for d, mesh in enumerate(scene.meshes):
+        if mesh.material.environment is not None:  # mixed after the forward shading
+            return (f"deferred shading does not mix environment maps: mesh {mesh.name!r} "
+                    "has one; render it forward")  # fmt: skip
         if scene.draw_state(d).blend != "none":
             return (f"deferred shading takes opaque scenes: mesh {mesh.name!r} blends "
                     f"({scene.draw_state(d).blend}); render it forward")  # fmt: skip

@@ -165,14 +165,18 @@ class TimedFrame:
     Raises:
         GLUnavailable: no llvmpipe context.
         ValueError: bad size, too many lights or primitives, indices out of range, or a
-            procedural material (its GLSL twin is in render_gl only).
+            procedural or environment-mapped material (their GLSL twins are in render_gl
+            only).
     """
 
     def __init__(self, scene: Scene, width: int, height: int) -> None:
         for mesh in scene.meshes:
-            if mesh.material.procedural is not None:
+            extra = ("a procedural material" if mesh.material.procedural is not None
+                     else "an environment map" if mesh.material.environment is not None
+                     else None)  # fmt: skip
+            if extra is not None:
                 raise ValueError(
-                    f"TimedFrame: mesh {mesh.name!r} has a procedural material, which the timed "
+                    f"TimedFrame: mesh {mesh.name!r} has {extra}, which the timed "
                     "reference does not draw (render_gl and rtgp compare do)"
                 )
         self.ctx = gl_context()

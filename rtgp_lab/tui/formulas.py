@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 from rich.text import Text
 
+from rtgp_lab.gi.cubemap import FACE_NAMES
 from rtgp_lab.pipeline.assemble import PLANES, STATUS_NAMES
 from rtgp_lab.pipeline.setup import SETUP_STATUS_NAMES
 from rtgp_lab.tui.data import DECISIONS
@@ -357,6 +358,7 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
     else:
         base = f"base{texel}"
         out.add((f"colour = {mode}(N, X, {base}) per fragment", EQ), " = ", (_v(color, 3), NUM))
+    _environment(model, i, draw, out)
     src = [int(m[f"src_{c}"][i]) for c in "rgba"]
     out.add(("src = round(clamp(colour, 0, 1)·255)", EQ), " = ", (str(tuple(src)), NUM))
     _merge(model, i, out)
@@ -431,6 +433,34 @@ def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     rgba = [float(t[c][r]) for c in "rgba"]
     out.add((f"m = {mp.pattern}(q, width)", EQ), " = ", (f"{float(t['mask'][r]):.4f}", NUM),
             ";  mix(a, b, m) = ", (_v(rgba, 3), NUM))  # fmt: skip
+    return True
+
+
+def _environment(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
+    """The environment lookup's lines for fragment ``i`` (pipeline/environment.py; False:
+    its draw has none)."""
+    t = model.data.tables.get("environment_samples")
+    me = model.data.scene.meshes[draw].material.environment
+    if t is None or me is None:
+        return False
+    rows = np.flatnonzero(t["frag_id"] == i)
+    if not len(rows):
+        return False
+    r = int(rows[0])
+
+    def vec(name: str) -> str:
+        return _v([float(t[f"{name}_{c}"][r]) for c in "xyz"], 4)
+
+    law = "reflect(−v, n)" if me.mode == "reflect" else f"refract(−v, n, 1/{me.ior:g})"
+    out.add((f"environment {me.map} {me.size}² · {me.mode} · mix {me.mix:g}", HEAD))
+    out.add(("n", EQ), " = ", (vec("n"), NUM), ("  v = normalize(eye − X)", EQ), " = ",
+            (vec("v"), NUM))  # fmt: skip
+    face = FACE_NAMES[int(t["face"][r])]
+    out.add((f"r = {law}", EQ), " = ", (vec("dir"), NUM), f"  face {face}, (s, t) = ",
+            (_v([float(t["s"][r]), float(t["t"][r])], 4), NUM))  # fmt: skip
+    env = [float(t[c][r]) for c in "rgba"]
+    out.add(("env = texture(cube, r) (LINEAR)", EQ), " = ", (_v(env, 3), NUM),
+            ";  colour.rgb = (1 − mix)·colour.rgb + mix·env.rgb")  # fmt: skip
     return True
 
 
