@@ -35,13 +35,20 @@ def _corners(prefix: str, dtype: str, space: str, what: str) -> dict[str, tuple[
     return {f"{prefix}{k}": (dtype, space, f"{what} of corner {k}") for k in range(3)}
 
 
+def _sample_head(helpers: str) -> dict[str, tuple[str, str, str]]:
+    """The first columns of a per-fragment samples table: frag_id, draw_id, helpers."""
+    return {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", helpers),
+    }
+
+
 def _texture_samples() -> dict[str, tuple[str, str, str]]:
     """Columns of the texture_samples table (rtgp_lab/texture/sample.py, docs/conformance.md
     R9–R12)."""
-    cols: dict[str, tuple[str, str, str]] = {
-        "frag_id": ("int64", "id", "fragment"),
-        "draw_id": ("int32", "id", "draw"),
-        "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
+    cols = _sample_head("helper pixels in the fragment's 2x2 quad (evaluated, not drawn)")
+    cols |= {
         "u": ("float64", "uv", "texture coordinate s (perspective-correct)"),
         "v": ("float64", "uv", "texture coordinate t (perspective-correct)"),
         "dudx": ("float64", "uv/px", "∂s/∂x, right − left of the quad's lower-left pixel"),
@@ -81,11 +88,7 @@ def _texture_samples() -> dict[str, tuple[str, str, str]]:
 
 def _procedural_samples() -> dict[str, tuple[str, str, str]]:
     """Columns of the procedural_samples table (rtgp_lab/pipeline/procedural.py)."""
-    cols: dict[str, tuple[str, str, str]] = {
-        "frag_id": ("int64", "id", "fragment"),
-        "draw_id": ("int32", "id", "draw"),
-        "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
-    }
+    cols = _sample_head("helper pixels in the fragment's 2x2 quad (evaluated, not drawn)")
     cols |= _xyz("q", "pattern", "q = scale · coordinate (z = 0 for uv)")
     cols |= _xyz("dqdx", "pattern/px", "∂q/∂x, right − left of the quad's lower-left pixel")
     cols |= _xyz("dqdy", "pattern/px", "∂q/∂y, upper − lower of the quad's lower-left pixel")
@@ -100,11 +103,7 @@ def _procedural_samples() -> dict[str, tuple[str, str, str]]:
 
 def _environment_samples() -> dict[str, tuple[str, str, str]]:
     """Columns of the environment_samples table (rtgp_lab/pipeline/environment.py)."""
-    cols: dict[str, tuple[str, str, str]] = {
-        "frag_id": ("int64", "id", "fragment"),
-        "draw_id": ("int32", "id", "draw"),
-        "helpers": ("int8", "", "always 0 (the lookup reads no quad neighbours)"),
-    }
+    cols = _sample_head("always 0 (the lookup reads no quad neighbours)")
     cols |= _xyz("n", "world", "unit normal n, renormalized after interpolation")
     cols |= _xyz("v", "world", "unit vector v from the fragment to the eye")
     cols |= _xyz("dir", "world", "lookup direction r = reflect(−v, n) or refract(−v, n, 1/ior)")
@@ -119,10 +118,8 @@ def _environment_samples() -> dict[str, tuple[str, str, str]]:
 def _lighting() -> dict[str, tuple[str, str, str]]:
     """Columns of the lighting table (rtgp_lab/pipeline/lighting.py): one row per fragment
     of a BRDF-shaded draw and per light sample."""
-    cols: dict[str, tuple[str, str, str]] = {
-        "frag_id": ("int64", "id", "fragment"),
-        "draw_id": ("int32", "id", "draw"),
-        "helpers": ("int8", "", "always 0 (lighting reads no quad neighbours)"),
+    cols = _sample_head("always 0 (lighting reads no quad neighbours)")
+    cols |= {
         "light": ("int32", "id", "light index in the scene"),
         "sample": ("int32", "id", "sample of the light (area lights; 0 for the others)"),
     }
