@@ -7,6 +7,8 @@ forms and OpenGL (Mesa llvmpipe):
   or obeys Snell's law (refract: |r × n| = |v × n| / ior, r on the far side), its face is the
   major axis of r (Table 8.19) and (s, t) its face coordinates; a mirror's colour is the
   sampled texel, a mixed one (1 − mix)·c + mix·env;
+* a sphere map (mode sphere): the eye-space mirror direction and GL's sphere-map (s, t),
+  and the same picture as the cube map within 1 LSB on 99 % of the ball;
 * traced and untraced frames are bit-identical; the debugger's formula panel shows the lookup;
 * ``rtgp compare`` on both built-in scenes (seamless, and the refraction one without
   seamless filtering): coverage exact, colour within 1 LSB on >= 99.9 % of the pixels.
@@ -71,7 +73,7 @@ def test_fields_are_read_and_written_back() -> None:
     [
         ({}, "mesh[0].material.environment.map", "this key is required"),
         ({"map": "forest"}, "mesh[0].material.environment.map", "one of 'sky'"),
-        ({"map": "sky", "mode": "glass"}, "mesh[0].material.environment.mode", "'reflect'"),
+        ({"map": "sky", "mode": "glass"}, "mesh[0].material.environment.mode", "'sphere'"),
         ({"map": "sky", "size": 0}, "mesh[0].material.environment.size", "[1, 1024]"),
         ({"map": "sky", "ior": 0.9}, "mesh[0].material.environment.ior", "[1, 4]"),
         ({"map": "sky", "ior": float("nan")}, "mesh[0].material.environment.ior", "[1, 4]"),
@@ -149,6 +151,27 @@ def test_refraction_obeys_snell_and_a_mix_is_linear() -> None:
     for c, base in zip("rgb", (0.2, 0.4, 0.6), strict=True):
         assert np.allclose(np.asarray(fr[f"color_{c}"])[rows], (1 - m) * base + m * t[c],
                            atol=1e-12)  # fmt: skip
+
+
+def test_a_sphere_map_shows_what_the_cube_map_does() -> None:
+    """mode sphere: r is the eye-space mirror direction (the view's rotation of the world
+    one), (s, t) = (r_x/m + ½, r_y/m + ½) with m = 2√(r_x² + r_y² + (r_z + 1)²), no face; and
+    the ball looks like the cube-mapped one: within 1 LSB on 99 % of its pixels (the sun's
+    and the horizon's edges differ, two samplings of one environment)."""
+    sphere = scene_from_dict(sphere_scene({"map": "sky", "size": 64, "mode": "sphere"}))
+    cube = scene_from_dict(sphere_scene({"map": "sky", "size": 64}))
+    a, b = render(sphere, W, H, trace="fragments"), render(cube, W, H, trace="fragments")
+    ta, tb = environment_table(a), environment_table(b)
+    assert np.array_equal(ta["frag_id"], tb["frag_id"]) and np.all(ta["face"] == -1)
+    r = np.column_stack([ta[f"dir_{c}"] for c in "xyz"])
+    world = np.column_stack([tb[f"dir_{c}"] for c in "xyz"])
+    rotation = sphere.camera.view_from_world[:3, :3]
+    assert np.allclose(r, world @ rotation.T, atol=1e-12)
+    m = 2 * np.sqrt(r[:, 0] ** 2 + r[:, 1] ** 2 + (r[:, 2] + 1) ** 2)
+    assert np.allclose(ta["s"], r[:, 0] / m + 0.5) and np.allclose(ta["t"], r[:, 1] / m + 0.5)
+    covered = a.prim_id >= 0
+    diff = np.abs(a.color.astype(np.int64) - b.color.astype(np.int64)).max(axis=-1)[covered]
+    assert covered.sum() > 2000 and (diff <= 1).mean() >= 0.99
 
 
 @pytest.mark.parametrize(

@@ -10,6 +10,11 @@ Each is a radiance function of the unit direction d, stored at the texel centres
     checker   a 4 × 4 checker on every face of the cube, cell (i, j) of the face coordinates
               (sc, tc) ∈ [−1, 1]² light when i + j is even, each face tinted by its own
               colour (FACE_TINTS) so the face a direction reads is visible
+
+``environment_sphere_map`` stores the same radiance as a sphere map for one camera: texel
+(i, j) of an n × n map, at (s, t) = ((i + ½)/n, (j + ½)/n), holds the radiance at the world
+direction V⁻¹·sphere_map_direction(s, t) (V the rotation of view_from_world), black outside
+the disk.
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ import functools
 import numpy as np
 
 from rtgp_lab.gi.cubemap import CubeMap, face_coords_one
+from rtgp_lab.gi.envmap import sphere_map_direction
+from rtgp_lab.texture.image import Texture
 
 ZENITH = np.array([0.18, 0.36, 0.78])
 HORIZON = np.array([0.85, 0.9, 0.95])
@@ -62,3 +69,27 @@ def environment_cube(name: str, size: int) -> CubeMap:
     if name not in ENVIRONMENTS:
         raise ValueError(f"environment map {name!r}: expected one of {', '.join(ENVIRONMENTS)}")
     return CubeMap.from_function(ENVIRONMENTS[name], int(size))
+
+
+@functools.lru_cache(maxsize=8)
+def _sphere_map(name: str, size: int, rotation: tuple[float, ...]) -> Texture:
+    c = (np.arange(size) + 0.5) / size
+    t, s = np.meshgrid(c, c, indexing="ij")
+    eye_dirs = sphere_map_direction(np.stack([s, t], axis=-1).reshape(-1, 2))
+    inside = np.all(np.isfinite(eye_dirs), axis=1)
+    world = eye_dirs[inside] @ np.asarray(rotation).reshape(3, 3)  # Vᵀ·d, row by row
+    rgb = np.zeros((size * size, 3))
+    rgb[inside] = ENVIRONMENTS[name](world / np.linalg.norm(world, axis=1, keepdims=True))
+    img = np.ones((size * size, 4))
+    img[:, :3] = rgb
+    texels = np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8).reshape(size, size, 4)
+    return Texture.from_array(texels, mipmaps=False)
+
+
+def environment_sphere_map(name: str, size: int, view_from_world: np.ndarray) -> Texture:
+    """The sphere map (``size`` × ``size`` RGBA8, one level) of environment ``name`` seen by
+    a camera with ``view_from_world`` (module docstring)."""
+    if name not in ENVIRONMENTS:
+        raise ValueError(f"environment map {name!r}: expected one of {', '.join(ENVIRONMENTS)}")
+    rotation = np.asarray(view_from_world, dtype=np.float64)[:3, :3]
+    return _sphere_map(name, int(size), tuple(float(x) for x in rotation.ravel()))

@@ -419,7 +419,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             )
         environment = scene.meshes[draw_id].material.environment
         if environment is not None:  # mixed into the shaded colour (pipeline/environment.py)
-            env = environment_run(environment, vertices, prims.vertex_ids, frags, run, eye)
+            env = environment_run(environment, vertices, prims.vertex_ids, frags, run,
+                                  scene.camera)  # fmt: skip
             c = mix_environment(environment, c, env.rgba)
             if record:
                 environment_records.append((run, draw_id, env, np.zeros(len(env.face))))

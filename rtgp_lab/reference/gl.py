@@ -833,12 +833,12 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
             "prim_base": np.int32(prim_base),
             "textured": np.int32(mt is not None),
             **procedural_uniforms(mesh),
-            **environment_uniforms(mesh.material.environment),
+            **environment_uniforms(mesh.material.environment, scene.camera.view_from_world),
         },
     )
     cube = None
     if mesh.material.environment is not None:  # unit 1, before the 2D texture's upload
-        cube = bind_environment(mesh.material.environment)
+        cube = bind_environment(mesh.material.environment, scene.camera.view_from_world)
     texture = None
     if mt is not None:
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)

@@ -8,8 +8,9 @@ pixel (x, y) (window, y up) fetches direction n = y·W + x and its lod from an R
 colour the comparison is made on) and an RGBA32F one (the unquantized value). A float32 cube
 map whose texels hold (face, i, j, level) read with NEAREST tells the face and texel GL chose.
 
-``bind_environment(me)`` puts a material's environment cube map (``gi/skies.py``) on texture
-unit ENVIRONMENT_UNIT for the scene draws of ``reference/gl.py`` (``ENVIRONMENT_GLSL``).
+``bind_environment(me, view_from_world)`` puts a material's environment cube map
+(``gi/skies.py``) on texture unit ENVIRONMENT_UNIT, or its sphere map on SPHERE_UNIT, for the
+scene draws of ``reference/gl.py`` (``ENVIRONMENT_GLSL``).
 """
 
 from __future__ import annotations
@@ -22,16 +23,18 @@ import moderngl
 import numpy as np
 
 from rtgp_lab.gi.cubemap import CubeMap, check_directions
-from rtgp_lab.gi.skies import environment_cube
-from rtgp_lab.pipeline.environment import ENVIRONMENT_SAMPLER
+from rtgp_lab.gi.skies import environment_cube, environment_sphere_map
+from rtgp_lab.pipeline.environment import ENVIRONMENT_SAMPLER, SPHERE_SAMPLER
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference.context import make_current
 from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS
 from rtgp_lab.reference.gl_texture import (
     TEXTURE0,
+    TEXTURE_2D,
     TEXTURE_WRAP_S,
     TEXTURE_WRAP_T,
     _create_reference,
+    bind_texture,
     new_texture,
     set_filtering,
     tex_image,
@@ -58,30 +61,45 @@ void main() {
 """
 
 
-#: The texture unit of a draw's environment cube map (unit 0 holds its 2D texture).
-ENVIRONMENT_UNIT = 1
+#: The texture units of a draw's environment cube map and sphere map (unit 0 holds its 2D
+#: texture).
+ENVIRONMENT_UNIT, SPHERE_UNIT = 1, 2
 #: ``pipeline/environment.py`` in GLSL: ``environment`` 0 (none) or 1 + ENVIRONMENT_MODES'
 #: index; ``vec4 environment_mixed(vec4 c, vec3 N, vec3 X)`` needs LIT_GLSL's ``eye``.
 ENVIRONMENT_GLSL = """
 uniform int environment;
 uniform samplerCube env_cube;
+uniform sampler2D env_sphere;
+uniform mat3 env_view;  // view_from_world's rotation
 uniform float env_eta;  // 1 / ior
 uniform float env_mix;
 
 vec4 environment_mixed(vec4 c, vec3 N, vec3 X) {
     vec3 I = -normalize(eye - X);
-    vec3 R = environment == 1 ? reflect(I, N) : refract(I, N, env_eta);
-    vec4 e = textureLod(env_cube, R, 0.0);
+    vec4 e;
+    if (environment == 3) {
+        vec3 r = reflect(env_view * I, env_view * N);
+        float m = 2.0 * sqrt(r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0));
+        e = textureLod(env_sphere, vec2(r.x / m + 0.5, r.y / m + 0.5), 0.0);
+    } else {
+        vec3 R = environment == 1 ? reflect(I, N) : refract(I, N, env_eta);
+        e = textureLod(env_cube, R, 0.0);
+    }
     return vec4(mix(c.rgb, e.rgb, env_mix), c.a);
 }
 """
 
 
-def environment_uniforms(me: MaterialEnvironment | None) -> dict[str, np.ndarray | np.generic]:
+def environment_uniforms(
+    me: MaterialEnvironment | None, view_from_world: np.ndarray
+) -> dict[str, np.ndarray | np.generic]:
     """The uniforms of ENVIRONMENT_GLSL for a material's environment (None: none)."""
     out: dict[str, np.ndarray | np.generic] = {
-        "environment": np.int32(0), "env_cube": np.int32(ENVIRONMENT_UNIT)}  # fmt: skip
+        "environment": np.int32(0), "env_cube": np.int32(ENVIRONMENT_UNIT),
+        "env_sphere": np.int32(SPHERE_UNIT)}  # fmt: skip
     if me is not None:
+        rotation = np.asarray(view_from_world, dtype=np.float64)[:3, :3]
+        out["env_view"] = rotation.T.astype(np.float32)  # column-major
         out["environment"] = np.int32(1 + ENVIRONMENT_MODES.index(me.mode))
         out["env_eta"] = np.float32(1.0 / me.ior)
         out["env_mix"] = np.float32(me.mix)
@@ -89,9 +107,9 @@ def environment_uniforms(me: MaterialEnvironment | None) -> dict[str, np.ndarray
 
 
 @dataclass(frozen=True)
-class BoundCube:
-    """An environment cube map on ENVIRONMENT_UNIT; ``release`` deletes it and turns
-    seamless filtering off again."""
+class BoundEnvironment:
+    """An environment cube map on ENVIRONMENT_UNIT or sphere map on SPHERE_UNIT;
+    ``release`` deletes it and turns seamless filtering off again."""
 
     name: int
 
@@ -102,20 +120,30 @@ class BoundCube:
         ref.gl.fn.glDeleteTextures(1, ctypes.byref(t))
 
 
-def bind_environment(me: MaterialEnvironment) -> BoundCube:
+def bind_environment(me: MaterialEnvironment, view_from_world: np.ndarray) -> BoundEnvironment:
     """Upload ``me``'s cube map with the pipeline's sampler (``ENVIRONMENT_SAMPLER``), bind
-    it to ENVIRONMENT_UNIT and set GL_TEXTURE_CUBE_MAP_SEAMLESS as ``me.seamless``."""
+    it to ENVIRONMENT_UNIT and set GL_TEXTURE_CUBE_MAP_SEAMLESS as ``me.seamless``; a
+    ``sphere`` environment's sphere map (``SPHERE_SAMPLER``) to SPHERE_UNIT instead."""
     ref = _create_reference()
     make_current(ref.ctx)
-    name = _upload(environment_cube(me.map, me.size), ENVIRONMENT_SAMPLER)
     fn = ref.gl.fn
+    if me.mode == "sphere":
+        sphere = environment_sphere_map(me.map, 2 * me.size, view_from_world)
+        bound = bind_texture(sphere, SPHERE_SAMPLER)  # on unit 0
+        fn.glBindTexture(TEXTURE_2D, 0)
+        fn.glActiveTexture(TEXTURE0 + SPHERE_UNIT)
+        fn.glBindTexture(TEXTURE_2D, bound.name)
+        fn.glActiveTexture(TEXTURE0)
+        ref.gl.raw.check("environment sphere map")
+        return BoundEnvironment(bound.name)
+    name = _upload(environment_cube(me.map, me.size), ENVIRONMENT_SAMPLER)
     fn.glBindTexture(TEXTURE_CUBE_MAP, 0)  # off unit 0, where _upload made it
     fn.glActiveTexture(TEXTURE0 + ENVIRONMENT_UNIT)
     fn.glBindTexture(TEXTURE_CUBE_MAP, name)
     fn.glActiveTexture(TEXTURE0)
     (ref.gl.raw.glEnable if me.seamless else ref.gl.raw.glDisable)(TEXTURE_CUBE_MAP_SEAMLESS)
     ref.gl.raw.check("environment cube map")
-    return BoundCube(name)
+    return BoundEnvironment(name)
 
 
 @functools.lru_cache(maxsize=1)

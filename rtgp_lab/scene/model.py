@@ -89,7 +89,7 @@ PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 MAX_OCTAVES = 8
 #: The generated cube maps an environment-mapped material may reflect (``gi/skies.py``).
 ENVIRONMENT_MAPS: tuple[str, ...] = ("sky", "checker")
-ENVIRONMENT_MODES: tuple[str, ...] = ("reflect", "refract")
+ENVIRONMENT_MODES: tuple[str, ...] = ("reflect", "refract", "sphere")
 #: Largest face side of a generated environment cube map.
 MAX_ENVIRONMENT_SIZE = 1024
 
@@ -143,16 +143,19 @@ class MaterialProcedural:
 
 @dataclass(frozen=True)
 class MaterialEnvironment:
-    """A cube map the fragment reflects or refracts (``pipeline/environment.py``): per
+    """An environment the fragment reflects or refracts (``pipeline/environment.py``): per
     fragment, with n the unit normal and v the unit vector to the eye,
 
         r = reflect(−v, n)   or   refract(−v, n, 1/ior)
 
-    the cube map is sampled along r (LINEAR, no mipmaps, seamless as asked) and the shaded
-    colour becomes rgb = (1 − mix)·rgb + mix·env.rgb (alpha kept).
+    the cube map is sampled along r (LINEAR, no mipmaps, seamless as asked); ``sphere``
+    reflects through a sphere map of the same environment instead (its picture in a mirror
+    ball seen along the camera's −z: r in eye space, (s, t) of ``gi/envmap.sphere_map_st``).
+    The shaded colour becomes rgb = (1 − mix)·rgb + mix·env.rgb (alpha kept).
 
     Attributes:
-        map: one of ENVIRONMENT_MAPS, generated at ``size`` × ``size`` texels a face.
+        map: one of ENVIRONMENT_MAPS, generated at ``size`` × ``size`` texels a face (a
+            sphere map at 2·size × 2·size).
         mode: one of ENVIRONMENT_MODES.
         ior: index of refraction (≥ 1: light enters the denser medium, so refract never
             reflects totally); used by ``refract``.
@@ -162,7 +165,7 @@ class MaterialEnvironment:
 
     map: Literal["sky", "checker"]
     size: int = 64
-    mode: Literal["reflect", "refract"] = "reflect"
+    mode: Literal["reflect", "refract", "sphere"] = "reflect"
     ior: float = 1.5
     mix: float = 1.0
     seamless: bool = True
