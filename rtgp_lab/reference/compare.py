@@ -96,7 +96,8 @@ class Comparison:
         color_pixels: pixels with any channel different; ``color_over`` above tolerance
             (``color`` at untextured pixels).
         textured_pixels: pixels (of either renderer) whose last written fragment is from a
-            draw with a texture; ``textured_over``: of those, beyond ``texture_color``.
+            draw with a texture or an environment map (its lookup direction is float32 in
+            GL, float64 here); ``textured_over``: of those, beyond ``texture_color``.
         depth_max, depth_p999: window depth difference, largest and 99.9th percentile over
             the compared pixels of unclipped triangles.
         depth_pixels: of those, the pixels whose depth differs at all.
@@ -467,9 +468,11 @@ def compare(
 
 
 def _textured_pixels(scene: Scene, prim_id: np.ndarray) -> np.ndarray:
-    """(H, W) bool: the pixel's primitive (−1: none) belongs to a draw with a texture."""
+    """(H, W) bool: the pixel's primitive (−1: none) belongs to a draw with a texture or an
+    environment map."""
     counts = np.array([len(m.indices) for m in scene.meshes], dtype=np.int64)
-    has_texture = np.array([m.material.texture is not None for m in scene.meshes] + [False])
+    has_texture = np.array([m.material.texture is not None or m.material.environment is not None
+                            for m in scene.meshes] + [False])  # fmt: skip
     draw = np.searchsorted(np.cumsum(counts), prim_id, side="right")
     return (prim_id >= 0) & has_texture[np.minimum(draw, len(counts))]
 
