@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -65,6 +65,7 @@ from rtgp_lab.pipeline.shade import (
     light_table,
     shade_fragments,
 )
+from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
@@ -213,8 +214,9 @@ class _DrawTables:
         n_lights, lights = light_table(scene.lights)
         # Textures: the streaming kernel samples RGBA8 ones without EWA; the others, and
         # procedural patterns, take the recording driver's batches (texture/sample.py,
-        # ewa.py, pipeline/procedural.py).
+        # ewa.py, pipeline/procedural.py), like normal and bump maps (pipeline/surface.py).
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
+                            or m.material.surface is not None
                             for m, mode in zip(scene.meshes, modes, strict=True)],
                            bool)  # fmt: skip
         draw_levels = np.zeros((n, 2), dtype=np.int64)
@@ -312,6 +314,7 @@ class _Staged:
     brdf_evaluations: int
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
+    surface_records: list[Any] = field(default_factory=list)  # normal and bump maps
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -363,6 +366,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     texture_records: list[Any] = []
     procedural_records: list[Any] = []
     lighting_records: list[Any] = []
+    surface_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
@@ -391,21 +395,28 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = c * proc.rgba
             if record:
                 procedural_records.append((run, draw_id, proc, helpers))
+        lit_here = uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong")
+        if lit_here:
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            if scene.meshes[draw_id].material.surface is not None:  # pipeline/surface.py
+                normal, mapped, helpers = surface_run(
+                    scene.meshes[draw_id], normal, vertices, prims.vertex_ids, st, frags, run,
+                    rules.interpolation == "perspective")  # fmt: skip
+                if record:
+                    surface_records.append((run, draw_id, mapped, helpers))
         if uses_brdf(scene, mode) and defer is not None:  # the lighting pass shades it
             deferred[run] = True
-            g_normal[run] = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            g_normal[run] = normal
             g_position[run] = interpolate_varying(vertices.position, prims.vertex_ids, prim,
                                                   weights)  # fmt: skip
             forward_evaluations += (run.stop - run.start) * light_samples(scene.lights)
         elif uses_brdf(scene, mode):  # pipeline/lighting.py
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             c, lit, evaluations = shade_brdf(scene.meshes[draw_id].material, mode, c, normal,
                                              position, scene.lights, eye, record)  # fmt: skip
             brdf_evaluations += evaluations
             lighting_records.extend((run, draw_id, r, np.zeros(len(r.light))) for _, r in lit)
         elif mode in ("lambert", "blinn_phong"):
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             material = scene.meshes[draw_id].material
             c = shade_fragments(
@@ -432,7 +443,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         reached[pixel] = 1
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
-                       forward_evaluations, sample_table)  # fmt: skip
+                       forward_evaluations, sample_table, surface_records)  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, draw_of_frag.astype(np.int64), fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
@@ -447,7 +458,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                      color, g_normal, g_position, frags.z)  # fmt: skip
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
-                   forward_evaluations)  # fmt: skip
+                   forward_evaluations, surface_records=surface_records)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -852,7 +863,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             rows = end
             for name, records in (("texture_samples", part.texture_records),
                                   ("procedural_samples", part.procedural_records),
-                                  ("lighting", part.lighting_records)):  # fmt: skip
+                                  ("lighting", part.lighting_records),
+                                  ("surface_samples", part.surface_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
@@ -949,7 +961,8 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
                                                 frags.p[keep, k])  # fmt: skip
     for name, records in (("texture_samples", staged.texture_records),
                           ("procedural_samples", staged.procedural_records),
-                          ("lighting", staged.lighting_records)):  # fmt: skip
+                          ("lighting", staged.lighting_records),
+                          ("surface_samples", staged.surface_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
     if staged.sample_table is not None:

@@ -53,12 +53,26 @@ def texture_run(
     Returns:
         (the Samples record, helpers (F,): helper pixels in each fragment's quad).
     """
+    uv, derivs, helpers = quad_uv(uv_vertices, vertex_ids, st, frags, run, perspective)
+    return sample(mt.texture, mt.sampler, uv, derivs), helpers
+
+
+def quad_uv(
+    uv_vertices: np.ndarray,
+    vertex_ids: np.ndarray,
+    st: Setup,
+    frags: Fragments,
+    run: slice,
+    perspective: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The uvs (F, 2) of ``frags[run]``, their quad derivatives (F, 4) and helpers (F,)
+    (the arguments are ``texture_run``'s)."""
     prim = frags.prim_id[run]
     uv = interpolate_varying(uv_vertices, vertex_ids, prim, frags.p[run])
     corner_uv = np.asarray(uv_vertices, dtype=np.float64)[vertex_ids[st.prim_id]]
     uv_at = perspective_uv(st.window, st.inv_w, st.bary, corner_uv, perspective)
     derivs, helpers = quad_derivatives(frags.x[run], frags.y[run], frags.piece[run], uv_at)
-    return sample(mt.texture, mt.sampler, uv, derivs), helpers
+    return uv, derivs, helpers
 
 
 class _Sampled(Protocol):

@@ -53,12 +53,14 @@ import moderngl
 import numpy as np
 
 from rtgp_lab.pipeline.lighting import uses_brdf
+from rtgp_lab.pipeline.surface import model_tangents
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference import gl_texture
 from rtgp_lab.reference.brdf_glsl import BRDF_GLSL, brdf_light_uniforms, brdf_uniforms
 from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
 from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.reference.procedural_glsl import PATTERN_CODES, PROCEDURAL_GLSL, SPACE_CODES
+from rtgp_lab.reference.surface_glsl import SURFACE_GLSL, SURFACE_UNIT, surface_uniforms
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import MAX_LIGHTS, Mesh, Scene, State
 
@@ -148,6 +150,7 @@ in vec4 a_color;     // base colour
 in vec3 a_normal;    // model space
 in vec3 a_corner;    // one-hot: which corner of its triangle this vertex is
 in vec2 a_uv;        // texture coordinates (zeros without a texture)
+in vec4 a_tangent;   // model-space tangent and handedness (zeros without a surface map)
 
 out vec4 v_base;
 out vec4 v_lit;
@@ -158,10 +161,12 @@ out vec3 v_object;
 smooth out vec3 v_bary_persp;
 noperspective out vec3 v_bary_screen;
 smooth out vec2 v_uv;
+smooth out vec4 v_tangent;
 
 void main() {
     gl_Position = clip_from_model * a_position;
     v_uv = a_uv;
+    v_tangent = vec4(mat3(world_from_model) * a_tangent.xyz, a_tangent.w);
     vec4 world = world_from_model * a_position;
     v_world = world.xyz / world.w;
     v_object = a_position.xyz / a_position.w;
@@ -184,6 +189,7 @@ _FRAGMENT_SHADER = (
     + LIT_GLSL
     + BRDF_GLSL
     + PROCEDURAL_GLSL
+    + SURFACE_GLSL
     + """
 uniform int proc_space;  // SPACE_CODES: uv, object, world
 uniform int shading;
@@ -200,6 +206,7 @@ in vec3 v_object;
 smooth in vec3 v_bary_persp;
 noperspective in vec3 v_bary_screen;
 smooth in vec2 v_uv;
+smooth in vec4 v_tangent;
 
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out vec4 f_bary_persp_id;
@@ -217,6 +224,15 @@ void main() {
     if (procedural != 0) {
         t = procedural_colour(q, dqdx, dqdy, proc_space == 0 ? 2 : 3);
     }
+    // The normal or bump map's lookups, in uniform control flow too (SURFACE_GLSL).
+    vec4 texel = texture(surface_map, v_uv);
+    vec2 du = vec2(surface_step.x, 0.0), dv = vec2(0.0, surface_step.y);
+    float dhdi = 0.5 * (texture(surface_map, v_uv + du).r - texture(surface_map, v_uv - du).r);
+    float dhdj = 0.5 * (texture(surface_map, v_uv + dv).r - texture(surface_map, v_uv - dv).r);
+    vec3 N = normalize(v_normal);
+    if (surface_kind != 0) {
+        N = surface_normal(N, v_tangent, texel, dhdi, dhdj);
+    }
     vec4 c;
     if (shading == 0) {
         c = v_base * t;
@@ -227,10 +243,10 @@ void main() {
     } else if (shading == 5) {
         vec4 albedo = v_base * t;
         vec3 rgb = emission + ambient * albedo.rgb;
-        c = vec4(rgb + brdf_lit(normalize(v_normal), v_world, albedo.rgb), albedo.a);
+        c = vec4(rgb + brdf_lit(N, v_world, albedo.rgb), albedo.a);
     } else {
         vec4 albedo = v_base * t;
-        c = vec4(lit(normalize(v_normal), v_world, albedo.rgb, shading == 4), albedo.a);
+        c = vec4(lit(N, v_world, albedo.rgb, shading == 4), albedo.a);
     }
     f_color = c;
     f_bary_persp_id = vec4(v_bary_persp, float(gl_PrimitiveID + prim_base));
@@ -710,6 +726,8 @@ class MeshAttributes:
         normal: (n, 3) float64 model-space normals (the mesh's, or area-weighted vertex
             normals when it has none); zeros for unlit meshes.
         uv: (n, 2) float64 texture coordinates, zeros without them.
+        tangent: (n, 4) float64 model-space tangents and handedness of a material with a
+            normal or bump map (``pipeline/surface.model_tangents``), zeros otherwise.
     """
 
     mode: str
@@ -718,6 +736,7 @@ class MeshAttributes:
     color: np.ndarray
     normal: np.ndarray
     uv: np.ndarray
+    tangent: np.ndarray
 
 
 def mesh_attributes(scene: Scene, mesh: Mesh, what: str = "render_gl") -> MeshAttributes:
@@ -747,7 +766,8 @@ def mesh_attributes(scene: Scene, mesh: Mesh, what: str = "render_gl") -> MeshAt
             else vertex_normals(positions[:, :3], indices)
         )
     uvs = np.zeros((n, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
-    return MeshAttributes(mode, indices, model, colors, normals, uvs)
+    tangents = np.zeros((n, 4)) if mesh.material.surface is None else model_tangents(mesh)
+    return MeshAttributes(mode, indices, model, colors, normals, uvs, tangents)
 
 
 def draw_uniforms(scene: Scene, mesh: Mesh, mode: str) -> dict[str, np.ndarray | np.generic]:
@@ -803,6 +823,7 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
         "a_normal": attrs.normal[flat],
         "a_corner": np.tile(np.eye(3), (m, 1)),
         "a_uv": attrs.uv[flat],
+        "a_tangent": attrs.tangent[flat],
     }
     program = ref.program
     mt = mesh.material.texture
@@ -817,8 +838,13 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
             "prim_base": np.int32(prim_base),
             "textured": np.int32(mt is not None),
             **procedural_uniforms(mesh),
+            **surface_uniforms(mesh),
         },
     )
+    surface_map = None
+    if mesh.material.surface is not None:  # uploaded through unit 0, then on its own unit
+        ms = mesh.material.surface.map
+        surface_map = gl_texture.bind_texture(ms.texture, ms.sampler, SURFACE_UNIT)
     texture = None
     if mt is not None:
         texture = gl_texture.bind_texture(mt.texture, mt.sampler)
@@ -840,5 +866,6 @@ def _draw_mesh(ref: _Reference, scene: Scene, mesh: Mesh, prim_base: int) -> Non
         vao.release()
         for buffer in buffers:
             buffer.release()
-        if texture is not None:
-            texture.release()
+        for bound in (texture, surface_map):
+            if bound is not None:
+                bound.release()

@@ -243,19 +243,28 @@ class BoundTexture:
     gl: _TexGL
     name: int
 
+    unit: int = 0
+
     def bind(self) -> None:
-        """Bind the texture object to unit 0 (the context must be current)."""
-        self.gl.fn.glActiveTexture(TEXTURE0)
+        """Bind the texture object to its unit (the context must be current); unit 0
+        active afterwards."""
+        self.gl.fn.glActiveTexture(TEXTURE0 + self.unit)
         self.gl.fn.glBindTexture(TEXTURE_2D, self.name)
+        self.gl.fn.glActiveTexture(TEXTURE0)
 
     def release(self) -> None:
         _delete_texture(self.gl, self.name)
 
 
-def bind_texture(texture: Texture, sampler: Sampler) -> BoundTexture:
-    """Upload ``texture`` with ``sampler``'s state and bind it to texture unit 0."""
+def bind_texture(texture: Texture, sampler: Sampler, unit: int = 0) -> BoundTexture:
+    """Upload ``texture`` with ``sampler``'s state and bind it to texture unit ``unit``
+    (uploaded through unit 0, which a texture on another unit leaves unbound)."""
     ref = _reference()
-    return BoundTexture(ref.gl, _upload(ref.gl, texture, sampler))
+    bound = BoundTexture(ref.gl, _upload(ref.gl, texture, sampler), unit)
+    if unit != 0:
+        ref.gl.fn.glBindTexture(TEXTURE_2D, 0)
+        bound.bind()
+    return bound
 
 
 class _Target(glr.RenderbufferFBO):

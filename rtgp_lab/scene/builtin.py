@@ -24,6 +24,14 @@ Built in code (their arrays or textures are too big for a readable file):
         minor axis, so finer levels far away, and a Gaussian-weighted average of the texels
         inside the footprint's ellipse).
 
+    wall: normal and bump mapping (pipeline/surface.py) for 640x480 — a brick wall of two
+        flat panels (two triangles each, GGX, roughness 0.45) with the same bricks
+        (``texture/patterns.brick_heights``, 128x128, two tiles per panel): the left panel
+        normal-mapped (the heights' tangent-space normals, RGBA8), the right one
+        bump-mapped from the heights themselves (strength 4); a spot light grazing the
+        wall from above lights the brick tops and leaves the joints' lower lips dark, a dim
+        hemisphere fills in. Matches llvmpipe (tests/test_surface.py).
+
 Where antialiasing methods fail (``scene/antialiasing.py``): aa_star, aa_edges,
     aa_zone_plate, aa_fine_texture, aa_wire.
 
@@ -52,14 +60,24 @@ from importlib import resources
 import numpy as np
 
 from rtgp_lab.geometry.camera import look_at, perspective
-from rtgp_lab.geometry.transforms import rotate_y, scale, translate
+from rtgp_lab.geometry.transforms import rotate_x, rotate_y, scale, translate
 from rtgp_lab.scene import antialiasing, meshes
 from rtgp_lab.scene.catalog import builtin_names, toml_names
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.loader import DEFAULT_ASPECT, load_toml
-from rtgp_lab.scene.model import Camera, Light, Material, MaterialTexture, Mesh, Scene, State
+from rtgp_lab.scene.model import (
+    Camera,
+    Light,
+    Material,
+    MaterialSurface,
+    MaterialTexture,
+    Mesh,
+    Scene,
+    State,
+)
 from rtgp_lab.texture.image import Texture
-from rtgp_lab.texture.patterns import checker, glyph_tile, tinted_levels
+from rtgp_lab.texture.mapping import bump_to_normal_map, encode_normal_map
+from rtgp_lab.texture.patterns import brick_heights, checker, glyph_tile, tinted_levels
 from rtgp_lab.texture.sampler import Sampler
 
 
@@ -265,6 +283,67 @@ def textured_scene(levels: bool = False) -> Scene:
     )
 
 
+def wall_scene() -> Scene:
+    """The ``wall`` scene (module docstring)."""
+    heights = brick_heights(128)
+    strength = 4.0
+    normal_map = Texture.from_array(encode_normal_map(bump_to_normal_map(heights, strength)),
+                                    mipmaps=False, name="bricks normals")  # fmt: skip
+    height8 = np.rint(heights * 255.0).astype(np.uint8)
+    height_map = Texture.from_array(height8, mipmaps=False, name="bricks heights")
+    sampler = Sampler(min_filter="linear")
+    panel = meshes.plane((2.0, 2.0))
+    # Standing up: the plane's +y normal turned to +z, v running up the wall.
+    standing = rotate_x(math.radians(90.0))
+
+    def wall(name: str, x: float, surface: MaterialSurface) -> Mesh:
+        return Mesh(
+            name=name,
+            positions=panel.positions,
+            indices=panel.indices,
+            normals=panel.normals,
+            uvs=2.0 * panel.uvs,
+            world_from_model=translate([x, 1.0, 0.0]) @ standing,
+            material=Material(
+                shading="ggx",
+                color=(0.72, 0.36, 0.26, 1.0),
+                roughness=0.45,
+                ambient=0.0,
+                surface=surface,
+            ),
+        )
+
+    return Scene(
+        name="wall",
+        camera=_camera([0.0, 1.0, 3.2], [0.0, 1.0, 0.0], 45.0, 0.1, 50.0),
+        meshes=(
+            wall(
+                "wall_normal",
+                -1.02,
+                MaterialSurface("normal", MaterialTexture(normal_map, sampler)),
+            ),
+            wall(
+                "wall_bump",
+                1.02,
+                MaterialSurface("bump", MaterialTexture(height_map, sampler), strength=strength),
+            ),
+        ),
+        lights=(
+            Light(
+                "spot",
+                (0.0, 3.2, 0.9),
+                intensity=9.0,
+                attenuation=(0.0, 0.0, 1.0),
+                direction=(0.0, -1.0, -0.45),
+                inner=35.0,
+                outer=50.0,
+            ),
+            Light("hemisphere", (0.0, 1.0, 0.0), color=(0.06, 0.06, 0.07)),
+        ),
+        state=State(cull="back", clear_color=(0.02, 0.02, 0.03, 1.0)),
+    )
+
+
 #: The builders of ``catalog.CODE_SCENES``, by name (tests/test_scene_builtin.py checks that
 #: the two list the same scenes).
 def city_scene(blocks: int = 50, spacing: float = 6.0) -> Scene:
@@ -317,6 +396,7 @@ _BUILDERS: dict[str, Callable[[], Scene]] = {
     "small_triangles": small_triangles_scene,
     "textured": textured_scene,
     "textured_levels": lambda: textured_scene(levels=True),
+    "wall": wall_scene,
     **antialiasing.SCENES,
 }
 

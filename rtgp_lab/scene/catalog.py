@@ -20,6 +20,7 @@ CODE_SCENES: tuple[str, ...] = (
     "small_triangles",
     "textured",
     "textured_levels",
+    "wall",
 )
 
 

@@ -83,6 +83,7 @@ MAX_AREA_SAMPLES = 256
 #: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
 #: reference's uniform arrays).
 MAX_LIGHTS = 8
+SURFACE_KINDS: tuple[str, ...] = ("normal", "bump")
 PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
@@ -136,6 +137,24 @@ class MaterialProcedural:
     color_b: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialSurface:
+    """A map that perturbs the shading normal before lighting (``pipeline/surface.py``,
+    the equations of ``texture/mapping.py``), in the tangent frame of the mesh's uvs.
+
+    Attributes:
+        kind: ``normal``: the map's rgb is a tangent-space normal, n' = TBN·(2·rgb − 1);
+            ``bump``: the map's r is a height h, n' = N − s·(∂h/∂i·T + ∂h/∂j·B) with the
+            central differences ∂h/∂i, ∂h/∂j over one texel of level 0.
+        map: the texels and sampler of the normal or height map.
+        strength: s of ``bump`` (height units per texel; 0 leaves N as it is).
+    """
+
+    kind: Literal["normal", "bump"]
+    map: MaterialTexture
+    strength: float = 1.0
+
+
 @dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
@@ -156,6 +175,8 @@ class Material:
         emission: linear RGB added to the lit colour (BRDF shadings).
         brdf: further parameters of the BRDF by their ``brdf()`` names (``normalization``,
             ``g``, ``nu``, ``sigma``...).
+        surface: a normal or bump map perturbing the normal of per-fragment shadings
+            (lambert, blinn_phong, the BRDFs).
     """
 
     shading: Shading = "auto"
@@ -172,6 +193,7 @@ class Material:
     anisotropy: float = 0.0
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     brdf: tuple[tuple[str, Any], ...] = ()
+    surface: MaterialSurface | None = None
 
 
 @dataclass(frozen=True)

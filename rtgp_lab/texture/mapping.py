@@ -58,7 +58,7 @@ def tangent_frames(
         np.add.at(t_acc, tri[:, k], t_face)
         np.add.at(b_acc, tri[:, k], b_face)
     # Gram-Schmidt against the normal; fall back to any vector orthogonal to N.
-    t = t_acc - np.einsum("ij,ij->i", nrm, t_acc)[:, None] * nrm
+    t = _gram_schmidt(nrm, t_acc)
     small = np.linalg.norm(t, axis=1) < 1e-12
     if small.any():
         helper = np.where(np.abs(nrm[small, 0:1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]])
@@ -66,6 +66,20 @@ def tangent_frames(
     t = _normalize(t)
     w = np.where(np.einsum("ij,ij->i", np.cross(nrm, t), b_acc) < 0.0, -1.0, 1.0)
     return np.concatenate([t, w[:, None]], axis=1)
+
+
+def _gram_schmidt(nrm: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """T − (N·T) N at unit normals N."""
+    return t - np.einsum("ij,ij->i", nrm, t)[:, None] * nrm
+
+
+def orthonormal_tangents(normals: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+    """Interpolated tangents (n, 4) made a frame again: T' = normalize(T − (N·T) N) at
+    N = normalize(normals), w = sign(w) (+1 at 0), (n, 4)."""
+    nrm = _normalize(np.asarray(normals, dtype=np.float64))
+    t = np.asarray(tangents, dtype=np.float64)
+    w = np.where(t[:, 3] < 0.0, -1.0, 1.0)
+    return np.concatenate([_normalize(_gram_schmidt(nrm, t[:, :3])), w[:, None]], axis=1)
 
 
 def tbn(normals: np.ndarray, tangents: np.ndarray) -> np.ndarray:

@@ -8,6 +8,7 @@ v = 0, the bottom of the picture).
                               flip and rotation, so the picture shows which way u and v run
     tinted_levels(t, 0.6)     every level k blended towards LEVEL_RGB[k]: the colour on
                               screen names the level that was read
+    brick_heights(128)        a height map of running-bond bricks, grooved joints
 
 LEVEL_RGB is also the λ overlay's palette (``tui/overlays.py``), so a tinted texture and
 the overlay agree: the overlay shows λ', the tint shows the level actually read.
@@ -91,3 +92,22 @@ def tinted_levels(texture: Texture, amount: float = 0.6) -> Texture:
         out[..., :3] = np.rint(lv[..., :3] * (1.0 - amount) + tint * amount).astype(np.uint8)
         levels.append(out)
     return Texture.from_levels(levels, name=f"{texture.name}, tinted by level")
+
+
+def brick_heights(
+    size: int = 128, rows: int = 8, columns: int = 4, mortar: float = 3.0
+) -> np.ndarray:
+    """A height map of running-bond bricks, (size, size) float64 in [0, 1], row 0 at v = 0.
+
+    ``rows`` courses of ``columns`` bricks, every other course shifted by half a brick;
+    h = smoothstep(0, mortar, d) with d the distance in texels to the nearest joint, so
+    the joints are grooves (h = 0) and the faces flat (h = 1), tileable (REPEAT).
+    """
+    j, i = np.mgrid[0:size, 0:size].astype(np.float64) + 0.5
+    course_h, brick_w = size / rows, size / columns
+    course = np.floor(j / course_h)
+    x = (i + 0.5 * brick_w * (course % 2)) % brick_w
+    y = j % course_h
+    d = np.minimum(np.minimum(x, brick_w - x), np.minimum(y, course_h - y))
+    t = np.clip(d / mortar, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)

@@ -126,6 +126,31 @@ def _lighting() -> dict[str, tuple[str, str, str]]:
     return cols
 
 
+def _surface_samples() -> dict[str, tuple[str, str, str]]:
+    """Columns of the surface_samples table (rtgp_lab/pipeline/surface.py): one row per
+    fragment of a draw with a normal or bump map."""
+    cols: dict[str, tuple[str, str, str]] = {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
+        "kind": ("int8", "enum", "1 normal map, 2 bump map"),
+        "u": ("float64", "uv", "texture coordinate u the map is read at"),
+        "v": ("float64", "uv", "texture coordinate v"),
+    }
+    cols |= _xyz("n0", "world", "N, the interpolated normal renormalized (before the map)")
+    cols |= _xyz("t", "world", "T' = normalize(T − (N·T) N), the interpolated tangent")
+    cols["w"] = ("float64", "", "handedness: B' = w·(N × T')")
+    for c in "rgba":
+        cols[f"map_{c}"] = ("float64", "texel", f"the map at uv, {c}")
+    for name, what in (("h_i1", "uv + (1/W, 0)"), ("h_i0", "uv − (1/W, 0)"),
+                       ("h_j1", "uv + (0, 1/H)"), ("h_j0", "uv − (0, 1/H)")):  # fmt: skip
+        cols[name] = ("float64", "texel", f"bump: the height h (r) at {what}, 0 otherwise")
+    cols["dh_di"] = ("float64", "1/texel", "bump: ∂h/∂i = ½(h_i1 − h_i0)")
+    cols["dh_dj"] = ("float64", "1/texel", "bump: ∂h/∂j = ½(h_j1 − h_j0)")
+    cols |= _xyz("n", "world", "n', the perturbed normal the fragment is lit with")
+    return cols
+
+
 #: table -> column -> (dtype, space / unit, meaning)
 TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
     "vertices": {
@@ -250,6 +275,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "written": ("bool", "", "sample colour (and depth) written"),
     },
     "lighting": _lighting(),
+    "surface_samples": _surface_samples(),
     # A frame rendered with view-frustum culling (pipeline/cull.py), a row per draw.
     "culling": {
         "draw_id": ("int32", "id", "draw (mesh)"),
@@ -287,4 +313,5 @@ TABLE_LEVEL: dict[str, str] = {
     "procedural_samples": "fragments",
     "samples": "fragments",
     "lighting": "fragments",
+    "surface_samples": "fragments",
 }
