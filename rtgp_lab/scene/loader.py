@@ -30,7 +30,8 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ([0, 1]), ``metallic`` ([0, 1]), ``f0`` ([0, 1]) or ``ior``, ``anisotropy`` ((−1, 1)),
     ``emission`` (RGB), ``[mesh.material.brdf]`` (more ``brdf()`` parameters),
     ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
-    ``scene/procedural_table.py``). ``[mesh.state]``: this
+    ``scene/procedural_table.py``), ``surface`` (a normal or bump map: ``kind``, ``map``
+    a texture table, ``strength``; see ``scene/texture_table.py``). ``[mesh.state]``: this
     draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).
@@ -102,7 +103,7 @@ from rtgp_lab.scene.model import (
     StencilState,
 )
 from rtgp_lab.scene.procedural_table import procedural_to_dict
-from rtgp_lab.scene.texture_table import texture_to_dict
+from rtgp_lab.scene.texture_table import surface_to_dict, texture_to_dict
 
 LightKind = Literal["directional", "point", "spot", "area", "hemisphere"]
 
@@ -480,6 +481,8 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
         d["material"]["texture"] = texture_to_dict(m.texture)
     if m.procedural is not None:
         d["material"]["procedural"] = procedural_to_dict(m.procedural)
+    if m.surface is not None:
+        d["material"]["surface"] = surface_to_dict(m.surface)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d

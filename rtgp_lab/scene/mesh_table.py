@@ -20,7 +20,7 @@ from rtgp_lab.scene import meshes
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import BRDF_SHADINGS, SHADINGS, Material, Mesh, Shading
 from rtgp_lab.scene.procedural_table import read_procedural
-from rtgp_lab.scene.texture_table import read_texture
+from rtgp_lab.scene.texture_table import read_surface, read_texture
 from rtgp_lab.shading.material import material_brdf
 
 #: Keys of ``[mesh.material.brdf]``: ``rtgp_lab.shading.brdf`` parameters beside the
@@ -40,7 +40,7 @@ PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
 }
 MATERIAL_KEYS = (
     "shading", "color", "ambient", "specular", "shininess", "texture", "procedural",
-    "roughness", "metallic", "f0", "ior", "anisotropy", "emission", "brdf",
+    "roughness", "metallic", "f0", "ior", "anisotropy", "emission", "brdf", "surface",
 )  # fmt: skip
 
 
@@ -72,6 +72,7 @@ def _material(value: Any, where: Where) -> Material:
         anisotropy=unit("anisotropy", -1.0, 1.0, open_=True),
         emission=f.rgb(t.get("emission", d.emission), where.at("emission")),
         brdf=tuple(sorted(brdf_params.items())),
+        surface=read_surface(t["surface"], where.at("surface")) if "surface" in t else None,
     )
     if m.shading in BRDF_SHADINGS:
         try:  # the BRDF's own checks (its parameters' ranges, combinations)
@@ -229,6 +230,10 @@ def read_mesh(value: Any, where: Where, index: int) -> Mesh:
             where.at("material").at("procedural").at("space").fail(
                 "'object' or 'world' for a mesh without uvs (or give the mesh uvs)", "'uv'"
             )
+    if material.surface is not None and data.uvs is None:
+        where.at("material").at("surface").fail(
+            "a mesh with uvs (the map's tangent frame comes from them)", "a mesh without uvs"
+        )
     return Mesh(
         name=f.string(t.get("name", f"mesh{index}"), where.at("name")),
         positions=data.positions,

@@ -34,7 +34,7 @@ import numpy as np
 
 from rtgp_lab.scene import fields as f
 from rtgp_lab.scene.fields import Where
-from rtgp_lab.scene.model import MaterialTexture
+from rtgp_lab.scene.model import SURFACE_KINDS, MaterialSurface, MaterialTexture
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.sampler import ANISO_FILTERS, MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
 
@@ -182,3 +182,21 @@ def texture_to_dict(mt: MaterialTexture) -> dict[str, Any]:
         s[key] = float(s[key])
     d.update(s)
     return d
+
+
+SURFACE_KEYS = ("kind", "map", "strength")
+
+
+def read_surface(value: Any, where: Where) -> MaterialSurface:
+    """A ``surface`` table (``[mesh.material.surface]``): ``kind`` (normal | bump), ``map``
+    (a texture table as above: the normal map's rgb, or the bump map's heights in r) and
+    ``strength`` (bump: s ≥ 0, default 1)."""
+    t = f.table(value, where, SURFACE_KEYS, ("kind", "map"))
+    kind = f.choice(t["kind"], where.at("kind"), SURFACE_KINDS)
+    strength = f.number(t.get("strength", 1.0), where.at("strength"), 0.0, 1e6)
+    return MaterialSurface(cast(Any, kind), read_texture(t["map"], where.at("map")), strength)
+
+
+def surface_to_dict(ms: MaterialSurface) -> dict[str, Any]:
+    """The ``surface`` table of ``ms`` (``read_surface`` reads it back)."""
+    return {"kind": ms.kind, "map": texture_to_dict(ms.map), "strength": float(ms.strength)}
