@@ -293,6 +293,8 @@ def wall_scene() -> Scene:
     height_map = Texture.from_array(height8, mipmaps=False, name="bricks heights")
     sampler = Sampler(min_filter="linear")
     panel = meshes.plane((2.0, 2.0))
+    assert panel.uvs is not None
+    uvs = 2.0 * panel.uvs  # two tiles of bricks per panel
     # Standing up: the plane's +y normal turned to +z, v running up the wall.
     standing = rotate_x(math.radians(90.0))
 
@@ -302,7 +304,7 @@ def wall_scene() -> Scene:
             positions=panel.positions,
             indices=panel.indices,
             normals=panel.normals,
-            uvs=2.0 * panel.uvs,
+            uvs=uvs,
             world_from_model=translate([x, 1.0, 0.0]) @ standing,
             material=Material(
                 shading="ggx",
