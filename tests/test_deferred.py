@@ -56,8 +56,12 @@ def test_costs_side_by_side_and_the_gbuffer():
     np.testing.assert_array_equal(images["albedo"][row, col], g.albedo[0])
     material = scene.meshes[int(g.draw_id[0])].material
     np.testing.assert_allclose(g.albedo[:, :3][g.draw_id == g.draw_id[0]][0], material.color[:3])
-    # the lighting table holds the deferred pass's rows: one per G-buffer pixel and sample
-    assert len(frame.trace.table("lighting")["frag_id"]) == frame.counters["brdf_evaluations"]
+    # the lighting table holds the deferred pass's rows: one per G-buffer pixel and sample,
+    # and one per pixel for the hemisphere light (which takes no BRDF evaluation)
+    skies = sum(x.kind == "hemisphere" for x in scene.lights)
+    assert len(frame.trace.table("lighting")["frag_id"]) == (
+        frame.counters["brdf_evaluations"] + skies * len(g.pixel)
+    )
 
 
 def test_blending_scene_is_refused(tmp_path, capsys):

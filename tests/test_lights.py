@@ -111,12 +111,13 @@ def test_traced_terms_recompose_the_fragment_colour():
     frame = rtgp_lab.render(scene, 48, 36, trace="fragments")
     t = frame.trace.table("lighting")
     frags = frame.trace.table("fragments")
-    assert frame.counters["brdf_evaluations"] == len(t["frag_id"])
+    sky_rows = t["light"] == 2  # the hemisphere: a row per fragment, no BRDF evaluation
+    assert frame.counters["brdf_evaluations"] == len(t["frag_id"]) - sky_rows.sum()
     ggx = t["D"] > 0
     spec = t["D"] * t["F_r"] * t["G"] / (4.0 * t["n_dot_l"] * t["n_dot_v"])
     np.testing.assert_allclose(t["specular_r"][ggx], spec[ggx], rtol=1e-9)
     lit = t["n_dot_l"] > 0
-    assert np.all(t["contribution_r"][~lit] == 0.0)
+    assert np.all(t["contribution_r"][~lit & ~sky_rows] == 0.0)
     # colour = Σ contributions + the hemisphere's ambient (ambient k_a = 0 in this scene)
     i = int(np.flatnonzero(frags["draw_id"] == 1)[0]) if "draw_id" in frags else 0
     fid = frags["frag_id"][i]
@@ -127,7 +128,9 @@ def test_traced_terms_recompose_the_fragment_colour():
     hemi = base * np.asarray(sky.ground) + base * (0.5 * (1 + n[1])) * (
         np.asarray(sky.color) - np.asarray(sky.ground)
     )
-    total = np.array([t[f"contribution_{c}"][rows].sum() for c in "rgb"]) + hemi
+    np.testing.assert_allclose([t[f"contribution_{c}"][rows & sky_rows][0] for c in "rgb"],
+                               hemi, rtol=1e-12)  # fmt: skip
+    total = np.array([t[f"contribution_{c}"][rows].sum() for c in "rgb"])
     np.testing.assert_allclose([frags[f"color_{c}"][i] for c in "rgb"], total, rtol=1e-9)
 
 

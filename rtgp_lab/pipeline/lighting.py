@@ -6,6 +6,7 @@ recording driver's batches, like ``procedural.py``).
     frame    t = normalize(ŷ − (ŷ·n)n) (x̂ where n ∥ ŷ), b = n × t: l, v → (l·t, l·b, l·n)
     terms    (diffuse, D, F, G, specular) of ``shading/brdf.py`` at (l, v), ρ = the base colour
     light    l_k and a_k of ``shading/lights.py``; shadow s = 1 (no shadow maps yet)
+    sky      a hemisphere light's row: l = its up axis, a = ½(1 + n·up), contribution ρ·H(n)
     colour   e + k_a·ρ + Σ_hemisphere ρ·H(n) + Σ_lights Σ_k π·I·a_k·s·f(l_k, v)·max(n·l_k, 0)
 
 e the material's emission, k_a its ambient, H a hemisphere light's ambient colour. The
@@ -99,6 +100,29 @@ def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t, np.cross(n, t)
 
 
+def _hemisphere_row(
+    i: int, light: Light, n: np.ndarray, v: np.ndarray, rho: np.ndarray, ambient: np.ndarray
+) -> LightingSamples:
+    """A hemisphere light's lighting rows: l = the sky's up axis, f = ρ/π (its diffuse
+    part; D, F, G and the specular part 0), a = ½(1 + n·up) the sky's weight and the
+    contribution ρ·H(n) the light adds."""
+    up = np.broadcast_to(unit(np.asarray(light.vector, dtype=np.float64)), n.shape)
+    h = unit(up + v)
+    n_dot_l = np.sum(n * up, axis=1)
+    zero = np.zeros((len(n), 3))
+    return LightingSamples(
+        light=np.full(len(n), i, np.int32),
+        sample=np.zeros(len(n), np.int32),
+        vectors={"n": n, "l": up, "v": v, "h": h},
+        dots={"n_dot_l": n_dot_l, "n_dot_v": np.sum(n * v, 1), "n_dot_h": np.sum(n * h, 1),
+              "v_dot_h": np.sum(v * h, 1)},
+        terms={"diffuse": rho / math.pi, "D": zero, "F": zero, "G": zero, "specular": zero},
+        attenuation=0.5 * (1.0 + n_dot_l),
+        shadow=np.ones(len(n)),
+        contribution=ambient,
+    )  # fmt: skip
+
+
 def shade_brdf(
     material: Material,
     shading: str,
@@ -135,7 +159,10 @@ def shade_brdf(
     evaluations = 0
     for i, light in enumerate(lights):
         if light.kind == "hemisphere":
-            out[:, :3] += rho * hemisphere_weight(light, n)
+            ambient = rho * hemisphere_weight(light, n)
+            out[:, :3] += ambient
+            if record:
+                records.append((i, _hemisphere_row(i, light, n, v, rho, ambient)))
             continue
         intensity = radiance(light)
         for k, (l, a) in enumerate(incident(light, x)):

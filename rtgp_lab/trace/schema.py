@@ -100,7 +100,8 @@ def _procedural_samples() -> dict[str, tuple[str, str, str]]:
 
 def _lighting() -> dict[str, tuple[str, str, str]]:
     """Columns of the lighting table (rtgp_lab/pipeline/lighting.py): one row per fragment
-    of a BRDF-shaded draw and per light sample."""
+    of a BRDF-shaded draw and per light sample (a hemisphere light: one row, l its up
+    axis, diffuse ρ/π, D, F, G and specular 0, a = ½(1 + n·up), contribution ρ·H(n))."""
     cols: dict[str, tuple[str, str, str]] = {
         "frag_id": ("int64", "id", "fragment"),
         "draw_id": ("int32", "id", "draw"),

@@ -382,6 +382,11 @@ def _lighting(model: DebuggerModel, i: int, mode: str, out: Lines) -> bool:
         total = [float(t[f"contribution_{c}"][mine].sum()) for c in "rgb"]
         out.add((f"light {int(light)} ({kind}), {len(mine)} sample(s)", HEAD), ": Σ = ",
                 (_v(total), NUM))  # fmt: skip
+        if kind == "hemisphere":  # ρ·H(n), the sky's weight in the attenuation column
+            r = int(mine[0])
+            out.add(("  ρ·I·mix(ground, sky, a)", EQ), f" (a = ½(1 + n·up) = "
+                    f"{float(t['attenuation'][r]):.4f}) = ", (_v(total), NUM))  # fmt: skip
+            continue
         for r in (int(x) for x in mine[:LIGHTING_ROWS]):
             dots: list[str | tuple[str, str]] = [f"  sample {int(t['sample'][r])}:"]
             for name in ("n_dot_l", "n_dot_v", "n_dot_h", "v_dot_h"):
