@@ -589,7 +589,7 @@ class DebuggerApp(App[None]):
 
         yield from super().get_system_commands(screen)
         if self.model is not None:
-            yield from debugger_commands(self)
+            yield from debugger_commands(self, self.model.painter.gbuffer is not None)
 
 
 #: The debugger's actions that belong to its main screen (everything but quit and help).

@@ -405,7 +405,39 @@ def _lighting(model: DebuggerModel, i: int, mode: str, out: Lines) -> bool:
                     f"s = {float(t['shadow'][r]):g}) = ", (rgb("contribution"), NUM))  # fmt: skip
         if len(mine) > LIGHTING_ROWS:
             out.add(f"  … {len(mine) - LIGHTING_ROWS} more samples")
+    _lobe(model, rows, mode, out)
     return True
+
+
+def _lobe(model: DebuggerModel, rows: np.ndarray, mode: str, out: Lines) -> None:
+    """The BRDF lobe f·cos θ for the l of the fragment's first light sample lit from above
+    its surface, in the plane of incidence (``tui/lobe.py``; ρ the material's colour)."""
+    from rtgp_lab.pipeline.lighting import tangent_frame
+    from rtgp_lab.shading.material import material_brdf
+    from rtgp_lab.tui.lobe import incidence_plane, lobe, polar_plot
+
+    t = model.data.tables["lighting"]
+    lights = model.data.scene.lights
+    lit = [int(r) for r in rows if lights[int(t["light"][r])].kind != "hemisphere"
+           and t["n_dot_l"][r] > 0]  # fmt: skip
+    if not lit:
+        return
+    r = lit[0]
+    n, ell = (np.array([[float(t[f"{k}_{c}"][r]) for c in "xyz"]]) for k in ("n", "l"))
+    tx, bx = tangent_frame(n)
+    l_local = np.array([float(ell[0] @ tx[0]), float(ell[0] @ bx[0]), float(ell[0] @ n[0])])
+    draw = int(t["draw_id"][r])
+    material = model.data.scene.meshes[draw].material
+    rho = np.array(material.color[:3], dtype=np.float64)  # the material's, not the texel's
+    brdf = material_brdf(material, mode)
+    theta, radius = lobe(brdf, l_local, rho)
+    _, theta_l = incidence_plane(l_local)
+    peak = float(np.degrees(theta[int(np.argmax(radius))]))
+    out.add((f"BRDF lobe f·cos θ for l of light {int(t['light'][r])}", HEAD),
+            f" (plane of incidence, θ_l = {np.degrees(theta_l):.1f}°, peak at θ = ",
+            (f"{peak:.1f}°", NUM), f", max {float(radius.max()):.4g})")  # fmt: skip
+    for line in polar_plot(theta, radius, theta_l):
+        out.add(line)
 
 
 def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:

@@ -26,7 +26,7 @@ from rtgp_lab.trace.trace import PixelEvent
 from rtgp_lab.tui.buildup import FrameBuildup
 from rtgp_lab.tui.data import FrameData
 from rtgp_lab.tui.follow import VIEW_KIND, VIEW_TABLE, Related, Selection
-from rtgp_lab.tui.overlays import OVERLAYS, GeometryLayer, OverlayPainter
+from rtgp_lab.tui.overlays import GeometryLayer, OverlayPainter
 from rtgp_lab.tui.query import (
     QueryError,
     Resolved,
@@ -567,13 +567,15 @@ class DebuggerModel:
 
     # Framebuffer --------------------------------------------------------------------------
     def set_overlay(self, mode: str) -> None:
-        if mode not in OVERLAYS:
-            raise KeyError(f"no overlay {mode!r}; overlays are {', '.join(OVERLAYS)}")
+        modes = self.painter.modes
+        if mode not in modes:
+            raise KeyError(f"no overlay {mode!r}; overlays are {', '.join(modes)}")
         self.overlay = mode
 
     def cycle_overlay(self, direction: int = 1) -> None:
-        k = OVERLAYS.index(self.overlay)
-        self.overlay = OVERLAYS[(k + direction) % len(OVERLAYS)]
+        modes = self.painter.modes
+        k = modes.index(self.overlay)
+        self.overlay = modes[(k + direction) % len(modes)]
 
     def image(self) -> np.ndarray:
         """(H, W, 3) uint8: the frame built up to the step cursor, under the overlay."""

@@ -16,6 +16,17 @@
                 ≥ 16 blue, ≥ 4 green, ≥ 2 yellow, under 2 red (an unfiltered pattern
                 aliases there); other pixels the colour dimmed to a fifth
 
+A deferred frame's trace (``rtgp render --deferred``) adds its G-buffer's attachments, each
+of the fragment the pixel holds at the step cursor when it belongs to a BRDF draw (the
+lighting pass's inputs; other pixels navy):
+
+    g albedo    the base colour ρ the geometry pass wrote (its ``color`` column)
+    g normal    the (perturbed) normal n the lighting pass read, rgb = (n + 1)/2 (navy
+                where the fragment was overwritten later: the trace has no lighting rows
+                for it)
+    g depth     the window depth z, near bright, far dark
+    g material  the draw id (= material), one hue per draw
+
 Before the first fragment (the geometry segments of the step timeline) the view draws what
 the stages made so far instead: shaded vertices as dots, assembled triangles and set-up
 pieces as outlines coloured by what became of them.
@@ -24,6 +35,8 @@ Images: (H, W, 3) uint8, row 0 at the top; internally flat (H·W, 3).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -43,6 +56,10 @@ OVERLAYS: tuple[str, ...] = (
     "λ level",
     "filter width",
 )
+#: The overlays of a deferred frame's G-buffer (module docstring).
+GBUFFER_OVERLAYS: tuple[str, ...] = ("g albedo", "g normal", "g depth", "g material")
+#: What G-buffer overlays paint where the pixel holds no BRDF draw's fragment.
+NO_GBUFFER_RGB = (10, 10, 50)
 #: The filter width overlay's colours and the widths that start them (module docstring).
 WIDTH_RGB = np.array([[50, 110, 230], [70, 190, 70], [235, 215, 40], [230, 40, 40]],
                      dtype=np.uint8)  # fmt: skip
@@ -84,6 +101,13 @@ _LEGENDS: dict[str, Legend] = {
     "culled": [("removed by a facing test", (230, 60, 230)), ("over the dimmed colour", None)],
     "clipped": [("pieces of clipped triangles", (240, 210, 40)),
                 ("vertices the clipper made", (60, 230, 240))],
+    "g albedo": [("the G-buffer's base colour ρ", None), ("not a BRDF pixel", NO_GBUFFER_RGB)],
+    "g normal": [("rgb = (n + 1)/2 of the lit normal", None),
+                 ("not lit / not a BRDF pixel", NO_GBUFFER_RGB)],
+    "g depth": [("near", (255, 255, 255)), ("far", (55, 55, 55)),
+                ("not a BRDF pixel", NO_GBUFFER_RGB)],
+    "g material": [("one hue per draw id (material)", None),
+                   ("not a BRDF pixel", NO_GBUFFER_RGB)],
     "filter width": [("pixels per pattern cell", None), ("≥16", (50, 110, 230)),
                      ("≥4", (70, 190, 70)), ("≥2", (235, 215, 40)),
                      ("<2: aliases unfiltered", (230, 40, 40))],
@@ -198,6 +222,9 @@ class OverlayPainter:
         self._lod_rgb: np.ndarray | None = None
         self._marks: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None
         self.widths = fragment_widths(data)
+        self.gbuffer = gbuffer_columns(data) if is_deferred(data) else None
+        #: The overlays this frame has: a deferred one's G-buffer attachments too.
+        self.modes = OVERLAYS + (GBUFFER_OVERLAYS if self.gbuffer is not None else ())
 
     def lod_rgb(self) -> np.ndarray:
         """(F, 3) uint8 λ level colour of every fragment (computed once, on first use)."""
@@ -280,7 +307,34 @@ class OverlayPainter:
             return self._lod(color)
         if mode == "filter width":
             return self._width(color)
+        if mode in GBUFFER_OVERLAYS:
+            return self._gbuffer(mode)
         return color.copy()
+
+    def _gbuffer(self, mode: str) -> np.ndarray:
+        """A G-buffer attachment's picture (module docstring), flat (H·W, 3)."""
+        b, g = self.buildup, self.gbuffer
+        img = np.tile(np.array(NO_GBUFFER_RGB, dtype=np.uint8), (b.width * b.height, 1))
+        if g is None:
+            return img
+        pixels = np.flatnonzero(b.frag >= 0)
+        frags = b.frag[pixels]
+        keep = g.deferred[frags]
+        pixels, frags = pixels[keep], frags[keep]
+        if mode == "g albedo":
+            img[pixels] = np.rint(np.clip(g.albedo[frags], 0.0, 1.0) * 255.0).astype(np.uint8)
+        elif mode == "g normal":
+            n = g.normal[frags]
+            lit = np.isfinite(n[:, 0])
+            img[pixels[lit]] = np.rint((n[lit] + 1.0) * 127.5).clip(0, 255).astype(np.uint8)
+        elif mode == "g depth":
+            z = g.depth[frags]
+            lo, hi = g.depth_range
+            t = np.clip((z - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
+            img[pixels] = np.repeat((255 - 200 * t).astype(np.uint8)[:, None], 3, axis=1)
+        else:
+            img[pixels] = prim_palette(g.draw[frags])
+        return img
 
     def _width(self, color: np.ndarray) -> np.ndarray:
         """The filter width picture (module docstring), flat (H·W, 3)."""
@@ -313,6 +367,42 @@ def fragment_lods(data: FrameData) -> np.ndarray:
     lam = np.full(len(f["frag_id"]), np.nan)
     lam[ts["frag_id"]] = np.minimum(ts["lam"], last[ts["draw_id"]])
     return lam
+
+
+def is_deferred(data: FrameData) -> bool:
+    """Whether the trace is of a deferred frame (its counters have the forward cost)."""
+    return "brdf_evaluations_forward" in data.trace.counters
+
+
+@dataclass(frozen=True)
+class GBufferColumns:
+    """Per fragment (F rows), what a deferred frame's G-buffer holds of it."""
+
+    deferred: np.ndarray  # (F,) bool: a BRDF draw's fragment (its shading deferred)
+    albedo: np.ndarray  # (F, 3) the base colour the geometry pass wrote
+    normal: np.ndarray  # (F, 3) the lighting pass's n, NaN where it has no rows
+    depth: np.ndarray  # (F,) window z
+    draw: np.ndarray  # (F,) draw id = material id
+    depth_range: tuple[float, float]
+
+
+def gbuffer_columns(data: FrameData) -> GBufferColumns:
+    """The G-buffer columns of a deferred trace: the BRDF draws are the lighting table's."""
+    f, t = data.tables["fragments"], data.tables.get("lighting")
+    n = len(f["frag_id"])
+    draw = np.asarray(f["draw_id"], dtype=np.int64)
+    normal = np.full((n, 3), np.nan)
+    brdf_draws = np.zeros(len(data.scene.meshes), dtype=bool)
+    if t is not None and len(t["frag_id"]):
+        brdf_draws[np.unique(t["draw_id"])] = True
+        ids, first = np.unique(t["frag_id"], return_index=True)
+        normal[ids] = np.stack([t[f"n_{c}"][first] for c in "xyz"], axis=1)
+    deferred = brdf_draws[draw] if n else np.zeros(0, dtype=bool)
+    z = np.asarray(f["z"], dtype=np.float64)
+    zs = z[deferred]
+    span = (float(zs.min()), float(zs.max())) if len(zs) else (0.0, 1.0)
+    albedo = np.stack([f[f"color_{c}"] for c in "rgb"], axis=1).astype(np.float64)
+    return GBufferColumns(deferred, albedo, normal, z, draw, span)
 
 
 def fragment_widths(data: FrameData) -> np.ndarray:

@@ -9,7 +9,7 @@ from typing import Protocol
 
 from textual.app import SystemCommand
 
-from rtgp_lab.tui.overlays import OVERLAYS
+from rtgp_lab.tui.overlays import GBUFFER_OVERLAYS, OVERLAYS
 from rtgp_lab.tui.stages import STAGES
 from rtgp_lab.tui.timeline import UNITS
 
@@ -27,15 +27,16 @@ class DebuggerActions(Protocol):
     def action_help(self) -> None: ...
 
 
-def debugger_commands(app: DebuggerActions) -> Iterator[SystemCommand]:
-    """The commands, each calling one of ``app``'s actions."""
+def debugger_commands(app: DebuggerActions, deferred: bool = False) -> Iterator[SystemCommand]:
+    """The commands, each calling one of ``app``'s actions (``deferred``: the frame's
+    G-buffer overlays too)."""
     for s in STAGES:
         yield SystemCommand(
             f"Stage: {s.title}",
             f"show the {s.title} table ({s.group})",
             lambda key=s.key: app.action_show_stage(key),
         )
-    for mode in OVERLAYS:
+    for mode in OVERLAYS + (GBUFFER_OVERLAYS if deferred else ()):
         yield SystemCommand(
             f"Overlay: {mode}",
             f"framebuffer view shows {mode}",

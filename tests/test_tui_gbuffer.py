@@ -1,0 +1,109 @@
+"""The debugger's deferred-shading views: each G-buffer attachment as an overlay (oracle:
+the frame's own ``deferred.GBuffer``), and the BRDF lobe of the shading lines (oracle:
+Lambert's closed form ρ/π·cos θ, GGX's mirror peak, the plot's mirror symmetry)."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+
+import numpy as np
+
+import rtgp_lab
+from rtgp_lab.shading import brdf
+from rtgp_lab.tui.app import DebuggerApp
+from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.follow import Selection
+from rtgp_lab.tui.formulas import explain
+from rtgp_lab.tui.lobe import lobe, polar_plot
+from rtgp_lab.tui.model import DebuggerModel
+from rtgp_lab.tui.overlays import GBUFFER_OVERLAYS, NO_GBUFFER_RGB, OVERLAYS, prim_palette
+
+W, H = 64, 48
+
+
+def test_gbuffer_overlays_show_the_frames_attachments():
+    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), W, H, trace="fragments",
+                            deferred=True)  # fmt: skip
+    g = frame.gbuffer
+    app = DebuggerApp(model=DebuggerModel(FrameData.from_trace(frame.trace, "spheres")))
+    shown: dict[str, np.ndarray] = {}
+
+    async def run() -> None:
+        async with app.run_test(size=(100, 30)) as pilot:
+            for _ in range(600):
+                await pilot.pause()
+                if app.model is not None:
+                    break
+            assert app.model is not None
+            app.model.goto(app.model.timeline.end)
+            for _ in range(len(OVERLAYS) + len(GBUFFER_OVERLAYS)):
+                await pilot.press("o")
+                shown[app.model.overlay] = app.model.image().copy()
+            await pilot.press("q")
+
+    asyncio.run(run())
+    assert set(shown) == set(OVERLAYS) | set(GBUFFER_OVERLAYS)
+    rows, cols = H - 1 - g.y, g.x
+    np.testing.assert_array_equal(
+        shown["g albedo"][rows, cols], np.rint(np.clip(g.albedo[:, :3], 0, 1) * 255)
+    )
+    n = g.normal / np.linalg.norm(g.normal, axis=1, keepdims=True)
+    np.testing.assert_allclose(shown["g normal"][rows, cols], (n + 1.0) * 127.5, atol=0.5 + 1e-9)
+    np.testing.assert_array_equal(shown["g material"][rows, cols], prim_palette(g.draw_id))
+    depth = shown["g depth"][rows, cols, 0].astype(int)
+    order = np.argsort(g.depth, kind="stable")
+    assert np.all(np.diff(depth[order]) <= 0)  # nearer is brighter
+    outside = np.ones((H, W), dtype=bool)
+    outside[rows, cols] = False
+    assert np.all(shown["g albedo"][outside] == NO_GBUFFER_RGB)
+
+
+def test_forward_traces_have_no_gbuffer_overlays():
+    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), 32, 24, trace="fragments")
+    model = DebuggerModel(FrameData.from_trace(frame.trace, "spheres"))
+    assert model.painter.modes == OVERLAYS
+
+
+def test_lambert_lobe_is_the_cosine_and_ggx_peaks_at_the_mirror():
+    rho = np.array([0.8, 0.6, 0.4])
+    ell = np.array([math.sin(0.6), 0.0, math.cos(0.6)])
+    theta, r = lobe(brdf("lambert", albedo=1.0), ell, rho)
+    np.testing.assert_allclose(r, rho.mean() / math.pi * np.cos(theta), rtol=1e-12, atol=1e-15)
+    theta, r = lobe(brdf("ggx", alpha=0.05, f0=0.04), ell, rho)
+    assert abs(theta[np.argmax(r)] + 0.6) <= math.radians(1.0)
+
+
+def _dots(lines: list[str]) -> np.ndarray:
+    """The braille plot back as a dot image (2 × 4 dots per character)."""
+    bits = ((0x01, 0x02, 0x04, 0x40), (0x08, 0x10, 0x20, 0x80))
+    img = np.zeros((4 * len(lines), 2 * len(lines[0])), dtype=bool)
+    for row, line in enumerate(lines):
+        for col, ch in enumerate(line):
+            code = ord(ch) - 0x2800 if 0x2800 <= ord(ch) <= 0x28FF else 0
+            for dx in range(2):
+                for dy in range(4):
+                    img[4 * row + dy, 2 * col + dx] = bool(code & bits[dx][dy])
+    return img
+
+
+def test_the_plot_of_a_symmetric_lobe_is_symmetric():
+    theta = np.linspace(-math.pi / 2, math.pi / 2, 181)
+    dots = _dots(polar_plot(theta, np.cos(theta), 0.0))
+    assert dots.sum() > 60
+    used = dots[:, :-1]  # the last dot column is left blank (the axis is the middle one)
+    assert not dots[:, -1].any()
+    np.testing.assert_array_equal(used[4:], used[4:, ::-1])  # (row 0 holds the label n)
+    # r = cos θ is the circle x² + (y − ½)² = ¼ in units of max r: its top is the n axis's
+    assert dots[:8, used.shape[1] // 2].any()
+
+
+def test_the_shading_lines_draw_the_lobe():
+    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), W, H, trace="fragments")
+    model = DebuggerModel(FrameData.from_trace(frame.trace, "spheres"))
+    t = frame.trace.table("lighting")
+    r = int(np.argmax(t["specular_r"]))
+    model.select(Selection("frag", int(t["frag_id"][r])))
+    text = explain(model).plain
+    assert "BRDF lobe f·cos θ for l of light" in text
+    assert any(0x2800 < ord(c) <= 0x28FF for c in text)
