@@ -83,3 +83,12 @@ def test_cli_deferred_prints_both_costs(tmp_path, capsys):
     assert main(["render", "ward", "--size", "32x24", "--deferred", "--out",
                  str(tmp_path / "o")]) == 0  # fmt: skip
     assert "forward would take" in capsys.readouterr().out
+
+
+def test_a_deferred_trace_saves_and_loads(tmp_path):
+    out = tmp_path / "o"
+    assert main(["render", "ward", "--size", "16x12", "--deferred", "--trace", "fragments",
+                 "--out", str(out)]) == 0  # fmt: skip
+    trace = rtgp_lab.load_trace(out / "trace.npz")
+    frame = rtgp_lab.render(load_scene("ward"), 16, 12, deferred=True)
+    assert trace.counters["brdf_evaluations_forward"] == frame.counters["brdf_evaluations_forward"]

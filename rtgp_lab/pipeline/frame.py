@@ -622,7 +622,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         gbuffer = gbuf.build()
         lit, evaluations = lighting_pass(scene, per_draw.modes, gbuffer, fb.back, record)
         brdf_evaluations += evaluations
-        counters["brdf_evaluations_forward"] = forward_evaluations
+        counters["brdf_evaluations_forward"] = int(forward_evaluations)  # (JSON: no int64)
         if lit:
             fragment_tables["lighting"] = deferred_table(lit, gbuffer, height, roi,
                                                          settings.prims)  # fmt: skip
