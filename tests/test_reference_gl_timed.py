@@ -39,9 +39,9 @@ def timed(scene: Scene, width: int = W, height: int = H) -> TimedFrame:
 
 
 def every_mode_scene() -> Scene:
-    """Ten spheres: each shading mode without and with a texture, under a directional and a
-    point light, turned and unevenly scaled (normal_from_model is not a rotation); the
-    untextured row has a colour per vertex, the textured row the material colour."""
+    """Twelve spheres: each shading mode (brdf: GGX) without and with a texture, under a
+    directional and a point light, turned and unevenly scaled (normal_from_model is not a
+    rotation); the untextured row has a colour per vertex, the textured row the material colour."""
     sphere = meshes.icosphere(subdivisions=2, radius=0.4)
     p = sphere.positions
     uvs = np.column_stack(
@@ -73,7 +73,7 @@ def every_mode_scene() -> Scene:
                     colors=None if textured else colors,
                     world_from_model=world,
                     material=Material(
-                        shading=mode,  # type: ignore[arg-type]
+                        shading="ggx" if mode == "brdf" else mode,  # type: ignore[arg-type]
                         color=(0.9, 0.7, 0.5, 1.0),
                         texture=tex if textured else None,
                         shininess=16.0,
@@ -116,6 +116,15 @@ def test_bench_scenes_equal_render_gl_and_repeat(name: str) -> None:
         assert frame.renderer and "llvmpipe" in frame.renderer
 
 
+@pytest.mark.parametrize("name", ["spheres", "ward", "area"])
+def test_brdf_scenes_equal_render_gl(name: str) -> None:
+    """The BRDF programs (``brdf_glsl.BRDF_GLSL``): what ``rtgp bench`` times on them."""
+    scene = resolve_scene(name, W, H)
+    with timed(scene) as frame:
+        assert frame.programs == [("brdf", False)]
+        assert_same_as_render_gl(scene, frame)
+
+
 def test_every_shading_mode_and_texture_equals_render_gl() -> None:
     scene = every_mode_scene()
     with timed(scene) as frame:
@@ -147,7 +156,8 @@ def test_shaders_do_only_what_their_mode_needs() -> None:
                 assert "uniform int shading" not in src and "textured" not in src
             assert ("texture(" in fs) == textured and "texture(" not in vs
             assert ("lit(" in vs) == (mode in ("flat", "gouraud"))
-            assert ("lit(" in fs) == (mode in ("lambert", "blinn_phong"))
+            assert ("lit(" in fs) == (mode in ("lambert", "blinn_phong", "brdf"))
+            assert ("brdf_lit(" in fs) == (mode == "brdf")
             assert ("flat in" in fs) == (mode == "flat")
     assert ", true)" in fragment_shader("blinn_phong", False)
     assert ", false)" in fragment_shader("lambert", False)

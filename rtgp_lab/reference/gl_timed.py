@@ -10,8 +10,10 @@ masks for every fragment even of an unlit mesh. Timing it measures all of that. 
         one program per (shading mode, textured) pair the scene uses, each doing only what
         its mode needs: unlit (the colour varying passed through), flat and gouraud (lit
         per vertex, a flat or a smooth varying), lambert and blinn_phong (lit per fragment,
-        without or with the specular term), and ``texture()`` only in the textured
-        variants; the light uniforms set once;
+        without or with the specular term), brdf (every draw pipeline/lighting.py shades:
+        ``brdf_glsl.BRDF_GLSL``'s brdf_lit per fragment, the BRDF's parameter row a per-draw
+        uniform), and ``texture()`` only in the textured variants; the light uniforms set
+        once;
         per mesh: a vertex buffer per attribute (one row per vertex, float32), an index
         buffer (uint32) and a vertex array object, the texture object, and the per-draw
         uniforms (float64 transforms sent as float32) as bytes;
@@ -24,7 +26,7 @@ masks for every fragment even of an unlit mesh. Timing it measures all of that. 
         its uniforms, texture and one glDrawElements; glFinish; glReadPixels of the colour
         (RGBA8) and the depth (float).
 
-The equations are render_gl's (``gl.LIT_GLSL``, the same texture modulation, the same
+The equations are render_gl's (``gl.LIT_GLSL``, ``BRDF_GLSL``, the same texture modulation, the same
 attribute arrays and uniforms from ``gl.mesh_attributes`` / ``gl.draw_uniforms``), so the
 picture is the same: tests/test_reference_gl_timed.py checks colour and depth against
 render_gl byte for byte on the benchmark scenes. Images leave with row 0 = the TOP row.
@@ -38,17 +40,20 @@ from types import TracebackType
 import moderngl
 import numpy as np
 
+from rtgp_lab.pipeline.lighting import uses_brdf
 from rtgp_lab.reference import _glraw as glr
 from rtgp_lab.reference import gl
+from rtgp_lab.reference.brdf_glsl import BRDF_GLSL, brdf_light_uniforms, brdf_uniforms
 from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.reference.gl import Framebuffer
 from rtgp_lab.reference.gl_texture import BoundTexture, bind_texture
 from rtgp_lab.scene.model import Scene, State
 
-#: The shading modes, each compiled to its own program (``Material.shading``, auto resolved).
-MODES: tuple[str, ...] = ("unlit", "flat", "gouraud", "lambert", "blinn_phong")
+#: The shading modes, each compiled to its own program (``Material.shading``, auto resolved;
+#: ``brdf`` every draw pipeline/lighting.py shades).
+MODES: tuple[str, ...] = ("unlit", "flat", "gouraud", "lambert", "blinn_phong", "brdf")
 _PER_VERTEX = ("flat", "gouraud")
-_PER_FRAGMENT = ("lambert", "blinn_phong")
+_PER_FRAGMENT = ("lambert", "blinn_phong", "brdf")
 
 
 def vertex_shader(mode: str, textured: bool) -> str:
@@ -109,6 +114,8 @@ def fragment_shader(mode: str, textured: bool) -> str:
     src = ["#version 330 core"]
     if mode in _PER_FRAGMENT:
         src += [gl.LIT_GLSL, "in vec4 v_base;", "in vec3 v_normal;", "in vec3 v_world;"]
+    if mode == "brdf":
+        src.append(BRDF_GLSL)
     elif mode == "flat":
         src.append("flat in vec4 v_color;")
     else:
@@ -117,7 +124,14 @@ def fragment_shader(mode: str, textured: bool) -> str:
         src += ["uniform sampler2D tex;", "smooth in vec2 v_uv;"]
     src.append("layout(location = 0) out vec4 f_color;")
     modulate = " * texture(tex, v_uv)" if textured else ""
-    if mode in _PER_FRAGMENT:
+    if mode == "brdf":  # e + k_a·ρ + brdf_lit, as render_gl's shading 5
+        body = [
+            f"    vec4 albedo = v_base{modulate};",
+            "    vec3 rgb = emission + ambient * albedo.rgb;",
+            "    f_color = vec4(rgb + brdf_lit(normalize(v_normal), v_world, albedo.rgb), "
+            "albedo.a);",
+        ]
+    elif mode in _PER_FRAGMENT:
         specular = "true" if mode == "blinn_phong" else "false"
         body = [
             f"    vec4 albedo = v_base{modulate};",
@@ -165,16 +179,24 @@ class TimedFrame:
     Raises:
         GLUnavailable: no llvmpipe context.
         ValueError: bad size, too many lights or primitives, indices out of range, or a
-            procedural material (its GLSL twin is in render_gl only).
+            procedural material or a normal or bump map (their GLSL twins are in render_gl
+            only).
     """
 
     def __init__(self, scene: Scene, width: int, height: int) -> None:
         for mesh in scene.meshes:
-            if mesh.material.procedural is not None:
+            odd = (
+                "a procedural material"
+                if mesh.material.procedural is not None
+                else "a normal or bump map"
+                if mesh.material.surface is not None
+                else None
+            )
+            if odd is not None:
                 raise ValueError(
-                    f"TimedFrame: mesh {mesh.name!r} has a procedural material, which the timed "
+                    f"TimedFrame: mesh {mesh.name!r} has {odd}, which the timed "
                     "reference does not draw (render_gl and rtgp compare do)"
-                )
+                )  # fmt: skip
         self.ctx = gl_context()
         make_current(self.ctx)
         self.gl = glr.GLRaw()
@@ -200,7 +222,10 @@ class TimedFrame:
                 vertex_shader=vertex_shader(mode, textured),
                 fragment_shader=fragment_shader(mode, textured),
             )
-            gl.set_uniforms(program, {**gl.light_uniforms(self.scene), "tex": np.int32(0)})
+            lights = gl.light_uniforms(self.scene)
+            if mode == "brdf":
+                lights |= brdf_light_uniforms(self.scene)
+            gl.set_uniforms(program, {**lights, "tex": np.int32(0)})
             self._programs[key] = program
         return self._programs[key]
 
@@ -211,7 +236,8 @@ class TimedFrame:
         if len(attrs.indices) == 0:
             return
         mt = mesh.material.texture
-        program = self._program(attrs.mode, mt is not None)
+        mode = "brdf" if uses_brdf(scene, attrs.mode) else attrs.mode
+        program = self._program(mode, mt is not None)
         content = []
         for name, data in (
             ("a_position", attrs.position),
@@ -229,7 +255,10 @@ class TimedFrame:
         texture = None
         if mt is not None:
             texture = bind_texture(mt.texture, mt.sampler)
-        uniforms = gl.uniform_bytes(program, gl.draw_uniforms(scene, mesh, attrs.mode))
+        values = gl.draw_uniforms(scene, mesh, attrs.mode)
+        if mode == "brdf":
+            values |= brdf_uniforms(mesh.material, attrs.mode)
+        uniforms = gl.uniform_bytes(program, values)
         self._draws.append(
             _Draw(vao, attrs.indices.size, uniforms, texture, scene.draw_state(draw_id), mesh.name)
         )
