@@ -21,7 +21,7 @@ from rtgp_lab.scene.loader import scene_from_dict, scene_to_dict
 from rtgp_lab.scene.meshes import plane
 from rtgp_lab.scene.model import Camera, MaterialSurface, MaterialTexture
 from rtgp_lab.texture.image import Texture
-from rtgp_lab.texture.mapping import bump_normals, normal_mapped
+from rtgp_lab.texture.mapping import bump_normals, normal_mapped, parallax_uv
 from rtgp_lab.texture.sampler import Sampler
 
 # The panel stands up (+y → +z) and turns 35° about y: T = W·x̂ (u), B = W·(−ẑ) (v), N = W·ŷ.
@@ -96,8 +96,8 @@ def test_the_wall_trace_records_mappings_closed_forms():
     n0 = np.stack([s["n0_x"], s["n0_y"], s["n0_z"]], 1)
     t = np.stack([s["t_x"], s["t_y"], s["t_z"], s["w"]], 1)
     got = np.stack([s["n_x"], s["n_y"], s["n_z"]], 1)
-    normal, bump = s["kind"] == 1, s["kind"] == 2
-    assert normal.any() and bump.any()
+    normal, bump, parallax = s["kind"] == 1, s["kind"] == 2, s["kind"] == 3
+    assert normal.any() and bump.any() and parallax.any()
     rgb = np.stack([s["map_r"], s["map_g"], s["map_b"]], 1)
     np.testing.assert_allclose(got[normal], normal_mapped(n0[normal], t[normal], rgb[normal]),
                                atol=1e-12)  # fmt: skip
@@ -107,6 +107,15 @@ def test_the_wall_trace_records_mappings_closed_forms():
                      0.5 * (s["h_j1"] - s["h_j0"])[bump], 4.0),
         atol=1e-12,
     )  # fmt: skip
+    uv = np.stack([s["u"], s["v"]], 1)[parallax]
+    view = np.stack([s[f"view_ts_{c}"] for c in "xyz"], 1)[parallax]
+    shift = np.stack([s["shift_u"], s["shift_v"]], 1)[parallax]
+    np.testing.assert_allclose(uv + shift, parallax_uv(uv, s["map_a"][parallax], view, 0.06,
+                                                       -0.03), atol=1e-15)  # fmt: skip
+    assert np.all(view[:, 2] > 0) and np.max(np.abs(shift)) > 0.01  # uv units: ~1.3 texels
+    shifted = np.stack([s[f"shifted_{c}"] for c in "rgb"], 1)[parallax]
+    np.testing.assert_allclose(got[parallax], normal_mapped(n0[parallax], t[parallax], shifted),
+                               atol=1e-12)  # fmt: skip
     # the maps do tilt the normals: the joints' slopes turn n' well away from N
     assert np.max(np.linalg.norm(got - n0, axis=1)) > 0.5
 
@@ -139,7 +148,8 @@ def test_deferred_equals_forward_on_the_wall(trace):
 def test_the_surface_field_round_trips():
     scene = load_scene("wall")
     again = scene_from_dict(scene_to_dict(scene))
-    assert [m.material.surface.kind for m in again.meshes] == ["normal", "bump"]
+    assert [m.material.surface.kind for m in again.meshes] == ["normal", "bump", "parallax"]
+    assert again.meshes[2].material.surface.scale == 0.06
     np.testing.assert_array_equal(rtgp_lab.render(again, 32, 24).color,
                                   rtgp_lab.render(scene, 32, 24).color)  # fmt: skip
 
@@ -151,8 +161,10 @@ PLANE = '[[mesh]]\nprimitive = "plane"\n[mesh.material]\nshading = "lambert"\n'
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        (PLANE + '[mesh.material.surface]\nkind = "parallax"\n' + MAP,
+        (PLANE + '[mesh.material.surface]\nkind = "relief"\n' + MAP,
          "mesh[0].material.surface.kind"),
+        (PLANE + '[mesh.material.surface]\nkind = "parallax"\nscale = 2\n' + MAP,
+         "mesh[0].material.surface.scale"),
         (PLANE + '[mesh.material.surface]\nkind = "bump"\nstrength = -1\n' + MAP,
          "mesh[0].material.surface.strength"),
         (PLANE + '[mesh.material.surface]\nkind = "normal"\n', "mesh[0].material.surface"),

@@ -380,10 +380,21 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
         else:
             c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        shift = None  # a parallax map's uv shift (pipeline/surface.py)
+        if uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong"):
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            if scene.meshes[draw_id].material.surface is not None:  # pipeline/surface.py
+                x = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
+                normal, mapped, helpers, shift = surface_run(
+                    scene.meshes[draw_id], normal, vertices, prims.vertex_ids, st, frags, run,
+                    rules.interpolation == "perspective", x, eye)  # fmt: skip
+                if record:
+                    surface_records.append((run, draw_id, mapped, helpers))
         texture = scene.meshes[draw_id].material.texture
         if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
             samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
-                                           run, rules.interpolation == "perspective")  # fmt: skip
+                                           run, rules.interpolation == "perspective",
+                                           shift)  # fmt: skip
             c = c * samples.rgba
             texture_samples += len(helpers)
             if record:
@@ -395,15 +406,6 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = c * proc.rgba
             if record:
                 procedural_records.append((run, draw_id, proc, helpers))
-        lit_here = uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong")
-        if lit_here:
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
-            if scene.meshes[draw_id].material.surface is not None:  # pipeline/surface.py
-                normal, mapped, helpers = surface_run(
-                    scene.meshes[draw_id], normal, vertices, prims.vertex_ids, st, frags, run,
-                    rules.interpolation == "perspective")  # fmt: skip
-                if record:
-                    surface_records.append((run, draw_id, mapped, helpers))
         if uses_brdf(scene, mode) and defer is not None:  # the lighting pass shades it
             deferred[run] = True
             g_normal[run] = normal

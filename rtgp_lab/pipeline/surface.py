@@ -1,4 +1,4 @@
-"""Normal and bump maps in the shading stage: the normal a draw's fragments are lit with,
+"""Normal, bump and parallax maps in the shading stage: the normal a draw's fragments are lit with,
 perturbed by its material's map (``scene.model.MaterialSurface``) in the tangent frame of
 its uvs, by the equations of ``texture/mapping.py``:
 
@@ -9,6 +9,9 @@ its uvs, by the equations of ``texture/mapping.py``:
     bump      n' = normalize(N − s·(∂h/∂i·T' + ∂h/∂j·B')),
               ∂h/∂i = ½·(h(uv + (1/W, 0)) − h(uv − (1/W, 0))),  ∂h/∂j likewise with 1/H,
               h = map(·).r, W × H the map's level 0
+    parallax  uv' = uv + (scale·h + bias)·V_ts.xy / V_ts.z,  h = map(uv).a,
+              V_ts = TBNᵀ·normalize(eye − X);  n' = normalize(TBN · (2·map(uv').rgb − 1)),
+              and the material texture read at uv' too (``texturing.texture_run``'s shift)
 
 Every lookup is the texture stage's (``texture/sample.py``) at the fragment's uv or that
 uv offset by a constant, with the derivatives of the uv (GL's implicit derivatives of
@@ -30,16 +33,19 @@ from rtgp_lab.pipeline.setup import Setup
 from rtgp_lab.pipeline.texturing import quad_uv
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import Mesh
+from rtgp_lab.shading.lights import unit
 from rtgp_lab.texture.mapping import (
     bump_normals,
     normal_mapped,
     orthonormal_tangents,
+    parallax_uv,
     tangent_frames,
+    to_tangent_space,
 )
 from rtgp_lab.texture.sample import sample
 
 #: ``kind`` codes of the surface_samples table and the GL twin (0: no map).
-SURFACE_CODES = {"normal": 1, "bump": 2}
+SURFACE_CODES = {"normal": 1, "bump": 2, "parallax": 3}
 
 
 def model_tangents(mesh: Mesh) -> np.ndarray:
@@ -70,6 +76,9 @@ class SurfaceSamples:
     texel: np.ndarray  # (F, 4) the map at uv
     heights: np.ndarray  # (F, 4) bump: h at uv + (1/W, 0), − (1/W, 0), + (0, 1/H), − (0, 1/H)
     slopes: np.ndarray  # (F, 2) bump: ∂h/∂i, ∂h/∂j
+    view: np.ndarray  # (F, 3) parallax: V_ts
+    shift: np.ndarray  # (F, 2) parallax: uv' − uv
+    shifted: np.ndarray  # (F, 4) parallax: the map at uv'
     perturbed: np.ndarray  # (F, 3) n'
 
     def columns(self) -> dict[str, np.ndarray]:
@@ -85,6 +94,11 @@ class SurfaceSamples:
         for k, name in enumerate(("h_i1", "h_i0", "h_j1", "h_j0")):
             cols[name] = self.heights[:, k]
         cols["dh_di"], cols["dh_dj"] = self.slopes[:, 0], self.slopes[:, 1]
+        for k, c in enumerate("xyz"):
+            cols[f"view_ts_{c}"] = self.view[:, k]
+        cols["shift_u"], cols["shift_v"] = self.shift[:, 0], self.shift[:, 1]
+        for k, c in enumerate("rgba"):
+            cols[f"shifted_{c}"] = self.shifted[:, k]
         return cols
 
 
@@ -97,9 +111,12 @@ def surface_run(
     frags: Fragments,
     run: slice,
     perspective: bool,
-) -> tuple[np.ndarray, SurfaceSamples, np.ndarray]:
+    position: np.ndarray,
+    eye: np.ndarray,
+) -> tuple[np.ndarray, SurfaceSamples, np.ndarray, np.ndarray | None]:
     """The perturbed normals n' (F, 3) of the fragments ``frags[run]`` of ``mesh``'s draw,
-    the record and the helpers (F,) of their quads.
+    the record, the helpers (F,) of their quads and a parallax map's uv shift (F, 2)
+    (None for the other kinds).
 
     Args:
         mesh: the draw's mesh; its material has a ``surface``.
@@ -107,6 +124,7 @@ def surface_run(
         vertices: the frame's vertex stage output (uvs, local vertex ids).
         vertex_ids: (M, 3) corner vertex ids of every primitive.
         st, frags, run, perspective: as ``texturing.texture_run`` takes them.
+        position: (F, 3) the interpolated world position X; eye: (3,) the eye.
     """
     surface = mesh.material.surface
     assert surface is not None
@@ -119,8 +137,15 @@ def surface_run(
     texture, sampler = surface.map.texture, surface.map.sampler
     texel = sample(texture, sampler, uv, derivs).rgba
     heights, slopes = np.zeros((len(uv), 4)), np.zeros((len(uv), 2))
+    view, shift, shifted = np.zeros((len(uv), 3)), None, np.zeros((len(uv), 4))
     if surface.kind == "normal":
         perturbed = normal_mapped(normal, tangents, texel[:, :3])
+    elif surface.kind == "parallax":
+        view = to_tangent_space(unit(np.asarray(eye, dtype=np.float64) - position), normal,
+                                tangents)  # fmt: skip
+        shift = parallax_uv(uv, texel[:, 3], view, surface.scale, surface.bias) - uv
+        shifted = sample(texture, sampler, uv + shift, derivs).rgba
+        perturbed = normal_mapped(normal, tangents, shifted[:, :3])
     else:
         steps = ((1.0 / texture.width, 0.0), (-1.0 / texture.width, 0.0),
                  (0.0, 1.0 / texture.height), (0.0, -1.0 / texture.height))  # fmt: skip
@@ -131,5 +156,6 @@ def surface_run(
         perturbed = bump_normals(normal, tangents, slopes[:, 0], slopes[:, 1], surface.strength)
     n0 = normal / np.linalg.norm(normal, axis=1, keepdims=True)
     record = SurfaceSamples(SURFACE_CODES[surface.kind], uv, n0, tangents, texel, heights,
-                            slopes, perturbed)  # fmt: skip
-    return perturbed, record, helpers
+                            slopes, view, np.zeros((len(uv), 2)) if shift is None else shift,
+                            shifted, perturbed)  # fmt: skip
+    return perturbed, record, helpers, shift

@@ -38,6 +38,7 @@ def texture_run(
     frags: Fragments,
     run: slice,
     perspective: bool,
+    shift: np.ndarray | None = None,
 ) -> tuple[Samples, np.ndarray]:
     """Sample the texture for the fragments ``frags[run]`` of one draw.
 
@@ -49,11 +50,15 @@ def texture_run(
         frags: the frame's fragments.
         run: the draw's slice of them.
         perspective: perspective-correct uvs (False: the affine rule, like the fragments).
+        shift: (F, 2) added to the uvs (parallax mapping, pipeline/surface.py), the
+            derivatives left those of the uvs (GL's textureGrad with dFdx, dFdy of uv).
 
     Returns:
         (the Samples record, helpers (F,): helper pixels in each fragment's quad).
     """
     uv, derivs, helpers = quad_uv(uv_vertices, vertex_ids, st, frags, run, perspective)
+    if shift is not None:
+        uv = uv + shift
     return sample(mt.texture, mt.sampler, uv, derivs), helpers
 
 

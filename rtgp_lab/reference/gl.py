@@ -219,19 +219,26 @@ void main() {
                                            : (proc_space == 1 ? v_object : v_world));
     vec3 dqdx = dFdx(q);
     vec3 dqdy = dFdy(q);
-    // A uniform condition: texture() runs in uniform control flow (implicit derivatives).
-    vec4 t = textured == 1 ? texture(tex, v_uv) : vec4(1.0);
-    if (procedural != 0) {
-        t = procedural_colour(q, dqdx, dqdy, proc_space == 0 ? 2 : 3);
-    }
-    // The normal or bump map's lookups, in uniform control flow too (SURFACE_GLSL).
+    // The normal, bump or parallax map's lookups, in uniform control flow (SURFACE_GLSL).
     vec4 texel = texture(surface_map, v_uv);
     vec2 du = vec2(surface_step.x, 0.0), dv = vec2(0.0, surface_step.y);
     float dhdi = 0.5 * (texture(surface_map, v_uv + du).r - texture(surface_map, v_uv - du).r);
     float dhdj = 0.5 * (texture(surface_map, v_uv + dv).r - texture(surface_map, v_uv - dv).r);
+    vec2 duv_x = dFdx(v_uv), duv_y = dFdy(v_uv);
     vec3 N = normalize(v_normal);
+    vec2 uv = v_uv;
+    if (surface_kind == 3) {
+        uv += surface_shift(surface_frame(N, v_tangent), normalize(eye - v_world), texel.a);
+        texel = textureGrad(surface_map, uv, duv_x, duv_y);
+    }
     if (surface_kind != 0) {
         N = surface_normal(N, v_tangent, texel, dhdi, dhdj);
+    }
+    // A uniform condition: texture() runs in uniform control flow (implicit derivatives).
+    vec4 t = textured == 1 ? (surface_kind == 3 ? textureGrad(tex, uv, duv_x, duv_y)
+                                                : texture(tex, v_uv)) : vec4(1.0);
+    if (procedural != 0) {
+        t = procedural_colour(q, dqdx, dqdy, proc_space == 0 ? 2 : 3);
     }
     vec4 c;
     if (shading == 0) {
@@ -727,7 +734,7 @@ class MeshAttributes:
             normals when it has none); zeros for unlit meshes.
         uv: (n, 2) float64 texture coordinates, zeros without them.
         tangent: (n, 4) float64 model-space tangents and handedness of a material with a
-            normal or bump map (``pipeline/surface.model_tangents``), zeros otherwise.
+            normal, bump or parallax map (``pipeline/surface.model_tangents``), zeros otherwise.
     """
 
     mode: str

@@ -179,7 +179,7 @@ class TimedFrame:
     Raises:
         GLUnavailable: no llvmpipe context.
         ValueError: bad size, too many lights or primitives, indices out of range, or a
-            procedural material or a normal or bump map (their GLSL twins are in render_gl
+            procedural material or a normal, bump or parallax map (their GLSL twins are in render_gl
             only).
     """
 
@@ -188,7 +188,7 @@ class TimedFrame:
             odd = (
                 "a procedural material"
                 if mesh.material.procedural is not None
-                else "a normal or bump map"
+                else "a normal, bump or parallax map"
                 if mesh.material.surface is not None
                 else None
             )

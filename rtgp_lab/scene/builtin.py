@@ -24,13 +24,16 @@ Built in code (their arrays or textures are too big for a readable file):
         minor axis, so finer levels far away, and a Gaussian-weighted average of the texels
         inside the footprint's ellipse).
 
-    wall: normal and bump mapping (pipeline/surface.py) for 640x480 — a brick wall of two
-        flat panels (two triangles each, GGX, roughness 0.45) with the same bricks
-        (``texture/patterns.brick_heights``, 128x128, two tiles per panel): the left panel
-        normal-mapped (the heights' tangent-space normals, RGBA8), the right one
-        bump-mapped from the heights themselves (strength 4); a spot light grazing the
-        wall from above lights the brick tops and leaves the joints' lower lips dark, a dim
-        hemisphere fills in. Matches llvmpipe (tests/test_surface.py).
+    wall: normal, bump and parallax mapping (pipeline/surface.py) for 640x480 — a brick
+        wall of three flat panels (two triangles each, GGX, roughness 0.45, an albedo
+        texture of brick and mortar) with the same bricks (``texture/patterns.
+        brick_heights``, 128x128, a tile per unit): the left panel normal-mapped (the
+        heights' tangent-space normals, RGBA8), the middle one bump-mapped from the heights
+        themselves (strength 4), the right one parallax-mapped (normals and heights in one
+        map, scale 0.06, bias −0.03: the bricks shift against the mortar towards the
+        panel's edge); a spot light grazing the wall from above lights the brick tops and
+        leaves the joints' lower lips dark, a dim hemisphere fills in. Matches llvmpipe
+        (tests/test_surface.py).
 
 Where antialiasing methods fail (``scene/antialiasing.py``): aa_star, aa_edges,
     aa_zone_plate, aa_fine_texture, aa_wire.
@@ -287,14 +290,22 @@ def wall_scene() -> Scene:
     """The ``wall`` scene (module docstring)."""
     heights = brick_heights(128)
     strength = 4.0
-    normal_map = Texture.from_array(encode_normal_map(bump_to_normal_map(heights, strength)),
-                                    mipmaps=False, name="bricks normals")  # fmt: skip
+    normals8 = encode_normal_map(bump_to_normal_map(heights, strength))
+    normal_map = Texture.from_array(normals8, mipmaps=False, name="bricks normals")
     height8 = np.rint(heights * 255.0).astype(np.uint8)
     height_map = Texture.from_array(height8, mipmaps=False, name="bricks heights")
+    relief = normals8.copy()
+    relief[..., 3] = height8  # normals in rgb, the height in a
+    relief_map = Texture.from_array(relief, mipmaps=False, name="bricks relief")
+    mortar, brick = np.array([0.5, 0.48, 0.45]), np.array([0.72, 0.36, 0.26])
+    albedo = mortar + heights[..., None] * (brick - mortar)
+    albedo8 = np.rint(albedo * 255.0).astype(np.uint8)
     sampler = Sampler(min_filter="linear")
-    panel = meshes.plane((2.0, 2.0))
+    bricks = MaterialTexture(Texture.from_array(albedo8, mipmaps=False, name="bricks"), sampler)
+    size = (1.1, 2.0)
+    panel = meshes.plane(size)
     assert panel.uvs is not None
-    uvs = 2.0 * panel.uvs  # two tiles of bricks per panel
+    uvs = panel.uvs * np.array(size)  # a tile of bricks per unit
     # Standing up: the plane's +y normal turned to +z, v running up the wall.
     standing = rotate_x(math.radians(90.0))
 
@@ -307,11 +318,7 @@ def wall_scene() -> Scene:
             uvs=uvs,
             world_from_model=translate([x, 1.0, 0.0]) @ standing,
             material=Material(
-                shading="ggx",
-                color=(0.72, 0.36, 0.26, 1.0),
-                roughness=0.45,
-                ambient=0.0,
-                surface=surface,
+                shading="ggx", roughness=0.45, ambient=0.0, texture=bricks, surface=surface
             ),
         )
 
@@ -321,13 +328,20 @@ def wall_scene() -> Scene:
         meshes=(
             wall(
                 "wall_normal",
-                -1.02,
+                -1.14,
                 MaterialSurface("normal", MaterialTexture(normal_map, sampler)),
             ),
             wall(
                 "wall_bump",
-                1.02,
+                0.0,
                 MaterialSurface("bump", MaterialTexture(height_map, sampler), strength=strength),
+            ),
+            wall(
+                "wall_parallax",
+                1.14,
+                MaterialSurface(
+                    "parallax", MaterialTexture(relief_map, sampler), scale=0.06, bias=-0.03
+                ),
             ),
         ),
         lights=(

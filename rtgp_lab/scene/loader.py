@@ -30,8 +30,9 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ([0, 1]), ``metallic`` ([0, 1]), ``f0`` ([0, 1]) or ``ior``, ``anisotropy`` ((−1, 1)),
     ``emission`` (RGB), ``[mesh.material.brdf]`` (more ``brdf()`` parameters),
     ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
-    ``scene/procedural_table.py``), ``surface`` (a normal or bump map: ``kind``, ``map``
-    a texture table, ``strength``; see ``scene/texture_table.py``). ``[mesh.state]``: this
+    ``scene/procedural_table.py``), ``surface`` (a normal, bump or parallax map: ``kind``,
+    ``map`` a texture table, ``strength``, ``scale``, ``bias``; see
+    ``scene/texture_table.py``). ``[mesh.state]``: this
     draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).

@@ -83,7 +83,7 @@ MAX_AREA_SAMPLES = 256
 #: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
 #: reference's uniform arrays).
 MAX_LIGHTS = 8
-SURFACE_KINDS: tuple[str, ...] = ("normal", "bump")
+SURFACE_KINDS: tuple[str, ...] = ("normal", "bump", "parallax")
 PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
@@ -145,14 +145,19 @@ class MaterialSurface:
     Attributes:
         kind: ``normal``: the map's rgb is a tangent-space normal, n' = TBN·(2·rgb − 1);
             ``bump``: the map's r is a height h, n' = N − s·(∂h/∂i·T + ∂h/∂j·B) with the
-            central differences ∂h/∂i, ∂h/∂j over one texel of level 0.
+            central differences ∂h/∂i, ∂h/∂j over one texel of level 0; ``parallax``: the
+            map's rgb a normal and a a height h, uv' = uv + (scale·h + bias)·V_ts.xy/V_ts.z,
+            the normal map and the material texture read at uv'.
         map: the texels and sampler of the normal or height map.
         strength: s of ``bump`` (height units per texel; 0 leaves N as it is).
+        scale, bias: ``parallax``'s height scale and offset (uv units).
     """
 
-    kind: Literal["normal", "bump"]
+    kind: Literal["normal", "bump", "parallax"]
     map: MaterialTexture
     strength: float = 1.0
+    scale: float = 0.04
+    bias: float = -0.02
 
 
 @dataclass(frozen=True)
@@ -175,7 +180,7 @@ class Material:
         emission: linear RGB added to the lit colour (BRDF shadings).
         brdf: further parameters of the BRDF by their ``brdf()`` names (``normalization``,
             ``g``, ``nu``, ``sigma``...).
-        surface: a normal or bump map perturbing the normal of per-fragment shadings
+        surface: a normal, bump or parallax map perturbing the normal of per-fragment shadings
             (lambert, blinn_phong, the BRDFs).
     """
 

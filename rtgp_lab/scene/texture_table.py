@@ -184,19 +184,25 @@ def texture_to_dict(mt: MaterialTexture) -> dict[str, Any]:
     return d
 
 
-SURFACE_KEYS = ("kind", "map", "strength")
+SURFACE_KEYS = ("kind", "map", "strength", "scale", "bias")
 
 
 def read_surface(value: Any, where: Where) -> MaterialSurface:
     """A ``surface`` table (``[mesh.material.surface]``): ``kind`` (normal | bump), ``map``
     (a texture table as above: the normal map's rgb, or the bump map's heights in r) and
-    ``strength`` (bump: s ≥ 0, default 1)."""
+    ``strength`` (bump: s ≥ 0, default 1); parallax: the map's rgb a normal and a the
+    height, ``scale`` (≥ 0, default 0.04) and ``bias`` (default −0.02), in uv units."""
     t = f.table(value, where, SURFACE_KEYS, ("kind", "map"))
     kind = f.choice(t["kind"], where.at("kind"), SURFACE_KINDS)
-    strength = f.number(t.get("strength", 1.0), where.at("strength"), 0.0, 1e6)
-    return MaterialSurface(cast(Any, kind), read_texture(t["map"], where.at("map")), strength)
+    d = MaterialSurface("normal", cast(Any, None))
+    strength = f.number(t.get("strength", d.strength), where.at("strength"), 0.0, 1e6)
+    scale = f.number(t.get("scale", d.scale), where.at("scale"), 0.0, 1.0)
+    bias = f.number(t.get("bias", d.bias), where.at("bias"), -1.0, 1.0)
+    texture = read_texture(t["map"], where.at("map"))
+    return MaterialSurface(cast(Any, kind), texture, strength, scale, bias)
 
 
 def surface_to_dict(ms: MaterialSurface) -> dict[str, Any]:
     """The ``surface`` table of ``ms`` (``read_surface`` reads it back)."""
-    return {"kind": ms.kind, "map": texture_to_dict(ms.map), "strength": float(ms.strength)}
+    return {"kind": ms.kind, "map": texture_to_dict(ms.map), "strength": float(ms.strength),
+            "scale": float(ms.scale), "bias": float(ms.bias)}  # fmt: skip

@@ -129,12 +129,12 @@ def _lighting() -> dict[str, tuple[str, str, str]]:
 
 def _surface_samples() -> dict[str, tuple[str, str, str]]:
     """Columns of the surface_samples table (rtgp_lab/pipeline/surface.py): one row per
-    fragment of a draw with a normal or bump map."""
+    fragment of a draw with a normal, bump or parallax map."""
     cols: dict[str, tuple[str, str, str]] = {
         "frag_id": ("int64", "id", "fragment"),
         "draw_id": ("int32", "id", "draw"),
         "helpers": ("int8", "", "helper pixels in the fragment's 2x2 quad (evaluated, not drawn)"),
-        "kind": ("int8", "enum", "1 normal map, 2 bump map"),
+        "kind": ("int8", "enum", "1 normal map, 2 bump map, 3 parallax map"),
         "u": ("float64", "uv", "texture coordinate u the map is read at"),
         "v": ("float64", "uv", "texture coordinate v"),
     }
@@ -148,6 +148,11 @@ def _surface_samples() -> dict[str, tuple[str, str, str]]:
         cols[name] = ("float64", "texel", f"bump: the height h (r) at {what}, 0 otherwise")
     cols["dh_di"] = ("float64", "1/texel", "bump: ∂h/∂i = ½(h_i1 − h_i0)")
     cols["dh_dj"] = ("float64", "1/texel", "bump: ∂h/∂j = ½(h_j1 − h_j0)")
+    cols |= _xyz("view_ts", "tangent", "parallax: V_ts = TBNᵀ·normalize(eye − X), 0 otherwise")
+    cols["shift_u"] = ("float64", "uv", "parallax: uv' − uv = (scale·map_a + bias)·V_ts.xy/V_ts.z")
+    cols["shift_v"] = ("float64", "uv", "parallax: the shift along v")
+    for c in "rgba":
+        cols[f"shifted_{c}"] = ("float64", "texel", f"parallax: the map at uv', {c}")
     cols |= _xyz("n", "world", "n', the perturbed normal the fragment is lit with")
     return cols
 
