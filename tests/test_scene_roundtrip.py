@@ -133,14 +133,23 @@ def assert_bit_identical(a: Scene, b: Scene) -> None:
     assert len(a.meshes) == len(b.meshes)
     for ma, mb in zip(a.meshes, b.meshes, strict=True):
         ta, tb = ma.material.texture, mb.material.texture
-        assert ma.name == mb.name and replace(ma.material, texture=None) == replace(
-            mb.material, texture=None
+        sa, sb = ma.material.surface, mb.material.surface
+        assert ma.name == mb.name and replace(ma.material, texture=None, surface=None) == replace(
+            mb.material, texture=None, surface=None
         )
+        assert (sa is None) == (sb is None)
+        if sa is not None and sb is not None:  # a normal, bump or parallax map
+            assert (sa.kind, sa.strength, sa.scale, sa.bias) == (sb.kind, sb.strength, sb.scale,
+                                                                 sb.bias)  # fmt: skip
+            pairs = [(ta, tb), (sa.map, sb.map)]
+        else:
+            pairs = [(ta, tb)]
         # Textures compare by value: their texels' digest, the sampler and the source.
-        assert (ta is None) == (tb is None)
-        if ta is not None and tb is not None:
-            assert ta.texture.digest() == tb.texture.digest() and ta.sampler == tb.sampler
-            assert ta.texture.format == tb.texture.format and ta.source == tb.source
+        for ta, tb in pairs:
+            assert (ta is None) == (tb is None)
+            if ta is not None and tb is not None:
+                assert ta.texture.digest() == tb.texture.digest() and ta.sampler == tb.sampler
+                assert ta.texture.format == tb.texture.format and ta.source == tb.source
         for key in ("positions", "indices", "colors", "normals", "uvs", "world_from_model"):
             assert same_bits(getattr(ma, key), getattr(mb, key)), key
     # Tuple fields compare with ==, which cannot tell -0.0 from 0.0: compare their bits too.
