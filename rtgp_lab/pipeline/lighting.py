@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.scene.model import BRDF_SHADINGS, Light, Material, Scene
 from rtgp_lab.shading.lights import hemisphere_weight, incident, radiance, unit
@@ -91,6 +92,16 @@ class LightingSamples:
         return cols
 
 
+@njit(cache=True)
+def _in_frame(w, t, b, n, out):  # pragma: no cover - numba
+    """out[i] = (w·t, w·b, w·n) per row, summed as numpy's np.sum(w * t, 1) does (from 0.0,
+    left to right: the same bits, a −0.0 product sum included)."""
+    for i in range(w.shape[0]):
+        out[i, 0] = 0.0 + w[i, 0] * t[i, 0] + w[i, 1] * t[i, 1] + w[i, 2] * t[i, 2]
+        out[i, 1] = 0.0 + w[i, 0] * b[i, 0] + w[i, 1] * b[i, 1] + w[i, 2] * b[i, 2]
+        out[i, 2] = 0.0 + w[i, 0] * n[i, 0] + w[i, 1] * n[i, 1] + w[i, 2] * n[i, 2]
+
+
 def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(t, b) of the module docstring at unit normals n (F, 3)."""
     y = np.array([0.0, 1.0, 0.0])
@@ -149,7 +160,9 @@ def shade_brdf(
     t, bt = tangent_frame(n)
 
     def local(w: np.ndarray) -> np.ndarray:
-        return np.stack([np.sum(w * t, 1), np.sum(w * bt, 1), np.sum(w * n, 1)], axis=-1)
+        out = np.empty_like(n)
+        _in_frame(np.ascontiguousarray(w), t, bt, n, out)
+        return out
 
     v_local = local(v)
     out = np.zeros((len(n), 4))

@@ -291,9 +291,10 @@ class Brdf:
             rho = np.ascontiguousarray(albedo, dtype=np.float64).reshape(len(la), 3)
         out = np.empty((len(rows), len(la), len(TERM_NAMES)))
         _terms_all(rows, rho, la, va, out)
-        grey = len(rows) == 1
-        return {n: out[0, :, k] if grey else out[:, :, k].T.copy()
-                for k, n in enumerate(TERM_NAMES)}  # fmt: skip
+        if len(rows) == 1:  # grey
+            return {n: out[0, :, k] for k, n in enumerate(TERM_NAMES)}
+        per_term = np.ascontiguousarray(out.transpose(2, 1, 0))  # (terms, N, C), one copy
+        return {n: per_term[k] for k, n in enumerate(TERM_NAMES)}
 
     def f(self, l: np.ndarray, v: np.ndarray) -> np.ndarray:
         """f(l, v): (N,) for a grey BRDF, (N, 3) when a colour parameter is RGB."""

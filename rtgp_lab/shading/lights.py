@@ -28,6 +28,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.scene.model import Light
 
@@ -88,6 +89,24 @@ def sample_points(light: Light) -> np.ndarray:
     return p + st[:, :1] * light.size[0] * u + st[:, 1:] * light.size[1] * w
 
 
+@njit(cache=True, error_model="numpy")
+def _area_sample(p, x, emitter, gain, n, l, a):  # pragma: no cover - numba
+    """An area light sample at p (3,) seen from x (F, 3): l = (p − x)/|p − x| (0 at 0),
+    a = gain·max(−l·e, 0)/(n·d·d) (0 at d = 0), into l and a; the operations in numpy's
+    order (sums from 0.0, left to right; maximum's −0.0), so the same bits as the array
+    form of ``incident``."""
+    for i in range(x.shape[0]):
+        d0, d1, d2 = p[0] - x[i, 0], p[1] - x[i, 1], p[2] - x[i, 2]
+        dist = math.sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2)
+        if dist > 0:
+            l[i, 0], l[i, 1], l[i, 2] = d0 / dist, d1 / dist, d2 / dist
+        else:
+            l[i, 0] = l[i, 1] = l[i, 2] = 0.0
+        c = -(0.0 + l[i, 0] * emitter[0] + l[i, 1] * emitter[1] + l[i, 2] * emitter[2])
+        cos_e = c if (c > 0.0 or c != c) else 0.0
+        a[i] = gain * cos_e / (n * dist * dist) if dist > 0 else 0.0
+
+
 def incident(light: Light, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per sample of ``light``: (l (F, 3), a (F,)) at world points x (F, 3); empty for a
     hemisphere light (module docstring)."""
@@ -102,22 +121,22 @@ def incident(light: Light, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]
     normals = fibonacci_sphere(light.samples) if light.shape == "sphere" else None
     axis = unit(np.asarray(light.direction, dtype=np.float64))
     for k, p in enumerate(points):
-        d = p - x
-        dist = np.linalg.norm(d, axis=-1)
-        l = unit(d)
         if light.kind == "area":
             emitter = normals[k] if normals is not None else axis
             gain = 4.0 if normals is not None else 1.0
-            cos_e = np.maximum(-np.sum(l * emitter, axis=1), 0.0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                a = np.where(dist > 0, gain * cos_e / (len(points) * dist * dist), 0.0)
-        else:
-            c, lin, q = light.attenuation
-            a = 1.0 / (c + lin * dist + q * dist * dist)
-            if light.kind == "spot":
-                cos_theta = -np.sum(l * axis, axis=1)
-                inner, outer = math.radians(light.inner), math.radians(light.outer)
-                a = a * smoothstep(math.cos(outer), math.cos(inner), cos_theta)
+            l, a = np.empty_like(x), np.empty(len(x))
+            _area_sample(p, np.ascontiguousarray(x), emitter, gain, float(len(points)), l, a)
+            out.append((l, a))
+            continue
+        d = p - x
+        dist = np.linalg.norm(d, axis=-1)
+        l = unit(d)
+        c, lin, q = light.attenuation
+        a = 1.0 / (c + lin * dist + q * dist * dist)
+        if light.kind == "spot":
+            cos_theta = -np.sum(l * axis, axis=1)
+            inner, outer = math.radians(light.inner), math.radians(light.outer)
+            a = a * smoothstep(math.cos(outer), math.cos(inner), cos_theta)
         out.append((l, a))
     return out
 
