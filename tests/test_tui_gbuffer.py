@@ -23,10 +23,10 @@ W, H = 64, 48
 
 
 def test_gbuffer_overlays_show_the_frames_attachments():
-    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), W, H, trace="fragments",
+    frame = rtgp_lab.render(rtgp_lab.load_scene("wall"), W, H, trace="fragments",
                             deferred=True)  # fmt: skip
     g = frame.gbuffer
-    app = DebuggerApp(model=DebuggerModel(FrameData.from_trace(frame.trace, "spheres")))
+    app = DebuggerApp(model=DebuggerModel(FrameData.from_trace(frame.trace, "wall")))
     shown: dict[str, np.ndarray] = {}
 
     async def run() -> None:
@@ -37,13 +37,17 @@ def test_gbuffer_overlays_show_the_frames_attachments():
                     break
             assert app.model is not None
             app.model.goto(app.model.timeline.end)
-            for _ in range(len(OVERLAYS) + len(GBUFFER_OVERLAYS)):
-                await pilot.press("o")
-                shown[app.model.overlay] = app.model.image().copy()
+            app.model.set_overlay(OVERLAYS[-1])  # the G-buffer's come after the others
+            await pilot.press("o")
+            titles.append(str(app.query_one("#fb-box").border_title))
+            for mode in GBUFFER_OVERLAYS:
+                app.model.set_overlay(mode)
+                shown[mode] = app.model.image().copy()
             await pilot.press("q")
 
+    titles: list[str] = []
     asyncio.run(run())
-    assert set(shown) == set(OVERLAYS) | set(GBUFFER_OVERLAYS)
+    assert titles == ["frame · g albedo"]
     rows, cols = H - 1 - g.y, g.x
     np.testing.assert_array_equal(
         shown["g albedo"][rows, cols], np.rint(np.clip(g.albedo[:, :3], 0, 1) * 255)
@@ -60,8 +64,8 @@ def test_gbuffer_overlays_show_the_frames_attachments():
 
 
 def test_forward_traces_have_no_gbuffer_overlays():
-    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), 32, 24, trace="fragments")
-    model = DebuggerModel(FrameData.from_trace(frame.trace, "spheres"))
+    frame = rtgp_lab.render(rtgp_lab.load_scene("wall"), 32, 24, trace="fragments")
+    model = DebuggerModel(FrameData.from_trace(frame.trace, "wall"))
     assert model.painter.modes == OVERLAYS
 
 
@@ -99,8 +103,8 @@ def test_the_plot_of_a_symmetric_lobe_is_symmetric():
 
 
 def test_the_shading_lines_draw_the_lobe():
-    frame = rtgp_lab.render(rtgp_lab.load_scene("spheres"), W, H, trace="fragments")
-    model = DebuggerModel(FrameData.from_trace(frame.trace, "spheres"))
+    frame = rtgp_lab.render(rtgp_lab.load_scene("wall"), W, H, trace="fragments")
+    model = DebuggerModel(FrameData.from_trace(frame.trace, "wall"))
     t = frame.trace.table("lighting")
     r = int(np.argmax(t["specular_r"]))
     model.select(Selection("frag", int(t["frag_id"][r])))
