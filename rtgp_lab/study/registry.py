@@ -12,6 +12,12 @@ from pathlib import Path
 from typing import Any
 
 
+def _ao(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.ao import run
+
+    return run(out)
+
+
 def _brdf_furnace(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.brdf_furnace import run
 
@@ -108,6 +114,12 @@ def _lod(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _shadow_volumes(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.shadow_volumes import run
+
+    return run(out)
+
+
 def _culling(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.culling import run
 
@@ -116,6 +128,7 @@ def _culling(out: Path | None) -> dict[str, Any]:
 
 STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "antialiasing": _antialiasing,
+    "ao": _ao,
     "bounding-volumes": _bounding_volumes,
     "brdf-furnace": _brdf_furnace,
     "broad-phase": _broad_phase,
@@ -127,6 +140,7 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "procedural-aa": _procedural_aa,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "shadow-volumes": _shadow_volumes,
     "simplification": _simplification,
     "solvers": _solvers,
     "spatial": _spatial,
