@@ -19,7 +19,10 @@ vertex or a face is a walk instead of a search. The lesson:
        recorded collapses replayed to the same mesh;
     6. Loop subdivision of an octahedron, three levels: faces ×4 and χ kept per level, the
        stencil weights (β at valence 4 and 6), and the surface rounding: the spread of the
-       surface's distances from the centre (sampled) shrinks level by level.
+       surface's distances from the centre (sampled) shrinks level by level;
+    7. Catmull-Clark subdivision of a cube [-1, 1]^3, four levels: 6 quads ×4 a level, the
+       corner (valence 3) stepping 5/9, 0.509, ... towards its limit point 1/2, which the
+       limit mask (k² v + 4 Σ e + Σ d) / (k (k + 5)) gives at every level.
 
 Run: ``python lessons/02_meshes.py [--out DIR | --no-figures]`` (default folder
 ``./out/lesson_02``).
@@ -45,7 +48,7 @@ from rtgp_lab.mesh import (
     weld,
 )
 from rtgp_lab.mesh.shapes import torus_slab
-from rtgp_lab.mesh.subdivide import loop_beta
+from rtgp_lab.mesh.subdivide import catmull_clark, catmull_clark_limit, loop_beta
 from rtgp_lab.scene import meshes
 
 FRACTIONS = (0.5, 0.25, 0.1)
@@ -216,6 +219,24 @@ def subdivision() -> dict[str, float]:
     return out
 
 
+def catmull_clark_cube() -> dict[str, float]:
+    """Part 7: Catmull-Clark subdivision of the cube [-1, 1]^3 (quads counter-clockwise)."""
+    v = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)])
+    f = np.array([[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4],
+                  [1, 5, 7, 3]])  # fmt: skip
+    print("\n7. Catmull-Clark subdivision of the cube [-1, 1]^3, corner (1, 1, 1)")
+    print("   level  V      quads  corner x   its limit (mask)   corner - limit")
+    out: dict[str, float] = {}
+    for level, step in enumerate([None, *catmull_clark(v, f, 4)]):
+        pv, pf = (v, f) if step is None else (step.vertices, step.faces)
+        corner, limit = pv[7, 0], catmull_clark_limit(pv, pf)[7, 0]
+        print(f"   {level:<6} {len(pv):<6} {len(pf):<6} {corner:<10.6f} {limit:<18.6f} "
+              f"{corner - limit:.2e}")  # fmt: skip
+        out[f"cc_quads_{level}"], out[f"cc_corner_{level}"] = float(len(pf)), float(corner)
+        out[f"cc_limit_{level}"] = float(limit)
+    return out
+
+
 def write_figures(out: pathlib.Path, kept: dict[str, tuple[np.ndarray, np.ndarray]]) -> None:
     import matplotlib
 
@@ -247,6 +268,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     simp, kept = simplification()
     figures.update(simp)
     figures.update(subdivision())
+    figures.update(catmull_clark_cube())
     if out is not None:
         write_figures(out, kept)
     return figures

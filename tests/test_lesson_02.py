@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import pathlib
 
 import pytest
@@ -69,3 +70,16 @@ def test_subdivision(lesson02: tuple[dict[str, float], pathlib.Path]) -> None:
         assert f[f"subdiv_faces_{level}"] == 8 * 4**level and f[f"subdiv_chi_{level}"] == 2
     for level in range(1, 4):
         assert f[f"subdiv_spread_{level}"] < f[f"subdiv_spread_{level - 1}"]
+
+
+def test_catmull_clark(lesson02: tuple[dict[str, float], pathlib.Path]) -> None:
+    """The cube's quads ×4 a level; its corner steps to 5/9 (Q = 1/3, R = 2/3, valence 3)
+    and converges on the limit point 1/2 (hand-derived from the limit mask), which the mask
+    gives at every level."""
+    f, _ = lesson02
+    assert f["cc_corner_1"] == pytest.approx(5 / 9)
+    for level in range(5):
+        assert f[f"cc_quads_{level}"] == 6 * 4**level
+        assert f[f"cc_limit_{level}"] == pytest.approx(0.5, abs=1e-12)
+    gaps = [f[f"cc_corner_{level}"] - 0.5 for level in range(5)]
+    assert all(a > b > 0 for a, b in itertools.pairwise(gaps))

@@ -8,6 +8,7 @@ normals and quadric-error simplification.
     simplify_recorded / replay / undo   the same, with every collapse recorded and replayed
     surface_error(va, fa, vb, fb)       sampled symmetric Hausdorff and RMS distance
     loop_subdivide(v, f, levels)        Loop subdivision, every level's stencils recorded
+    catmull_clark(v, polygons, levels)  Catmull-Clark subdivision (any polygons -> quads)
     lod_chain / select_level            levels of detail chosen by screen-space error
 """
 
@@ -32,10 +33,17 @@ from rtgp_lab.mesh.simplify import (
     simplify_recorded,
     undo,
 )
-from rtgp_lab.mesh.subdivide import LoopStep, loop_subdivide
+from rtgp_lab.mesh.subdivide import (
+    CatmullClarkStep,
+    LoopStep,
+    catmull_clark,
+    catmull_clark_limit,
+    loop_subdivide,
+)
 
 __all__ = [
     "WEIGHTINGS",
+    "CatmullClarkStep",
     "Collapse",
     "Consolidation",
     "HalfEdgeMesh",
@@ -45,6 +53,8 @@ __all__ = [
     "Orientation",
     "Simplification",
     "SurfaceError",
+    "catmull_clark",
+    "catmull_clark_limit",
     "consolidate",
     "degenerate_faces",
     "duplicate_faces",
