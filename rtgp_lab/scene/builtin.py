@@ -41,6 +41,12 @@ For benchmarks:
         per block (2500 draws of 12 triangles, heights 2 to 20, seeded), on a ground plane,
         seen from street level in the middle of the city looking down a street; most
         buildings lie outside the frustum (``--cull``, pipeline/cull.py). Lambert, one light.
+    terrain: terrain level of detail (mesh/terrain.py) — a 128x128-cell fBm height field
+        (spacing 1, heights about ±10) in 8x8 chunks of 16 cells, each at the level its
+        distance from the eye picks (full resolution within 24 units, one level coarser
+        for every doubling beyond), skirts hung from every chunk's border against the
+        cracks between levels; seen from a corner, 24 units up. A draw per chunk (named
+        chunk_ROW_COL_lLEVEL), Lambert, one light, back faces culled.
 """
 
 from __future__ import annotations
@@ -309,12 +315,46 @@ def city_scene(blocks: int = 50, spacing: float = 6.0) -> Scene:
     )
 
 
+#: The terrain scene's field and view (module docstring).
+TERRAIN_CELLS, TERRAIN_CHUNK, TERRAIN_D0 = 128, 16, 24.0
+TERRAIN_EYE, TERRAIN_TARGET = (-6.0, 24.0, -6.0), (64.0, -10.0, 64.0)
+
+
+def terrain_scene(
+    skirts: bool = True,
+    full: bool = False,
+    eye: tuple[float, float, float] = TERRAIN_EYE,
+    target: tuple[float, float, float] = TERRAIN_TARGET,
+) -> Scene:
+    """The terrain scene (module docstring); ``skirts`` False leaves the cracks open,
+    ``full`` draws every chunk at full resolution (the brute-force reference)."""
+    from rtgp_lab.mesh.terrain import height_field, terrain_chunks  # scipy: when built
+
+    heights = height_field(TERRAIN_CELLS, 1.0, 14.0, 1 / 24)
+    chunks = terrain_chunks(heights, 1.0, TERRAIN_CHUNK, np.asarray(eye), TERRAIN_D0,
+                            skirts=skirts, full=full)  # fmt: skip
+    material = Material(shading="lambert", color=(0.45, 0.55, 0.3, 1.0))
+    draws = tuple(
+        Mesh(f"chunk_{c.row}_{c.col}_l{c.level}", c.positions, c.indices,
+             normals=c.normals, material=material)
+        for c in chunks
+    )  # fmt: skip
+    return Scene(
+        name="terrain",
+        camera=_camera(list(eye), list(target), 60.0, 0.5, 400.0),
+        meshes=draws,
+        lights=(Light("directional", (-0.5, -1.0, -0.2)),),
+        state=State(cull="back", clear_color=(0.55, 0.7, 0.9, 1.0)),
+    )
+
+
 _BUILDERS: dict[str, Callable[[], Scene]] = {
     "city": city_scene,
     "icosphere": icosphere_scene,
     "layers": layers_scene,
     "near_plane": near_plane_scene,
     "small_triangles": small_triangles_scene,
+    "terrain": terrain_scene,
     "textured": textured_scene,
     "textured_levels": lambda: textured_scene(levels=True),
     **antialiasing.SCENES,

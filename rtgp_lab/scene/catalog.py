@@ -18,6 +18,7 @@ CODE_SCENES: tuple[str, ...] = (
     "layers",
     "near_plane",
     "small_triangles",
+    "terrain",
     "textured",
     "textured_levels",
 )
