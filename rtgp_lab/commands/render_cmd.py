@@ -55,7 +55,8 @@ def add_arguments(r: argparse.ArgumentParser) -> None:
                    help="shade BRDF materials in a lighting pass over a G-buffer "
                    "(opaque scenes)")  # fmt: skip
 
-    r.add_argument("--cull", default="none", choices=("none", "flat", "hierarchical", "occlusion"),
+    r.add_argument("--cull", default="none",
+                   choices=("none", "flat", "hierarchical", "occlusion", "portals"),
                    help="view-frustum culling of whole meshes before the vertex stage "
                         "(default none; the image is the same)")  # fmt: skip
 
@@ -143,5 +144,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         print(f"culling ({args.cull}): {c['objects_culled']:.0f} of {c['objects']:.0f} meshes "
               f"culled, {c['triangles_not_submitted']:.0f} triangles not submitted, "
               f"{c['cull_plane_tests']:.0f} plane tests")  # fmt: skip
+    if args.cull == "portals":
+        print(f"portals: {c['objects_portal_culled']:.0f} meshes culled through "
+              f"{c['cells_reached']:.0f} cells reached")  # fmt: skip
     print(f"wrote {', '.join(str(p) for p in paths)}")
     return 0

@@ -23,6 +23,9 @@ hundred times float32's relative rounding of the terms.
     occlusion      hierarchical, then the draws it keeps are tested against the
                    hierarchical depth buffer of a depth prepass of the nearest-looking ones
                    (``pipeline/occlusion.py``)
+    portals        hierarchical, then the draws it keeps are tested against the screen
+                   rectangles of the cells reached through the portals from the eye's cell
+                   (``pipeline/portals.py``; the scene's cells and portals)
 
 A culled draw is submitted as an empty mesh: its draw id stays, so the frame's draw state
 and the trace's draw ids are those of the scene; the image is the image without culling,
@@ -43,10 +46,11 @@ from numba import njit
 from rtgp_lab.geometry.camera import frustum_planes
 from rtgp_lab.geometry.overlaps import INTERSECT, OUTSIDE
 from rtgp_lab.pipeline.occlusion import choose_occluders, occluded_boxes, occlusion_blocker
+from rtgp_lab.pipeline.portals import portal_culled, walk_portals
 from rtgp_lab.scene.model import Mesh, Scene
 from rtgp_lab.spatial.bvh import BVH
 
-CULL_MODES: tuple[str, ...] = ("none", "flat", "hierarchical", "occlusion")
+CULL_MODES: tuple[str, ...] = ("none", "flat", "hierarchical", "occlusion", "portals")
 #: Relative margin of the outside test (module docstring): float32's ε is 6e-8.
 MARGIN = 1e-5
 
@@ -185,7 +189,9 @@ class CullRecord:
         nodes_visited, node_tests: BVH nodes visited and their plane tests (hierarchical).
         occluder: bool, drawn in the occlusion prepass; occluded: bool, hidden behind the
             prepass's depth; hzb_depth: float64 the HZB depth it was compared with (NaN
-            where not tested); blocker: why occlusion culling was not done, or "".
+            where not tested); blocker: why occlusion (or portal) culling was not done, or "".
+        portal_culled: bool, culled by the portals; cell: int64 the cell that decided (−1
+            none); portal_rows: the ``portals`` table of the walk (pipeline/portals.py).
     """
 
     mode: str
@@ -202,24 +208,41 @@ class CullRecord:
     occluded: np.ndarray | None = None
     hzb_depth: np.ndarray | None = None
     blocker: str = ""
+    portal_culled: np.ndarray | None = None
+    cell: np.ndarray | None = None
+    portal_rows: dict[str, np.ndarray] | None = None
 
     @property
     def culled(self) -> np.ndarray:
-        outside = self.outcome == OUTSIDE
-        return outside if self.occluded is None else outside | self.occluded
+        out = self.outcome == OUTSIDE
+        for more in (self.occluded, self.portal_culled):
+            out = out if more is None else out | more
+        return out
 
     def counters(self) -> dict[str, float]:
         """The frame counters of the stage: objects submitted and culled, the triangles and
         vertices not submitted, and the tests it cost."""
         c = self.culled
+        return (
+            {
+                "objects": len(c),
+                "objects_culled": int(c.sum()),
+                "triangles_not_submitted": int(self.triangles[c].sum()),
+                "vertices_not_submitted": int(self.vertices[c].sum()),
+                "cull_plane_tests": int(self.plane_tests.sum()) + self.node_tests,
+                "cull_nodes_visited": self.nodes_visited,
+            }
+            | self._occlusion_counters()
+            | self._portal_counters()
+        )
+
+    def _portal_counters(self) -> dict[str, float]:
+        if self.portal_culled is None or self.portal_rows is None:
+            return {}
         return {
-            "objects": len(c),
-            "objects_culled": int(c.sum()),
-            "triangles_not_submitted": int(self.triangles[c].sum()),
-            "vertices_not_submitted": int(self.vertices[c].sum()),
-            "cull_plane_tests": int(self.plane_tests.sum()) + self.node_tests,
-            "cull_nodes_visited": self.nodes_visited,
-        } | self._occlusion_counters()
+            "objects_portal_culled": int(self.portal_culled.sum()),
+            "cells_reached": len(set(self.portal_rows["cell"].tolist())),
+        }
 
     def _occlusion_counters(self) -> dict[str, float]:
         if self.occluded is None or self.occluder is None:
@@ -243,7 +266,14 @@ class CullRecord:
             "occluder": _or(self.occluder, np.zeros(len(self.outcome), bool)),
             "occluded": _or(self.occluded, np.zeros(len(self.outcome), bool)),
             "hzb_depth": _or(self.hzb_depth, np.full(len(self.outcome), np.nan)),
+            "portal_culled": _or(self.portal_culled, np.zeros(len(self.outcome), bool)),
+            "cell": _or(self.cell, np.full(len(self.outcome), -1, np.int64)),
         }
+
+    def tables(self) -> dict[str, dict[str, np.ndarray]]:
+        """The trace's tables of the stage: ``culling`` and, with portals, ``portals``."""
+        more = {} if self.portal_rows is None else {"portals": self.portal_rows}
+        return {"culling": self.table()} | more
 
 
 def _or(value: np.ndarray | None, default: np.ndarray) -> np.ndarray:
@@ -377,9 +407,11 @@ def cull_objects(
     prepass."""
     if mode not in CULL_MODES:
         raise ValueError(f"cull: mode must be one of {', '.join(CULL_MODES)}, got {mode!r}")
-    frustum = "hierarchical" if mode == "occlusion" else mode
+    frustum = "hierarchical" if mode in ("occlusion", "portals") else mode
     boxes = scene_boxes(scene, frustum)
     record = test_boxes(boxes, frustum)
+    if mode == "portals":
+        return _portals(scene, boxes, record)
     if mode != "occlusion":
         return record
     if depth_of is None:
@@ -400,6 +432,19 @@ def cull_objects(
                                            clip_from_world)  # fmt: skip
     return replace(record, mode="occlusion", occluder=occluder, occluded=occluded,
                    hzb_depth=against, blocker=blocker)  # fmt: skip
+
+
+def _portals(scene: Scene, boxes: Boxes, record: CullRecord) -> CullRecord:
+    """The frustum's record, then the portals' tests on the draws it keeps."""
+    clip_from_world = scene.camera.clip_from_view @ scene.camera.view_from_world
+    walk = walk_portals(scene.cells, scene.portals, clip_from_world, scene.camera.eye)
+    blocker = "" if walk.eye_cell >= 0 else "the eye is in no cell"
+    if not scene.cells:
+        blocker = "the scene has no cells"
+    kept = ~record.culled & boxes.testable
+    culled, cell = portal_culled(boxes.lo, boxes.hi, kept, scene.cells, walk, clip_from_world)
+    return replace(record, mode="portals", portal_culled=culled, cell=cell,
+                   portal_rows=walk.rows, blocker=blocker)  # fmt: skip
 
 
 def submitted_scene(scene: Scene, record: CullRecord) -> Scene:

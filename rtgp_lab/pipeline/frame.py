@@ -638,7 +638,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if culling is not None and level >= level_index("primitives"):
-        tables["culling"] = culling.table()
+        tables.update(culling.tables())
     if level >= level_index("primitives") and scissor is None:
         tables.update(_geometry_tables(g.vertices, g.prims, g.polygon, g.st, width, height,
                                        settings.prims))  # fmt: skip

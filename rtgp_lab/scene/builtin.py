@@ -47,6 +47,11 @@ For benchmarks:
         for every doubling beyond), skirts hung from every chunk's border against the
         cracks between levels; seen from a corner, 24 units up. A draw per chunk (named
         chunk_ROW_COL_lLEVEL), Lambert, one light, back faces culled.
+    rooms: portal culling's scene — 3x4 rooms of 8x3x8 units (the cells), floors, ceilings
+        and walls closing each, doors of 1.6x2.2 units (the portals) in most walls between
+        neighbours, four boxes of furniture a room (seeded); seen from a corner of the first
+        room, looking through its doors (``--cull portals``, pipeline/portals.py). Walls
+        two-sided, Lambert, one light.
 """
 
 from __future__ import annotations
@@ -63,7 +68,17 @@ from rtgp_lab.scene import antialiasing, meshes
 from rtgp_lab.scene.catalog import builtin_names, toml_names
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.loader import DEFAULT_ASPECT, load_toml
-from rtgp_lab.scene.model import Camera, Light, Material, MaterialTexture, Mesh, Scene, State
+from rtgp_lab.scene.model import (
+    Camera,
+    Cell,
+    Light,
+    Material,
+    MaterialTexture,
+    Mesh,
+    Portal,
+    Scene,
+    State,
+)
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.patterns import checker, glyph_tile, tinted_levels
 from rtgp_lab.texture.sampler import Sampler
@@ -348,11 +363,110 @@ def terrain_scene(
     )
 
 
+#: The rooms scene's plan (module docstring): rooms a side, door width and height.
+ROOM, ROOM_HEIGHT, DOOR = 8.0, 3.0, (1.6, 2.2)
+
+
+def _panel(name: str, corners: list[list[float]], color: tuple[float, float, float]) -> Mesh:
+    """A two-sided quad (corners in order round it): both windings, each with its normal."""
+    p = np.array(corners, dtype=np.float64)
+    n = np.cross(p[1] - p[0], p[2] - p[0])
+    n /= np.linalg.norm(n)
+    return Mesh(name, np.r_[p, p], np.array([[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]]),
+                normals=np.r_[np.tile(n, (4, 1)), np.tile(-n, (4, 1))],
+                material=Material(shading="lambert", color=(*color, 1.0),
+                                  ambient=0.35))  # fmt: skip
+
+
+def _wall(name: str, axis: int, at: float, lo: float, door: bool) -> list[Mesh]:
+    """The wall ``axis`` = ``at`` (0: x, 2: z) from ``lo`` to lo + ROOM along the other
+    horizontal axis; with a door in its middle, three panels round it."""
+    w, h = DOOR
+    mid = lo + ROOM / 2
+
+    def quad(a: float, b: float, y0: float, y1: float) -> list[list[float]]:
+        pts = [[a, y0], [b, y0], [b, y1], [a, y1]]
+        return [[at, y, u] if axis == 0 else [u, y, at] for u, y in pts]
+
+    grey = (0.8, 0.78, 0.72)
+    if not door:
+        return [_panel(name, quad(lo, lo + ROOM, 0.0, ROOM_HEIGHT), grey)]
+    return [
+        _panel(f"{name}_a", quad(lo, mid - w / 2, 0.0, ROOM_HEIGHT), grey),
+        _panel(f"{name}_b", quad(mid + w / 2, lo + ROOM, 0.0, ROOM_HEIGHT), grey),
+        _panel(f"{name}_top", quad(mid - w / 2, mid + w / 2, h, ROOM_HEIGHT), grey),
+    ]
+
+
+def _door(axis: int, at: float, lo: float) -> np.ndarray:
+    w, h = DOOR
+    mid = lo + ROOM / 2
+    pts = [[mid - w / 2, 0.0], [mid + w / 2, 0.0], [mid + w / 2, h], [mid - w / 2, h]]
+    return np.array([[at, y, u] if axis == 0 else [u, y, at] for u, y in pts])
+
+
+def rooms_scene(rows: int = 3, cols: int = 4) -> Scene:
+    """``rows`` x ``cols`` closed rooms joined by doors, furniture in each (module
+    docstring); the cells are the rooms' boxes, the portals their doors."""
+    rng = np.random.default_rng(6)
+    box = meshes.cube(1.0)
+    cells = tuple(
+        Cell(f"room_{r}_{c}", np.array([c * ROOM, 0.0, r * ROOM]),
+             np.array([(c + 1) * ROOM, ROOM_HEIGHT, (r + 1) * ROOM]))
+        for r in range(rows) for c in range(cols)
+    )  # fmt: skip
+    draws: list[Mesh] = []
+    portals: list[Portal] = []
+    for r in range(rows):
+        for c in range(cols):
+            x0, z0, here = c * ROOM, r * ROOM, r * cols + c
+            x1, z1 = x0 + ROOM, z0 + ROOM
+            floor = [[x0, 0.0, z0], [x0, 0.0, z1], [x1, 0.0, z1], [x1, 0.0, z0]]
+            draws.append(_panel(f"floor_{r}_{c}", floor, (0.55, 0.45, 0.35)))
+            ceiling = [[x, ROOM_HEIGHT, z] for x, _, z in floor]
+            draws.append(_panel(f"ceiling_{r}_{c}", ceiling, (0.9, 0.9, 0.9)))
+            # The walls at the low x and low z sides (the shared ones), and the outer rims.
+            door_x = c > 0 and (r + c) % 3 != 0
+            door_z = r > 0 and (r + 2 * c) % 4 != 3
+            draws += _wall(f"wall_x_{r}_{c}", 0, x0, z0, door_x)
+            draws += _wall(f"wall_z_{r}_{c}", 2, z0, x0, door_z)
+            if door_x:
+                portals.append(Portal((here - 1, here), _door(0, x0, z0)))
+            if door_z:
+                portals.append(Portal((here - cols, here), _door(2, z0, x0)))
+            if c == cols - 1:
+                draws += _wall(f"wall_x_{r}_{c + 1}", 0, x1, z0, False)
+            if r == rows - 1:
+                draws += _wall(f"wall_z_{r + 1}_{c}", 2, z1, x0, False)
+            for k in range(4):
+                size = rng.uniform([0.5, 0.4, 0.5], [1.6, 1.5, 1.6])
+                # One a quadrant, off the lines from door to door.
+                corner = np.array([x0 + 1.0 + 4.0 * (k % 2), 0.0, z0 + 1.0 + 4.0 * (k // 2)])
+                at = corner + rng.uniform([0.0, 0.0, 0.0], [1.5, 0.0, 1.5])
+                at[1] = size[1] / 2
+                r_, g_, b_ = (float(x) for x in rng.uniform(0.3, 0.9, 3))
+                draws.append(Mesh(f"box_{r}_{c}_{k}", box.positions, box.indices,
+                                  normals=box.normals,
+                                  world_from_model=translate(at) @ scale(size),
+                                  material=Material(shading="lambert", color=(r_, g_, b_, 1.0),
+                                                    ambient=0.35)))  # fmt: skip
+    return Scene(
+        name="rooms",
+        camera=_camera([1.0, 1.6, 1.5], [14.0, 1.0, 9.0], 70.0, 0.2, 100.0),
+        meshes=tuple(draws),
+        lights=(Light("directional", (-0.3, -1.0, -0.5)),),
+        state=State(cull="back", clear_color=(0.1, 0.1, 0.12, 1.0)),
+        cells=cells,
+        portals=tuple(portals),
+    )
+
+
 _BUILDERS: dict[str, Callable[[], Scene]] = {
     "city": city_scene,
     "icosphere": icosphere_scene,
     "layers": layers_scene,
     "near_plane": near_plane_scene,
+    "rooms": rooms_scene,
     "small_triangles": small_triangles_scene,
     "terrain": terrain_scene,
     "textured": textured_scene,

@@ -17,6 +17,7 @@ CODE_SCENES: tuple[str, ...] = (
     "icosphere",
     "layers",
     "near_plane",
+    "rooms",
     "small_triangles",
     "terrain",
     "textured",

@@ -50,6 +50,10 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     means ``less``), ``depth_write``, ``blend``, ``clear_color`` (RGBA), ``clear_depth``,
     ``clear_stencil`` and ``[state.stencil]`` (``enabled``, ``func``, ``ref``, ``mask``,
     ``fail``, ``depth_fail``, ``depth_pass``, ``write_mask``). Defaults are OpenGL's.
+``[[cell]]``, ``[[portal]]``
+    The cells and portals of portal culling (``--cull portals``): a cell's ``name``, ``lo``
+    and ``hi`` (its world box); a portal's two ``cells`` (names) and ``corners`` (a convex
+    polygon, three or more points); see ``scene/portal_table.py``.
 ``[[node]]``
     The scene graph: ``name`` (required, unique), ``parent`` (a node's name), the transform
     (parent_from_node, same keys as a mesh's) and ``mesh`` (a mesh's name). A mesh that
@@ -101,12 +105,14 @@ from rtgp_lab.scene.model import (
     StencilOp,
     StencilState,
 )
+from rtgp_lab.scene.portal_table import read_cells, read_portals
+from rtgp_lab.scene.portal_table import to_dicts as portal_dicts
 from rtgp_lab.scene.procedural_table import procedural_to_dict
 from rtgp_lab.scene.texture_table import texture_to_dict
 
 LightKind = Literal["directional", "point", "spot", "area", "hemisphere"]
 
-TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node")
+TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node", "cell", "portal")
 CAMERA_KEYS = (
     "view",
     "eye",
@@ -441,7 +447,10 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
         for i, x in enumerate(f.table_list(t.get("node", []), root.at("node"), "node"))
     ]
     draws = _instances(mesh_list, specs, source) if specs else mesh_list
-    return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state)
+    cells = read_cells(t.get("cell", []), root.at("cell"))
+    portals = read_portals(t.get("portal", []), root.at("portal"), cells)
+    return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state,
+                 cells=cells, portals=portals)  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------
@@ -558,7 +567,7 @@ def scene_to_dict(scene: Scene, arrays: bool = False) -> dict[str, Any]:
         "mesh": [_mesh_to_dict(m, arrays) for m in scene.meshes],
         "light": [_light_to_dict(light) for light in scene.lights],
         "state": _state_to_dict(scene.state, clears=True),
-    }
+    } | portal_dicts(scene.cells, scene.portals)
 
 
 # ---------------------------------------------------------------------------------------

@@ -283,14 +283,37 @@ class Camera:
 
 
 @dataclass(frozen=True, eq=False)
+class Cell:
+    """A cell of portal culling (pipeline/portals.py): an axis-aligned box of world space,
+    a room whose walls lie in it; what is in it is seen from outside only through its
+    portals."""
+
+    name: str
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Portal:
+    """An opening between cells ``cells`` (indices into Scene.cells): a planar convex
+    polygon, (k, 3) world-space corners."""
+
+    cells: tuple[int, int]
+    corners: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
-    """A whole frame's input: camera, draws (meshes in draw order), lights and state."""
+    """A whole frame's input: camera, draws (meshes in draw order), lights and state; the
+    cells and portals of portal culling, if any."""
 
     name: str
     camera: Camera
     meshes: tuple[Mesh, ...]
     lights: tuple[Light, ...] = ()
     state: State = field(default_factory=State)
+    cells: tuple[Cell, ...] = ()
+    portals: tuple[Portal, ...] = ()
 
     def draw_state(self, draw_id: int) -> State:
         """The fixed-function state of draw ``draw_id``."""

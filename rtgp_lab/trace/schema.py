@@ -266,6 +266,21 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "occluder": ("bool", "", "drawn in the occlusion prepass (cull = occlusion)"),
         "occluded": ("bool", "", "hidden behind the prepass's depth: not submitted"),
         "hzb_depth": ("float64", "window", "the HZB's farthest depth it was tested against"),
+        "portal_culled": ("bool", "", "culled by the portals (cull = portals)"),
+        "cell": ("int64", "id", "cell whose portal rectangle decided (−1: none)"),
+    },
+    # A frame rendered with cull = portals (pipeline/portals.py): a row per arrival that
+    # narrowed or widened a cell's screen rectangle, in walk order.
+    "portals": {
+        "step": ("int32", "index", "arrival, in walk order"),
+        "cell": ("int32", "id", "cell reached"),
+        "from_cell": ("int32", "id", "cell it was reached from (−1: the eye's cell)"),
+        "portal": ("int32", "id", "portal crossed (−1: the eye's cell)"),
+        "depth": ("int32", "", "portals crossed to first reach the cell"),
+        "x0": ("float64", "ndc", "the cell's rectangle after the arrival, left"),
+        "x1": ("float64", "ndc", "right"),
+        "y0": ("float64", "ndc", "bottom"),
+        "y1": ("float64", "ndc", "top"),
     },
 }
 
