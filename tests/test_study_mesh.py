@@ -85,6 +85,21 @@ def test_culling_keeps_the_image_and_saves_the_outside(culling) -> None:
     assert (out / "culling.png").stat().st_size > 20_000
 
 
+def test_culling_study_portals_on_the_rooms(culling) -> None:
+    """On the rooms, portals keep the image, submit fewer draws and triangles than the
+    frustum alone (the rooms behind walls), having reached more than one cell; the
+    triangles saved are those of the draws not submitted (two a panel, twelve a box, so
+    between 2 and 12 times as many)."""
+    result, _ = culling
+    rooms = result["rooms"]
+    assert all(r["same_image"] for r in rooms.values())
+    portals, frustum = rooms["portals"], rooms["hierarchical"]
+    assert portals["objects"] < frustum["objects"] < rooms["none"]["objects"]
+    assert portals["cells"] >= 2 and not portals["failed"]
+    fewer = frustum["objects"] - portals["objects"]
+    assert 2 * fewer <= frustum["triangles"] - portals["triangles"] <= 12 * fewer
+
+
 @pytest.fixture(scope="module")
 def lod(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], pathlib.Path]:
     out = tmp_path_factory.mktemp("study_lod")

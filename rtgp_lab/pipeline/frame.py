@@ -1012,7 +1012,8 @@ def render(
 
 def warm_up() -> float:
     """Compile (or load from numba's cache) every kernel on a one-triangle frame, through
-    both drivers (the streaming one untraced, the recording one at ``fragments``).
+    both drivers (the streaming one untraced, the recording one at ``fragments``), and the
+    culling stage's tests (hierarchical in the untraced frame, flat beside it).
 
     Returns:
         Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
@@ -1025,6 +1026,7 @@ def warm_up() -> float:
     tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
     mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
     scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
-    run_frame(scene, 4, 4, FrameSettings(trace="counters"))
+    run_frame(scene, 4, 4, FrameSettings(trace="counters", cull="hierarchical"))
     run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
+    cull_objects(scene, "flat")
     return time.perf_counter() - start

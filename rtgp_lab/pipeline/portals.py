@@ -40,20 +40,21 @@ _EMPTY = np.array([np.inf, -np.inf, np.inf, -np.inf])
 _COLUMNS = ("cell", "from_cell", "portal", "depth", "x0", "x1", "y0", "y1")
 
 
-def ndc_rect(points: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
-    """(x0, x1, y0, y1): the NDC bounding rectangle of world points, widened by MARGIN and
-    cut to the screen (module docstring for corners at or behind the eye)."""
+def ndc_rects(points: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
+    """(k, 4) x0, x1, y0, y1: the NDC bounding rectangles of k sets of world points
+    (k, m, 3), widened by MARGIN and cut to the screen (module docstring for corners at or
+    behind the eye)."""
     p = np.asarray(points, dtype=np.float64)
     clip = p @ clip_from_world[:3, :3].T + clip_from_world[:3, 3]
     w = p @ clip_from_world[3, :3] + clip_from_world[3, 3]
-    if np.all(w <= 0):
-        return _EMPTY.copy()
-    if np.any(w <= EYE_W):
-        return _SCREEN.copy()
-    xy = clip[:, :2] / w[:, None]
-    r = np.array([xy[:, 0].min() - MARGIN, xy[:, 0].max() + MARGIN,
-                  xy[:, 1].min() - MARGIN, xy[:, 1].max() + MARGIN])  # fmt: skip
-    return intersect(r, _SCREEN)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xy = clip[..., :2] / w[..., None]
+    lo, hi = xy.min(axis=1) - MARGIN, xy.max(axis=1) + MARGIN  # (k, 2): x, y
+    lo, hi = np.maximum(lo, -1.0), np.minimum(hi, 1.0)
+    r = np.c_[lo[:, 0], hi[:, 0], lo[:, 1], hi[:, 1]]
+    r[np.any(w <= EYE_W, axis=1)] = _SCREEN
+    r[np.all(w <= 0, axis=1)] = _EMPTY
+    return r
 
 
 def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -62,11 +63,6 @@ def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def is_empty(r: np.ndarray) -> bool:
     return bool(r[0] > r[1] or r[2] > r[3])
-
-
-def _box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    return np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
-                     for i in (0, 1) for j in (0, 1) for k in (0, 1)])  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -106,7 +102,7 @@ def walk_portals(
     start = eye_cell(cells, eye)
     if start < 0:
         return PortalWalk(-1, rect, _table(rows))
-    portal_rect = [ndc_rect(p.corners, clip_from_world) for p in portals]
+    portal_rect = [ndc_rects(p.corners[None], clip_from_world)[0] for p in portals]
     depth = np.full(n, -1, dtype=np.int64)
 
     def arrive(cell: int, r: np.ndarray, came_from: int, portal: int, d: int) -> bool:
@@ -155,15 +151,23 @@ def portal_culled(
     d = len(lo)
     culled = np.zeros(d, dtype=bool)
     which = np.full(d, -1, dtype=np.int64)
-    if walk.eye_cell < 0:
+    idx = np.flatnonzero(candidates)
+    if walk.eye_cell < 0 or not len(idx) or not cells:
         return culled, which
-    for i in np.flatnonzero(candidates):
-        meets = [c for c, cell in enumerate(cells)
-                 if np.all(lo[i] <= cell.hi) and np.all(cell.lo <= hi[i])]  # fmt: skip
-        if not meets:
-            continue
-        box = ndc_rect(_box_corners(lo[i], hi[i]), clip_from_world)
-        admitted = [c for c in meets if not is_empty(intersect(walk.rect[c], box))]
-        culled[i] = not admitted
-        which[i] = admitted[0] if admitted else meets[0]
+    clo = np.array([c.lo for c in cells])
+    chi = np.array([c.hi for c in cells])
+    blo, bhi = lo[idx], hi[idx]
+    meets = np.all(blo[:, None] <= chi[None], axis=2) & np.all(clo[None] <= bhi[:, None], axis=2)
+    bits = (np.arange(8)[:, None] >> np.arange(3)) & 1  # the eight corners of each box
+    corners = np.where(bits[None] == 1, bhi[:, None], blo[:, None])
+    box = ndc_rects(corners, clip_from_world)
+    r = walk.rect
+    admitted = meets & (
+        np.maximum(box[:, None, 0], r[None, :, 0]) <= np.minimum(box[:, None, 1], r[None, :, 1])
+    )
+    admitted &= np.maximum(box[:, None, 2], r[None, :, 2]) <= np.minimum(box[:, None, 3],
+                                                                         r[None, :, 3])  # fmt: skip
+    culled[idx] = meets.any(axis=1) & ~admitted.any(axis=1)
+    which[idx] = np.where(admitted.any(axis=1), admitted.argmax(axis=1),
+                          np.where(meets.any(axis=1), meets.argmax(axis=1), -1))  # fmt: skip
     return culled, which

@@ -20,6 +20,10 @@ Where a mode fails: its image differs from the unculled frame's (a culled object
 pixel; never seen), or it culls nothing, so its tests are pure overhead (the overlook,
 where every building is in view), or, for occlusion, its prepass draws more triangles than
 it saves beyond the frustum's culling (the overlook again: few buildings hide others).
+
+Portal culling (``pipeline/portals.py``) needs cells and portals, which the city has not:
+it is measured on the built-in ``rooms`` (3x4 rooms joined by doors, seen from the first)
+against no culling and the hierarchical frustum test alone.
 """
 
 from __future__ import annotations
@@ -32,14 +36,17 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.geometry.camera import look_at, perspective
-from rtgp_lab.pipeline.cull import CULL_MODES, cull_objects, scene_boxes, test_boxes
+from rtgp_lab.pipeline.cull import cull_objects, scene_boxes, test_boxes
 from rtgp_lab.pipeline.frame import render
-from rtgp_lab.scene.builtin import city_scene
+from rtgp_lab.scene.builtin import city_scene, rooms_scene
 from rtgp_lab.scene.model import Camera, Scene
 from rtgp_lab.study.figures import report, save_figure
 from rtgp_lab.study.timing import timed
 
 VIEWS: tuple[str, ...] = ("street", "overlook", "aerial")
+#: The modes measured on the city, and on the rooms.
+CITY_MODES: tuple[str, ...] = ("none", "flat", "hierarchical", "occlusion")
+ROOM_MODES: tuple[str, ...] = ("none", "hierarchical", "portals")
 
 
 @dataclass(frozen=True)
@@ -85,7 +92,7 @@ def measure(settings: CullingStudySettings = CullingStudySettings()) -> dict[str
         scene = view(city, name, settings.blocks)
         plain = None
         rows = {}
-        for mode in CULL_MODES:
+        for mode in CITY_MODES:
             frame, frame_s = timed(
                 partial(render, scene, settings.width, settings.height, cull=mode),
                 settings.repeats,
@@ -137,7 +144,35 @@ def measure(settings: CullingStudySettings = CullingStudySettings()) -> dict[str
                                 "plane_tests": counters["cull_plane_tests"],
                                 "culled": counters["objects_culled"]})  # fmt: skip
     return {"blocks": settings.blocks, "objects": len(city.meshes),
-            "size": [settings.width, settings.height], "views": views, "sweep": sweep}  # fmt: skip
+            "size": [settings.width, settings.height], "views": views, "sweep": sweep,
+            "rooms": _rooms(settings)}  # fmt: skip
+
+
+def _rooms(settings: CullingStudySettings) -> dict[str, dict[str, Any]]:
+    """ROOM_MODES on the rooms: draws and triangles submitted, the stage's and the frame's
+    time (best of ``repeats``), the image against the unculled one."""
+    scene = rooms_scene()
+    rows: dict[str, dict[str, Any]] = {}
+    plain = render(scene, settings.width, settings.height)
+    for mode in ROOM_MODES:
+        frame, frame_s = timed(
+            partial(render, scene, settings.width, settings.height, cull=mode),
+            settings.repeats, best=True,
+        )  # fmt: skip
+        _, stage_s = timed(partial(cull_objects, scene, mode), settings.repeats, best=True)
+        c = frame.counters
+        same = bool(np.array_equal(frame.color, plain.color))
+        culled = int(c.get("objects_culled", 0))
+        rows[mode] = {
+            "objects": len(scene.meshes) - culled,
+            "triangles": int(c["triangles"]),
+            "cells": int(c.get("cells_reached", 0)),
+            "stage_ms": 0.0 if mode == "none" else stage_s * 1e3,
+            "frame_ms": frame_s * 1e3,
+            "same_image": same,
+            "failed": (not same) or (mode != "none" and culled == 0),
+        }
+    return rows
 
 
 def format_table(result: dict[str, Any]) -> str:
@@ -164,6 +199,16 @@ def format_table(result: dict[str, Any]) -> str:
                      f"triangles ({1 - best['triangles'] / none['triangles']:.0%}), frame "
                      f"{none['frame_ms'] / best['frame_ms']:.2f}x faster")  # fmt: skip
     lines.append("")
+    rooms = result["rooms"]
+    lines.append(f"Portal culling on the rooms (cells and portals), {rooms['none']['objects']} "
+                 "draws:")  # fmt: skip
+    lines.append(f"rooms: {'mode':<13}{'objects':>8}{'triangles':>10}{'cells':>6}{'stage ms':>10}"
+                 f"{'frame ms':>10}  same image")  # fmt: skip
+    for mode, r in rooms.items():
+        lines.append(f"{'':<7}{mode:<13}{r['objects']:>8}{r['triangles']:>10}{r['cells']:>6}"
+                     f"{r['stage_ms']:>10.3f}{r['frame_ms']:>10.1f}  {r['same_image']}"
+                     f"{' ×' if r['failed'] else ''}")  # fmt: skip
+    lines.append("")
     lines.append("The tests alone from the street, by city size: objects: ms (box/plane tests)")
     for mode, rows in result["sweep"].items():
         cells = ", ".join(f"{r['objects']:.0f}: {r['ms']:.3f} ({r['plane_tests']:.0f})"
@@ -185,9 +230,10 @@ def chart(result: dict[str, Any], out: Path) -> Path:
     fig, (left, middle, right) = plt.subplots(1, 3, figsize=(16, 5))
     markers = {"street": "o", "overlook": "s", "aerial": "^"}
     colours = {"none": "tab:gray", "flat": "tab:blue", "hierarchical": "tab:green",
-               "occlusion": "tab:purple"}  # fmt: skip
+               "occlusion": "tab:purple", "portals": "tab:orange"}  # fmt: skip
+    markers["rooms"] = "D"
     fails_x, fails_y = [], []
-    for name, rows in result["views"].items():
+    for name, rows in {**result["views"], "rooms": result["rooms"]}.items():
         for mode, r in rows.items():
             left.scatter(r["frame_ms"], r["triangles"], marker=markers[name], s=50,
                          color=colours[mode], label=f"{name}, {mode}")  # fmt: skip
