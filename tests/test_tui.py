@@ -101,7 +101,10 @@ def test_each_stage_view(data):
     async def body(pilot: Pilot, app: DebuggerApp) -> None:
         assert app.model is not None
         for k, stage in enumerate(STAGES):
-            await pilot.press(str((k + 1) % 10))
+            if k < 10:
+                await pilot.press(str((k + 1) % 10))
+            else:  # past the number keys: by its key at the goto prompt
+                await pilot.press("colon", *stage.key, "enter")
             assert app.model.stage_key == stage.key
             box = app.query_one("#table-box")
             assert stage.title in str(box.border_title)

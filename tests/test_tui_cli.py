@@ -26,7 +26,10 @@ def test_bare_rtgp_in_a_terminal_opens_the_debugger_on_default(monkeypatch):
     monkeypatch.setattr(tui, "run", lambda *args: opened.append(args) or 0)
     assert main([]) == 0
     assert main(["tui", "triangles", "--size", "320x240", "--stage", "clipping"]) == 0
-    assert opened == [("default", (640, 480), None), ("triangles", (320, 240), "clipping")]
+    assert main(["tui", "rooms", "--cull", "portals", "--stage", "culling"]) == 0
+    assert opened == [("default", (640, 480), None, "none"),
+                      ("triangles", (320, 240), "clipping", "none"),
+                      ("rooms", (640, 480), "culling", "portals")]  # fmt: skip
 
 
 def test_load_a_scene_and_a_saved_trace(tmp_path):

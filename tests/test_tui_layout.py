@@ -63,7 +63,10 @@ def test_each_stage_shows_its_key_columns(data, size):
         nav = app.query_one(StageNavigator)
         assert nav.strip == (size[0] - NAV_W < TABLE_MIN)
         for k, stage in enumerate(STAGES):
-            await pilot.press(str((k + 1) % 10))
+            if k < 10:
+                await pilot.press(str((k + 1) % 10))
+            else:  # past the number keys: by its key at the goto prompt
+                await pilot.press("colon", *stage.key, "enter")
             await pilot.pause()
             assert m.stage_key == stage.key
             view = m.view

@@ -336,10 +336,10 @@ def test_ten_presses_in_one_burst_move_ten_stages_and_ten_rows(frames, monkeypat
         monkeypatch.setattr(m, "set_stage", spy)
         app.query_one(StageNavigator).focus()
         await pilot.pause()
-        _burst(app, "down", 10)
+        _burst(app, "down", len(STAGE_KEYS))
         await pilot.pause()
         await pilot.pause()
-        assert chosen == [*STAGE_KEYS[1:], STAGE_KEYS[0]]  # ten moves, wrapping once
+        assert chosen == [*STAGE_KEYS[1:], STAGE_KEYS[0]]  # a move a stage, wrapping once
         await pilot.press("2")
         app.query_one(RowTable).focus()
         await pilot.pause()

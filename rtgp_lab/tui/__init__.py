@@ -12,7 +12,10 @@ from __future__ import annotations
 
 
 def run(
-    source: str = "default", size: tuple[int, int] = (640, 480), stage: str | None = None
+    source: str = "default",
+    size: tuple[int, int] = (640, 480),
+    stage: str | None = None,
+    cull: str = "none",
 ) -> int:
     """Open the debugger on ``source`` in this terminal; returns the exit status.
 
@@ -21,12 +24,14 @@ def run(
         size: (width, height) the scene is rendered at (a trace keeps its own).
         stage: the stage to show first (``rtgp_lab.tui.stages.STAGE_KEYS``), for lessons
             that open the debugger where they discuss.
+        cull: the culling mode a scene is rendered with (``pipeline.cull.CULL_MODES``; a
+            trace keeps its own).
     """
     from rtgp_lab.tui.app import DebuggerApp
     from rtgp_lab.tui.stages import stage as check_stage
 
     if stage is not None:
         check_stage(stage)
-    app = DebuggerApp(source, size, stage=stage)
+    app = DebuggerApp(source, size, stage=stage, cull=cull)
     app.run()
     return 1 if app.load_error else 0

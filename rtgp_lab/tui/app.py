@@ -158,11 +158,14 @@ class DebuggerApp(App[None]):
         size: tuple[int, int] = (640, 480),
         model: DebuggerModel | None = None,
         stage: str | None = None,
+        cull: str = "none",
     ) -> None:
-        """Open ``source`` rendered at ``size`` (or show ``model``), at ``stage`` (a key of
-        ``stages.STAGES``, e.g. ``clipping``; default: the application stage)."""
+        """Open ``source`` rendered at ``size`` with culling ``cull`` (or show ``model``), at
+        ``stage`` (a key of ``stages.STAGES``, e.g. ``clipping``; default: the application
+        stage)."""
         super().__init__()
         self.source = source
+        self.cull = cull
         self.frame_size = size
         self.model: DebuggerModel | None = model
         self.start_stage = stage
@@ -233,12 +236,13 @@ class DebuggerApp(App[None]):
         from rtgp_lab.pipeline.frame import RenderError
         from rtgp_lab.scene.errors import SceneError
         from rtgp_lab.trace.store import TraceError
-        from rtgp_lab.tui.source import load_model
+        from rtgp_lab.tui.source import Progress, load_model
 
-        load_then_install(
-            self, self.source, lambda progress: load_model(self.source, self.frame_size, progress),
-            self.install, (SceneError, TraceError, RenderError, ValueError, KeyError, OSError),
-        )  # fmt: skip
+        def load(progress: Progress) -> DebuggerModel:
+            return load_model(self.source, self.frame_size, progress, self.cull)
+
+        errors = (SceneError, TraceError, RenderError, ValueError, KeyError, OSError)
+        load_then_install(self, self.source, load, self.install, errors)
 
     def install(self, model: DebuggerModel) -> None:
         """Show ``model``: hide the loading panel, draw every panel."""

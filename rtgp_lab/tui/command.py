@@ -1,4 +1,5 @@
-"""``rtgp tui [SCENE|TRACE] [--size WxH] [--stage KEY]`` (and bare ``rtgp``): the debugger."""
+"""``rtgp tui [SCENE|TRACE] [--size WxH] [--stage KEY] [--cull MODE]`` (and bare ``rtgp``): the
+debugger."""
 
 from __future__ import annotations
 
@@ -20,6 +21,9 @@ def add_arguments(t: argparse.ArgumentParser) -> None:
     )
     t.add_argument("--size", default="640x480", help="frame size WIDTHxHEIGHT (default 640x480)")
     t.add_argument("--stage", choices=STAGE_KEYS, help="the stage to show first")
+    t.add_argument("--cull", default="none",
+                   choices=("none", "flat", "hierarchical", "occlusion", "portals"),
+                   help="cull whole meshes before the vertex stage (default none)")  # fmt: skip
 
 
 def interactive() -> bool:
@@ -34,4 +38,4 @@ def cmd_tui(args: argparse.Namespace) -> int:
     size = parse_size(args.size)
     if not interactive():
         raise UsageError("the debugger needs a terminal (stdin and stdout are not a tty)")
-    return run(args.source, size, getattr(args, "stage", None))
+    return run(args.source, size, getattr(args, "stage", None), getattr(args, "cull", "none"))

@@ -15,6 +15,10 @@ Derived tables and columns (all computed once, vectorized):
     fragments.sample: the fragment's row of ``texture_samples`` (−1: its draw has no
         texture). That table is always there, empty (schema columns, no rows) when the frame
         has no textured draw; its rows are in fragment order.
+    culling.name, .test, .result, .reason: per draw the mesh's name, the test that decided
+        (frustum box, BVH node, HZB, portals), culled or kept, and why (for portals, the cell
+        whose rectangle admitted the draw or the first its box meets). The table is always
+        there: a frame rendered without culling gets a row per draw, every one kept untested.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.geometry.camera import FRUSTUM_PLANE_NAMES
 from rtgp_lab.pipeline.assemble import PLANES, STATUS
 from rtgp_lab.pipeline.setup import SETUP_STATUS
 from rtgp_lab.pipeline.vertex import resolve_shading
@@ -145,6 +150,53 @@ class FrameData:
         self._texture_samples()
         t["draws"] = self._draws_table()
         t["screen"] = v  # the screen-mapping view shows the vertices' later spaces
+        self._culling()
+
+    def _culling(self) -> None:
+        """The culling table with its derived columns (module docstring)."""
+        n = len(self.scene.meshes)
+        mode = str(self.trace.meta.get("cull", "none"))
+        if "culling" not in self.tables:
+            sizes = np.array([len(m.indices) for m in self.scene.meshes], dtype=np.int64)
+            self.tables["culling"] = {"draw_id": np.arange(n, dtype=np.int32),
+                                      "outcome": np.ones(n, dtype=np.int8),
+                                      "plane": np.full(n, -1, dtype=np.int8),
+                                      "node": np.full(n, -1, dtype=np.int64),
+                                      "triangles": sizes}  # fmt: skip
+        c = self.tables["culling"]
+        zeros = np.zeros(n, dtype=bool)
+        occluded, occluder = c.get("occluded", zeros), c.get("occluder", zeros)
+        portal, cell = c.get("portal_culled", zeros), c.get("cell", np.full(n, -1))
+        hzb = c.get("hzb_depth", np.full(n, np.nan))
+        cells = self.scene.cells
+        reached = set(self.tables.get("portals", {}).get("cell", np.zeros(0)).tolist())
+        test, result, reason = [], [], []
+        for d in range(n):
+            node, plane, outcome = int(c["node"][d]), int(c["plane"][d]), int(c["outcome"][d])
+            box = f"BVH node {node}" if node >= 0 else "frustum box"
+            where = cells[int(cell[d])].name if 0 <= int(cell[d]) < len(cells) else ""
+            if mode == "none":
+                row = ("none", "kept", "not culled (rendered without --cull)")
+            elif outcome == 0:
+                row = (box, "culled", f"outside the {FRUSTUM_PLANE_NAMES[plane]} plane")
+            elif occluded[d]:
+                row = ("HZB", "culled", f"behind the prepass depth {float(hzb[d]):.5f}")
+            elif portal[d]:
+                seen = int(cell[d]) in reached
+                why = (f"box misses the rectangle of {where}" if seen
+                       else f"its cells not reached through portals ({where}, ...)")  # fmt: skip
+                row = ("portals", "culled", why)
+            else:
+                inside = "inside the frustum" if outcome == 2 else "crosses the frustum"
+                extra = ", occluder" if occluder[d] else ""
+                extra += f", via {where}" if where and mode == "portals" else ""
+                row = (box, "kept", inside + extra)
+            test.append(row[0])
+            result.append(row[1])
+            reason.append(row[2])
+        c["name"] = np.array([m.name for m in self.scene.meshes], dtype=object)
+        c["test"], c["result"] = np.array(test, dtype=object), np.array(result, dtype=object)
+        c["reason"] = np.array(reason, dtype=object)
 
     def _texture_samples(self) -> None:
         """An empty texture_samples table if there is none; each fragment's sample row."""

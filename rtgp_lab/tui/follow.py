@@ -39,6 +39,7 @@ VIEW_KIND: dict[str, str] = {
     "texturing": "sample",
     "shading": "frag",
     "merge": "frag",
+    "culling": "draw",
 }
 
 #: The trace table behind each view.
@@ -53,6 +54,7 @@ VIEW_TABLE: dict[str, str] = {
     "texturing": "texture_samples",
     "shading": "fragments",
     "merge": "merge",
+    "culling": "culling",
 }
 
 
@@ -160,6 +162,7 @@ class Related:
             if kind != "draw"
             else np.array([i]),
         }
+        self.ids["culling"] = self.ids["draws"]  # a row per draw
         self._frag_from = frag_from
         self._frags = frags.astype(np.int64)
         self.pixel = pixel

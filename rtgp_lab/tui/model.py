@@ -285,8 +285,8 @@ class DebuggerModel:
         k = STAGE_KEYS.index(self.stage_key)
         for j in range(k + direction, -1 if direction < 0 else len(STAGE_KEYS), direction):
             view = VIEWS[STAGES[j].view].name
-            if view == "draws" and direction > 0:
-                continue
+            if (view == "draws" and direction > 0) or view == "culling":
+                continue  # culling lists draws; it is no step of a selection's data flow
             if self.related.count(view):
                 self.set_stage(STAGE_KEYS[j])
                 self.message = f"following {self.selection.label(self.data.width)}"

@@ -35,9 +35,13 @@ def _quiet(message: str, done: int, total: int) -> None:
 
 
 def load_model(
-    source: str, size: tuple[int, int] = (640, 480), progress: Progress = _quiet
+    source: str,
+    size: tuple[int, int] = (640, 480),
+    progress: Progress = _quiet,
+    cull: str = "none",
 ) -> DebuggerModel:
-    """Render or load ``source`` and build the debugger's model (see the module docstring).
+    """Render or load ``source`` (a scene with culling ``cull``) and build the debugger's
+    model (see the module docstring).
 
     Raises:
         SceneError, TraceError, RenderError: a bad scene, trace file or size.
@@ -69,7 +73,7 @@ def load_model(
         scene = load_scene(source)
         w, h = size
         progress(f"rendering {scene.name} at {w}x{h}", 2, PHASES)
-        frame = render(scene, w, h, trace="fragments")
+        frame = render(scene, w, h, trace="fragments", cull=cull)
         trace = frame.trace
         title = scene.name
     progress("deriving the stage tables", 3, PHASES)

@@ -5,6 +5,9 @@
     Rasterization: triangle setup, triangle traversal
     Pixel processing: texturing, fragment shading, merging
 
+Culling (whole meshes, before the vertex stage: ``pipeline/cull.py``) is listed last, apart:
+per draw the test that decided, culled or kept, and why.
+
 Texturing is part of the fragment shader (the notes: "during the fragment shader the
 textures are read and applied"); it has its own stage because the sample's derivation (uv,
 quad derivatives, ρ, λ, levels, texels) is a table of its own, and it comes first because
@@ -46,6 +49,7 @@ GROUPS: tuple[str, ...] = (
     "Geometry processing",
     "Rasterization",
     "Pixel processing",
+    "Culling",
 )
 
 #: The step segments in pipeline order and the table whose rows are their units of work.
@@ -124,6 +128,16 @@ STAGES: tuple[Stage, ...] = (
         "merge",
         "fragments",
         (("written", "fragments_written"), ("z fail", "depth_fail")),
+    ),
+    # Culling runs in the application, before the vertex stage; it is listed last (its own
+    # group) so that the number keys and the list keep the pipeline's stages in order.
+    Stage(
+        "culling",
+        "culling (before vertices)",
+        "Culling",
+        "culling",
+        None,
+        (("culled", "objects_culled"), ("tris saved", "triangles_not_submitted")),
     ),
 )
 

@@ -77,6 +77,10 @@ DERIVED: dict[str, str] = {
     "setup.w1": "clip w of corner 1",
     "setup.w2": "clip w of corner 2",
     "merge.func": "the draw's depth function",
+    "culling.name": "mesh name (draw order = scene order)",
+    "culling.test": "the test that decided: frustum box, BVH node, HZB or portals",
+    "culling.result": "culled (not submitted to the vertex stage) or kept",
+    "culling.reason": "why: the plane it is outside, the depth it hides behind, the cell",
 }
 for _k, _plane in enumerate(PLANES):
     _expr = ("w − x", "w + x", "w − y", "w + y", "w + z", "w − z")[_k]
@@ -312,6 +316,18 @@ VIEWS: dict[str, View] = {
                 Column("written", "write", 5, "bool"),
             ),
         ),
+        View(
+            "culling",
+            "culling before the vertex stage: per draw the test, its result and why",
+            (Column("draw_id", "draw", 4, "int"),),
+            (
+                Column("name", "name", 12, "str"),
+                Column("test", "test", 11, "str"),
+                Column("result", "result", 6, "str"),
+                Column("reason", "reason", 36, "str"),
+                Column("triangles", "tris", 6, "int"),
+            ),
+        ),
     )
 }
 
@@ -440,6 +456,7 @@ PRESETS: dict[str, tuple[Preset, ...]] = {
         Preset("window", _three("wx") + _three("wy") + _three("wz")),
     ),
     "traversal": (Preset("coverage", ("x", "y", "row", *_three("lam"), "z")),),
+    "culling": (Preset("why", ("name", "test", "result", "reason")),),
     "texturing": (
         Preset("lod", ("u", "v", "rho", "lam_raw", "lam", "level_a", "level_b", "weight")),
         Preset("derivatives", ("u", "v", "dudx", "dvdx", "dudy", "dvdy", "helpers")),

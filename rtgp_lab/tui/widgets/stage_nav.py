@@ -30,6 +30,8 @@ from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
 
+from rtgp_lab.tui.stages import STAGE_KEYS
+
 
 @dataclass(frozen=True)
 class NavLine:
@@ -53,6 +55,7 @@ SHORT: dict[str, str] = {
     "texturing": "tex",
     "shading": "shade",
     "merge": "merge",
+    "culling": "cul",
 }
 
 
@@ -115,12 +118,13 @@ class StageNavigator(Widget, can_focus=True):
         segs: list[Segment] = []
         self._spans = []
         x = 0
-        number = 0
         for line in self.lines:
             if line.key is None:
                 continue
-            number += 1
-            text = f"{number % 10} {SHORT.get(line.key, line.key)}"
+            # The stage's number key (STAGES order; the ones past ten have none).
+            k = STAGE_KEYS.index(line.key) if line.key in STAGE_KEYS else 10
+            number = f"{(k + 1) % 10} " if k < 10 else ""
+            text = f"{number}{SHORT.get(line.key, line.key)}"
             style = base
             if line.key == self.current:
                 style = base + Style(reverse=True, bold=True)
