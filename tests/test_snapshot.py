@@ -9,8 +9,15 @@ from PIL import Image
 
 import rtgp_lab
 from rtgp_lab.cli import main
+from rtgp_lab.pipeline.cull import cull_objects
 from rtgp_lab.snapshot import save_png, snapshot
-from rtgp_lab.snapshot.geometry import clipping, default_prim, scene_geometry, truncated_frustum
+from rtgp_lab.snapshot.geometry import (
+    clipping,
+    culled_geometry,
+    default_prim,
+    scene_geometry,
+    truncated_frustum,
+)
 
 pytest.importorskip("pyvista")
 
@@ -77,3 +84,24 @@ def test_save_png_round_trip(tmp_path):
     img[1, 2] = (10, 20, 30)
     save_png(img, tmp_path / "a.png")
     assert np.array_equal(np.asarray(Image.open(tmp_path / "a.png")), img)
+
+
+def test_culled_draws_are_drawn_greyed() -> None:
+    """A culled frame's world picture adds the draws culling kept from the vertex stage:
+    the culled draws of the record (cull_objects apart), their triangles all there, in
+    world space (inside the rooms' boxes), greyed; a frame without culling has none."""
+    scene = rtgp_lab.load_scene("rooms")
+    trace = rtgp_lab.render(scene, 64, 48, trace="primitives", cull="portals").trace
+    draws, points, faces = culled_geometry(trace)
+    record = cull_objects(scene, "portals")
+    assert draws.tolist() == np.flatnonzero(record.culled).tolist()
+    assert len(faces) == sum(len(scene.meshes[d].indices) for d in draws)
+    lo = np.min([c.lo for c in scene.cells], axis=0)
+    hi = np.max([c.hi for c in scene.cells], axis=0)
+    assert np.all((points >= lo - 1e-9) & (points <= hi + 1e-9))
+    img = snapshot(trace, "world", size=(320, 240))
+    grey = (np.abs(img[..., 0].astype(int) - img[..., 1]) < 4) & (img[..., 0] > 60)
+    plain = snapshot(rtgp_lab.render(scene, 64, 48, trace="primitives").trace, "world",
+                     size=(320, 240))  # fmt: skip
+    assert not np.array_equal(img, plain) and grey.sum() > 100
+    assert len(culled_geometry(rtgp_lab.render(scene, 16, 12, trace="primitives").trace)[2]) == 0

@@ -55,6 +55,34 @@ def scene_geometry(trace: Trace) -> SceneGeometry:
     return SceneGeometry(points, faces, colors, clip_from_world, cam.view_from_world, cam.eye)
 
 
+def culled_geometry(trace: Trace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(draw ids, world points (V, 3), faces (T, 3)) of the draws the culling stage kept
+    from the vertex stage (its ``culling`` table; none for a frame without culling): their
+    positions moved by world_from_model (homogeneous ones divided by w)."""
+    empty = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int64))
+    if "culling" not in trace.table_names:
+        return empty
+    t = trace.table("culling")
+    culled = np.asarray(t["outcome"]) == 0
+    for column in ("occluded", "portal_culled"):
+        if column in t:
+            culled |= np.asarray(t[column], dtype=bool)
+    draws = np.flatnonzero(culled)
+    if not len(draws):
+        return empty
+    scene = trace.scene()
+    points, faces, base = [], [], 0
+    for d in draws:
+        m = scene.meshes[d]
+        p = np.asarray(m.positions, dtype=np.float64)
+        hom = p if p.shape[1] == 4 else np.c_[p, np.ones(len(p))]
+        world = hom @ m.world_from_model.T
+        points.append(world[:, :3] / world[:, 3:])
+        faces.append(np.asarray(m.indices, dtype=np.int64) + base)
+        base += len(p)
+    return draws, np.concatenate(points), np.concatenate(faces)
+
+
 def view_depths(geo: SceneGeometry) -> np.ndarray:
     """(V,) view-space depth −z of every vertex (positive in front of the eye)."""
     hom = np.c_[geo.points, np.ones(len(geo.points))] @ geo.view_from_world.T

@@ -19,6 +19,7 @@ from rtgp_lab.snapshot.geometry import (
     FRUSTUM_EDGES,
     SceneGeometry,
     clipping,
+    culled_geometry,
     default_prim,
     scene_geometry,
     truncated_frustum,
@@ -28,6 +29,8 @@ from rtgp_lab.trace.trace import Trace
 
 BACKGROUND = (0.12, 0.12, 0.14)
 SELECTED = (1.0, 0.85, 0.1)
+#: The colour of the draws culled before the vertex stage.
+CULLED = (0.5, 0.5, 0.5)
 FLIP_Z = np.array([1.0, 1.0, -1.0])
 
 
@@ -105,7 +108,8 @@ def world_picture(
     vertex: int | None = None,
     size: tuple[int, int] = (800, 600),
 ) -> np.ndarray:
-    """World space with the camera frustum and the selection highlighted."""
+    """World space with the camera frustum and the selection highlighted; the draws culled
+    before the vertex stage greyed."""
     import pyvista as pv
 
     geo = scene_geometry(trace)
@@ -115,6 +119,10 @@ def world_picture(
         plotter.add_mesh(
             _scene_mesh(geo), scalars="rgb", rgb=True, show_edges=True, edge_color=(0.3, 0.3, 0.3)
         )
+    culled, culled_points, culled_faces = culled_geometry(trace)
+    if len(culled_faces):
+        plotter.add_mesh(pv.PolyData(culled_points, faces=_faces(culled_faces)), color=CULLED,
+                         opacity=0.5)  # fmt: skip
     # The frustum: translucent side faces and its twelve edges; the eye as a dot.
     sides = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7], [4, 5, 6, 7]])
     quads = np.hstack([np.full((len(sides), 1), 4), sides]).ravel()
@@ -140,6 +148,8 @@ def world_picture(
     _mesh_labels(plotter, trace, geo)
     plotter.add_axes(xlabel="x", ylabel="y", zlabel="z", line_width=2)  # world axes, corner
     label = "world space · camera frustum"
+    if len(culled):
+        label += f" · {len(culled)} culled draws greyed"
     # Where the picture is taken from: the camera's right, above and a little behind.
     world_from_view = np.linalg.inv(geo.view_from_world)
     right, up, back = world_from_view[:3, 0], world_from_view[:3, 1], world_from_view[:3, 2]
