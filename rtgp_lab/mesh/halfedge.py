@@ -31,13 +31,20 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 
-def _check(vertices: ArrayLike, faces: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def check_vertices(vertices: ArrayLike, who: str) -> np.ndarray:
+    """``vertices`` as an (n, 3) float64 array of finite numbers, or a ValueError that
+    ``who`` names."""
     v = np.asarray(vertices, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 3:
-        raise ValueError(f"HalfEdgeMesh: vertices must be an (n, 3) array, got shape {v.shape}")
+        raise ValueError(f"{who}: vertices must be an (n, 3) array, got shape {v.shape}")
     if not np.all(np.isfinite(v)):
         bad = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
-        raise ValueError(f"HalfEdgeMesh: vertex {bad} is not finite ({v[bad].tolist()})")
+        raise ValueError(f"{who}: vertex {bad} is not finite ({v[bad].tolist()})")
+    return v
+
+
+def _check(vertices: ArrayLike, faces: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    v = check_vertices(vertices, "HalfEdgeMesh")
     f = np.asarray(faces)
     if f.size == 0:
         f = f.reshape(0, 3)

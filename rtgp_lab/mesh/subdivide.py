@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rtgp_lab.mesh.halfedge import HalfEdgeMesh
+from rtgp_lab.mesh.halfedge import HalfEdgeMesh, check_vertices
 
 # An (m, k) integer array of k-gons, or a list of polygons of any sizes.
 Polygons = np.ndarray | Sequence[Sequence[int]]
@@ -162,12 +162,7 @@ class CatmullClarkStep:
 def _polygons(vertices: ArrayLike, faces: Polygons) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(vertices, corner vertex, corner face) of a polygon mesh given as an (m, k) array or a
     list of index sequences; raises ValueError on bad indices or a repeated corner."""
-    v = np.asarray(vertices, dtype=np.float64)
-    if v.ndim != 2 or v.shape[1] != 3:
-        raise ValueError(f"catmull_clark: vertices must be an (n, 3) array, got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        bad = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
-        raise ValueError(f"catmull_clark: vertex {bad} is not finite ({v[bad].tolist()})")
+    v = check_vertices(vertices, "catmull_clark")
     rows = [np.asarray(p) for p in faces]
     for i, p in enumerate(rows):
         if p.ndim != 1 or len(p) < 3 or not np.issubdtype(p.dtype, np.integer):
