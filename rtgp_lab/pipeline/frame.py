@@ -653,7 +653,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if culling is not None and level >= level_index("primitives"):
-        tables["culling"] = culling.table()
+        tables.update(culling.tables())
     if level >= level_index("primitives") and scissor is None:
         tables.update(_geometry_tables(g.vertices, g.prims, g.polygon, g.st, width, height,
                                        settings.prims))  # fmt: skip
@@ -1029,7 +1029,8 @@ def render(
 
 def warm_up() -> float:
     """Compile (or load from numba's cache) every kernel on a one-triangle frame, through
-    both drivers (the streaming one untraced, the recording one at ``fragments``).
+    both drivers (the streaming one untraced, the recording one at ``fragments``), and the
+    culling stage's tests (hierarchical in the untraced frame, flat beside it).
 
     Returns:
         Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
@@ -1042,6 +1043,7 @@ def warm_up() -> float:
     tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
     mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
     scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
-    run_frame(scene, 4, 4, FrameSettings(trace="counters"))
+    run_frame(scene, 4, 4, FrameSettings(trace="counters", cull="hierarchical"))
     run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
+    cull_objects(scene, "flat")
     return time.perf_counter() - start
