@@ -11,7 +11,9 @@ forms and OpenGL (Mesa llvmpipe):
   and the same picture as the cube map within 1 LSB on 99 % of the ball;
 * traced and untraced frames are bit-identical; the debugger's formula panel shows the lookup;
 * ``rtgp compare`` on both built-in scenes (seamless, and the refraction one without
-  seamless filtering): coverage exact, colour within 1 LSB on >= 99.9 % of the pixels.
+  seamless filtering): coverage exact, colour within 1 LSB on >= 99.9 % of the pixels;
+  and on the ``wall`` with an environment beside its texture and surface maps (each sampler
+  on its own texture unit).
 
 These fail, not skip, without the OpenGL reference.
 """
@@ -28,7 +30,7 @@ from rtgp_lab.cli import main
 from rtgp_lab.gi.cubemap import FACE_NAMES
 from rtgp_lab.pipeline.frame import render
 from rtgp_lab.reference.compare import compare
-from rtgp_lab.scene import SceneError, builtin_scene, scene_from_dict, scene_to_dict
+from rtgp_lab.scene import SceneError, builtin_scene, load_scene, scene_from_dict, scene_to_dict
 from rtgp_lab.scene.model import MaterialEnvironment
 from rtgp_lab.tui.data import FrameData
 from rtgp_lab.tui.follow import Selection
@@ -191,6 +193,24 @@ def test_compare_on_the_environment_scenes(name: str, seamless: bool) -> None:
     assert cmp.coverage_mismatches == 0 and cmp.prim_mismatches == 0
     diff = np.abs(cmp.ours.astype(np.int64) - cmp.opengl.astype(np.int64)).max(axis=-1)
     assert (diff <= 1).mean() >= 0.999
+
+
+@pytest.mark.parametrize("mode", ["reflect", "sphere"])
+def test_a_surface_mapped_textured_wall_takes_an_environment_too(mode: str) -> None:
+    """One draw with a texture (unit 0), a normal, bump or parallax map (unit 1) and a cube
+    map (unit 2) or sphere map (unit 3): llvmpipe draws it (a shared unit is a GL error) and
+    rtgp compare's gates hold with half the environment mixed in."""
+    wall = load_scene("wall")
+    env = MaterialEnvironment("sky", 16, mode, 1.5, 0.5, True)
+    meshes = tuple(replace(m, material=replace(m.material, environment=env))
+                   for m in wall.meshes)  # fmt: skip
+    assert all(m.material.texture is not None and m.material.surface is not None
+               for m in meshes)  # fmt: skip
+    cmp = compare(replace(wall, meshes=meshes), W, H)
+    assert cmp.within_tolerance, cmp.failures
+    assert cmp.coverage_mismatches == 0 and cmp.color_over <= 0.001 * cmp.covered_ours
+    plain = render(wall, W, H).color.astype(np.int64)
+    assert (np.abs(cmp.ours.astype(np.int64) - plain).max(axis=-1) > 2).mean() > 0.5
 
 
 def test_formula_panel_shows_the_lookup() -> None:

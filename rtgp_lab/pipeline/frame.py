@@ -66,6 +66,7 @@ from rtgp_lab.pipeline.shade import (
     light_table,
     shade_fragments,
 )
+from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
@@ -213,11 +214,12 @@ class _DrawTables:
                     const8[d] = c8
         n_lights, lights = light_table(scene.lights)
         # Textures: the streaming kernel samples RGBA8 ones without EWA; the others,
-        # procedural patterns and a back-face stencil or colour mask (merge.separate_state)
-        # take the recording driver's batches (texture/sample.py,
-        # ewa.py, pipeline/procedural.py).
+        # procedural patterns, normal, bump and parallax maps (pipeline/surface.py) and a
+        # back-face stencil or colour mask (merge.separate_state) take the recording
+        # driver's batches (texture/sample.py, ewa.py, pipeline/procedural.py).
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
                             or m.material.environment is not None
+                            or m.material.surface is not None
                             or mg.separate_state(scene.draw_state(d))
                             for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
                            bool)  # fmt: skip
@@ -317,6 +319,7 @@ class _Staged:
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
     environment_records: list[Any] = field(default_factory=list)
+    surface_records: list[Any] = field(default_factory=list)  # normal and bump maps
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -369,6 +372,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     procedural_records: list[Any] = []
     environment_records: list[Any] = []
     lighting_records: list[Any] = []
+    surface_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
@@ -382,10 +386,21 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
         else:
             c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        shift = None  # a parallax map's uv shift (pipeline/surface.py)
+        if uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong"):
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            if scene.meshes[draw_id].material.surface is not None:  # pipeline/surface.py
+                x = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
+                normal, mapped, helpers, shift = surface_run(
+                    scene.meshes[draw_id], normal, vertices, prims.vertex_ids, st, frags, run,
+                    rules.interpolation == "perspective", x, eye)  # fmt: skip
+                if record:
+                    surface_records.append((run, draw_id, mapped, helpers))
         texture = scene.meshes[draw_id].material.texture
         if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
             samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
-                                           run, rules.interpolation == "perspective")  # fmt: skip
+                                           run, rules.interpolation == "perspective",
+                                           shift)  # fmt: skip
             c = c * samples.rgba
             texture_samples += len(helpers)
             if record:
@@ -399,19 +414,17 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                 procedural_records.append((run, draw_id, proc, helpers))
         if uses_brdf(scene, mode) and defer is not None:  # the lighting pass shades it
             deferred[run] = True
-            g_normal[run] = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            g_normal[run] = normal
             g_position[run] = interpolate_varying(vertices.position, prims.vertex_ids, prim,
                                                   weights)  # fmt: skip
             forward_evaluations += (run.stop - run.start) * light_samples(scene.lights)
         elif uses_brdf(scene, mode):  # pipeline/lighting.py
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             c, lit, evaluations = shade_brdf(scene.meshes[draw_id].material, mode, c, normal,
                                              position, scene.lights, eye, record)  # fmt: skip
             brdf_evaluations += evaluations
             lighting_records.extend((run, draw_id, r, np.zeros(len(r.light))) for _, r in lit)
         elif mode in ("lambert", "blinn_phong"):
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             material = scene.meshes[draw_id].material
             c = shade_fragments(
@@ -445,7 +458,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         reached[pixel] = 1
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
-                       forward_evaluations, sample_table, environment_records)  # fmt: skip
+                       forward_evaluations, sample_table, environment_records,
+                       surface_records)  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
@@ -460,7 +474,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                      color, g_normal, g_position, frags.z)  # fmt: skip
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
-                   forward_evaluations, environment_records=environment_records)  # fmt: skip
+                   forward_evaluations, environment_records=environment_records,
+                   surface_records=surface_records)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -624,7 +639,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         gbuffer = gbuf.build()
         lit, evaluations = lighting_pass(scene, per_draw.modes, gbuffer, fb.back, record)
         brdf_evaluations += evaluations
-        counters["brdf_evaluations_forward"] = forward_evaluations
+        counters["brdf_evaluations_forward"] = int(forward_evaluations)  # (JSON: no int64)
         if lit:
             fragment_tables["lighting"] = deferred_table(lit, gbuffer, height, roi,
                                                          settings.prims)  # fmt: skip
@@ -651,7 +666,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if culling is not None and level >= level_index("primitives"):
-        tables["culling"] = culling.table()
+        tables.update(culling.tables())
     if level >= level_index("primitives") and scissor is None:
         tables.update(_geometry_tables(g.vertices, g.prims, g.polygon, g.st, width, height,
                                        settings.prims))  # fmt: skip
@@ -866,7 +881,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             for name, records in (("texture_samples", part.texture_records),
                                   ("procedural_samples", part.procedural_records),
                                   ("environment_samples", part.environment_records),
-                                  ("lighting", part.lighting_records)):  # fmt: skip
+                                  ("lighting", part.lighting_records),
+                                  ("surface_samples", part.surface_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
@@ -964,7 +980,8 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
     for name, records in (("texture_samples", staged.texture_records),
                           ("procedural_samples", staged.procedural_records),
                           ("environment_samples", staged.environment_records),
-                          ("lighting", staged.lighting_records)):  # fmt: skip
+                          ("lighting", staged.lighting_records),
+                          ("surface_samples", staged.surface_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
     if staged.sample_table is not None:
@@ -1027,7 +1044,8 @@ def render(
 
 def warm_up() -> float:
     """Compile (or load from numba's cache) every kernel on a one-triangle frame, through
-    both drivers (the streaming one untraced, the recording one at ``fragments``).
+    both drivers (the streaming one untraced, the recording one at ``fragments``), and the
+    culling stage's tests (hierarchical in the untraced frame, flat beside it).
 
     Returns:
         Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
@@ -1040,6 +1058,7 @@ def warm_up() -> float:
     tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
     mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
     scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
-    run_frame(scene, 4, 4, FrameSettings(trace="counters"))
+    run_frame(scene, 4, 4, FrameSettings(trace="counters", cull="hierarchical"))
     run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
+    cull_objects(scene, "flat")
     return time.perf_counter() - start

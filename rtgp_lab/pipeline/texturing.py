@@ -38,6 +38,7 @@ def texture_run(
     frags: Fragments,
     run: slice,
     perspective: bool,
+    shift: np.ndarray | None = None,
 ) -> tuple[Samples, np.ndarray]:
     """Sample the texture for the fragments ``frags[run]`` of one draw.
 
@@ -49,16 +50,34 @@ def texture_run(
         frags: the frame's fragments.
         run: the draw's slice of them.
         perspective: perspective-correct uvs (False: the affine rule, like the fragments).
+        shift: (F, 2) added to the uvs (parallax mapping, pipeline/surface.py), the
+            derivatives left those of the uvs (GL's textureGrad with dFdx, dFdy of uv).
 
     Returns:
         (the Samples record, helpers (F,): helper pixels in each fragment's quad).
     """
+    uv, derivs, helpers = quad_uv(uv_vertices, vertex_ids, st, frags, run, perspective)
+    if shift is not None:
+        uv = uv + shift
+    return sample(mt.texture, mt.sampler, uv, derivs), helpers
+
+
+def quad_uv(
+    uv_vertices: np.ndarray,
+    vertex_ids: np.ndarray,
+    st: Setup,
+    frags: Fragments,
+    run: slice,
+    perspective: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The uvs (F, 2) of ``frags[run]``, their quad derivatives (F, 4) and helpers (F,)
+    (the arguments are ``texture_run``'s)."""
     prim = frags.prim_id[run]
     uv = interpolate_varying(uv_vertices, vertex_ids, prim, frags.p[run])
     corner_uv = np.asarray(uv_vertices, dtype=np.float64)[vertex_ids[st.prim_id]]
     uv_at = perspective_uv(st.window, st.inv_w, st.bary, corner_uv, perspective)
     derivs, helpers = quad_derivatives(frags.x[run], frags.y[run], frags.piece[run], uv_at)
-    return sample(mt.texture, mt.sampler, uv, derivs), helpers
+    return uv, derivs, helpers
 
 
 class _Sampled(Protocol):

@@ -30,7 +30,6 @@ from rtgp_lab.reference.context import make_current
 from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS
 from rtgp_lab.reference.gl_texture import (
     TEXTURE0,
-    TEXTURE_2D,
     TEXTURE_WRAP_S,
     TEXTURE_WRAP_T,
     _create_reference,
@@ -39,6 +38,7 @@ from rtgp_lab.reference.gl_texture import (
     set_filtering,
     tex_image,
 )
+from rtgp_lab.reference.surface_glsl import SURFACE_UNIT
 from rtgp_lab.scene.model import ENVIRONMENT_MODES, MaterialEnvironment
 from rtgp_lab.texture.sampler import Sampler
 
@@ -62,8 +62,8 @@ void main() {
 
 
 #: The texture units of a draw's environment cube map and sphere map (unit 0 holds its 2D
-#: texture).
-ENVIRONMENT_UNIT, SPHERE_UNIT = 1, 2
+#: texture, ``surface_glsl.SURFACE_UNIT`` its normal, bump or parallax map).
+ENVIRONMENT_UNIT, SPHERE_UNIT = SURFACE_UNIT + 1, SURFACE_UNIT + 2
 #: ``pipeline/environment.py`` in GLSL: ``environment`` 0 (none) or 1 + ENVIRONMENT_MODES'
 #: index; ``vec4 environment_mixed(vec4 c, vec3 N, vec3 X)`` needs LIT_GLSL's ``eye``.
 ENVIRONMENT_GLSL = """
@@ -129,11 +129,7 @@ def bind_environment(me: MaterialEnvironment, view_from_world: np.ndarray) -> Bo
     fn = ref.gl.fn
     if me.mode == "sphere":
         sphere = environment_sphere_map(me.map, 2 * me.size, view_from_world)
-        bound = bind_texture(sphere, SPHERE_SAMPLER)  # on unit 0
-        fn.glBindTexture(TEXTURE_2D, 0)
-        fn.glActiveTexture(TEXTURE0 + SPHERE_UNIT)
-        fn.glBindTexture(TEXTURE_2D, bound.name)
-        fn.glActiveTexture(TEXTURE0)
+        bound = bind_texture(sphere, SPHERE_SAMPLER, SPHERE_UNIT)
         ref.gl.raw.check("environment sphere map")
         return BoundEnvironment(bound.name)
     name = _upload(environment_cube(me.map, me.size), ENVIRONMENT_SAMPLER)

@@ -18,13 +18,16 @@ CODE_SCENES: tuple[str, ...] = (
     "layers",
     "near_plane",
     "planar_shadow",
+    "rooms",
     "shadow_volume_inside_zfail",
     "shadow_volume_inside_zpass",
     "shadow_volume_zfail",
     "shadow_volume_zpass",
     "small_triangles",
+    "terrain",
     "textured",
     "textured_levels",
+    "wall",
 )
 
 

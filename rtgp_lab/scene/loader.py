@@ -31,8 +31,9 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ([0, 1]), ``metallic`` ([0, 1]), ``f0`` ([0, 1]) or ``ior``, ``anisotropy`` ((−1, 1)),
     ``emission`` (RGB), ``[mesh.material.brdf]`` (more ``brdf()`` parameters),
     ``texture`` (see ``scene/texture_table.py``), ``procedural`` (see
-    ``scene/procedural_table.py``), ``environment`` (see ``scene/environment_table.py``).
-    ``[mesh.state]``: this
+    ``scene/procedural_table.py``), ``environment`` (see ``scene/environment_table.py``),
+    ``surface`` (a normal, bump or parallax map: ``kind``, ``map`` a texture table,
+    ``strength``, ``scale``, ``bias``; see ``scene/texture_table.py``). ``[mesh.state]``: this
     draw's own ``cull``, ``depth_test``, ``depth_write``, ``blend``, ``color_mask`` and
     ``[mesh.state.stencil]``, over the scene's ``[state]`` (GL state set before the draw
     call; transparent meshes after opaque ones, stencil masks).
@@ -55,6 +56,10 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``depth_fail``, ``depth_pass``, ``write_mask``, and ``[state.stencil.back]``: the
     back faces' own func, ref, mask, ops and write_mask, two-sided stencil; the keys it
     omits are the front's). Defaults are OpenGL's.
+``[[cell]]``, ``[[portal]]``
+    The cells and portals of portal culling (``--cull portals``): a cell's ``name``, ``lo``
+    and ``hi`` (its world box); a portal's two ``cells`` (names) and ``corners`` (a convex
+    polygon, three or more points); see ``scene/portal_table.py``.
 ``[[node]]``
     The scene graph: ``name`` (required, unique), ``parent`` (a node's name), the transform
     (parent_from_node, same keys as a mesh's) and ``mesh`` (a mesh's name). A mesh that
@@ -107,12 +112,14 @@ from rtgp_lab.scene.model import (
     StencilOp,
     StencilState,
 )
+from rtgp_lab.scene.portal_table import read_cells, read_portals
+from rtgp_lab.scene.portal_table import to_dicts as portal_dicts
 from rtgp_lab.scene.procedural_table import procedural_to_dict
-from rtgp_lab.scene.texture_table import texture_to_dict
+from rtgp_lab.scene.texture_table import surface_to_dict, texture_to_dict
 
 LightKind = Literal["directional", "point", "spot", "area", "hemisphere"]
 
-TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node")
+TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node", "cell", "portal")
 CAMERA_KEYS = (
     "view",
     "eye",
@@ -473,7 +480,10 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
         for i, x in enumerate(f.table_list(t.get("node", []), root.at("node"), "node"))
     ]
     draws = _instances(mesh_list, specs, source) if specs else mesh_list
-    return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state)
+    cells = read_cells(t.get("cell", []), root.at("cell"))
+    portals = read_portals(t.get("portal", []), root.at("portal"), cells)
+    return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state,
+                 cells=cells, portals=portals)  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------
@@ -514,6 +524,8 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
         d["material"]["procedural"] = procedural_to_dict(m.procedural)
     if m.environment is not None:
         d["material"]["environment"] = environment_to_dict(m.environment)
+    if m.surface is not None:
+        d["material"]["surface"] = surface_to_dict(m.surface)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d
@@ -601,7 +613,7 @@ def scene_to_dict(scene: Scene, arrays: bool = False) -> dict[str, Any]:
         "mesh": [_mesh_to_dict(m, arrays) for m in scene.meshes],
         "light": [_light_to_dict(light) for light in scene.lights],
         "state": _state_to_dict(scene.state, clears=True),
-    }
+    } | portal_dicts(scene.cells, scene.portals)
 
 
 # ---------------------------------------------------------------------------------------

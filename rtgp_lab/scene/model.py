@@ -83,6 +83,7 @@ MAX_AREA_SAMPLES = 256
 #: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
 #: reference's uniform arrays).
 MAX_LIGHTS = 8
+SURFACE_KINDS: tuple[str, ...] = ("normal", "bump", "parallax")
 PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
@@ -141,6 +142,29 @@ class MaterialProcedural:
     color_b: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialSurface:
+    """A map that perturbs the shading normal before lighting (``pipeline/surface.py``,
+    the equations of ``texture/mapping.py``), in the tangent frame of the mesh's uvs.
+
+    Attributes:
+        kind: ``normal``: the map's rgb is a tangent-space normal, n' = TBN·(2·rgb − 1);
+            ``bump``: the map's r is a height h, n' = N − s·(∂h/∂i·T + ∂h/∂j·B) with the
+            central differences ∂h/∂i, ∂h/∂j over one texel of level 0; ``parallax``: the
+            map's rgb a normal and a a height h, uv' = uv + (scale·h + bias)·V_ts.xy/V_ts.z,
+            the normal map and the material texture read at uv'.
+        map: the texels and sampler of the normal or height map.
+        strength: s of ``bump`` (height units per texel; 0 leaves N as it is).
+        scale, bias: ``parallax``'s height scale and offset (uv units).
+    """
+
+    kind: Literal["normal", "bump", "parallax"]
+    map: MaterialTexture
+    strength: float = 1.0
+    scale: float = 0.04
+    bias: float = -0.02
+
+
 @dataclass(frozen=True)
 class MaterialEnvironment:
     """An environment the fragment reflects or refracts (``pipeline/environment.py``): per
@@ -193,6 +217,8 @@ class Material:
         emission: linear RGB added to the lit colour (BRDF shadings).
         brdf: further parameters of the BRDF by their ``brdf()`` names (``normalization``,
             ``g``, ``nu``, ``sigma``...).
+        surface: a normal, bump or parallax map perturbing the normal of per-fragment shadings
+            (lambert, blinn_phong, the BRDFs).
     """
 
     shading: Shading = "auto"
@@ -210,6 +236,7 @@ class Material:
     anisotropy: float = 0.0
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     brdf: tuple[tuple[str, Any], ...] = ()
+    surface: MaterialSurface | None = None
 
 
 @dataclass(frozen=True)
@@ -339,14 +366,37 @@ class Camera:
 
 
 @dataclass(frozen=True, eq=False)
+class Cell:
+    """A cell of portal culling (pipeline/portals.py): an axis-aligned box of world space,
+    a room whose walls lie in it; what is in it is seen from outside only through its
+    portals."""
+
+    name: str
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Portal:
+    """An opening between cells ``cells`` (indices into Scene.cells): a planar convex
+    polygon, (k, 3) world-space corners."""
+
+    cells: tuple[int, int]
+    corners: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
-    """A whole frame's input: camera, draws (meshes in draw order), lights and state."""
+    """A whole frame's input: camera, draws (meshes in draw order), lights and state; the
+    cells and portals of portal culling, if any."""
 
     name: str
     camera: Camera
     meshes: tuple[Mesh, ...]
     lights: tuple[Light, ...] = ()
     state: State = field(default_factory=State)
+    cells: tuple[Cell, ...] = ()
+    portals: tuple[Portal, ...] = ()
 
     def draw_state(self, draw_id: int) -> State:
         """The fixed-function state of draw ``draw_id``."""

@@ -117,7 +117,8 @@ def _environment_samples() -> dict[str, tuple[str, str, str]]:
 
 def _lighting() -> dict[str, tuple[str, str, str]]:
     """Columns of the lighting table (rtgp_lab/pipeline/lighting.py): one row per fragment
-    of a BRDF-shaded draw and per light sample."""
+    of a BRDF-shaded draw and per light sample (a hemisphere light: one row, l its up
+    axis, diffuse ρ/π, D, F, G and specular 0, a = ½(1 + n·up), contribution ρ·H(n))."""
     cols = _sample_head("always 0 (lighting reads no quad neighbours)")
     cols |= {
         "light": ("int32", "id", "light index in the scene"),
@@ -138,6 +139,34 @@ def _lighting() -> dict[str, tuple[str, str, str]]:
     cols["attenuation"] = ("float64", "", "distance, cone and area-sample factor a")
     cols["shadow"] = ("float64", "", "shadow factor s (1: no shadow maps yet)")
     cols |= _xyz("contribution", "linear", "π·I·a·s·f·max(n·l, 0)", rgb)
+    return cols
+
+
+def _surface_samples() -> dict[str, tuple[str, str, str]]:
+    """Columns of the surface_samples table (rtgp_lab/pipeline/surface.py): one row per
+    fragment of a draw with a normal, bump or parallax map."""
+    cols = _sample_head("helper pixels in the fragment's 2x2 quad (evaluated, not drawn)")
+    cols |= {
+        "kind": ("int8", "enum", "1 normal map, 2 bump map, 3 parallax map"),
+        "u": ("float64", "uv", "texture coordinate u the map is read at"),
+        "v": ("float64", "uv", "texture coordinate v"),
+    }
+    cols |= _xyz("n0", "world", "N, the interpolated normal renormalized (before the map)")
+    cols |= _xyz("t", "world", "T' = normalize(T − (N·T) N), the interpolated tangent")
+    cols["w"] = ("float64", "", "handedness: B' = w·(N × T')")
+    for c in "rgba":
+        cols[f"map_{c}"] = ("float64", "texel", f"the map at uv, {c}")
+    for name, what in (("h_i1", "uv + (1/W, 0)"), ("h_i0", "uv − (1/W, 0)"),
+                       ("h_j1", "uv + (0, 1/H)"), ("h_j0", "uv − (0, 1/H)")):  # fmt: skip
+        cols[name] = ("float64", "texel", f"bump: the height h (r) at {what}, 0 otherwise")
+    cols["dh_di"] = ("float64", "1/texel", "bump: ∂h/∂i = ½(h_i1 − h_i0)")
+    cols["dh_dj"] = ("float64", "1/texel", "bump: ∂h/∂j = ½(h_j1 − h_j0)")
+    cols |= _xyz("view_ts", "tangent", "parallax: V_ts = TBNᵀ·normalize(eye − X), 0 otherwise")
+    cols["shift_u"] = ("float64", "uv", "parallax: uv' − uv = (scale·map_a + bias)·V_ts.xy/V_ts.z")
+    cols["shift_v"] = ("float64", "uv", "parallax: the shift along v")
+    for c in "rgba":
+        cols[f"shifted_{c}"] = ("float64", "texel", f"parallax: the map at uv', {c}")
+    cols |= _xyz("n", "world", "n', the perturbed normal the fragment is lit with")
     return cols
 
 
@@ -266,6 +295,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "written": ("bool", "", "sample colour (and depth) written"),
     },
     "lighting": _lighting(),
+    "surface_samples": _surface_samples(),
     # A frame rendered with view-frustum culling (pipeline/cull.py), a row per draw.
     "culling": {
         "draw_id": ("int32", "id", "draw (mesh)"),
@@ -282,6 +312,21 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "occluder": ("bool", "", "drawn in the occlusion prepass (cull = occlusion)"),
         "occluded": ("bool", "", "hidden behind the prepass's depth: not submitted"),
         "hzb_depth": ("float64", "window", "the HZB's farthest depth it was tested against"),
+        "portal_culled": ("bool", "", "culled by the portals (cull = portals)"),
+        "cell": ("int64", "id", "cell whose portal rectangle decided (−1: none)"),
+    },
+    # A frame rendered with cull = portals (pipeline/portals.py): a row per arrival that
+    # narrowed or widened a cell's screen rectangle, in walk order.
+    "portals": {
+        "step": ("int32", "index", "arrival, in walk order"),
+        "cell": ("int32", "id", "cell reached"),
+        "from_cell": ("int32", "id", "cell it was reached from (−1: the eye's cell)"),
+        "portal": ("int32", "id", "portal crossed (−1: the eye's cell)"),
+        "depth": ("int32", "", "portals crossed to first reach the cell"),
+        "x0": ("float64", "ndc", "the cell's rectangle after the arrival, left"),
+        "x1": ("float64", "ndc", "right"),
+        "y0": ("float64", "ndc", "bottom"),
+        "y1": ("float64", "ndc", "top"),
     },
 }
 
@@ -304,4 +349,5 @@ TABLE_LEVEL: dict[str, str] = {
     "environment_samples": "fragments",
     "samples": "fragments",
     "lighting": "fragments",
+    "surface_samples": "fragments",
 }
