@@ -66,6 +66,7 @@ from rtgp_lab.pipeline.shade import (
     shade_fragments,
 )
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
+from rtgp_lab.pipeline.threads import serial_blas
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
 from rtgp_lab.texture import kernel as tk
@@ -467,7 +468,8 @@ def _geometry(scene, width, height, rules, win_scissor, counters) -> _Geometry:
     """Geometry processing (vertex shading, assembly, clipping) and rasterization setup
     (screen mapping, facing, edges), counting into ``counters``; with ``win_scissor``
     (window pixels x0, y0, x1, y1 inclusive) only the triangles that can reach it."""
-    vertices, draws = shade_vertices(scene)
+    with serial_blas():  # (numpy's products on the vertex arrays; see threads.py)
+        vertices, draws = shade_vertices(scene)
     counters["vertices_shaded"] = len(vertices.vertex_id)
     # Each draw's cull mode (0 none, 1 back, 2 front), applied by the chosen facing test.
     cull = np.array([CULL_CODES[scene.draw_state(d).cull] for d in range(len(scene.meshes))],
