@@ -168,9 +168,8 @@ def outside_scissor(
     """
     out = prims.status.copy()
     x0, y0, x1, y1 = scissor
-    corners = np.ascontiguousarray(clip, dtype=np.float64)
-    _outside_rect(out, prims.vertex_ids, corners, float(width), float(height), float(x0),
-                  float(y0), float(x1), float(y1))  # fmt: skip
+    _outside_rect(out, prims.vertex_ids, np.ascontiguousarray(clip), float(width),
+                  float(height), float(x0), float(y0), float(x1), float(y1))  # fmt: skip
     return out
 
 
@@ -183,13 +182,13 @@ def _outside_rect(status, vertex_ids, clip, width, height, x0, y0, x1, y1):  # p
         hi_x = hi_y = -np.inf
         testable = True
         for c in range(3):
-            v = vertex_ids[m, c]
-            w = clip[v, 3]
+            v = vertex_ids[m, c]  # (the clip coordinates in float64)
+            w = np.float64(clip[v, 3])
             if not (w > 0.0 and np.isfinite(w)):
                 testable = False
                 break
-            x = (clip[v, 0] / w + 1.0) * 0.5 * width
-            y = (clip[v, 1] / w + 1.0) * 0.5 * height
+            x = (np.float64(clip[v, 0]) / w + 1.0) * 0.5 * width
+            y = (np.float64(clip[v, 1]) / w + 1.0) * 0.5 * height
             if not (np.isfinite(x) and np.isfinite(y)):
                 testable = False
                 break

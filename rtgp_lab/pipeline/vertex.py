@@ -62,34 +62,50 @@ def resolve_shading(scene: Scene) -> list[str]:
 
 
 def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
-    """Run the vertex shader of every draw and concatenate the results in draw order."""
+    """Run the vertex shader of every draw, each writing its rows of the frame's arrays (in
+    draw order; no per-draw arrays concatenated afterwards)."""
     clip_from_world = scene.camera.clip_from_view @ scene.camera.view_from_world
+    view_from_world_t = np.asarray(scene.camera.view_from_world, dtype=np.float64).T
     eye = scene.camera.eye
     modes = resolve_shading(scene)
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in Vertices.__dataclass_fields__}
-    vertex_base, prim_base, shading, cfm, wfm = [], [], [], [], []
-    n_vertices = n_prims = 0
+    counts = np.array([len(mesh.positions) for mesh in scene.meshes], dtype=np.int64)
+    vertex_base = np.cumsum(counts) - counts
+    n_prims = np.array([len(mesh.indices) for mesh in scene.meshes], dtype=np.int64)
+    n_all = int(counts.sum())
+    out = Vertices(
+        vertex_id=np.arange(n_all, dtype=np.int64),
+        draw_id=np.repeat(np.arange(len(counts), dtype=np.int32), counts),
+        local_id=np.arange(n_all, dtype=np.int64) - np.repeat(vertex_base, counts),
+        model=np.ones((n_all, 4)),
+        world=np.empty((n_all, 4)),
+        view=np.empty((n_all, 4)),
+        clip=np.empty((n_all, 4), dtype=np.float32),
+        color=np.empty((n_all, 4)),
+        normal=np.zeros((n_all, 3)),
+        position=np.empty((n_all, 3)),
+        uv=np.zeros((n_all, 2)),
+    )
+    cfm, wfm = [], []
     for draw_id, (mesh, mode) in enumerate(zip(scene.meshes, modes, strict=True)):
-        n = len(mesh.positions)
-        model = np.ones((n, 4))
+        rows = slice(int(vertex_base[draw_id]), int(vertex_base[draw_id] + counts[draw_id]))
+        model = out.model[rows]
         model[:, : mesh.positions.shape[1]] = mesh.positions
         world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
         clip_from_model = clip_from_world @ world_from_model
+        world, position = out.world[rows], out.position[rows]
         # The GPU sees a float32 uniform and float32 attributes and computes in float32.
         with np.errstate(all="ignore"):  # NaN / inf inputs are dropped by assembly
-            clip = (model.astype(np.float32) @ clip_from_model.astype(np.float32).T).astype(
-                np.float32
-            )
-            world = model @ world_from_model.T
-            view = world @ scene.camera.view_from_world.T
-            position = world[:, :3] / world[:, 3:4]
+            np.matmul(model.astype(np.float32), clip_from_model.astype(np.float32).T,
+                      out=out.clip[rows])  # fmt: skip
+            np.matmul(model, world_from_model.T, out=world)
+            np.matmul(world, view_from_world_t, out=out.view[rows])
+            np.divide(world[:, :3], world[:, 3:4], out=position)
         base = (
             np.asarray(mesh.colors, dtype=np.float64)
             if mesh.colors is not None
-            else np.tile(np.asarray(mesh.material.color, dtype=np.float64), (n, 1))
+            else np.asarray(mesh.material.color, dtype=np.float64)[None, :]
         )
-        normal = np.zeros((n, 3))
-        color = base
+        out.color[rows] = base
         if mode != "unlit":
             normals = (
                 mesh.normals
@@ -97,63 +113,24 @@ def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
                 else vertex_normals(mesh.positions[:, :3], mesh.indices)
             )
             normal = _world_normals(world_from_model, np.asarray(normals, dtype=np.float64))
+            out.normal[rows] = normal
             if mode in ("gouraud", "flat"):
-                color = lit_color(
+                base = np.broadcast_to(base, (len(normal), 4))
+                out.color[rows] = lit_color(
                     DrawShading.of(mesh.material, mode), normal, position, base, scene.lights, eye
                 )
-        uv = np.zeros((n, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
-        parts["vertex_id"].append(np.arange(n_vertices, n_vertices + n, dtype=np.int64))
-        parts["draw_id"].append(np.full(n, draw_id, dtype=np.int32))
-        parts["local_id"].append(np.arange(n, dtype=np.int64))
-        for name, value in (
-            ("model", model),
-            ("world", world),
-            ("view", view),
-            ("clip", clip),
-            ("color", color),
-            ("normal", normal),
-            ("position", position),
-            ("uv", uv),
-        ):
-            parts[name].append(value)
-        vertex_base.append(n_vertices)
-        prim_base.append(n_prims)
-        shading.append(SHADING_CODES[mode])
+        if mesh.uvs is not None:
+            out.uv[rows] = mesh.uvs
         cfm.append(clip_from_model)
         wfm.append(world_from_model)
-        n_vertices += n
-        n_prims += len(mesh.indices)
-    widths = {
-        "model": 4,
-        "world": 4,
-        "view": 4,
-        "clip": 4,
-        "color": 4,
-        "normal": 3,
-        "position": 3,
-        "uv": 2,
-    }
-    arrays = {}
-    for name, chunks in parts.items():
-        if chunks:
-            arrays[name] = np.concatenate(chunks)
-        else:
-            dtype = {
-                "vertex_id": np.int64,
-                "draw_id": np.int32,
-                "local_id": np.int64,
-                "clip": np.float32,
-            }.get(name, np.float64)
-            arrays[name] = np.zeros((0, widths[name]) if name in widths else 0, dtype=dtype)
-    arrays["clip"] = np.ascontiguousarray(arrays["clip"], dtype=np.float32)
     draws = Draws(
-        vertex_base=np.asarray(vertex_base, dtype=np.int64),
-        prim_base=np.asarray(prim_base, dtype=np.int64),
-        shading=np.asarray(shading, dtype=np.int8),
+        vertex_base=vertex_base,
+        prim_base=np.cumsum(n_prims) - n_prims,
+        shading=np.asarray([SHADING_CODES[m] for m in modes], dtype=np.int8),
         clip_from_model=np.asarray(cfm, dtype=np.float64).reshape(-1, 4, 4),
         world_from_model=np.asarray(wfm, dtype=np.float64).reshape(-1, 4, 4),
     )
-    return Vertices(**arrays), draws
+    return out, draws
 
 
 def _world_normals(world_from_model: np.ndarray, normals: np.ndarray) -> np.ndarray:
