@@ -191,9 +191,13 @@ class _DrawTables:
     samplers: np.ndarray  # (D, tk.N_PARAMS) float64
 
     @classmethod
-    def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
+    def of(cls, scene: Scene, rules: Rules, drawn: np.ndarray | None = None) -> _DrawTables:
+        """The tables of ``scene``'s draws; the constant colour and the packed texture only
+        of the ``drawn`` ones ((D,) bool: those with a piece to rasterize; None = all), the
+        only rows the drivers read (a replayed pixel's frame draws a few)."""
         modes = resolve_shading(scene)
         n = len(scene.meshes)
+        drawn = np.ones(n, dtype=bool) if drawn is None else drawn
         shade = np.zeros((n, 5))
         const8 = np.zeros((n, 4), dtype=np.uint8)
         for d, (mesh, mode) in enumerate(zip(scene.meshes, modes, strict=True)):
@@ -203,7 +207,7 @@ class _DrawTables:
             shade[d, stream.SHADE_SPECULAR] = m.specular
             shade[d, stream.SHADE_SHININESS] = m.shininess
             plain = m.texture is None and m.procedural is None
-            if mode == "unlit" and plain and rules.blend_math != "float":
+            if mode == "unlit" and plain and rules.blend_math != "float" and drawn[d]:
                 # (float blend reads the float colour)
                 colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
                           else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
@@ -232,6 +236,8 @@ class _DrawTables:
                 continue
             if mt.sampler.ewa or mt.texture.format != "rgba8":
                 batched[d] = True
+                continue
+            if not drawn[d]:
                 continue
             if id(mt.texture) not in packed:
                 flat, table = mt.texture.packed
@@ -468,8 +474,7 @@ def _geometry(scene, width, height, rules, win_scissor, counters) -> _Geometry:
     """Geometry processing (vertex shading, assembly, clipping) and rasterization setup
     (screen mapping, facing, edges), counting into ``counters``; with ``win_scissor``
     (window pixels x0, y0, x1, y1 inclusive) only the triangles that can reach it."""
-    with serial_blas():  # (numpy's products on the vertex arrays; see threads.py)
-        vertices, draws = shade_vertices(scene)
+    vertices, draws = shade_vertices(scene)
     counters["vertices_shaded"] = len(vertices.vertex_id)
     # Each draw's cull mode (0 none, 1 back, 2 front), applied by the chosen facing test.
     cull = np.array([CULL_CODES[scene.draw_state(d).cull] for d in range(len(scene.meshes))],
@@ -512,6 +517,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         raise RenderError(str(exc)) from None
     check_frame_memory(width * samples, height, settings.trace)
     keep_freed_pages()  # once per process: the next frame reuses this one's pages
+    serial_blas()  # once per process: OpenBLAS threads spin on the kernels' core
     if len(scene.lights) > MAX_LIGHTS:  # before the vertex stage lights gouraud vertices
         raise RenderError(f"render: a scene has at most {MAX_LIGHTS} lights, got "
                           f"{len(scene.lights)}")  # fmt: skip
@@ -551,7 +557,9 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
 
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
-    per_draw = _DrawTables.of(scene, rules)
+    drawn = np.zeros(len(scene.meshes), dtype=bool)
+    drawn[g.prims.draw_id[g.st.prim_id[g.st.status == SETUP_STATUS["raster"]]]] = True
+    per_draw = _DrawTables.of(scene, rules, drawn)
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     texture_samples = brdf_evaluations = 0
