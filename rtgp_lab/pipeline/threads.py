@@ -1,4 +1,5 @@
-"""numba's threading layer for the pipeline's parallel kernels (import before the first one).
+"""The pipeline's threads: numba's threading layer for the parallel kernels (import before
+the first one), and OpenBLAS kept to one thread (``serial_blas``).
 
 A parallel region per stage under the OpenMP layer cost up to 10 ms when the other core was
 busy (llvmpipe's threads, a test run); the workqueue layer does not spin. A user's
@@ -8,9 +9,47 @@ results do not depend on the layer or the number of threads.
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import os
 
 import numba
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
+
+
+# OpenBLAS's worker threads keep spinning after numpy's ``@`` on the vertex arrays, taking
+# the core the numba kernels need: the icosphere's vertex stage took 130 ms a frame with
+# them and 9 ms without on this two-core machine. Giving the threads back after each frame
+# woke them to spin again (0.6 ms of CPU a frame), so the process keeps one. The
+# per-element arithmetic of a product does not depend on how many threads split its rows,
+# so the bits stay the same.
+_SET_NAMES = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+              "openblas_set_num_threads64_", "openblas_set_num_threads")  # fmt: skip
+
+
+@functools.cache
+def serial_blas() -> int:
+    """Put every OpenBLAS this process has loaded (numpy's, scipy's) on one thread, once
+    per process; a user's ``OPENBLAS_NUM_THREADS`` or ``OMP_NUM_THREADS`` wins. Returns how
+    many libraries it set (0 where there is none or no /proc/self/maps)."""
+    if any(k in os.environ for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")):
+        return 0
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = {line.split()[-1] for line in maps if "openblas" in line.lower()}
+    except OSError:
+        return 0
+    done = 0
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in _SET_NAMES:
+            if hasattr(lib, name):
+                getattr(lib, name)(1)
+                done += 1
+                break
+    return done
