@@ -18,6 +18,11 @@
       a streamed frame)
     framebuffer.swap()
 
+A scene with shadow-mapped lights runs a depth pass per such light first (shadow.py: this
+runner's frame of the light's depth scene, with its polygon offset); the lit draws look
+the maps up in the recording driver's batches, and the trace holds each pass's trace as a
+section (``Trace.passes``).
+
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
 the same bits (tests/test_stream.py).
 """
@@ -65,6 +70,7 @@ from rtgp_lab.pipeline.shade import (
     light_table,
     shade_fragments,
 )
+from rtgp_lab.pipeline.shadow import ShadowLookups, offset_depth, shadow_maps
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
@@ -104,6 +110,8 @@ class FrameSettings:
             ``centroid``); texture derivatives stay those of the pixel centres.
         deferred: shade the BRDF draws in a lighting pass over a G-buffer
             (pipeline/deferred.py), opaque scenes only; the recording driver draws the frame.
+        polygon_offset: glPolygonOffset(factor, units) (shadow.offset_depth), which a
+            shadow map's depth pass sets; the recording driver draws such a frame.
     """
 
     trace: str = "off"
@@ -115,6 +123,7 @@ class FrameSettings:
     centroid: bool = False
     deferred: bool = False
     cull: str = "none"
+    polygon_offset: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,6 +197,8 @@ class _DrawTables:
     levels: np.ndarray  # (L, 3) int64
     draw_levels: np.ndarray  # (D, 2) int64
     samplers: np.ndarray  # (D, tk.N_PARAMS) float64
+    polygon_offset: tuple[float, float] = (0.0, 0.0)  # a depth pass's (factor, units)
+    shadows: ShadowLookups | None = None  # the shadow maps the lit draws look up
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules) -> _DrawTables:
@@ -312,6 +323,7 @@ class _Staged:
     brdf_evaluations: int
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
+    shadow_records: tuple[Any, ...] = ()
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -363,6 +375,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     texture_records: list[Any] = []
     procedural_records: list[Any] = []
     lighting_records: list[Any] = []
+    shadow_records: list[Any] = []
+    shadow = None if draws.shadows is None else draws.shadows.factor
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
@@ -401,9 +415,13 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             c, lit, evaluations = shade_brdf(scene.meshes[draw_id].material, mode, c, normal,
-                                             position, scene.lights, eye, record)  # fmt: skip
+                                             position, scene.lights, eye, record,
+                                             shadow)  # fmt: skip
             brdf_evaluations += evaluations
             lighting_records.extend((run, draw_id, r, np.zeros(len(r.light))) for _, r in lit)
+            if draws.shadows is not None:  # pipeline/shadow.py's lookups of the draw
+                shadow_records.extend((run, draw_id, r, np.zeros(len(r.cols["light"])))
+                                      for r in draws.shadows.take())  # fmt: skip
         elif mode in ("lambert", "blinn_phong"):
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
@@ -413,8 +431,11 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             )
         color[run] = c
 
-    # Merge into the framebuffer, in primitive order.
-    depth_q = mg.quantize_depth(frags.z, rules.depth_bits, rules.depth_rounding)
+    # Merge into the framebuffer, in primitive order (a depth pass's z polygon-offset).
+    z = frags.z
+    if draws.polygon_offset != (0.0, 0.0):
+        z = offset_depth(st.window[frags.piece], z, *draws.polygon_offset)
+    depth_q = mg.quantize_depth(z, rules.depth_bits, rules.depth_rounding)
     src8 = mg.to_unorm8(color)
     rec = mg.merge_records(n if record else 0)
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
@@ -432,7 +453,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         reached[pixel] = 1
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
-                       forward_evaluations, sample_table)  # fmt: skip
+                       forward_evaluations, sample_table, tuple(shadow_records))  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, draw_of_frag.astype(np.int64), fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
@@ -447,7 +468,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                      color, g_normal, g_position, frags.z)  # fmt: skip
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
-                   forward_evaluations)  # fmt: skip
+                   forward_evaluations, shadow_records=tuple(shadow_records))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -514,6 +535,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     problem = vertex_lit_problem(scene, resolve_shading(scene))
     if problem is None and settings.deferred:
         problem = check_deferred(scene)
+    if problem is None and settings.deferred and any(x.shadow for x in scene.lights):
+        problem = "a deferred frame does not look shadow maps up (draw it forward)"
     if problem is None and settings.deferred and samples > 1:
         problem = "a deferred frame is single-sampled (its G-buffer holds a pixel's one "
         problem += f"fragment); got samples={samples}"
@@ -545,9 +568,24 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
     g = _geometry(scene, width, height, rules, win_scissor, counters)
 
+    # The shadow maps' depth passes (shadow.py), each a frame of this runner; a replay's
+    # are untraced.
+    def depth_pass(pass_scene: Scene, _: int, shadow: Any) -> Frame:
+        level_of_pass = "off" if scissor is not None else settings.trace
+        return run_frame(pass_scene, shadow.size, shadow.size,
+                         FrameSettings(trace=level_of_pass, rules=rules,
+                                       polygon_offset=shadow.slope_bias))  # fmt: skip
+
+    maps = shadow_maps(scene, depth_pass)
+
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
     per_draw = _DrawTables.of(scene, rules)
+    if maps or settings.polygon_offset != (0.0, 0.0):
+        per_draw = replace(per_draw, shadows=ShadowLookups(maps, level >= level_index("fragments")),
+                           polygon_offset=settings.polygon_offset)  # fmt: skip
+    if settings.polygon_offset != (0.0, 0.0):  # the offset is the recording driver's
+        per_draw.batched[:] = True
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     texture_samples = brdf_evaluations = 0
@@ -617,6 +655,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
                                                          settings.prims)  # fmt: skip
     if brdf_evaluations:  # fragments × light samples the BRDF shaded (pipeline/lighting.py)
         counters["brdf_evaluations"] = brdf_evaluations
+    if maps:
+        assert per_draw.shadows is not None
+        counters["shadow_passes"] = len(maps)
+        counters["shadow_lookups"] = per_draw.shadows.lookups
     # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
     # that any fragment reached (it counts the depth-test failures too).
     images = (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw)
@@ -659,9 +701,12 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         if samples > 1:  # (single-sampled traces stay as they were)
             meta["samples"] = samples
             meta["centroid"] = settings.centroid
+        if settings.polygon_offset != (0.0, 0.0):  # a depth pass
+            meta["polygon_offset"] = list(settings.polygon_offset)
         # The fragments' derived columns come from this frame's own geometry.
         deriver = partial(_derive_from, g, rules) if record else derive_columns
-        trace = Trace.new(meta, tables, described, replay, deriver)
+        passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
+        trace = Trace.new(meta, tables, described, replay, deriver, passes)
     return Frame(
         width=width,
         height=height,
@@ -852,7 +897,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             rows = end
             for name, records in (("texture_samples", part.texture_records),
                                   ("procedural_samples", part.procedural_records),
-                                  ("lighting", part.lighting_records)):  # fmt: skip
+                                  ("lighting", part.lighting_records),
+                                  ("shadow", part.shadow_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
@@ -949,7 +995,8 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
                                                 frags.p[keep, k])  # fmt: skip
     for name, records in (("texture_samples", staged.texture_records),
                           ("procedural_samples", staged.procedural_records),
-                          ("lighting", staged.lighting_records)):  # fmt: skip
+                          ("lighting", staged.lighting_records),
+                          ("shadow", staged.shadow_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
     if staged.sample_table is not None:
@@ -980,10 +1027,17 @@ def replay(trace: Trace, level: str, scissor: tuple[int, int, int, int] | None) 
     settings = FrameSettings(trace=level, rules=rules, scissor=scissor,
                              samples=int(trace.meta.get("samples", 1)),
                              centroid=bool(trace.meta.get("centroid", False)),
-                             cull=str(trace.meta.get("cull", "none")))  # fmt: skip
+                             cull=str(trace.meta.get("cull", "none")),
+                             polygon_offset=_offset_of(trace.meta))  # fmt: skip
     frame = run_frame(trace.scene(), trace.width, trace.height, settings)
     assert frame.trace is not None
     return frame.trace
+
+
+def _offset_of(meta: dict[str, Any]) -> tuple[float, float]:
+    """A trace's polygon offset (a depth pass's; (0, 0) when the meta has none)."""
+    factor, units = meta.get("polygon_offset", (0.0, 0.0))
+    return float(factor), float(units)
 
 
 def load_trace(path: str | os.PathLike[str]) -> Trace:

@@ -5,7 +5,8 @@ recording driver's batches, like ``procedural.py``).
     n        the interpolated normal, renormalized;  v = normalize(eye − X)
     frame    t = normalize(ŷ − (ŷ·n)n) (x̂ where n ∥ ŷ), b = n × t: l, v → (l·t, l·b, l·n)
     terms    (diffuse, D, F, G, specular) of ``shading/brdf.py`` at (l, v), ρ = the base colour
-    light    l_k and a_k of ``shading/lights.py``; shadow s = 1 (no shadow maps yet)
+    light    l_k and a_k of ``shading/lights.py``; shadow s: the light's shadow-map
+             visibility (pipeline/shadow.py; 1 without a map)
     colour   e + k_a·ρ + Σ_hemisphere ρ·H(n) + Σ_lights Σ_k π·I·a_k·s·f(l_k, v)·max(n·l_k, 0)
 
 e the material's emission, k_a its ambient, H a hemisphere light's ambient colour. The
@@ -17,7 +18,7 @@ Shapes: F fragments of the draw; one record row per (light sample, fragment).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,6 +109,7 @@ def shade_brdf(
     lights: Sequence[Light],
     eye: np.ndarray,
     record: bool = True,
+    shadow: Callable[[int, np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, list[tuple[int, LightingSamples]], int]:
     """The colour of the module docstring, (F, 4) unclamped (alpha the base's), with
     ``record`` one record per light sample (as ``(light index, LightingSamples)``), and the
@@ -116,6 +118,7 @@ def shade_brdf(
     Args:
         color: (F, 4) the base colour (vertex colour · texel), ρ = its RGB.
         normal, position: (F, 3) interpolated world normal and position.
+        shadow: s of light i at (position, n) (``shadow.ShadowLookups.factor``); None: 1.
     """
     b = material_brdf(material, shading)
     n = unit(np.asarray(normal, dtype=np.float64))
@@ -138,11 +141,12 @@ def shade_brdf(
             out[:, :3] += rho * hemisphere_weight(light, n)
             continue
         intensity = radiance(light)
+        s = np.ones(len(n)) if shadow is None else shadow(i, x, n)
         for k, (l, a) in enumerate(incident(light, x)):
             terms = b.terms(local(l), v_local, rho)
             n_dot_l = np.sum(n * l, axis=1)
             f = terms["diffuse"] + terms["specular"]
-            contribution = (math.pi * intensity * (a * np.maximum(n_dot_l, 0.0))[:, None]) * f
+            contribution = (math.pi * intensity * (a * s * np.maximum(n_dot_l, 0.0))[:, None]) * f
             out[:, :3] += contribution
             evaluations += len(n)
             if not record:
@@ -156,7 +160,7 @@ def shade_brdf(
                       "n_dot_h": np.sum(n * h, 1), "v_dot_h": np.sum(v * h, 1)},
                 terms=terms,
                 attenuation=a,
-                shadow=np.ones(len(n)),
+                shadow=s,
                 contribution=contribution,
             )))  # fmt: skip
     return out, records, evaluations

@@ -44,7 +44,10 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     ``size`` [w, h] around ``direction``, the side it lights; sphere: ``radius``) and
     ``samples`` (1 … MAX_AREA_SAMPLES, default 16); hemisphere ``up`` (default [0, 1, 0])
     and ``ground`` (RGB, default black). Spot, area, hemisphere and attenuated point
-    lights light per-fragment draws only (shading/lights.py).
+    lights light per-fragment draws only (shading/lights.py). Directional and spot lights
+    take ``shadow = { size, bias, slope_bias = [factor, units], normal_offset, filter,
+    kernel }`` (``model.Shadow``; only ``size`` required), a depth pass each
+    (pipeline/shadow.py).
 ``[state]``
     ``cull``, ``depth_test`` (a DEPTH_FUNCS name; TOML ``false`` disables it and ``true``
     means ``less``), ``depth_write``, ``blend``, ``clear_color`` (RGBA), ``clear_depth``,
@@ -87,6 +90,9 @@ from rtgp_lab.scene.model import (
     LIGHT_KINDS,
     MAX_AREA_SAMPLES,
     MAX_LIGHTS,
+    MAX_SHADOW_SIZE,
+    SHADOW_FILTERS,
+    SHADOW_KINDS,
     STENCIL_FUNCS,
     STENCIL_OPS,
     BlendMode,
@@ -96,6 +102,7 @@ from rtgp_lab.scene.model import (
     Light,
     Mesh,
     Scene,
+    Shadow,
     State,
     StencilFunc,
     StencilOp,
@@ -121,14 +128,25 @@ CAMERA_KEYS = (
 )
 LIGHT_KEYS = (
     "kind", "direction", "position", "up", "color", "intensity", "attenuation", "inner",
-    "outer", "shape", "size", "radius", "samples", "ground",
+    "outer", "shape", "size", "radius", "samples", "ground", "shadow",
 )  # fmt: skip
+SHADOW_KEYS = ("size", "bias", "slope_bias", "normal_offset", "filter", "kernel")
+#: Largest pcf side / Poisson tap count.
+MAX_SHADOW_KERNEL = 15
 _COMMON_LIGHT_KEYS = ("kind", "color", "intensity")
 #: The keys each kind of light takes.
 LIGHT_KIND_KEYS: dict[str, tuple[str, ...]] = {
-    "directional": (*_COMMON_LIGHT_KEYS, "direction"),
+    "directional": (*_COMMON_LIGHT_KEYS, "direction", "shadow"),
     "point": (*_COMMON_LIGHT_KEYS, "position", "attenuation"),
-    "spot": (*_COMMON_LIGHT_KEYS, "position", "direction", "attenuation", "inner", "outer"),
+    "spot": (
+        *_COMMON_LIGHT_KEYS,
+        "position",
+        "direction",
+        "attenuation",
+        "inner",
+        "outer",
+        "shadow",
+    ),
     "area": (*_COMMON_LIGHT_KEYS, "position", "direction", "shape", "size", "radius", "samples"),
     "hemisphere": (*_COMMON_LIGHT_KEYS, "up", "ground"),
 }
@@ -241,6 +259,10 @@ def _light(value: Any, where: Where) -> Light:
     kind = f.choice(t["kind"], where.at("kind"), LIGHT_KINDS)
     allowed = LIGHT_KIND_KEYS[kind]
     for key in t:
+        if key == "shadow" and kind not in SHADOW_KINDS:
+            kinds = " and ".join(SHADOW_KINDS)
+            where.at(key).fail(f"no shadow for a {kind} light (shadow maps are made for "
+                               f"{kinds} lights)", f.describe(t[key]))  # fmt: skip
         if key not in allowed:
             where.at(key).fail(f"no {key} for a {kind} light (it takes {', '.join(allowed)})",
                                f.describe(t[key]))  # fmt: skip
@@ -285,12 +307,31 @@ def _light(value: Any, where: Where) -> Light:
                                      MAX_AREA_SAMPLES)  # fmt: skip
     if "ground" in t:
         extra["ground"] = f.rgb(t["ground"], where.at("ground"))
+    if "shadow" in t:
+        extra["shadow"] = _shadow(t["shadow"], where.at("shadow"))
     return Light(
         kind=cast(LightKind, kind),
         vector=vector,
         color=f.rgb(t.get("color", (1.0, 1.0, 1.0)), where.at("color")),
         intensity=f.number(t.get("intensity", 1.0), where.at("intensity"), 0.0),
         **extra,
+    )
+
+
+def _shadow(value: Any, where: Where) -> Shadow:
+    """A light's ``shadow`` table: ``size`` required, the rest ``Shadow``'s defaults."""
+    t = f.table(value, where, SHADOW_KEYS, required=("size",))
+    d = Shadow(size=1)
+    factor, units = f.vector(t.get("slope_bias", d.slope_bias), where.at("slope_bias"), 2)
+    return Shadow(
+        size=f.integer(t["size"], where.at("size"), 1, MAX_SHADOW_SIZE),
+        bias=f.number(t.get("bias", d.bias), where.at("bias"), -1.0, 1.0),
+        slope_bias=(factor, units),
+        normal_offset=f.number(
+            t.get("normal_offset", d.normal_offset), where.at("normal_offset"), 0.0, 64.0
+        ),
+        filter=cast(Any, f.choice(t.get("filter", d.filter), where.at("filter"), SHADOW_FILTERS)),
+        kernel=f.integer(t.get("kernel", d.kernel), where.at("kernel"), 1, MAX_SHADOW_KERNEL),
     )
 
 
@@ -535,6 +576,12 @@ def _light_to_dict(light: Light) -> dict[str, Any]:
             d["radius"] = float(light.radius)
     if light.kind == "hemisphere":
         d["ground"] = [float(x) for x in light.ground]
+    if light.shadow is not None:
+        m = light.shadow
+        d["shadow"] = {"size": int(m.size), "bias": float(m.bias),
+                       "slope_bias": [float(x) for x in m.slope_bias],
+                       "normal_offset": float(m.normal_offset), "filter": m.filter,
+                       "kernel": int(m.kernel)}  # fmt: skip
     return d
 
 

@@ -83,6 +83,12 @@ MAX_AREA_SAMPLES = 256
 #: Lights a scene may have: as many as the shaders take (pipeline/shade.py and the GL
 #: reference's uniform arrays).
 MAX_LIGHTS = 8
+#: Shadow map filters (pipeline/shadow.py) and the largest map side (llvmpipe's
+#: GL_MAX_TEXTURE_SIZE).
+SHADOW_FILTERS: tuple[str, ...] = ("nearest", "hardware", "pcf", "poisson")
+MAX_SHADOW_SIZE = 8192
+#: The light kinds a shadow map is made for (one light-space camera each).
+SHADOW_KINDS: tuple[str, ...] = ("directional", "spot")
 PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
@@ -175,6 +181,31 @@ class Material:
 
 
 @dataclass(frozen=True)
+class Shadow:
+    """A light's shadow map (pipeline/shadow.py).
+
+    Attributes:
+        size: the map's side in texels.
+        bias: constant depth bias subtracted from the compared depth (window depth units).
+        slope_bias: glPolygonOffset(factor, units) of the depth pass: each caster's depth
+            moves by factor·max(|∂z/∂x|, |∂z/∂y|) + units·r (r = 1/(2^24 − 1)).
+        normal_offset: the receiver's point moves along its normal by this many texels
+            (world size of a texel at the point) before it is projected.
+        filter: ``nearest`` (one texel), ``hardware`` (GL_LINEAR: 2×2 bilinear weights of
+            the four comparisons), ``pcf`` (kernel × kernel texels) or ``poisson``
+            (kernel taps of a Poisson disc, kernel/2 texels in radius).
+        kernel: the pcf side or the Poisson taps.
+    """
+
+    size: int
+    bias: float = 0.0
+    slope_bias: tuple[float, float] = (2.0, 2.0)
+    normal_offset: float = 0.0
+    filter: Literal["nearest", "hardware", "pcf", "poisson"] = "nearest"
+    kernel: int = 3
+
+
+@dataclass(frozen=True)
 class Light:
     """A light in world space (the equations are ``shading/lights.py``'s).
 
@@ -193,6 +224,7 @@ class Light:
         shape, size, radius, samples: an area light's ``rect`` (size (w, h), spanned around
             ``direction``) or ``sphere`` (radius), sampled at ``samples`` points.
         ground: a hemisphere's ground colour.
+        shadow: a directional or spot light's shadow map (None: unshadowed).
     """
 
     kind: Literal["directional", "point", "spot", "area", "hemisphere"]
@@ -208,11 +240,15 @@ class Light:
     radius: float = 0.5
     samples: int = 16
     ground: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shadow: Shadow | None = None
 
     @property
     def legacy(self) -> bool:
         """Whether every shading lights with it: directional, or an unattenuated point (the
-        lights of Lambert, Blinn-Phong and gouraud in ``pipeline/shade.py``)."""
+        lights of Lambert, Blinn-Phong and gouraud in ``pipeline/shade.py``); a shadowed
+        light is not (its lookup is per fragment, pipeline/shadow.py)."""
+        if self.shadow is not None:
+            return False
         return self.kind == "directional" or (
             self.kind == "point" and self.attenuation == (1.0, 0.0, 0.0)
         )

@@ -12,8 +12,10 @@ from __future__ import annotations
 #: a version-1 reader would misread them, so the version says so). 3: texture_samples has
 #: the EWA filter's columns (ewa_a .. ewa_sum_w); a version-2 trace lacks them. 4: fragments
 #: leaves out its DERIVED columns, merge's stencil columns are uint8, and multisampled
-#: frames have a samples table.
-SCHEMA_VERSION = 4
+#: frames have a samples table. 5: a frame with shadow-mapped lights holds its depth passes
+#: (meta ``passes``: each pass's own meta; members ``passes/K/TABLE/COLUMN.npy``) and a
+#: shadow table, and a depth pass's meta its ``polygon_offset``.
+SCHEMA_VERSION = 5
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
 #: procedural materials checks that the two agree).
@@ -121,7 +123,7 @@ def _lighting() -> dict[str, tuple[str, str, str]]:
     cols["G"] = ("float64", "", "shadowing-masking G(l, v) (1 for empirical lobes)")
     cols |= _xyz("specular", "1/sr", "the BRDF's specular part", rgb)
     cols["attenuation"] = ("float64", "", "distance, cone and area-sample factor a")
-    cols["shadow"] = ("float64", "", "shadow factor s (1: no shadow maps yet)")
+    cols["shadow"] = ("float64", "", "shadow factor s (the shadow table's visibility; 1: none)")
     cols |= _xyz("contribution", "linear", "π·I·a·s·f·max(n·l, 0)", rgb)
     return cols
 
@@ -250,6 +252,24 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "written": ("bool", "", "sample colour (and depth) written"),
     },
     "lighting": _lighting(),
+    # Shadow-map lookups (pipeline/shadow.py): one row per fragment and shadowed light.
+    "shadow": {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "always 0 (the lookup reads no quad neighbours)"),
+        "light": ("int32", "id", "light index in the scene"),
+        "u": ("float64", "uv", "light-space s of the (normal-offset) point, window x / size"),
+        "v": ("float64", "uv", "light-space t, window y / size"),
+        "ref": ("float64", "window", "the point's light-space window depth r"),
+        "bias": ("float64", "window", "constant bias subtracted from r"),
+        "compared": ("float64", "window", "compared depth d = clamp(r − bias, 0, 1)"),
+        "texel_i": ("int64", "texel", "first tap's column (the nearest texel or i0)"),
+        "texel_j": ("int64", "texel", "first tap's row (y up)"),
+        "stored": ("float64", "window", "the map's depth D at the first tap"),
+        "taps": ("int32", "", "texels compared (1 nearest, 4 hardware, k² pcf, k poisson)"),
+        "lit_taps": ("int32", "", "taps with d ≤ D"),
+        "visibility": ("float64", "", "s: the filter's weighted lit fraction"),
+    },
     # A frame rendered with view-frustum culling (pipeline/cull.py), a row per draw.
     "culling": {
         "draw_id": ("int32", "id", "draw (mesh)"),
@@ -287,4 +307,5 @@ TABLE_LEVEL: dict[str, str] = {
     "procedural_samples": "fragments",
     "samples": "fragments",
     "lighting": "fragments",
+    "shadow": "fragments",
 }

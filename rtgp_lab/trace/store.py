@@ -2,7 +2,8 @@
 
 A trace file is a zip archive (``.npz``-compatible layout) holding ``meta.json`` (format,
 schema version, package version, sizes, level, scope, rules, the serialized scene and the
-counters) and one ``.npy`` member per column, ``TABLE/COLUMN.npy``. Numpy arrays inside the
+counters) and one ``.npy`` member per column, ``TABLE/COLUMN.npy`` (a pass's tables,
+``passes/K/TABLE/COLUMN.npy``, its meta ``meta.json``'s ``passes[K]``). Numpy arrays inside the
 metadata (a scene's mesh data) are members too, ``meta/KEY/.../KEY.npy``, referenced from
 meta.json as ``{"$npy": member}``: binary, and about 10x faster to write and read than the
 same numbers as JSON text. Members are written in sorted order with a fixed timestamp and
@@ -154,9 +155,15 @@ def read_trace(
                 if name.startswith("meta/") and name.endswith(".npy"):
                     arrays[name] = _read_npy(zf, name, path)
                     continue
-                table, _, column = name.partition("/")
+                table, _, column = name.rpartition("/")
                 column = column.removesuffix(".npy")
-                if table not in schema or column not in schema[table]:
+                parts = table.split("/")  # a pass's: passes/K/TABLE
+                is_pass = len(parts) == 3 and parts[0] == "passes" and parts[1].isdigit()
+                if (
+                    (len(parts) != 1 and not is_pass)
+                    or parts[-1] not in schema
+                    or (column not in schema[parts[-1]])
+                ):
                     raise TraceError(
                         f"{path}: unknown member {name!r} (table.column not in "
                         f"schema version {schema_version})"
@@ -173,10 +180,21 @@ def read_trace(
             raise TraceError(
                 f"{path}: table {table!r} has columns of different lengths {sorted(lengths)}"
             )
-        missing = set(schema[table]) - set(cols) - set(derived.get(table, ()))
+        name = table.rpartition("/")[2]
+        missing = set(schema[name]) - set(cols) - set(derived.get(name, ()))
         if missing:
             raise TraceError(f"{path}: table {table!r} lacks columns {sorted(missing)}")
     for key in required_meta:
         if key not in meta:
             raise TraceError(f"{path}: meta.json lacks {key!r}")
+    passes = meta.get("passes", [])
+    if not isinstance(passes, list) or not all(isinstance(p, dict) for p in passes):
+        raise TraceError(f"{path}: meta.json's passes is not a list of tables")
+    for table in tables:
+        if table.startswith("passes/") and int(table.split("/")[1]) >= len(passes):
+            raise TraceError(f"{path}: member {table!r} belongs to no pass of meta.json")
+    for k, p in enumerate(passes):
+        for key in required_meta:
+            if key not in p:
+                raise TraceError(f"{path}: meta.json's passes[{k}] lacks {key!r}")
     return meta, tables

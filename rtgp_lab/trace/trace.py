@@ -102,6 +102,10 @@ class Trace:
 
     Columns of ``schema.DERIVED`` are not stored: ``table()`` computes them on first read
     with the pipeline's ``deriver`` (given by the runner, or by ``rtgp_lab.load_trace``).
+
+    A multi-pass frame (shadow maps' depth passes, pipeline/shadow.py) holds the passes
+    drawn before it as traces of their own, ``passes`` in order; the frame itself is the
+    last pass. They are saved in its file (``store.py``).
     """
 
     def __init__(
@@ -111,6 +115,7 @@ class Trace:
         scene: Any = None,
         replayer: Replayer | None = None,
         deriver: Deriver | None = None,
+        passes: list[Trace] | None = None,
     ):
         if "scene" not in meta and scene is None:
             raise ValueError("Trace: meta has no 'scene' and no Scene was given")
@@ -122,14 +127,18 @@ class Trace:
         self._replayer = replayer
         self._deriver = deriver  # the same for the columns it does not store
         self._views: dict[str, Table] = {}
+        self.passes: list[Trace] = list(passes or [])
 
     @property
     def meta(self) -> dict[str, Any]:
-        """Format, versions, sizes, level, scope, rules, counters and the serialized scene."""
+        """Format, versions, sizes, level, scope, rules, counters and the serialized scene
+        (and the passes' metas, ``passes``, when it has passes)."""
         if "scene" not in self._meta:
             from rtgp_lab.scene.loader import scene_to_dict
 
             self._meta["scene"] = scene_to_dict(self._scene, arrays=True)
+        if self.passes and "passes" not in self._meta:
+            self._meta["passes"] = [p.meta for p in self.passes]
         return self._meta
 
     @classmethod
@@ -140,12 +149,13 @@ class Trace:
         scene: Any = None,
         replayer: Replayer | None = None,
         deriver: Deriver | None = None,
+        passes: list[Trace] | None = None,
     ) -> Trace:
         from rtgp_lab import __version__
 
         full = {"format": FORMAT, "schema_version": SCHEMA_VERSION, "version": __version__}
         full.update(meta)
-        return cls(full, tables, scene, replayer, deriver)
+        return cls(full, tables, scene, replayer, deriver, passes)
 
     # Accessors ---------------------------------------------------------------------------
     @property
@@ -200,8 +210,11 @@ class Trace:
 
     # Files --------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the trace (deterministic bytes, atomic)."""
-        write_trace(path, self.meta, self._tables)
+        """Write the trace and its passes (deterministic bytes, atomic)."""
+        tables = dict(self._tables)
+        for k, p in enumerate(self.passes):
+            tables.update({f"passes/{k}/{name}": cols for name, cols in p._tables.items()})
+        write_trace(path, self.meta, tables)
 
     @classmethod
     def load(
@@ -216,7 +229,13 @@ class Trace:
         of a counters trace need, and its derivation of the columns not stored.
         """
         meta, tables = read_trace(path)
-        return cls(meta, tables, replayer=replayer, deriver=deriver)
+        passes = []
+        for k, pass_meta in enumerate(meta.get("passes", [])):
+            prefix = f"passes/{k}/"
+            own = {t[len(prefix) :]: c for t, c in tables.items() if t.startswith(prefix)}
+            passes.append(cls(pass_meta, own, replayer=replayer, deriver=deriver))
+        tables = {t: c for t, c in tables.items() if not t.startswith("passes/")}
+        return cls(meta, tables, replayer=replayer, deriver=deriver, passes=passes)
 
     # Queries ------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
@@ -230,6 +249,7 @@ class Trace:
             "prims": self._meta.get("prims"),
             "tables": {n: len(next(iter(t.values()), [])) for n, t in self._tables.items()},
             "counters": self.counters,
+            **({"passes": [p.summary() for p in self.passes]} if self.passes else {}),
         }
 
     def _full_geometry(self) -> Trace:
