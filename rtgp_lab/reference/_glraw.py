@@ -32,7 +32,7 @@ READ_FRAMEBUFFER = 0x8CA8
 FRAMEBUFFER_COMPLETE = 0x8CD5
 COLOR_ATTACHMENT0, DEPTH_STENCIL_ATTACHMENT = 0x8CE0, 0x821A
 RGBA8, RGBA32F, DEPTH24_STENCIL8 = 0x8058, 0x8814, 0x88F0
-COLOR, DEPTH_STENCIL = 0x1800, 0x84F9
+COLOR, DEPTH, DEPTH_STENCIL = 0x1800, 0x1801, 0x84F9
 RGBA, DEPTH_COMPONENT, STENCIL_INDEX = 0x1908, 0x1902, 0x1901
 UNSIGNED_BYTE, FLOAT = 0x1401, 0x1406
 PACK_ALIGNMENT, PIXEL_PACK_BUFFER = 0x0D05, 0x88EB
@@ -91,6 +91,7 @@ _PROTOTYPES: dict[str, tuple[Any, tuple[Any, ...]]] = {
     "glPixelStorei": (None, (_u, _i)),
     "glReadPixels": (None, (_i, _i, _i, _i, _u, _u, _p)),
     "glFinish": (None, ()),
+    "glPolygonOffset": (None, (_f, _f)),
 }
 
 

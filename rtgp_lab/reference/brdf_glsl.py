@@ -51,6 +51,9 @@ const int P_MODEL = {P_MODEL}, P_ALBEDO = {P_ALBEDO}, P_SPECULAR = {P_SPECULAR},
 """
     + """
 const float PI = 3.14159265358979;
+#ifndef SHADOW_OF
+#define SHADOW_OF(i) 1.0  // light i's shadow-map visibility (reference/gl_shadow.py)
+#endif
 uniform float brdf_row[15];
 uniform vec4 brdf_rgb[3];   // per channel: f0, eta, kappa, specular
 uniform vec3 emission;
@@ -247,7 +250,7 @@ vec3 brdf_lit(vec3 N, vec3 X, vec3 rho) {
                 }
             }
             vec3 l_local = vec3(dot(L, T), dot(L, B), dot(L, N));
-            total += PI * bl_intensity[i] * (a * max(dot(N, L), 0.0))
+            total += PI * bl_intensity[i] * (a * SHADOW_OF(i) * max(dot(N, L), 0.0))
                      * brdf_rgb_f(l_local, v_local, rho);
         }
     }

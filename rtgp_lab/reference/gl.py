@@ -54,10 +54,11 @@ import numpy as np
 
 from rtgp_lab.pipeline.lighting import uses_brdf
 from rtgp_lab.reference import _glraw as glr
-from rtgp_lab.reference import gl_texture
+from rtgp_lab.reference import gl_shadow, gl_texture
 from rtgp_lab.reference.brdf_glsl import BRDF_GLSL, brdf_light_uniforms, brdf_uniforms
 from rtgp_lab.reference.context import GLUnavailable as GLUnavailable
 from rtgp_lab.reference.context import gl_context, make_current
+from rtgp_lab.reference.gl_shadow import SHADOW_GLSL
 from rtgp_lab.reference.procedural_glsl import PATTERN_CODES, PROCEDURAL_GLSL, SPACE_CODES
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import MAX_LIGHTS, Mesh, Scene, State
@@ -182,6 +183,7 @@ void main() {
 _FRAGMENT_SHADER = (
     "#version 330 core\n"
     + LIT_GLSL
+    + SHADOW_GLSL
     + BRDF_GLSL
     + PROCEDURAL_GLSL
     + """
@@ -207,6 +209,7 @@ layout(location = 2) out vec4 f_bary_screen;
 layout(location = 3) out vec4 f_frag_coord;
 
 void main() {
+    s_map = shadow_visibility(v_world, normalize(v_normal));  // (uniform control flow)
     // The procedural pattern's coordinate and its derivatives, in uniform control flow.
     vec3 q = proc_scale * (proc_space == 0 ? vec3(v_uv, 0.0)
                                            : (proc_space == 1 ? v_object : v_world));
@@ -391,8 +394,13 @@ def _drawn(
     ``samples`` > 1), bound for reading; released afterwards."""
     fbo = Framebuffer(ref.gl, width, height, n_float=n_float, what="render_gl", samples=samples)
     resolved = None
+    shadow_objects: list[Any] = []
     try:
+        shadow_uniforms, shadow_objects = gl_shadow.depth_pass(
+            ref.ctx, ref.gl, scene, fbo.set_draw_state, functools.partial(_draw_mesh, ref)
+        )
         fbo.bind_and_clear(scene)
+        set_uniforms(ref.program, shadow_uniforms)
         if sample_mask is not None:
             ref.gl.glEnable(glr.SAMPLE_MASK)
             ref.gl.glSampleMaski(0, int(sample_mask))
@@ -416,6 +424,8 @@ def _drawn(
         fbo.release()
         if resolved is not None:
             resolved.release()
+        for obj in shadow_objects:
+            obj.release()
 
 
 def samples_gl(scene: Scene, width: int, height: int, samples: int = 4) -> np.ndarray:
