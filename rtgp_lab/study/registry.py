@@ -30,6 +30,12 @@ def _integrators(out: Path | None) -> dict[str, Any]:
     return run(out)
 
 
+def _shadow_bias(out: Path | None) -> dict[str, Any]:
+    from rtgp_lab.study.shadow_bias import run
+
+    return run(out)
+
+
 def _ray_sphere(out: Path | None) -> dict[str, Any]:
     from rtgp_lab.study.ray_sphere import run
 
@@ -127,6 +133,7 @@ STUDIES: dict[str, Callable[[Path | None], dict[str, Any]]] = {
     "procedural-aa": _procedural_aa,
     "ray-sphere": _ray_sphere,
     "ray-triangle": _ray_triangle,
+    "shadow-bias": _shadow_bias,
     "simplification": _simplification,
     "solvers": _solvers,
     "spatial": _spatial,

@@ -13,11 +13,13 @@ where the visibility s ≥ ½. Two ways to be wrong:
     peter-panning  dark by truth, lit by the map: the bias pushed the compared depth past
                    the caster, so the shadow leaves the caster's foot (too much bias)
 
-Each fraction is of the pixels truth calls lit (acne) or dark (peter-panning). The scene is
+Each fraction is of the pixels truth calls lit (acne) or dark (peter-panning), farther than
+ALIASING_TEXELS from a truth shadow edge in the map's plane (``Classified.near_edge``). The scene is
 the built-in ``shadow_acne`` (a slope with a cube resting on it); its map's slope bias is
-swept as glPolygonOffset(factor, units = factor), the constant bias on its own, and the map
-size at the default biases; time is the untraced frame (both passes), the least disturbed
-of ``repeats`` runs. A setting fails (×) where either fraction is above FAIL_FRACTION.
+swept as glPolygonOffset(factor, units = factor) for each filter, the constant bias and the
+normal offset each on its own, and the map size at the default biases; time is the
+untraced frame (both passes), the least disturbed of ``repeats`` runs. A setting fails (×)
+where either fraction is above FAIL_FRACTION.
 
 Theory: a nearest lookup is off its texel's centre by up to ½ texel in each axis, so the
 receiver's depth differs from the stored one by up to ½(|∂z/∂x| + |∂z/∂y|) ≤ DZ: factor 1
@@ -46,6 +48,9 @@ from rtgp_lab.study.timing import timed
 
 #: Where the truth's shadow ray starts, along the normal, as a fraction of the scene's size.
 RAY_EPSILON = 1e-4
+#: Pixels this close to a truth shadow edge (in map texels) are left out: the aliasing of
+#: the map's texel grid, which every setting has, is neither acne nor peter-panning.
+ALIASING_TEXELS = 1.0
 #: A setting fails where acne or peter-panning reaches this fraction of its pixels.
 FAIL_FRACTION = 0.01
 #: The filters compared: (label, filter, kernel).
@@ -190,6 +195,7 @@ class ShadowBiasSettings:
     height: int = 240
     factors: tuple[float, ...] = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
     biases: tuple[float, ...] = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)
+    offsets: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0)
     sizes: tuple[int, ...] = (64, 128, 256, 512, 1024)
     repeats: int = 2
 
@@ -198,7 +204,8 @@ def _point(scene: Scene, settings: ShadowBiasSettings) -> dict[str, Any]:
     """One setting: acne and peter-panning fractions, and the frame's time."""
     frame = render(scene, settings.width, settings.height, trace="fragments")
     c = classify(scene, frame)
-    lit, dark = c.truth_lit, ~c.truth_lit
+    far = ~c.near_edge(ALIASING_TEXELS)
+    lit, dark = c.truth_lit & far, ~c.truth_lit & far
     _, seconds = timed(lambda: render(scene, settings.width, settings.height), settings.repeats,
                        best=True)  # fmt: skip
     acne = float(np.count_nonzero(lit & ~c.ours_lit) / max(np.count_nonzero(lit), 1))
@@ -216,6 +223,7 @@ def measure(settings: ShadowBiasSettings = ShadowBiasSettings()) -> dict[str, An
             for f in settings.factors
         ]
     constant = [_point(with_shadow(base, bias=b), settings) for b in settings.biases]
+    normal = [_point(with_shadow(base, normal_offset=o), settings) for o in settings.offsets]
     default = Shadow(size=1)
     sizes = [_point(with_shadow(base, size=s, slope_bias=default.slope_bias), settings)
              for s in settings.sizes]  # fmt: skip
@@ -223,6 +231,8 @@ def measure(settings: ShadowBiasSettings = ShadowBiasSettings()) -> dict[str, An
         "settings": {"width": settings.width, "height": settings.height},
         "factors": list(settings.factors),
         "biases": list(settings.biases),
+        "offsets": list(settings.offsets),
+        "normal": normal,
         "sizes": list(settings.sizes),
         "slope": slope,
         "constant": constant,
@@ -248,9 +258,12 @@ def format_table(result: dict[str, Any]) -> str:
         lines.append(f"{label:<11}{cells}")
     lines.append("constant bias, no slope bias (nearest): bias  acne  peter")
     for b, p in zip(result["biases"], result["constant"], strict=True):
-        lines.append(
-            f"  {b:8.0e}  {p['acne']:6.3f}  {p['peter']:6.3f}{'  ×' if p['fails'] else ''}"
-        )
+        mark = "  ×" if p["fails"] else ""
+        lines.append(f"  {b:8.0e}  {p['acne']:6.3f}  {p['peter']:6.3f}{mark}")
+    lines.append("normal offset, no depth bias (nearest): texels  acne  peter")
+    for o, p in zip(result["offsets"], result["normal"], strict=True):
+        mark = "  ×" if p["fails"] else ""
+        lines.append(f"  {o:6g}  {p['acne']:6.3f}  {p['peter']:6.3f}{mark}")
     lines.append("map size at the default biases (nearest): size  acne  peter  ms/frame")
     for s, p in zip(result["sizes"], result["size"], strict=True):
         lines.append(f"  {s:5d}  {p['acne']:6.3f}  {p['peter']:6.3f}  {p['ms']:8.1f}"

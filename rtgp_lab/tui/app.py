@@ -170,6 +170,12 @@ class DebuggerApp(App[None]):
         self.status_line = ""
         self._legend_for: str | None = None
         self.layout_plan: Plan | None = None
+        # A multi-pass frame: the frame's own model, and each earlier pass's, built when
+        # the navigator first shows it; ``shown_pass`` is the pass on screen (None: the
+        # frame).
+        self.frame_model: DebuggerModel | None = None
+        self.pass_models: dict[int, DebuggerModel] = {}
+        self.shown_pass: int | None = None
 
     # Layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -243,6 +249,7 @@ class DebuggerApp(App[None]):
     def install(self, model: DebuggerModel) -> None:
         """Show ``model``: hide the loading panel, draw every panel."""
         self.model = model
+        self.frame_model = model
         if self.start_stage is not None:
             model.set_stage(self.start_stage)
         self.title = f"rtgp · {model.data.title}"
@@ -280,6 +287,16 @@ class DebuggerApp(App[None]):
         m = self.model
         counters = m.data.counters
         lines: list[NavLine] = []
+        frame = self.frame_model or m
+        if frame.passes:  # a multi-pass frame: its passes first, the frame last
+            lines.append(NavLine("passes"))
+            for k, t in enumerate(frame.passes):
+                name = t.scene().name.rpartition(" / ")[2].removeprefix("shadow pass of ")
+                lines.append(NavLine(f"{k} depth {name}", f"pass:{k}", f"{t.width}²",
+                                     self.shown_pass == k))  # fmt: skip
+            lines.append(NavLine(f"{len(frame.passes)} frame", "pass:frame",
+                                 f"{frame.data.width}x{frame.data.height}",
+                                 self.shown_pass is None))  # fmt: skip
         for group in GROUPS:
             stages = [s for s in STAGES if s.group == group]
             if len(stages) == 1 and stages[0].title != group:
@@ -565,7 +582,32 @@ class DebuggerApp(App[None]):
             self.model.move_column(message.delta)
             self.refresh_views(pixel=False)
 
+    def show_pass(self, which: str) -> None:
+        """Show pass ``which`` of a multi-pass frame (its index, or ``frame``): the same
+        stages, tables and overlays over that pass's trace."""
+        from rtgp_lab.tui.data import FrameData
+        from rtgp_lab.tui.model import DebuggerModel
+
+        frame = self.frame_model
+        if frame is None:
+            return
+        if which == "frame":
+            self.shown_pass, self.model = None, frame
+        else:
+            k = int(which)
+            if k not in self.pass_models:
+                t = frame.passes[k]
+                data = FrameData.from_trace(t, f"{t.scene().name} {t.width}x{t.height}")
+                self.pass_models[k] = DebuggerModel(data)
+            self.shown_pass, self.model = k, self.pass_models[k]
+        self.title = f"rtgp · {self.model.data.title}"
+        self.apply_layout(self.size.width, self.size.height)
+        self.refresh_views()
+
     def on_stage_navigator_chosen(self, message: StageNavigator.Chosen) -> None:
+        if message.key.startswith("pass:"):
+            self.show_pass(message.key.removeprefix("pass:"))
+            return
         if self.model is not None:
             self.model.set_stage(message.key)
             self.refresh_views()

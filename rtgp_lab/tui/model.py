@@ -19,6 +19,7 @@ cursor and the overlay. Widgets only draw what it says; the app turns keys into 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -110,6 +111,9 @@ class DebuggerModel:
         self._mask: tuple[Selection, np.ndarray] | None = None
         self.search: Search | None = None
         self.filtering = False  # show only the search's rows
+        # The traces of the passes drawn before this frame (shadow maps' depth passes,
+        # ``Trace.passes``); the navigator lists them (app.py).
+        self.passes: list[Any] = []
         # Open on the finished frame (the step label says so), at the draw-call list, with
         # its first row under the cursor and explained.
         self.goto(self.timeline.end)

@@ -76,5 +76,6 @@ def load_model(
     data = FrameData.from_trace(trace, f"{title} {trace.width}x{trace.height}")
     progress("precomputing the step timeline and overlays", 4, PHASES)
     model = DebuggerModel(data)
+    model.passes = list(trace.passes)
     progress("ready", PHASES, PHASES)
     return model

@@ -1,0 +1,46 @@
+"""A multi-pass frame in the debugger: the navigator lists the shadow map's depth pass and
+the frame, choosing a pass shows its own stages, tables and overlays (oracle: the pass's
+trace), and choosing the frame comes back."""
+
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+
+import rtgp_lab
+from rtgp_lab.tui.app import DebuggerApp
+from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.model import DebuggerModel
+from rtgp_lab.tui.overlays import OVERLAYS
+from rtgp_lab.tui.widgets.stage_nav import StageNavigator
+
+
+def test_navigator_lists_and_shows_every_pass() -> None:
+    scene = rtgp_lab.load_scene("shadow_spot")
+    trace = rtgp_lab.render(scene, 64, 48, trace="fragments").trace
+    model = DebuggerModel(FrameData.from_trace(trace, "shadow_spot"))
+    model.passes = list(trace.passes)
+    app = DebuggerApp(model=model)
+
+    async def run() -> None:
+        async with app.run_test(size=(100, 30)) as pilot:
+            await pilot.pause()
+            keys = [line.key for line in app.nav_lines() if line.key]
+            assert keys[:2] == ["pass:0", "pass:frame"]
+            assert any("depth light 0" in line.text for line in app.nav_lines())
+            app.post_message(StageNavigator.Chosen("pass:0"))
+            await pilot.pause()
+            shown = app.model
+            assert shown is not model and shown.data.width == 512
+            frags = trace.passes[0].table("fragments")
+            assert np.array_equal(shown.data.tables["fragments"]["frag_id"], frags["frag_id"])
+            for overlay in OVERLAYS:  # every overlay draws the pass
+                shown.overlay = overlay
+                assert shown.image().shape == (512, 512, 3)
+            assert "shadow pass" in app.title
+            app.post_message(StageNavigator.Chosen("pass:frame"))
+            await pilot.pause()
+            assert app.model is model and app.shown_pass is None
+
+    asyncio.run(run())
