@@ -51,7 +51,9 @@ def two_passes(out: pathlib.Path | None) -> dict[str, float]:
     cam = light_camera(scene, scene.lights[0])
     width = 2.0 / cam.clip_from_view[0, 0]
     texel = width / depth_pass.width
-    factor, units = scene.lights[0].shadow.slope_bias
+    shadow = scene.lights[0].shadow
+    assert shadow is not None
+    factor, units = shadow.slope_bias
     print(f"   pass 0: {depth_pass.width}x{depth_pass.height} depth only, "
           f"{depth_pass.counters['fragments']} fragments, polygon offset factor {factor:g}, "
           f"units {units:g} (r = 1/(2^24 − 1) = {MRD_D24:.3g})")  # fmt: skip
@@ -95,10 +97,8 @@ def one_lookup() -> dict[str, float]:
 
 
 def _fractions(scene: rtgp_lab.Scene) -> tuple[float, float]:
-    c = classify(scene, rtgp_lab.render(scene, *SIZE, trace="fragments"))
-    acne = np.count_nonzero(c.truth_lit & ~c.ours_lit) / max(np.count_nonzero(c.truth_lit), 1)
-    peter = np.count_nonzero(~c.truth_lit & c.ours_lit) / max(np.count_nonzero(~c.truth_lit), 1)
-    return float(acne), float(peter)
+    """(acne, peter-panning) over every light-facing pixel (study/shadow_bias.py)."""
+    return classify(scene, rtgp_lab.render(scene, *SIZE, trace="fragments")).fractions()
 
 
 def acne_and_cures(out: pathlib.Path | None) -> dict[str, float]:

@@ -146,3 +146,20 @@ def test_shadow_on_a_point_light_is_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "light[0].shadow" in err and "directional and spot" in err and "\n" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_shadow_bias_study_charts_acne_and_peter_panning(tmp_path, capsys):
+    from rtgp_lab.study.shadow_bias import ShadowBiasSettings, run
+
+    settings = ShadowBiasSettings(width=96, height=72, factors=(0.0, 2.0, 64.0), biases=(0.0,),
+                                  offsets=(1.0,), sizes=(64,), repeats=1)  # fmt: skip
+    result = run(tmp_path, settings)
+    assert (tmp_path / "shadow_bias.png").stat().st_size > 0
+    text = capsys.readouterr().out
+    assert "slope-scaled bias, per filter" in text  # the chart drawn in characters
+    for points in result["slope"].values():
+        no_bias, some, far_too_much = points
+        assert no_bias["acne"] > 0.3 and no_bias["fails"]  # acne without bias
+        assert some["acne"] < 0.01 and some["peter"] < some["acne"] + 0.01
+        assert far_too_much["peter"] > 0.05 and far_too_much["fails"]  # peter-panning
+    assert result["normal"][0]["acne"] < 0.01  # a normal offset of one texel cures it too

@@ -9,6 +9,7 @@ import asyncio
 import numpy as np
 
 import rtgp_lab
+from rtgp_lab.study.shadow_bias import with_shadow
 from rtgp_lab.tui.app import DebuggerApp
 from rtgp_lab.tui.data import FrameData
 from rtgp_lab.tui.model import DebuggerModel
@@ -17,7 +18,7 @@ from rtgp_lab.tui.widgets.stage_nav import StageNavigator
 
 
 def test_navigator_lists_and_shows_every_pass() -> None:
-    scene = rtgp_lab.load_scene("shadow_spot")
+    scene = with_shadow(rtgp_lab.load_scene("shadow_spot"), size=64)
     trace = rtgp_lab.render(scene, 64, 48, trace="fragments").trace
     model = DebuggerModel(FrameData.from_trace(trace, "shadow_spot"))
     model.passes = list(trace.passes)
@@ -32,12 +33,12 @@ def test_navigator_lists_and_shows_every_pass() -> None:
             app.post_message(StageNavigator.Chosen("pass:0"))
             await pilot.pause()
             shown = app.model
-            assert shown is not model and shown.data.width == 512
+            assert shown is not model and shown.data.width == 64
             frags = trace.passes[0].table("fragments")
             assert np.array_equal(shown.data.tables["fragments"]["frag_id"], frags["frag_id"])
             for overlay in OVERLAYS:  # every overlay draws the pass
                 shown.overlay = overlay
-                assert shown.image().shape == (512, 512, 3)
+                assert shown.image().shape == (64, 64, 3)
             assert "shadow pass" in app.title
             app.post_message(StageNavigator.Chosen("pass:frame"))
             await pilot.pause()

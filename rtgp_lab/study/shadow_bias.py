@@ -114,6 +114,14 @@ class Classified:
     normals: np.ndarray  # (K, 3)
     mesh: np.ndarray  # (K,) the draw each pixel shows
 
+    def fractions(self, keep: np.ndarray | None = None) -> tuple[float, float]:
+        """(acne, peter-panning) of the module docstring over the pixels ``keep`` (all)."""
+        keep = np.ones(len(self.truth_lit), bool) if keep is None else keep
+        lit, dark = self.truth_lit & keep, ~self.truth_lit & keep
+        acne = np.count_nonzero(lit & ~self.ours_lit) / max(int(np.count_nonzero(lit)), 1)
+        peter = np.count_nonzero(dark & self.ours_lit) / max(int(np.count_nonzero(dark)), 1)
+        return float(acne), float(peter)
+
     def near_edge(self, texels: float) -> np.ndarray:
         """(K,) bool: a truth shadow edge within ``texels`` shadow-map texels, measured in
         the map's plane: the truth differs at a point moved that far (EDGE_RINGS ×) across
@@ -204,12 +212,9 @@ def _point(scene: Scene, settings: ShadowBiasSettings) -> dict[str, Any]:
     """One setting: acne and peter-panning fractions, and the frame's time."""
     frame = render(scene, settings.width, settings.height, trace="fragments")
     c = classify(scene, frame)
-    far = ~c.near_edge(ALIASING_TEXELS)
-    lit, dark = c.truth_lit & far, ~c.truth_lit & far
+    acne, peter = c.fractions(~c.near_edge(ALIASING_TEXELS))
     _, seconds = timed(lambda: render(scene, settings.width, settings.height), settings.repeats,
                        best=True)  # fmt: skip
-    acne = float(np.count_nonzero(lit & ~c.ours_lit) / max(np.count_nonzero(lit), 1))
-    peter = float(np.count_nonzero(dark & c.ours_lit) / max(np.count_nonzero(dark), 1))
     return {"acne": acne, "peter": peter, "ms": 1e3 * seconds,
             "fails": acne > FAIL_FRACTION or peter > FAIL_FRACTION}  # fmt: skip
 
@@ -270,7 +275,7 @@ def format_table(result: dict[str, Any]) -> str:
                      f"{'  ×' if p['fails'] else ''}")  # fmt: skip
     lines += ["", "ms per frame against the best setting's misclassified fraction per filter"]
     best = {label: _best(points) for label, points in result["slope"].items()}
-    symbols = {label: label[0].upper() for label in best}
+    symbols = dict(zip(best, "NHPD", strict=False))
     lines.append(loglog(
         {k: ([p["ms"]], [max(p["acne"] + p["peter"], 1e-6)]) for k, p in best.items()},
         symbols, failed={k: [p["fails"]] for k, p in best.items()}, width=56, height=10,
@@ -316,7 +321,10 @@ def chart(result: dict[str, Any], out: Path) -> Path:
         if any(p[k]["acne"] > FAIL_FRACTION for p in result["slope"].values()):
             ax_s.axvspan(lo, hi, color="orange", alpha=0.1, label="acne" if k == 0 else None)
         if any(p[k]["peter"] > FAIL_FRACTION for p in result["slope"].values()):
-            ax_s.axvspan(lo, hi, color="purple", alpha=0.08)
+            first = all(p[j]["peter"] <= FAIL_FRACTION for p in result["slope"].values()
+                        for j in range(k))  # fmt: skip
+            ax_s.axvspan(lo, hi, color="purple", alpha=0.08,
+                         label="peter-panning" if first else None)  # fmt: skip
     ax_s.set(xlabel="slope factor (units = factor)", ylabel="fraction misclassified",
              title="slope-scaled bias, per filter (× fails)")  # fmt: skip
     ax_c.set(xlabel="constant bias (window depth)", ylabel="fraction misclassified",
