@@ -422,7 +422,7 @@ CASES: list[tuple[Any, str, str, str]] = [
     (
         light(kind="directional", position=[0, 1, 0]),
         "light[0].position",
-        "no position for a directional light (it takes kind, color, intensity, direction)",
+        "no position for a directional light (it takes kind, color, intensity, direction, shadow)",
         "a list of length 3",
     ),
     (light(kind="point"), "light[0].position", "position is required for a point light", "nothing"),
