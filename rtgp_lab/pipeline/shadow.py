@@ -144,14 +144,19 @@ class ShadowMap:
         return self.camera.clip_from_view @ self.camera.view_from_world
 
     def texel_size(self, x: np.ndarray) -> np.ndarray:
-        """(F,) the world size t of one texel at world points x: a directional light's box
-        width / S, a spot light's frustum width at the point's distance / S."""
-        p = self.camera.clip_from_view
-        if p[3, 3] == 1.0:  # orthographic
-            return np.full(len(x), 2.0 / p[0, 0] / self.shadow.size)
-        v = self.camera.view_from_world
-        distance = -(np.asarray(x) @ v[:3, :3].T + v[:3, 3])[:, 2]
-        return 2.0 * np.maximum(distance, 0.0) / p[0, 0] / self.shadow.size
+        """(F,) the world size t of one texel at world points x (``texel_size``)."""
+        return texel_size(self.camera, self.shadow.size, x)
+
+
+def texel_size(camera: Camera, size: int, x: np.ndarray) -> np.ndarray:
+    """(F,) the world size of one of a size² map's texels at world points x: a directional
+    light's box width / S, a spot light's frustum width at the point's distance / S."""
+    p = camera.clip_from_view
+    if p[3, 3] == 1.0:  # orthographic
+        return np.full(len(x), 2.0 / p[0, 0] / size)
+    v = camera.view_from_world
+    distance = -(np.asarray(x) @ v[:3, :3].T + v[:3, 3])[:, 2]
+    return 2.0 * np.maximum(distance, 0.0) / p[0, 0] / size
 
 
 def shadow_maps(

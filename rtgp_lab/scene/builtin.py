@@ -7,6 +7,9 @@ From TOML (read them for the details):
         clockwise triangle culled by ``cull = "back"``; dark grey opaque clear colour.
     triangles: two overlapping vertex-coloured triangles in clip coordinates (identity
         camera), unlit, the nearer drawn first.
+    shadow_floor, shadow_spot, shadow_acne: shadow maps (pipeline/shadow.py) — casters at
+        several heights over a floor under a directional light (NEAREST), the like under a
+        spot light (GL_LINEAR), and a sloped receiver with no bias (acne).
 
 Built in code (their arrays or textures are too big for a readable file):
     textured: texture mapping at a glance for 640x480 — a checkerboard floor (64x64, 8-texel

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.pipeline.frame import render
-from rtgp_lab.pipeline.shadow import light_camera, shadowed
+from rtgp_lab.pipeline.shadow import light_camera, shadowed, texel_size
 from rtgp_lab.scene.builtin import builtin_scene
 from rtgp_lab.scene.model import Scene, Shadow
 from rtgp_lab.shading.lights import unit
@@ -131,12 +131,7 @@ class Classified:
         axes = lc.view_from_world[:2, :3]  # the map's u and v directions in world space
         shadow = self.scene.lights[self.light].shadow
         assert shadow is not None
-        p = lc.clip_from_view
-        if p[3, 3] == 1.0:
-            size = np.full(len(self.points), 2.0 / p[0, 0] / shadow.size)
-        else:
-            v = lc.view_from_world
-            size = 2.0 * -(self.points @ v[:3, :3].T + v[:3, 3])[:, 2] / p[0, 0] / shadow.size
+        size = texel_size(lc, shadow.size, self.points)
         near = np.zeros(len(self.points), bool)
         for ring in EDGE_RINGS:
             for a in np.linspace(0, 2 * np.pi, EDGE_DIRECTIONS, endpoint=False):
