@@ -163,3 +163,39 @@ def test_shadow_bias_study_charts_acne_and_peter_panning(tmp_path, capsys):
         assert some["acne"] < 0.01 and some["peter"] < some["acne"] + 0.01
         assert far_too_much["peter"] > 0.05 and far_too_much["fails"]  # peter-panning
     assert result["normal"][0]["acne"] < 0.01  # a normal offset of one texel cures it too
+
+
+def test_old_versions_and_stray_pass_members_are_refused(tmp_path):
+    """A version-4 file (before passes) says which version this reads; a pass member that
+    belongs to no pass in meta.json is named."""
+    import io
+    import json
+    import zipfile
+
+    from rtgp_lab.trace.store import TraceError
+
+    path = tmp_path / "a.npz"
+    rtgp_lab.render(load_scene("shadow_spot"), 16, 12, trace="counters").trace.save(path)
+
+    def rewrite(target, meta_change=None, extra=None):
+        with zipfile.ZipFile(path) as src, zipfile.ZipFile(target, "w") as dst:
+            for info in src.infolist():
+                data = src.read(info.filename)
+                if info.filename == "meta.json" and meta_change is not None:
+                    meta = json.loads(data)
+                    meta_change(meta)
+                    data = json.dumps(meta).encode()
+                dst.writestr(info.filename, data)
+            for name, data in (extra or {}).items():
+                dst.writestr(name, data)
+
+    old = tmp_path / "old.npz"
+    rewrite(old, lambda m: m.update(schema_version=4))
+    with pytest.raises(TraceError, match="schema version 4 is not supported .*reads version 5"):
+        rtgp_lab.load_trace(old)
+    stray = tmp_path / "stray.npz"
+    column = io.BytesIO()
+    np.save(column, np.zeros(2, np.int32))
+    rewrite(stray, extra={"passes/3/merge/x.npy": column.getvalue()})
+    with pytest.raises(TraceError, match="passes/3/merge.*belongs to no pass"):
+        rtgp_lab.load_trace(stray)

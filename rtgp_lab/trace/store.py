@@ -174,6 +174,12 @@ def read_trace(
     except (EOFError, zlib.error) as exc:
         raise TraceError(f"{path}: truncated or corrupt ({exc})") from None
     meta = _join_arrays(meta, arrays, path)
+    passes = meta.get("passes", [])
+    if not isinstance(passes, list) or not all(isinstance(p, dict) for p in passes):
+        raise TraceError(f"{path}: meta.json's passes is not a list of tables")
+    for table in tables:
+        if table.startswith("passes/") and int(table.split("/")[1]) >= len(passes):
+            raise TraceError(f"{path}: member {table!r} belongs to no pass of meta.json")
     for table, cols in tables.items():
         lengths = {len(v) for v in cols.values()}
         if len(lengths) > 1:
@@ -187,12 +193,6 @@ def read_trace(
     for key in required_meta:
         if key not in meta:
             raise TraceError(f"{path}: meta.json lacks {key!r}")
-    passes = meta.get("passes", [])
-    if not isinstance(passes, list) or not all(isinstance(p, dict) for p in passes):
-        raise TraceError(f"{path}: meta.json's passes is not a list of tables")
-    for table in tables:
-        if table.startswith("passes/") and int(table.split("/")[1]) >= len(passes):
-            raise TraceError(f"{path}: member {table!r} belongs to no pass of meta.json")
     for k, p in enumerate(passes):
         for key in required_meta:
             if key not in p:
