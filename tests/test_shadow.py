@@ -191,11 +191,11 @@ def test_old_versions_and_stray_pass_members_are_refused(tmp_path):
 
     old = tmp_path / "old.npz"
     rewrite(old, lambda m: m.update(schema_version=4))
-    with pytest.raises(TraceError, match="schema version 4 is not supported .*reads version 5"):
+    with pytest.raises(TraceError, match=r"schema version 4 is not supported .*reads version 5"):
         rtgp_lab.load_trace(old)
     stray = tmp_path / "stray.npz"
     column = io.BytesIO()
     np.save(column, np.zeros(2, np.int32))
     rewrite(stray, extra={"passes/3/merge/x.npy": column.getvalue()})
-    with pytest.raises(TraceError, match="passes/3/merge.*belongs to no pass"):
+    with pytest.raises(TraceError, match=r"passes/3/merge.*belongs to no pass"):
         rtgp_lab.load_trace(stray)

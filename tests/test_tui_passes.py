@@ -1,6 +1,7 @@
 """A multi-pass frame in the debugger: the navigator lists the shadow map's depth pass and
 the frame, choosing a pass shows its own stages, tables and overlays (oracle: the pass's
-trace), and choosing the frame comes back."""
+trace), choosing the frame comes back, and a shadowed fragment's formula shows its
+lookup."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ import rtgp_lab
 from rtgp_lab.study.shadow_bias import with_shadow
 from rtgp_lab.tui.app import DebuggerApp
 from rtgp_lab.tui.data import FrameData
+from rtgp_lab.tui.follow import Selection
+from rtgp_lab.tui.formulas import explain
 from rtgp_lab.tui.model import DebuggerModel
 from rtgp_lab.tui.overlays import OVERLAYS
 from rtgp_lab.tui.widgets.stage_nav import StageNavigator
@@ -43,5 +46,13 @@ def test_navigator_lists_and_shows_every_pass() -> None:
             app.post_message(StageNavigator.Chosen("pass:frame"))
             await pilot.pause()
             assert app.model is model and app.shown_pass is None
+            # a shadowed fragment's formula shows its lookup (oracle: the shadow table)
+            s = trace.table("shadow")
+            r = int(np.flatnonzero(s["visibility"] == 0)[0])
+            model.select(Selection("frag", int(s["frag_id"][r])))
+            text = explain(model).plain
+            assert f"texel ({int(s['texel_i'][r])}, {int(s['texel_j'][r])})" in text
+            assert f"{float(s['compared'][r]):.7f} > D = {float(s['stored'][r]):.7f}" in text
+            assert f"(0 of {int(s['taps'][r])} taps lit) → s = 0" in text
 
     asyncio.run(run())

@@ -400,7 +400,28 @@ def _lighting(model: DebuggerModel, i: int, mode: str, out: Lines) -> bool:
                     f"s = {float(t['shadow'][r]):g}) = ", (rgb("contribution"), NUM))  # fmt: skip
         if len(mine) > LIGHTING_ROWS:
             out.add(f"  … {len(mine) - LIGHTING_ROWS} more samples")
+        _shadow_lookup(model, i, int(light), out)
     return True
+
+
+def _shadow_lookup(model: DebuggerModel, i: int, light: int, out: Lines) -> None:
+    """Light ``light``'s shadow-map lookup of fragment ``i`` (the shadow table,
+    pipeline/shadow.py), when it has one."""
+    t = model.data.tables.get("shadow")
+    if t is None:
+        return
+    rows = np.flatnonzero((t["frag_id"] == i) & (t["light"] == light))
+    if not len(rows):
+        return
+    r = int(rows[0])
+    uvr = _v([float(t[c][r]) for c in ("u", "v", "ref")])
+    d, stored = float(t["compared"][r]), float(t["stored"][r])
+    out.add(("    shadow map (u, v, r)", EQ), " = ", (uvr, NUM),
+            f"  texel ({int(t['texel_i'][r])}, {int(t['texel_j'][r])})")  # fmt: skip
+    out.add(("    d = clamp(r − bias, 0, 1)", EQ), " = ", (f"{d:.7f}", NUM),
+            " ≤ " if d <= stored else " > ", ("D", EQ), " = ", (f"{stored:.7f}", NUM),
+            f"  ({int(t['lit_taps'][r])} of {int(t['taps'][r])} taps lit) → s = ",
+            (f"{float(t['visibility'][r]):.4g}", NUM))  # fmt: skip
 
 
 def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
