@@ -26,6 +26,18 @@ receiver's depth differs from the stored one by up to ½(|∂z/∂x| + |∂z/∂
 cures nearest acne, the 2×2 hardware filter reads texels a whole texel away (factor 2) and
 a k×k PCF (k − 1)/2 + ½ texels away (factor ≈ k); peter-panning starts where the offset
 exceeds the caster's distance above the receiver in depth.
+
+Measured (320x240, 256² map, one run on a shared two-core machine): without bias half the
+light-facing slope is acne (nearest 0.50, hardware 0.50, 3×3 PCF 0.49, Poisson 0.64); at
+factor 0.5 nearest still has 0.020 (fails), hardware 0.001; factor 1 cures nearest and PCF
+(≤ 0.001), factor 2 the Poisson disc (0.000); peter-panning starts at factor 4 (0.020 for
+nearest, 0.030 Poisson: fails) and reaches 0.09–0.12 from factor 8 on, where the shadow has
+left the cube's foot. A constant bias alone needs 0.01 of the depth range (acne 0.006) and
+is still 0.227 at 0.001. A normal offset of ½ texel cures acne alone (0.001); from 2 texels
+it peter-pans (0.013, 0.073 at 4, 0.209 at 8). At the default biases a 64² map peter-pans
+(0.052: its texel is larger than the cube's contact), 128² and up pass. The time per frame
+(both passes, 320x240) grew from about 100 ms at 64² to 490 ms at 1024²; the filters'
+times differed by less than the machine's noise.
 """
 
 from __future__ import annotations
