@@ -36,8 +36,10 @@ left the cube's foot. A constant bias alone needs 0.01 of the depth range (acne 
 is still 0.227 at 0.001. A normal offset of ½ texel cures acne alone (0.001); from 2 texels
 it peter-pans (0.013, 0.073 at 4, 0.209 at 8). At the default biases a 64² map peter-pans
 (0.052: its texel is larger than the cube's contact), 128² and up pass. The time per frame
-(both passes, 320x240) grew from about 100 ms at 64² to 490 ms at 1024²; the filters'
-times differed by less than the machine's noise.
+(both passes, 320x240) grew from about 100 ms at 64² to 490 ms at 1024². The filters'
+times at their best factors (nearest 83, hardware 103, 3×3 PCF 183, Poisson 34 ms) were set
+by the shared machine's load more than by the filter (the 8-tap disc measured fastest):
+measure on a quiet machine before reading them as costs.
 """
 
 from __future__ import annotations
