@@ -165,10 +165,17 @@ class TimedFrame:
     Raises:
         GLUnavailable: no llvmpipe context.
         ValueError: bad size, too many lights or primitives, indices out of range, or a
-            procedural material (its GLSL twin is in render_gl only).
+            procedural material or a shadow-mapped light (their GLSL twins are in render_gl
+            only).
     """
 
     def __init__(self, scene: Scene, width: int, height: int) -> None:
+        for i, light in enumerate(scene.lights):
+            if light.shadow is not None:
+                raise ValueError(
+                    f"TimedFrame: light[{i}] has a shadow map, whose depth pass the timed "
+                    "reference does not draw (render_gl and rtgp compare do)"
+                )
         for mesh in scene.meshes:
             if mesh.material.procedural is not None:
                 raise ValueError(
