@@ -581,10 +581,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
     per_draw = _DrawTables.of(scene, rules)
-    if maps or settings.polygon_offset != (0.0, 0.0):
-        per_draw = replace(per_draw, shadows=ShadowLookups(maps, level >= level_index("fragments")),
-                           polygon_offset=settings.polygon_offset)  # fmt: skip
+    if maps:
+        per_draw = replace(per_draw, shadows=ShadowLookups(maps, level >= level_index("fragments")))
     if settings.polygon_offset != (0.0, 0.0):  # the offset is the recording driver's
+        per_draw = replace(per_draw, polygon_offset=settings.polygon_offset)
         per_draw.batched[:] = True
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
