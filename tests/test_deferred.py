@@ -56,8 +56,12 @@ def test_costs_side_by_side_and_the_gbuffer():
     np.testing.assert_array_equal(images["albedo"][row, col], g.albedo[0])
     material = scene.meshes[int(g.draw_id[0])].material
     np.testing.assert_allclose(g.albedo[:, :3][g.draw_id == g.draw_id[0]][0], material.color[:3])
-    # the lighting table holds the deferred pass's rows: one per G-buffer pixel and sample
-    assert len(frame.trace.table("lighting")["frag_id"]) == frame.counters["brdf_evaluations"]
+    # the lighting table holds the deferred pass's rows: one per G-buffer pixel and sample,
+    # and one per pixel for the hemisphere light (which takes no BRDF evaluation)
+    skies = sum(x.kind == "hemisphere" for x in scene.lights)
+    assert len(frame.trace.table("lighting")["frag_id"]) == (
+        frame.counters["brdf_evaluations"] + skies * len(g.pixel)
+    )
 
 
 def test_blending_scene_is_refused(tmp_path, capsys):
@@ -79,3 +83,12 @@ def test_cli_deferred_prints_both_costs(tmp_path, capsys):
     assert main(["render", "ward", "--size", "32x24", "--deferred", "--out",
                  str(tmp_path / "o")]) == 0  # fmt: skip
     assert "forward would take" in capsys.readouterr().out
+
+
+def test_a_deferred_trace_saves_and_loads(tmp_path):
+    out = tmp_path / "o"
+    assert main(["render", "ward", "--size", "16x12", "--deferred", "--trace", "fragments",
+                 "--out", str(out)]) == 0  # fmt: skip
+    trace = rtgp_lab.load_trace(out / "trace.npz")
+    frame = rtgp_lab.render(load_scene("ward"), 16, 12, deferred=True)
+    assert trace.counters["brdf_evaluations_forward"] == frame.counters["brdf_evaluations_forward"]

@@ -14,8 +14,8 @@
         frags  = interpolate(setup, frags)        barycentrics, depth
         colour = shade_fragments(...)             per draw (texturing.py first)
         merge_fragments(...)                      stencil, depth, blend, in order
-      (procedural draws and EWA or float textures take the recording driver's batches in
-      a streamed frame)
+      (procedural draws, EWA or float textures, two-sided stencil and colour masks take
+      the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
 A scene with shadow-mapped lights runs a depth pass per such light first (shadow.py: this
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -71,6 +71,7 @@ from rtgp_lab.pipeline.shade import (
     shade_fragments,
 )
 from rtgp_lab.pipeline.shadow import ShadowLookups, offset_depth, shadow_maps
+from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene
@@ -184,7 +185,7 @@ class _DrawTables:
     """Per-draw constants both drivers read, computed once per frame."""
 
     modes: list[str]  # resolved shading mode of every draw
-    state: np.ndarray  # (D, 11) int64 merge state (merge.DRAW_STATE_COLUMNS)
+    state: np.ndarray  # (2D, 12) int64 merge state, front rows then back (merge.py)
     shade: np.ndarray  # (D, 5) float64 (stream.SHADE_* columns)
     const8: np.ndarray  # (D, 4) uint8 the constant colour's unorm8 value where it applies
     batched: np.ndarray  # (D,) bool: draws whose fragments take the recording batches
@@ -222,11 +223,14 @@ class _DrawTables:
                     shade[d, stream.SHADE_CONSTANT] = 1.0
                     const8[d] = c8
         n_lights, lights = light_table(scene.lights)
-        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others, and
-        # procedural patterns, take the recording driver's batches (texture/sample.py,
-        # ewa.py, pipeline/procedural.py).
+        # Textures: the streaming kernel samples RGBA8 ones without EWA; the others,
+        # procedural patterns, normal, bump and parallax maps (pipeline/surface.py) and a
+        # back-face stencil or colour mask (merge.separate_state) take the recording
+        # driver's batches (texture/sample.py, ewa.py, pipeline/procedural.py).
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
-                            for m, mode in zip(scene.meshes, modes, strict=True)],
+                            or m.material.surface is not None
+                            or mg.separate_state(scene.draw_state(d))
+                            for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
                            bool)  # fmt: skip
         draw_levels = np.zeros((n, 2), dtype=np.int64)
         samplers = np.zeros((n, tk.N_PARAMS))
@@ -324,6 +328,7 @@ class _Staged:
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
     shadow_records: tuple[Any, ...] = ()
+    surface_records: list[Any] = field(default_factory=list)  # normal and bump maps
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -345,7 +350,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     if centroid and fb.samples > 1:  # over the samples that survive the early tests
         survive = ms.surviving_masks(
             st, (piece, fx, fy, mask), st.prim_id[piece],
-            prims.draw_id[st.prim_id[piece]].astype(np.int64),
+            mg.state_rows(prims.draw_id[st.prim_id[piece]], st.facing[piece], len(scene.meshes)),
             (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw), draws.state,
             (fb.samples, fb.width, rules.subpixel_bits, rules.depth_bits,
              rules.depth_rounding == "nearest", rules.blend_math == "float"),
@@ -377,6 +382,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     lighting_records: list[Any] = []
     shadow_records: list[Any] = []
     shadow = None if draws.shadows is None else draws.shadows.factor
+    surface_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
@@ -390,10 +396,21 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
         else:
             c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        shift = None  # a parallax map's uv shift (pipeline/surface.py)
+        if uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong"):
+            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            if scene.meshes[draw_id].material.surface is not None:  # pipeline/surface.py
+                x = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
+                normal, mapped, helpers, shift = surface_run(
+                    scene.meshes[draw_id], normal, vertices, prims.vertex_ids, st, frags, run,
+                    rules.interpolation == "perspective", x, eye)  # fmt: skip
+                if record:
+                    surface_records.append((run, draw_id, mapped, helpers))
         texture = scene.meshes[draw_id].material.texture
         if texture is not None:  # the texel modulates the colour (pipeline/texturing.py)
             samples, helpers = texture_run(texture, vertices.uv, prims.vertex_ids, st, frags,
-                                           run, rules.interpolation == "perspective")  # fmt: skip
+                                           run, rules.interpolation == "perspective",
+                                           shift)  # fmt: skip
             c = c * samples.rgba
             texture_samples += len(helpers)
             if record:
@@ -407,12 +424,11 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                 procedural_records.append((run, draw_id, proc, helpers))
         if uses_brdf(scene, mode) and defer is not None:  # the lighting pass shades it
             deferred[run] = True
-            g_normal[run] = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
+            g_normal[run] = normal
             g_position[run] = interpolate_varying(vertices.position, prims.vertex_ids, prim,
                                                   weights)  # fmt: skip
             forward_evaluations += (run.stop - run.start) * light_samples(scene.lights)
         elif uses_brdf(scene, mode):  # pipeline/lighting.py
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             c, lit, evaluations = shade_brdf(scene.meshes[draw_id].material, mode, c, normal,
                                              position, scene.lights, eye, record,
@@ -423,7 +439,6 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                 shadow_records.extend((run, draw_id, r, np.zeros(len(r.cols["light"])))
                                       for r in draws.shadows.take())  # fmt: skip
         elif mode in ("lambert", "blinn_phong"):
-            normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             material = scene.meshes[draw_id].material
             c = shade_fragments(
@@ -440,10 +455,10 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     rec = mg.merge_records(n if record else 0)
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     pixel = fy.astype(np.int64) * fb.width + fx
+    state_row = mg.state_rows(draw_of_frag, st.facing[frags.piece], len(scene.meshes))
     if fb.samples > 1:
         rec, sample_table = ms.merge_samples(
-            st, (piece, fx, fy, mask), src8, color, frags.prim_id,
-            draw_of_frag.astype(np.int64),
+            st, (piece, fx, fy, mask), src8, color, frags.prim_id, state_row,
             (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw), draws.state,
             (fb.samples, fb.width, rules.subpixel_bits, rules.depth_bits,
              rules.depth_rounding == "nearest", rules.blend_math == "float"),
@@ -453,9 +468,10 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         reached[pixel] = 1
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
-                       forward_evaluations, sample_table, tuple(shadow_records))  # fmt: skip
+                       forward_evaluations, sample_table, tuple(shadow_records),
+                       surface_records)  # fmt: skip
     mg.merge_fragments(
-        pixel, depth_q, src8, color, frags.prim_id, draw_of_frag.astype(np.int64), fb.back,
+        pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
         rules.blend_math == "float", record, rec["depth_before"], rec["depth_pass"],
         rec["stencil_pass"], rec["stencil_before"], rec["stencil_after"], rec["color_before"],
@@ -468,7 +484,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                      color, g_normal, g_position, frags.z)  # fmt: skip
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
-                   forward_evaluations, shadow_records=tuple(shadow_records))  # fmt: skip
+                   forward_evaluations, shadow_records=tuple(shadow_records),
+                   surface_records=surface_records)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -649,7 +666,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         gbuffer = gbuf.build()
         lit, evaluations = lighting_pass(scene, per_draw.modes, gbuffer, fb.back, record)
         brdf_evaluations += evaluations
-        counters["brdf_evaluations_forward"] = forward_evaluations
+        counters["brdf_evaluations_forward"] = int(forward_evaluations)  # (JSON: no int64)
         if lit:
             fragment_tables["lighting"] = deferred_table(lit, gbuffer, height, roi,
                                                          settings.prims)  # fmt: skip
@@ -680,7 +697,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if culling is not None and level >= level_index("primitives"):
-        tables["culling"] = culling.table()
+        tables.update(culling.tables())
     if level >= level_index("primitives") and scissor is None:
         tables.update(_geometry_tables(g.vertices, g.prims, g.polygon, g.st, width, height,
                                        settings.prims))  # fmt: skip
@@ -898,7 +915,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             for name, records in (("texture_samples", part.texture_records),
                                   ("procedural_samples", part.procedural_records),
                                   ("lighting", part.lighting_records),
-                                  ("shadow", part.shadow_records)):  # fmt: skip
+                                  ("shadow", part.shadow_records),
+                                  ("surface_samples", part.surface_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
@@ -996,7 +1014,8 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
     for name, records in (("texture_samples", staged.texture_records),
                           ("procedural_samples", staged.procedural_records),
                           ("lighting", staged.lighting_records),
-                          ("shadow", staged.shadow_records)):  # fmt: skip
+                          ("shadow", staged.shadow_records),
+                          ("surface_samples", staged.surface_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
     if staged.sample_table is not None:
@@ -1066,7 +1085,8 @@ def render(
 
 def warm_up() -> float:
     """Compile (or load from numba's cache) every kernel on a one-triangle frame, through
-    both drivers (the streaming one untraced, the recording one at ``fragments``).
+    both drivers (the streaming one untraced, the recording one at ``fragments``), and the
+    culling stage's tests (hierarchical in the untraced frame, flat beside it).
 
     Returns:
         Seconds it took: the JIT cost a first render would otherwise hide in its frame time.
@@ -1079,6 +1099,7 @@ def warm_up() -> float:
     tri = np.array([[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, -2.0, 1.0]])
     mesh = Mesh("warm-up", tri, np.array([[0, 1, 2]]), colors=np.ones((3, 4)))
     scene = Scene("warm-up", Camera(np.eye(4), np.eye(4)), (mesh,))
-    run_frame(scene, 4, 4, FrameSettings(trace="counters"))
+    run_frame(scene, 4, 4, FrameSettings(trace="counters", cull="hierarchical"))
     run_frame(scene, 4, 4, FrameSettings(trace="fragments"))
+    cull_objects(scene, "flat")
     return time.perf_counter() - start

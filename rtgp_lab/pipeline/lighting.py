@@ -7,6 +7,7 @@ recording driver's batches, like ``procedural.py``).
     terms    (diffuse, D, F, G, specular) of ``shading/brdf.py`` at (l, v), ρ = the base colour
     light    l_k and a_k of ``shading/lights.py``; shadow s: the light's shadow-map
              visibility (pipeline/shadow.py; 1 without a map)
+    sky      a hemisphere light's row: l = its up axis, a = ½(1 + n·up), contribution ρ·H(n)
     colour   e + k_a·ρ + Σ_hemisphere ρ·H(n) + Σ_lights Σ_k π·I·a_k·s·f(l_k, v)·max(n·l_k, 0)
 
 e the material's emission, k_a its ambient, H a hemisphere light's ambient colour. The
@@ -22,6 +23,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rtgp_lab.scene.model import BRDF_SHADINGS, Light, Material, Scene
 from rtgp_lab.shading.lights import hemisphere_weight, incident, radiance, unit
@@ -91,6 +93,16 @@ class LightingSamples:
         return cols
 
 
+@njit(cache=True)
+def _in_frame(w, t, b, n, out):  # pragma: no cover - numba
+    """out[i] = (w·t, w·b, w·n) per row, summed as numpy's np.sum(w * t, 1) does (from 0.0,
+    left to right: the same bits, a −0.0 product sum included)."""
+    for i in range(w.shape[0]):
+        out[i, 0] = 0.0 + w[i, 0] * t[i, 0] + w[i, 1] * t[i, 1] + w[i, 2] * t[i, 2]
+        out[i, 1] = 0.0 + w[i, 0] * b[i, 0] + w[i, 1] * b[i, 1] + w[i, 2] * b[i, 2]
+        out[i, 2] = 0.0 + w[i, 0] * n[i, 0] + w[i, 1] * n[i, 1] + w[i, 2] * n[i, 2]
+
+
 def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(t, b) of the module docstring at unit normals n (F, 3)."""
     y = np.array([0.0, 1.0, 0.0])
@@ -98,6 +110,29 @@ def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     a = np.where((np.abs(n[:, 1]) > 0.999)[:, None], x, y)
     t = unit(a - np.sum(a * n, axis=1, keepdims=True) * n)
     return t, np.cross(n, t)
+
+
+def _hemisphere_row(
+    i: int, light: Light, n: np.ndarray, v: np.ndarray, rho: np.ndarray, ambient: np.ndarray
+) -> LightingSamples:
+    """A hemisphere light's lighting rows: l = the sky's up axis, f = ρ/π (its diffuse
+    part; D, F, G and the specular part 0), a = ½(1 + n·up) the sky's weight and the
+    contribution ρ·H(n) the light adds."""
+    up = np.broadcast_to(unit(np.asarray(light.vector, dtype=np.float64)), n.shape)
+    h = unit(up + v)
+    n_dot_l = np.sum(n * up, axis=1)
+    zero = np.zeros((len(n), 3))
+    return LightingSamples(
+        light=np.full(len(n), i, np.int32),
+        sample=np.zeros(len(n), np.int32),
+        vectors={"n": n, "l": up, "v": v, "h": h},
+        dots={"n_dot_l": n_dot_l, "n_dot_v": np.sum(n * v, 1), "n_dot_h": np.sum(n * h, 1),
+              "v_dot_h": np.sum(v * h, 1)},
+        terms={"diffuse": rho / math.pi, "D": zero, "F": zero, "G": zero, "specular": zero},
+        attenuation=0.5 * (1.0 + n_dot_l),
+        shadow=np.ones(len(n)),
+        contribution=ambient,
+    )  # fmt: skip
 
 
 def shade_brdf(
@@ -128,7 +163,9 @@ def shade_brdf(
     t, bt = tangent_frame(n)
 
     def local(w: np.ndarray) -> np.ndarray:
-        return np.stack([np.sum(w * t, 1), np.sum(w * bt, 1), np.sum(w * n, 1)], axis=-1)
+        out = np.empty_like(n)
+        _in_frame(np.ascontiguousarray(w), t, bt, n, out)
+        return out
 
     v_local = local(v)
     out = np.zeros((len(n), 4))
@@ -138,7 +175,10 @@ def shade_brdf(
     evaluations = 0
     for i, light in enumerate(lights):
         if light.kind == "hemisphere":
-            out[:, :3] += rho * hemisphere_weight(light, n)
+            ambient = rho * hemisphere_weight(light, n)
+            out[:, :3] += ambient
+            if record:
+                records.append((i, _hemisphere_row(i, light, n, v, rho, ambient)))
             continue
         intensity = radiance(light)
         s = np.ones(len(n)) if shadow is None else shadow(i, x, n)

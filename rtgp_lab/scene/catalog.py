@@ -17,9 +17,17 @@ CODE_SCENES: tuple[str, ...] = (
     "icosphere",
     "layers",
     "near_plane",
+    "planar_shadow",
+    "rooms",
+    "shadow_volume_inside_zfail",
+    "shadow_volume_inside_zpass",
+    "shadow_volume_zfail",
+    "shadow_volume_zpass",
     "small_triangles",
+    "terrain",
     "textured",
     "textured_levels",
+    "wall",
 )
 
 

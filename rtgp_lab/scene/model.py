@@ -89,6 +89,7 @@ SHADOW_FILTERS: tuple[str, ...] = ("nearest", "hardware", "pcf", "poisson")
 MAX_SHADOW_SIZE = 8192
 #: The light kinds a shadow map is made for (one light-space camera each).
 SHADOW_KINDS: tuple[str, ...] = ("directional", "spot")
+SURFACE_KINDS: tuple[str, ...] = ("normal", "bump", "parallax")
 PROCEDURAL_PATTERNS: tuple[str, ...] = ("checker", "stripes", "marble", "wood", "noise", "cells")
 PROCEDURAL_SPACES: tuple[str, ...] = ("uv", "object", "world")
 #: Octaves a procedural material may sum (the GLSL twin unrolls at most this many).
@@ -142,6 +143,29 @@ class MaterialProcedural:
     color_b: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialSurface:
+    """A map that perturbs the shading normal before lighting (``pipeline/surface.py``,
+    the equations of ``texture/mapping.py``), in the tangent frame of the mesh's uvs.
+
+    Attributes:
+        kind: ``normal``: the map's rgb is a tangent-space normal, n' = TBN·(2·rgb − 1);
+            ``bump``: the map's r is a height h, n' = N − s·(∂h/∂i·T + ∂h/∂j·B) with the
+            central differences ∂h/∂i, ∂h/∂j over one texel of level 0; ``parallax``: the
+            map's rgb a normal and a a height h, uv' = uv + (scale·h + bias)·V_ts.xy/V_ts.z,
+            the normal map and the material texture read at uv'.
+        map: the texels and sampler of the normal or height map.
+        strength: s of ``bump`` (height units per texel; 0 leaves N as it is).
+        scale, bias: ``parallax``'s height scale and offset (uv units).
+    """
+
+    kind: Literal["normal", "bump", "parallax"]
+    map: MaterialTexture
+    strength: float = 1.0
+    scale: float = 0.04
+    bias: float = -0.02
+
+
 @dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
@@ -162,6 +186,8 @@ class Material:
         emission: linear RGB added to the lit colour (BRDF shadings).
         brdf: further parameters of the BRDF by their ``brdf()`` names (``normalization``,
             ``g``, ``nu``, ``sigma``...).
+        surface: a normal, bump or parallax map perturbing the normal of per-fragment shadings
+            (lambert, blinn_phong, the BRDFs).
     """
 
     shading: Shading = "auto"
@@ -178,6 +204,7 @@ class Material:
     anisotropy: float = 0.0
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     brdf: tuple[tuple[str, Any], ...] = ()
+    surface: MaterialSurface | None = None
 
 
 @dataclass(frozen=True)
@@ -256,7 +283,16 @@ class Light:
 
 @dataclass(frozen=True)
 class StencilState:
-    """glStencilFunc / glStencilOp / glStencilMask for both faces."""
+    """glStencilFunc / glStencilOp / glStencilMask of the front faces, and of the back
+    faces too unless ``back`` is given.
+
+    Attributes:
+        back: the back faces' func, ref, mask, ops and write mask
+            (glStencilFuncSeparate / glStencilOpSeparate / glStencilMaskSeparate with
+            GL_BACK), a StencilState whose own ``enabled`` and ``back`` are not used; None
+            is two faces alike. Facing is the window-space winding (GL §14.6.1,
+            counter-clockwise front), the one culling uses.
+    """
 
     enabled: bool = False
     func: StencilFunc = "always"
@@ -266,6 +302,12 @@ class StencilState:
     depth_fail: StencilOp = "keep"
     depth_pass: StencilOp = "keep"
     write_mask: int = 0xFF
+    back: StencilState | None = None
+
+    @property
+    def back_face(self) -> StencilState:
+        """The state the back faces' fragments are tested and updated with."""
+        return self if self.back is None else self.back
 
 
 @dataclass(frozen=True)
@@ -273,6 +315,8 @@ class State:
     """Fixed-function state of the frame; defaults are OpenGL's.
 
     ``depth_test = "false"`` disables the depth test (and with it depth writes, as in GL).
+    ``color_mask`` is glColorMask's (red, green, blue, alpha): false keeps the channel's
+    stored value (a shadow volume's pass writes none, only stencil).
     """
 
     cull: CullMode = "none"
@@ -280,6 +324,7 @@ class State:
     depth_write: bool = True
     blend: BlendMode = "none"
     stencil: StencilState = field(default_factory=StencilState)
+    color_mask: tuple[bool, bool, bool, bool] = (True, True, True, True)
     clear_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     clear_depth: float = 1.0
     clear_stencil: int = 0
@@ -319,14 +364,37 @@ class Camera:
 
 
 @dataclass(frozen=True, eq=False)
+class Cell:
+    """A cell of portal culling (pipeline/portals.py): an axis-aligned box of world space,
+    a room whose walls lie in it; what is in it is seen from outside only through its
+    portals."""
+
+    name: str
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Portal:
+    """An opening between cells ``cells`` (indices into Scene.cells): a planar convex
+    polygon, (k, 3) world-space corners."""
+
+    cells: tuple[int, int]
+    corners: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
-    """A whole frame's input: camera, draws (meshes in draw order), lights and state."""
+    """A whole frame's input: camera, draws (meshes in draw order), lights and state; the
+    cells and portals of portal culling, if any."""
 
     name: str
     camera: Camera
     meshes: tuple[Mesh, ...]
     lights: tuple[Light, ...] = ()
     state: State = field(default_factory=State)
+    cells: tuple[Cell, ...] = ()
+    portals: tuple[Portal, ...] = ()
 
     def draw_state(self, draw_id: int) -> State:
         """The fixed-function state of draw ``draw_id``."""
