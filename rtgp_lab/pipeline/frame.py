@@ -18,6 +18,11 @@
       and colour masks take the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
+A scene with shadow-mapped lights runs a depth pass per such light first (shadow.py: this
+runner's frame of the light's depth scene, with its polygon offset); the lit draws look
+the maps up in the recording driver's batches, and the trace holds each pass's trace as a
+section (``Trace.passes``).
+
 Stages are pure; only this module owns the framebuffer and the recorder. Both drivers give
 the same bits (tests/test_stream.py).
 """
@@ -66,6 +71,7 @@ from rtgp_lab.pipeline.shade import (
     light_table,
     shade_fragments,
 )
+from rtgp_lab.pipeline.shadow import ShadowLookups, offset_depth, shadow_maps
 from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.threads import serial_blas
@@ -107,6 +113,8 @@ class FrameSettings:
             ``centroid``); texture derivatives stay those of the pixel centres.
         deferred: shade the BRDF draws in a lighting pass over a G-buffer
             (pipeline/deferred.py), opaque scenes only; the recording driver draws the frame.
+        polygon_offset: glPolygonOffset(factor, units) (shadow.offset_depth), which a
+            shadow map's depth pass sets; the recording driver draws such a frame.
     """
 
     trace: str = "off"
@@ -118,6 +126,7 @@ class FrameSettings:
     centroid: bool = False
     deferred: bool = False
     cull: str = "none"
+    polygon_offset: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,6 +200,8 @@ class _DrawTables:
     levels: np.ndarray  # (L, 3) int64
     draw_levels: np.ndarray  # (D, 2) int64
     samplers: np.ndarray  # (D, tk.N_PARAMS) float64
+    polygon_offset: tuple[float, float] = (0.0, 0.0)  # a depth pass's (factor, units)
+    shadows: ShadowLookups | None = None  # the shadow maps the lit draws look up
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules, drawn: np.ndarray | None = None) -> _DrawTables:
@@ -326,6 +337,7 @@ class _Staged:
     forward_evaluations: int = 0
     sample_table: dict[str, np.ndarray] | None = None  # multisampled frames (the samples table)
     environment_records: list[Any] = field(default_factory=list)
+    shadow_records: tuple[Any, ...] = ()
     surface_records: list[Any] = field(default_factory=list)  # normal and bump maps
 
 
@@ -379,6 +391,8 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     procedural_records: list[Any] = []
     environment_records: list[Any] = []
     lighting_records: list[Any] = []
+    shadow_records: list[Any] = []
+    shadow = None if draws.shadows is None else draws.shadows.factor
     surface_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
@@ -428,9 +442,13 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         elif uses_brdf(scene, mode):  # pipeline/lighting.py
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             c, lit, evaluations = shade_brdf(scene.meshes[draw_id].material, mode, c, normal,
-                                             position, scene.lights, eye, record)  # fmt: skip
+                                             position, scene.lights, eye, record,
+                                             shadow)  # fmt: skip
             brdf_evaluations += evaluations
             lighting_records.extend((run, draw_id, r, np.zeros(len(r.light))) for _, r in lit)
+            if draws.shadows is not None:  # pipeline/shadow.py's lookups of the draw
+                shadow_records.extend((run, draw_id, r, np.zeros(len(r.cols["light"])))
+                                      for r in draws.shadows.take())  # fmt: skip
         elif mode in ("lambert", "blinn_phong"):
             position = interpolate_varying(vertices.position, prims.vertex_ids, prim, weights)
             material = scene.meshes[draw_id].material
@@ -446,8 +464,11 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                 environment_records.append((run, draw_id, env, np.zeros(len(env.face))))
         color[run] = c
 
-    # Merge into the framebuffer, in primitive order.
-    depth_q = mg.quantize_depth(frags.z, rules.depth_bits, rules.depth_rounding)
+    # Merge into the framebuffer, in primitive order (a depth pass's z polygon-offset).
+    z = frags.z
+    if draws.polygon_offset != (0.0, 0.0):
+        z = offset_depth(st.window[frags.piece], z, *draws.polygon_offset)
+    depth_q = mg.quantize_depth(z, rules.depth_bits, rules.depth_rounding)
     src8 = mg.to_unorm8(color)
     rec = mg.merge_records(n if record else 0)
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
@@ -466,6 +487,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         return _Staged(frags, color, rec["depth"], src8, rec, texture_records, texture_samples,
                        counters, procedural_records, lighting_records, brdf_evaluations,
                        forward_evaluations, sample_table, environment_records,
+                       tuple(shadow_records),
                        surface_records)  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
@@ -482,6 +504,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     return _Staged(frags, color, depth_q, src8, rec, texture_records, texture_samples, counters,
                    procedural_records, lighting_records, brdf_evaluations,
                    forward_evaluations, environment_records=environment_records,
+                   shadow_records=tuple(shadow_records),
                    surface_records=surface_records)  # fmt: skip
 
 
@@ -550,6 +573,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     problem = vertex_lit_problem(scene, resolve_shading(scene))
     if problem is None and settings.deferred:
         problem = check_deferred(scene)
+    if problem is None and settings.deferred and any(x.shadow for x in scene.lights):
+        problem = "a deferred frame does not look shadow maps up (draw it forward)"
     if problem is None and settings.deferred and samples > 1:
         problem = "a deferred frame is single-sampled (its G-buffer holds a pixel's one "
         problem += f"fragment); got samples={samples}"
@@ -581,11 +606,26 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
     g = _geometry(scene, width, height, rules, win_scissor, counters)
 
+    # The shadow maps' depth passes (shadow.py), each a frame of this runner; a replay's
+    # are untraced.
+    def depth_pass(pass_scene: Scene, _: int, shadow: Any) -> Frame:
+        level_of_pass = "off" if scissor is not None else settings.trace
+        return run_frame(pass_scene, shadow.size, shadow.size,
+                         FrameSettings(trace=level_of_pass, rules=rules,
+                                       polygon_offset=shadow.slope_bias))  # fmt: skip
+
+    maps = shadow_maps(scene, depth_pass)
+
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
     drawn = np.zeros(len(scene.meshes), dtype=bool)
     drawn[g.prims.draw_id[g.st.prim_id[g.st.status == SETUP_STATUS["raster"]]]] = True
     per_draw = _DrawTables.of(scene, rules, drawn)
+    if maps:
+        per_draw = replace(per_draw, shadows=ShadowLookups(maps, level >= level_index("fragments")))
+    if settings.polygon_offset != (0.0, 0.0):  # the offset is the recording driver's
+        per_draw = replace(per_draw, polygon_offset=settings.polygon_offset)
+        per_draw.batched[:] = True
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     texture_samples = brdf_evaluations = 0
@@ -655,6 +695,10 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
                                                          settings.prims)  # fmt: skip
     if brdf_evaluations:  # fragments × light samples the BRDF shaded (pipeline/lighting.py)
         counters["brdf_evaluations"] = brdf_evaluations
+    if maps:
+        assert per_draw.shadows is not None
+        counters["shadow_passes"] = len(maps)
+        counters["shadow_lookups"] = per_draw.shadows.lookups
     # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
     # that any fragment reached (it counts the depth-test failures too).
     images = (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw)
@@ -697,9 +741,12 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         if samples > 1:  # (single-sampled traces stay as they were)
             meta["samples"] = samples
             meta["centroid"] = settings.centroid
+        if settings.polygon_offset != (0.0, 0.0):  # a depth pass
+            meta["polygon_offset"] = list(settings.polygon_offset)
         # The fragments' derived columns come from this frame's own geometry.
         deriver = partial(_derive_from, g, rules) if record else derive_columns
-        trace = Trace.new(meta, tables, described, replay, deriver)
+        passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
+        trace = Trace.new(meta, tables, described, replay, deriver, passes)
     return Frame(
         width=width,
         height=height,
@@ -892,6 +939,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                                   ("procedural_samples", part.procedural_records),
                                   ("environment_samples", part.environment_records),
                                   ("lighting", part.lighting_records),
+                                  ("shadow", part.shadow_records),
                                   ("surface_samples", part.surface_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
@@ -991,6 +1039,7 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
                           ("procedural_samples", staged.procedural_records),
                           ("environment_samples", staged.environment_records),
                           ("lighting", staged.lighting_records),
+                          ("shadow", staged.shadow_records),
                           ("surface_samples", staged.surface_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
@@ -1022,10 +1071,17 @@ def replay(trace: Trace, level: str, scissor: tuple[int, int, int, int] | None) 
     settings = FrameSettings(trace=level, rules=rules, scissor=scissor,
                              samples=int(trace.meta.get("samples", 1)),
                              centroid=bool(trace.meta.get("centroid", False)),
-                             cull=str(trace.meta.get("cull", "none")))  # fmt: skip
+                             cull=str(trace.meta.get("cull", "none")),
+                             polygon_offset=_offset_of(trace.meta))  # fmt: skip
     frame = run_frame(trace.scene(), trace.width, trace.height, settings)
     assert frame.trace is not None
     return frame.trace
+
+
+def _offset_of(meta: dict[str, Any]) -> tuple[float, float]:
+    """A trace's polygon offset (a depth pass's; (0, 0) when the meta has none)."""
+    factor, units = meta.get("polygon_offset", (0.0, 0.0))
+    return float(factor), float(units)
 
 
 def load_trace(path: str | os.PathLike[str]) -> Trace:
