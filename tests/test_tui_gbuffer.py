@@ -1,6 +1,7 @@
 """The debugger's deferred-shading views: each G-buffer attachment as an overlay (oracle:
 the frame's own ``deferred.GBuffer``), and the BRDF lobe of the shading lines (oracle:
-Lambert's closed form ρ/π·cos θ, GGX's mirror peak, the plot's mirror symmetry)."""
+Lambert's closed form ρ/π·cos θ, GGX's mirror peak, the plot's mirror symmetry; the plot
+sized to the formula panel, its lines as the panel draws them)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from rtgp_lab.tui.formulas import explain
 from rtgp_lab.tui.lobe import lobe, polar_plot
 from rtgp_lab.tui.model import DebuggerModel
 from rtgp_lab.tui.overlays import GBUFFER_OVERLAYS, NO_GBUFFER_RGB, OVERLAYS, prim_palette
+from rtgp_lab.tui.widgets.formula_panel import FormulaPanel
 
 W, H = 64, 48
 
@@ -111,3 +113,59 @@ def test_the_shading_lines_draw_the_lobe():
     text = explain(model).plain
     assert "BRDF lobe f·cos θ for l of light" in text
     assert any(0x2800 < ord(c) <= 0x28FF for c in text)
+
+
+def _is_plot(line: str) -> bool:
+    return any(0x2800 <= ord(c) <= 0x28FF for c in line)
+
+
+def test_the_lobe_plot_fits_the_formula_panel_at_every_size():
+    """At a terminal where the panel's width bounds the plot and one where its height does,
+    and after resizing from one to the other: the plot is min(W, 4·(H − 1)) columns by
+    max(round(columns / 4), 5) rows of a W × H panel (a line left for "… more lines"),
+    every line whole on one panel line (the n axis straight down its middle column), all
+    on screen at once; below 12 columns a one-line note."""
+    trace = rtgp_lab.render(rtgp_lab.load_scene("spheres"), W, H, trace="fragments").trace
+    t = trace.table("lighting")
+    frag = int(t["frag_id"][int(np.argmax(t["specular_r"]))])
+    app = DebuggerApp(model=DebuggerModel(FrameData.from_trace(trace, "spheres")))
+    seen: list[tuple[int, int, list[str], list[str]]] = []
+
+    async def run() -> None:
+        async with app.run_test(size=(70, 30)) as pilot:
+            await pilot.pause()
+            assert app.model is not None  # a given model is installed on mount
+            app.model.select(Selection("frag", frag))
+            app.refresh_views()
+            for size in ((70, 30), (200, 50)):
+                await pilot.resize_terminal(*size)
+                await pilot.pause()
+                await pilot.pause()
+                panel = app.query_one(FormulaPanel)
+                for _ in range(400):  # scroll to the plot's first line (its label n)
+                    if panel.render_line(0).text.strip() == "n":
+                        break
+                    panel.action_scroll_text(1)
+                shown = [panel.render_line(y).text for y in range(panel.size.height)]
+                seen.append((panel.size.width, panel.size.height, panel.plain.splitlines(),
+                             shown))  # fmt: skip
+            await pilot.press("q")
+
+    asyncio.run(run())
+    bound = [width < 4 * (height - 1) for width, height, _, _ in seen]
+    assert bound == [True, False]  # the width bounds the plot, then the height
+    for width, height, text, shown in seen:
+        cols = min(width, 4 * (height - 1))
+        rows = max(round(cols / 4), 5)
+        head = max(i for i, line in enumerate(text) if line.startswith("BRDF lobe"))
+        plot = text[head + 1 : head + 1 + rows]
+        assert all(len(line) == cols for line in plot) and not _is_plot(text[head + 1 + rows])
+        # on screen, line for line (a wrapped line would break the rows in two)
+        assert [line.rstrip() for line in shown[:rows]] == [line.rstrip() for line in plot]
+        middle = (cols - 1) // 2  # the n axis's dot column, 2·middle (+1)
+        assert plot[0][middle] == "n" and all(line[middle] != " " for line in plot)
+    narrow = DebuggerModel(FrameData.from_trace(trace, "spheres"))
+    narrow.select(Selection("frag", frag))
+    lines = explain(narrow, 11, 20).plain.splitlines()
+    head = max(i for i, line in enumerate(lines) if line.startswith("BRDF lobe"))
+    assert lines[head + 1] == "(too narrow to plot)" and not any(map(_is_plot, lines))

@@ -299,7 +299,6 @@ class DebuggerApp(App[None]):
 
     def refresh_views(self, table: bool = True, pixel: bool = True) -> None:
         """Redraw every panel from the model."""
-        from rtgp_lab.tui.formulas import explain
         from rtgp_lab.tui.table_source import ViewSource
         from rtgp_lab.tui.widgets.pixel_inspector import history_text
 
@@ -322,12 +321,21 @@ class DebuggerApp(App[None]):
         status = f"({x}, {row}) {fb.zoom_label()} · {m.pixel_value()}"
         self.query_one("#fb-status", Static).update(status, layout=False)
         self._legend(m.overlay)
-        self.query_one(FormulaPanel).show(explain(m))
+        self._formula()
         if pixel:
             names = [mesh.name for mesh in m.data.scene.meshes]
             self.query_one(PixelInspector).show(
                 history_text(m.pixel, m.pixel_history(), names, m.pixel_value())
             )
+
+    def _formula(self) -> None:
+        """The formula panel's text, drawn for its content size less the line of its
+        "… more lines" note (the lobe's plot fits it, shown whole when scrolled to)."""
+        from rtgp_lab.tui.formulas import explain
+
+        if self.model is not None:
+            panel = self.query_one(FormulaPanel)
+            panel.show(explain(self.model, panel.size.width, panel.size.height - 1))
 
     def _legend(self, overlay: str) -> None:
         """The overlay's colours under the framebuffer, and how the selection shows."""
@@ -551,6 +559,10 @@ class DebuggerApp(App[None]):
     def on_framebuffer_view_resized(self, message: FramebufferView.Resized) -> None:
         """The zoom label depends on the panel's size: redraw the status under it."""
         self.refresh_views(table=False, pixel=False)
+
+    def on_formula_panel_resized(self, message: FormulaPanel.Resized) -> None:
+        """The lobe's plot is drawn to fit the panel: ask for the text again."""
+        self._formula()
 
     def on_row_table_chosen(self, message: RowTable.Chosen) -> None:
         """Enter: in the draw list, the frame after the draw; elsewhere, follow the row."""

@@ -14,10 +14,15 @@ BAD = "red"
 
 
 class Lines:
-    """A rich Text built line by line; each part is a string or a (string, style) pair."""
+    """A rich Text built line by line; each part is a string or a (string, style) pair.
 
-    def __init__(self) -> None:
+    ``width`` × ``height`` is the panel's content size, for lines drawn to fit it (the
+    lobe's plot).
+    """
+
+    def __init__(self, width: int, height: int) -> None:
         self.text = Text()
+        self.width, self.height = width, height
 
     def add(self, *parts: str | tuple[str, str]) -> None:
         """Append one line made of ``parts``."""

@@ -41,10 +41,11 @@ def _matrix(name: str, m: np.ndarray) -> list[str]:
     return [f"{name} =", *rows]
 
 
-def explain(model: DebuggerModel) -> Text:
-    """The formula text for the model's selection (or a hint when nothing is selected)."""
+def explain(model: DebuggerModel, width: int = 41, height: int = 11) -> Text:
+    """The formula text for the model's selection (or a hint when nothing is selected),
+    its figures drawn to fit a panel of ``width`` × ``height`` cells (its content size)."""
     sel = model.focus
-    out = Lines()
+    out = Lines(width, height)
     if sel is None:
         empty = model.n_rows() == 0
         out.add(
@@ -413,10 +414,11 @@ def _lighting(model: DebuggerModel, i: int, mode: str, out: Lines) -> bool:
 
 def _lobe(model: DebuggerModel, rows: np.ndarray, mode: str, out: Lines) -> None:
     """The BRDF lobe f·cos θ for the l of the fragment's first light sample lit from above
-    its surface, in the plane of incidence (``tui/lobe.py``; ρ the material's colour)."""
+    its surface, in the plane of incidence (``tui/lobe.py``; ρ the material's colour),
+    drawn to fit the panel (a note when it is narrower than ``PLOT_MIN_WIDTH``)."""
     from rtgp_lab.pipeline.lighting import tangent_frame
     from rtgp_lab.shading.material import material_brdf
-    from rtgp_lab.tui.lobe import incidence_plane, lobe, polar_plot
+    from rtgp_lab.tui.lobe import incidence_plane, lobe, plot_size, polar_plot
 
     t = model.data.tables["lighting"]
     lights = model.data.scene.lights
@@ -438,7 +440,11 @@ def _lobe(model: DebuggerModel, rows: np.ndarray, mode: str, out: Lines) -> None
     out.add((f"BRDF lobe f·cos θ for l of light {int(t['light'][r])}", HEAD),
             f" (plane of incidence, θ_l = {np.degrees(theta_l):.1f}°, peak at θ = ",
             (f"{peak:.1f}°", NUM), f", max {float(radius.max()):.4g})")  # fmt: skip
-    for line in polar_plot(theta, radius, theta_l):
+    size = plot_size(out.width, out.height)
+    if size is None:
+        out.add("(too narrow to plot)")
+        return
+    for line in polar_plot(theta, radius, theta_l, *size):
         out.add(line)
 
 

@@ -7,6 +7,10 @@
              (f averaged over r, g, b; the mirror direction is θ = −θ_l)
     plot     braille dots (2 × 4 per character cell), x = r·sin θ, y = r·cos θ scaled by
              max r, n the dotted vertical axis, l a dotted ray on its side
+    size     in a panel of W × H cells: width = min(W, 4·H), rows = max(round(width / 4), 5),
+             so it fits the panel; a dot is about square (a cell is twice as tall as wide),
+             so x ∈ [−1, 1] over 2·width dots and y ∈ [0, 1] over 4·rows dots keep one
+             scale; no plot below ``PLOT_MIN_WIDTH`` columns
 
 Shapes: S sample angles; directions in the BRDF's tangent frame (n = +z).
 """
@@ -16,6 +20,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+#: The narrowest plot drawn (columns); a narrower panel gets a one-line note instead.
+PLOT_MIN_WIDTH = 12
 
 #: Braille dot bits by (column, row) inside a cell (Unicode's numbering of the 8 dots).
 _DOTS = ((0x01, 0x02, 0x04, 0x40), (0x08, 0x10, 0x20, 0x80))
@@ -40,6 +47,15 @@ def lobe(brdf, l_local: np.ndarray, rho: np.ndarray, samples: int = 181):
     terms = brdf.terms(np.ascontiguousarray(ell), v, np.broadcast_to(rho, v.shape).copy())
     f = np.mean(terms["diffuse"] + terms["specular"], axis=1)
     return theta, np.maximum(f, 0.0) * np.cos(theta)
+
+
+def plot_size(width: int, height: int) -> tuple[int, int] | None:
+    """(width, rows) of the plot in a panel of ``width`` × ``height`` cells (``size`` of
+    the module docstring); None when it would be narrower than ``PLOT_MIN_WIDTH`` (or its
+    five rows taller than the panel)."""
+    cols = min(width, 4 * height)
+    rows = max(round(cols / 4), 5)
+    return (cols, rows) if cols >= PLOT_MIN_WIDTH and rows <= height else None
 
 
 def polar_plot(theta: np.ndarray, r: np.ndarray, theta_l: float, width: int = 41,
