@@ -14,6 +14,13 @@ without fastmath, so both produce the same bits.
             for every covered pixel of its rows:   exact spans from the integer edges
                 λ -> z -> depth and stencil test -> (passed) shade -> blend -> write
 
+Each piece takes one of five loops (``_piece``, specialized by a compile-time ``path``):
+a fragments trace's; a textured draw's or one with the stencil test; and without those, a
+constant colour's, an unlit and a lit draw's. It is one function: each specialization
+keeps only its own values in registers, where one loop for every case spilled them all to
+the stack and reloaded them per fragment. A band calls the loop once per run of pieces
+of one kind, not per piece: a call hands over every array of the frame.
+
 Bands run in parallel (numba ``prange``); each pixel still sees its fragments in primitive
 order, so the output and counters are the same with 1 or 2 threads. Shading is per draw:
 ``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel, and
@@ -165,7 +172,8 @@ def _weights(l0, l1, l2, iw, beta, perspective):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
-    mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye, tex, texel,
+    mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye, lit, tex,
+    texel,
 ):  # fmt: skip
     """The fragment shader of a draw at the fragment's perspective weights (p0, p1, p2)
     against the original triangle (``_weights``): RGBA, unclamped.
@@ -183,7 +191,7 @@ def _shade(  # pragma: no cover - numba
                       _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
     if tex:
         r, g, b, a = r * texel[0], g * texel[1], b * texel[2], a * texel[3]
-    if mode == _LAMBERT or mode == _BLINN:
+    if lit:
         r, g, b = lit_rgb(
             _mix(p0, p1, p2, normals, 0), _mix(p0, p1, p2, normals, 1),
             _mix(p0, p1, p2, normals, 2), _mix(p0, p1, p2, positions, 0),
@@ -212,8 +220,32 @@ def _shaded(  # pragma: no cover - numba
     kernel's pixel loop by 15-25 % on the 20 layers (its code and registers)."""
     p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
     sf = _shade(mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye,
-                False, (1.0, 1.0, 1.0, 1.0))  # fmt: skip
+                _is_lit(mode), False, (1.0, 1.0, 1.0, 1.0))  # fmt: skip
     return sf, (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
+
+
+@njit(cache=True, error_model="numpy")
+def _shaded_at(
+    k, l0, l1, l2, geometry, varyings, per_draw, perspective
+):  # pragma: no cover - numba
+    """``_shaded`` for a fragment of piece k, its values read here: what a loop calls for
+    a rare fragment without keeping the piece's values in registers."""
+    A, B, C, _, _, window, inv_w, bary, piece_prim = geometry
+    vertex_ids, draw_of_prim, color_v, normal_v, position_v = varyings[:5]
+    draw_shade, light_table, eye_xyz = per_draw[1], per_draw[4], per_draw[5]
+    prim = piece_prim[k]
+    draw = draw_of_prim[prim]
+    mode = int(draw_shade[draw, SHADE_MODE])
+    material = (draw_shade[draw, SHADE_AMBIENT], draw_shade[draw, SHADE_SPECULAR],
+                draw_shade[draw, SHADE_SHININESS])  # fmt: skip
+    _, _, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
+    colors = _corners(color_v, vertex_ids, prim, 4)
+    lit = _is_lit(mode)
+    normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
+    positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
+    return _shaded(l0, l1, l2, iw, beta, perspective, mode, colors, normals, positions,
+                   material, per_draw[3], light_scalars(light_table),
+                   (eye_xyz[0], eye_xyz[1], eye_xyz[2]))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -243,45 +275,177 @@ def _record_after(  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy")
+def _pieces_constant(
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink
+):  # pragma: no cover - numba
+    return _piece(entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                  sink, _CONSTANT)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _pieces_unlit(
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink
+):  # pragma: no cover - numba
+    return _piece(entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                  sink, _UNLIT)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _pieces_lit(
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink
+):  # pragma: no cover - numba
+    return _piece(entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                  sink, _LIT)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _pieces_generic(
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink
+):  # pragma: no cover - numba
+    return _piece(entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                  sink, _GENERIC)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _pieces_recorded(
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink
+):  # pragma: no cover - numba
+    return _piece(entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                  sink, _RECORDED)  # fmt: skip
+
+
+#: The pixel loops of ``_piece``, one per kind of piece (compile-time constants, so each
+#: keeps only its own values in registers): a fragments trace's; a textured draw's or one
+#: with the stencil test; and without either, a constant colour's, an unlit and a lit
+#: draw's.
+_RECORDED, _GENERIC, _CONSTANT, _UNLIT, _LIT = range(5)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _is_lit(mode):  # pragma: no cover - numba
+    return mode == _LAMBERT or mode == _BLINN
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _path(record, k, geometry, varyings, per_draw):  # pragma: no cover - numba
+    """Which pixel loop piece k takes (``_RECORDED``...). The constant-colour shortcut
+    needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece)."""
+    inv_w, bary, piece_prim = geometry[6], geometry[7], geometry[8]
+    draw = varyings[1][piece_prim[k]]
+    draw_state, draw_shade, draw_levels = per_draw[0], per_draw[1], per_draw[8]
+    if record:
+        return _RECORDED
+    if draw_levels[draw, 1] > 0 or draw_state[draw, mg.S_ST_ENABLED] != 0:
+        return _GENERIC
+    unclipped = bary[k, 0, 0] == 1.0 and bary[k, 1, 1] == 1.0 and bary[k, 2, 2] == 1.0
+    if (draw_shade[draw, SHADE_CONSTANT] != 0.0
+            and inv_w[k, 0] == inv_w[k, 1] == inv_w[k, 2] and unclipped):  # fmt: skip
+        return _CONSTANT
+    return _LIT if _is_lit(int(draw_shade[draw, SHADE_MODE])) else _UNLIT
+
+
+@njit(cache=True, error_model="numpy")
 def _band(  # pragma: no cover - numba
     b, band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers, params,
     sink, counters,
 ):  # fmt: skip
-    """Every fragment of band b, piece by piece in primitive order, row by row: for each,
-    λ -> z -> depth and stencil test -> (passed) shade -> blend -> write.
+    """Every fragment of band b, piece by piece in primitive order (``_piece``), counted
+    into counters[b]."""
+    record = sink[0].shape[0] > 0
+    y_lo = b * band_rows
+    y_hi = min(y_lo + band_rows, height) - 1
+    n_stencil_fail = n_depth_fail = n_written = n_textured = 0
+    e0, stop = band_start[b], band_start[b + 1]
+    path = _path(record, entries[e0], geometry, varyings, per_draw) if e0 < stop else 0
+    while e0 < stop:  # runs of pieces that take the same loop
+        e1 = e0 + 1
+        next_path = path
+        while e1 < stop:
+            next_path = _path(record, entries[e1], geometry, varyings, per_draw)
+            if next_path != path:
+                break
+            e1 += 1
+        args = (entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params,
+                sink)  # fmt: skip
+        if path == _CONSTANT:
+            c = _pieces_constant(*args)
+        elif path == _UNLIT:
+            c = _pieces_unlit(*args)
+        elif path == _LIT:
+            c = _pieces_lit(*args)
+        elif path == _GENERIC:
+            c = _pieces_generic(*args)
+        else:
+            c = _pieces_recorded(*args)
+        n_stencil_fail += c[0]
+        n_depth_fail += c[1]
+        n_written += c[2]
+        n_textured += c[3]
+        e0, path = e1, next_path
+    counters[b, mg.C_STENCIL_FAIL] = n_stencil_fail
+    counters[b, mg.C_DEPTH_FAIL] = n_depth_fail
+    counters[b, mg.C_DEPTH_PASS] = n_written
+    counters[b, mg.C_WRITTEN] = n_written
+    counters[b, K_FRAGMENTS] = n_stencil_fail + n_depth_fail + n_written
+    counters[b, K_TEXTURE_SAMPLES] = n_textured
 
-    Arrays are unpacked once here and what a piece's fragments read is loaded into scalars
-    once per piece: an array taken out of a tuple or handed to a function inside the
-    per-fragment code costs a reference-count call each time, and a value read from an
-    array is read again after every framebuffer write (the compiler cannot rule out that
-    they overlap).
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _piece(  # pragma: no cover - numba
+    entries, e0, e1, y_lo, y_hi, geometry, varyings, per_draw, buffers, params, sink, path,
+):  # fmt: skip
+    """Every fragment in rows y_lo..y_hi of the pieces entries[e0:e1], piece by piece, row
+    by row: for each, λ -> z -> depth and stencil test -> (passed) shade -> blend -> write.
+    Returns their counts (stencil failed, depth failed, written, textured).
+
+    ``path`` is a compile-time constant of each caller (``_pieces_constant``...), so each
+    loop keeps only what its pieces read; a caller takes a run of pieces of its kind (one
+    call per run: a call hands over every array of the frame). Arrays are unpacked here
+    and what a piece's fragments read is loaded into scalars once: an array taken out of
+    a tuple or handed to a function inside the per-fragment code costs a reference-count
+    call each time, and a value read from an array is read again after every framebuffer
+    write (the compiler cannot rule out that they overlap).
     """
     A, B, C, bias, bbox, window, inv_w, bary, piece_prim = geometry
     vertex_ids, draw_of_prim, color_v, normal_v, position_v, uv_v = varyings
     draw_state, draw_shade, draw_const8, n_lights, light_table, eye_xyz = per_draw[:6]
     texels, level_table, draw_levels, draw_sampler = per_draw[6:]
-    lights = light_scalars(light_table)
     eye = (eye_xyz[0], eye_xyz[1], eye_xyz[2])
+    lights = light_scalars(light_table)  # (loads the other loops drop)
     color, depth, stencil, prim_image, overdraw, reached = buffers
     s, perspective, depth_scale, nearest, float_blend, width = params
     # The recording sink (``SINK_COLUMNS``): every fragment's row at its fragment index,
-    # the piece's first index plus those of its rows below this band. Empty when off.
+    # the piece's first index plus those of its rows below this band.
+    record = path == _RECORDED
     first_frag = sink[0]
-    record = first_frag.shape[0] > 0
     rec_piece, rec_x, rec_y, rec_z, rec_color, rec_depth = sink[1:7]
     rec_depth_before, rec_depth_pass, rec_stencil_pass, rec_stencil_before = sink[7:11]
     rec_stencil_after, rec_src8, rec_before, rec_after, rec_written = sink[11:16]
     piece_ids = sink[16]
-    y_lo = b * band_rows
-    y_hi = min(y_lo + band_rows, height) - 1
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
     dqs = np.empty(CHUNK, dtype=np.uint32)
-    for e in range(band_start[b], band_start[b + 1]):
+    for e in range(e0, e1):
         k = entries[e]
         prim = piece_prim[k]
         draw = draw_of_prim[prim]
-        ds = mg.state_scalars(draw_state, draw)
+        # Without the stencil test in the other loops, so that its code folds away.
+        st = mg.state_scalars(draw_state, draw)
+        plain = path == _CONSTANT or path == _UNLIT or path == _LIT
+        ds = (
+            st[0],
+            st[1],
+            st[2],
+            np.int64(0) if plain else st[3],
+            st[4],
+            st[5],
+            st[6],
+            st[7],
+            st[8],
+            st[9],
+            st[10],
+            st[11],
+        )  # (S_ST_ENABLED = 3)
         stencil_on = ds[mg.S_ST_ENABLED] != 0
         blend = ds[mg.S_BLEND]
         mode = int(draw_shade[draw, SHADE_MODE])
@@ -290,12 +454,12 @@ def _band(  # pragma: no cover - numba
         plane, exact = edge_planes(window, k)
         edges, zs, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
         colors = _corners(color_v, vertex_ids, prim, 4)
-        lit = mode == _LAMBERT or mode == _BLINN
+        lit = path == _LIT or ((path == _RECORDED or path == _GENERIC) and _is_lit(mode))
         normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
         positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
         # A textured draw: its levels, sampler, corner uvs and window corners (quad.py).
         first_level, n_levels = draw_levels[draw, 0], draw_levels[draw, 1]
-        tex = n_levels > 0
+        tex = path == _GENERIC and n_levels > 0
         sampler = _sampler(draw_sampler[draw])
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
@@ -304,11 +468,7 @@ def _band(  # pragma: no cover - numba
                np.float64(window[k, 1, 0]), np.float64(window[k, 1, 1]),
                np.float64(window[k, 2, 0]), np.float64(window[k, 2, 1]))  # fmt: skip
         # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece).
-        constant = (
-            draw_shade[draw, SHADE_CONSTANT] != 0.0
-            and iw[0] == iw[1] == iw[2]
-            and beta[0] == 1.0 and beta[4] == 1.0 and beta[8] == 1.0
-        )  # fmt: skip
+        constant = path == _CONSTANT
         c8 = (draw_const8[draw, 0], draw_const8[draw, 1], draw_const8[draw, 2],
               draw_const8[draw, 3])  # fmt: skip
         x0, x1 = bbox[k, 0], bbox[k, 2]
@@ -355,7 +515,7 @@ def _band(  # pragma: no cover - numba
                     n_textured += tex
                     reached[pix] = 1
                     l0, l1, l2 = lam0[i], lam1[i], lam2[i]
-                    shortcut = constant and abs(l0) + abs(l1) <= 4.0 and not record
+                    shortcut = constant and abs(l0) + abs(l1) <= 4.0
                     sf = (0.0, 0.0, 0.0, 0.0)
                     s8 = c8
                     if record:  # a trace stores every fragment's colour, tested or not
@@ -388,6 +548,10 @@ def _band(  # pragma: no cover - numba
                     d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
                     if shortcut:
                         out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
+                    elif constant:  # (|λ| too large for the shortcut: rare, not inlined)
+                        sf, s8 = _shaded_at(k, l0, l1, l2, geometry, varyings, per_draw,
+                                            perspective)  # fmt: skip
+                        out = mg.blend(s8, sf, d8, blend, float_blend)
                     else:
                         if not record:
                             p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
@@ -404,7 +568,8 @@ def _band(  # pragma: no cover - numba
                                     derivs[0], derivs[1], derivs[2], derivs[3], sampler,
                                 )[0]  # fmt: skip
                             sf = _shade(mode, p0, p1, p2, colors, normals, positions,
-                                        material, n_lights, lights, eye, tex, texel)  # fmt: skip
+                                        material, n_lights, lights, eye, lit, tex,
+                                        texel)  # fmt: skip
                             s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                                   mg.unorm8(sf[3]))  # fmt: skip
                         out = mg.blend(s8, sf, d8, blend, float_blend)
@@ -417,12 +582,8 @@ def _band(  # pragma: no cover - numba
                                       rec_stencil_pass, rec_stencil_after, rec_after,
                                       rec_written)  # fmt: skip
                         o += 1
-    counters[b, mg.C_STENCIL_FAIL] = n_stencil_fail
-    counters[b, mg.C_DEPTH_FAIL] = n_depth_fail
-    counters[b, mg.C_DEPTH_PASS] = n_written
-    counters[b, mg.C_WRITTEN] = n_written
-    counters[b, K_FRAGMENTS] = n_stencil_fail + n_depth_fail + n_written
-    counters[b, K_TEXTURE_SAMPLES] = n_textured
+
+    return n_stencil_fail, n_depth_fail, n_written, n_textured
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
