@@ -12,6 +12,7 @@
     rtgp collide [WORLD|TRACE] [--steps N] [--dt S] [--broad M] [--out DIR] [--list]
     rtgp physics [WORLD|TRACE|FILE.json] [--method M] [--solver S] [--iterations N]
                  [--substeps N] [--out DIR] [--list]
+    rtgp simplify MESH|FILE --target N|P% [--list]
 
 Every error is one line naming the file, argument or value and what was expected, with exit
 status 2 (130 on Ctrl+C); nothing is written unless the whole command succeeds.
@@ -44,6 +45,7 @@ COMMANDS: dict[str, str] = {
     "snapshot": "a 3D picture (pyvista, off-screen) of a scene or trace",
     "collide": "a collision world step by step (screen or --out DIR)",
     "physics": "rigid bodies, springs and joints step by step (screen or --out DIR)",
+    "simplify": "a mesh simplified collapse by collapse, forward and back (screen)",
     "scenes": "list the built-in scenes",
 }
 
@@ -93,6 +95,10 @@ def _command(name: str) -> tuple[AddArguments, Command]:
         from rtgp_lab.commands import physics_cmd
 
         return physics_cmd.add_arguments, physics_cmd.cmd_physics
+    if name == "simplify":
+        from rtgp_lab.commands import simplify_cmd
+
+        return simplify_cmd.add_arguments, simplify_cmd.cmd_simplify
     if name == "scenes":
         from rtgp_lab.commands import scenes_cmd
 

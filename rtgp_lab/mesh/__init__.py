@@ -5,7 +5,7 @@ normals and quadric-error simplification.
     consolidate(vertices, faces, tol)   weld, drop degenerate and duplicate faces, orient
     vertex_normals(v, f, weighting)     uniform, area or angle weighted
     simplify(v, f, target_faces)        Garland-Heckbert quadric edge collapse
-    simplify_recorded / replay / undo   the same, with every collapse recorded and replayed
+    simplify_recorded, replay, redo, undo   every collapse recorded, replayed, stepped
     surface_error(va, fa, vb, fb)       sampled symmetric Hausdorff and RMS distance
     loop_subdivide(v, f, levels)        Loop subdivision, every level's stencils recorded
     catmull_clark(v, polygons, levels)  Catmull-Clark subdivision (any polygons -> quads)
@@ -28,6 +28,7 @@ from rtgp_lab.mesh.normals import WEIGHTINGS, vertex_normals
 from rtgp_lab.mesh.simplify import (
     Collapse,
     Simplification,
+    redo,
     replay,
     simplify,
     simplify_recorded,
@@ -62,6 +63,7 @@ __all__ = [
     "loop_subdivide",
     "orient",
     "projected_error",
+    "redo",
     "replay",
     "sample_surface",
     "select_level",

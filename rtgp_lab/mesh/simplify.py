@@ -310,10 +310,16 @@ def replay(
     tri = np.array(faces, dtype=np.int64)
     alive = np.ones(len(tri), dtype=bool)
     for c in collapses:
-        pos[c.keep] = c.position
-        _repoint(tri, c.faces_moved, c.remove, c.keep)
-        alive[list(c.faces_removed)] = False
+        redo(pos, tri, alive, c)
     return _compact(pos, tri, alive, tuple(collapses))
+
+
+def redo(pos: np.ndarray, tri: np.ndarray, alive: np.ndarray, c: Collapse) -> None:
+    """Step one collapse forward in place (``undo``'s inverse): move ``keep`` to
+    ``position``, re-point the moved faces at ``keep``, drop the faces removed."""
+    pos[c.keep] = c.position
+    _repoint(tri, c.faces_moved, c.remove, c.keep)
+    alive[list(c.faces_removed)] = False
 
 
 def _repoint(tri: np.ndarray, faces: tuple[int, ...], old: int, new: int) -> None:
