@@ -278,11 +278,11 @@ def simplify_recorded(
             push(a, v)
     pos = np.array(xyz, dtype=np.float64).reshape(-1, 3)
     tri = np.array(corners, dtype=np.int64).reshape(-1, 3)
-    return _compact(pos, tri, face_alive, tuple(collapses))
+    return compact(pos, tri, face_alive, tuple(collapses))
 
 
-def _compact(
-    pos: np.ndarray, tri: np.ndarray, face_alive: np.ndarray, collapses: tuple[Collapse, ...]
+def compact(
+    pos: np.ndarray, tri: np.ndarray, face_alive: np.ndarray, collapses: tuple[Collapse, ...] = ()
 ) -> Simplification:
     """The live faces in input order over the vertices they use, renumbered in input order."""
     face_ids = np.flatnonzero(face_alive)
@@ -311,7 +311,7 @@ def replay(
     alive = np.ones(len(tri), dtype=bool)
     for c in collapses:
         redo(pos, tri, alive, c)
-    return _compact(pos, tri, alive, tuple(collapses))
+    return compact(pos, tri, alive, tuple(collapses))
 
 
 def redo(pos: np.ndarray, tri: np.ndarray, alive: np.ndarray, c: Collapse) -> None:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from rich.text import Text
 
-from rtgp_lab.mesh.simplify import Simplification, redo, undo
+from rtgp_lab.mesh.simplify import Simplification, compact, redo, undo
 
 #: Lines of the collapse table shown above and below the current collapse.
 TABLE_CONTEXT = 12
@@ -75,11 +75,8 @@ class SimplifyModel:
     def mesh(self) -> tuple[np.ndarray, np.ndarray]:
         """(vertices, faces) at the step: live faces in input order over the vertices they
         use, renumbered in input order (as ``mesh.replay`` compacts them)."""
-        kept = self.tri[self.alive]
-        used = np.unique(kept)
-        new = np.full(len(self.pos), -1, dtype=np.int64)
-        new[used] = np.arange(len(used))
-        return self.pos[used].copy(), new[kept]
+        s = compact(self.pos, self.tri, self.alive)
+        return s.vertices, s.faces
 
     # Texts --------------------------------------------------------------------------------
     def status(self) -> str:
