@@ -165,3 +165,34 @@ def test_the_snapshot_draws_the_mesh_and_the_new_vertex(case):
     assert not near(bare, SELECTED).any() and near(marked, SELECTED).any()
     blue = bare[..., 2] - bare[..., 0] > 30
     assert blue.sum() > 0.05 * blue.size
+
+
+def test_the_snapshot_key_draws_the_mesh_at_the_step(case, monkeypatch):
+    """s at step 3 draws exactly the mesh at step 3 with collapse 3's new vertex."""
+    import rtgp_lab.snapshot.mesh as snap
+    from rtgp_lab.tui.screens.snapshot_screen import SnapshotScreen
+
+    vertices, faces, record = case
+    drawn = []
+
+    def fake(v, f, point, size):
+        drawn.append((v, f, point))
+        return np.zeros((30, 40, 3), dtype=np.uint8)
+
+    monkeypatch.setattr(snap, "mesh_picture", fake)
+    app = SimplifyApp(SimplifyModel(vertices, faces, record))
+
+    async def body(pilot: Pilot, app: SimplifyApp) -> None:
+        await pilot.press("n", "n", "n", "s")
+        assert isinstance(app.screen, SnapshotScreen)
+        await app.screen.workers.wait_for_complete()
+        await pilot.pause()
+        await pilot.press("escape")
+        assert not isinstance(app.screen, SnapshotScreen) and app.model.step == 3
+
+    drive(app, body, size=(140, 40))
+    ((v, f, point),) = drawn
+    bv, bf = brute_force(vertices, faces, record, 3)
+    np.testing.assert_array_equal(v, bv)
+    np.testing.assert_array_equal(f, bf)
+    np.testing.assert_array_equal(point, record.collapses[2].position)
