@@ -110,6 +110,19 @@ def test_primary_hits_equal_the_rasterizers_prim_ids(floor_scene) -> None:  # ty
     np.testing.assert_array_equal(rays["prim"][inside], raster[inside])
 
 
+def test_orthographic_camera_rays_are_parallel_and_match_the_rasterizer() -> None:
+    """The ``triangles`` scene's camera is the identity (orthographic): every primary ray
+    has the same direction, and the ray's triangle is the rasterizer's away from edges."""
+    scene = load_scene("triangles")
+    _, records = raytrace.render(scene, 40, 30)
+    rays = records["rays"]
+    np.testing.assert_allclose(rays["direction"], np.tile(rays["direction"][0], (1200, 1)))
+    inside = np.nan_to_num(rays["bary"], nan=-1.0).min(axis=1) > 1e-4
+    assert inside.sum() > 100
+    raster = rtgp_lab.render(scene, 40, 30).prim_id.reshape(-1)
+    np.testing.assert_array_equal(rays["prim"][inside], raster[inside])
+
+
 def test_shadow_verdicts_equal_brute_force(floor_scene) -> None:  # type: ignore[no-untyped-def]
     """Each shadow ray's verdict is the brute-force one over all world triangles
     (``shadow_rays.first_hits``) on the same segment; some rays are shadowed, some lit."""

@@ -19,9 +19,9 @@ directly. Triangle tests are the watertight ones of ``geometry.rays`` (through
 
 **The stages** (plain functions, vectorised over a batch of rays):
 
-    ray_generation(scene, W, H) -> (o, d)  (H·W, 3): one primary ray per pixel from the eye
-        through the pixel centre, rows from the top (``geometry.shadow_rays.pixel_rays``,
-        the rasterizer's NDC of a pixel centre)
+    ray_generation(scene, W, H) -> (o, d)  (H·W, 3): one primary ray per pixel from the
+        near plane through the pixel centre, rows from the top (the rasterizer's NDC of a
+        pixel centre; perspective and orthographic cameras)
     closest_hit(scene, accel, hits, o, d) -> (rgba (k, 4), shadow table): Lambert at the
         hit: base·(k_a + Σ_lights Σ_samples a·max(0, n·l)·L·V) + base·hemisphere, with n the
         triangle's world normal turned to face the ray, l, a, L the light's
@@ -47,7 +47,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rtgp_lab.geometry.shadow_rays import pixel_rays
 from rtgp_lab.geometry.transforms import inverse, transform_points, transform_vectors
 from rtgp_lab.scene.model import Mesh, Scene
 from rtgp_lab.shading.lights import hemisphere_weight, incident, radiance, sample_points
@@ -157,10 +156,25 @@ def model_triangles(mesh: Mesh) -> np.ndarray:
 
 
 def ray_generation(scene: Scene, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
-    """(H·W, 3) origins and directions of the primary rays, pixel (x, y) at row y·W + x."""
+    """(H·W, 3) origins and directions of the primary rays, pixel (x, y) at row y·W + x.
+
+    The pixel centre's NDC (x_d, y_d) = (2(x + ½)/W − 1, 1 − 2(y + ½)/H) (rows from the top,
+    ``picking.pick_ray``'s) goes back to world space on the near plane (z_d = −1), the
+    origin, and at z_d = 0, which the direction points to: the frustum's ray through the
+    pixel centre for a perspective and an orthographic camera alike (a far plane at infinity
+    sends z_d = 1 to w = 0, z_d = 0 stays finite).
+    """
     cam = scene.camera
-    o, d = pixel_rays(cam.eye, cam.clip_from_view @ cam.view_from_world, width, height)
-    return np.ascontiguousarray(o), np.ascontiguousarray(d)
+    world_from_clip = inverse(cam.clip_from_view @ cam.view_from_world)
+    y, x = np.mgrid[0:height, 0:width]
+    x_d = 2.0 * (x.reshape(-1) + 0.5) / width - 1.0
+    y_d = 1.0 - 2.0 * (y.reshape(-1) + 0.5) / height
+    ends = []
+    for z_d in (-1.0, 0.0):
+        ndc = np.stack([x_d, y_d, np.full_like(x_d, z_d), np.ones_like(x_d)], axis=1)
+        p = ndc @ world_from_clip.T
+        ends.append(p[:, :3] / p[:, 3:])
+    return np.ascontiguousarray(ends[0]), np.ascontiguousarray(ends[1] - ends[0])
 
 
 def miss(scene: Scene, count: int) -> np.ndarray:
