@@ -41,6 +41,12 @@ Environment maps and ambient occlusion (rtgp_lab/gi/), five more:
 13. A light map: direct light with its shadow and ambient occlusion baked into the floor's
     texels.
 
+Ray tracing as the hybrid pipeline has it (rtgp_lab/gi/raytrace.py), one more:
+
+14. Ray generation, closest-hit, any-hit (shadow rays) and miss over a BLAS per mesh and a
+    TLAS over the instances: the ray's triangle against the rasterizer's primitive, the
+    nodes each level visits, and one pixel's rays.
+
 Run: ``python lessons/14_shadows_gi.py [--out DIR | --no-figures]``; images go to ``DIR``
 (default folder ``./out/lesson_14``).
 """
@@ -55,6 +61,7 @@ import numpy as np
 import rtgp_lab
 from rtgp_lab.geometry.planar_shadow import plane_from_point_normal, shadow_matrix
 from rtgp_lab.geometry.shadow_volume import homogeneous_light
+from rtgp_lab.gi import raytrace
 from rtgp_lab.gi.ao import SsaoSettings, raycast_ao, ssao
 from rtgp_lab.gi.cubemap import FACE_NAMES, CubeMap, face_coords_one, sample_cube, st_one
 from rtgp_lab.gi.envmap import reflect, refract, sphere_map_st, sphere_map_texgen
@@ -501,6 +508,40 @@ def light_map(out: pathlib.Path | None) -> dict[str, float]:
             "lightmap_shadow": shadow, "lightmap_ao_max": float(lm.ao.max())}  # fmt: skip
 
 
+def ray_shaders(out: pathlib.Path | None) -> dict[str, float]:
+    """Part 14: the hybrid pipeline's ray shaders over a two-level BVH, one pixel's rays."""
+    print("\n14. Ray tracing: ray generation, closest-hit, any-hit (shadow rays), miss over a "
+          "BLAS per mesh and a TLAS over the instances")  # fmt: skip
+    scene = rtgp_lab.load_scene("shadow_floor")
+    w, h = 80, 60
+    image, rec = raytrace.render(scene, w, h)
+    rays, shadow = rec["rays"], rec["shadow"]
+    hit = rays["instance"] >= 0
+    raster = rtgp_lab.render(scene, w, h).prim_id.reshape(-1)
+    inside = np.nan_to_num(rays["bary"], nan=-1.0).min(axis=1) > 1e-4
+    agree = float((rays["prim"][inside] == raster[inside]).mean())
+    print(f"   {w}x{h} primary rays: {int(hit.sum())} hit, {int((~hit).sum())} miss (the clear "
+          f"colour); {len(scene.meshes)} instances, "
+          f"{sum(len(m.indices) for m in scene.meshes)} triangles")  # fmt: skip
+    print(f"   nodes per primary ray: TLAS {rays['tlas_nodes'].mean():.1f}, BLAS "
+          f"{rays['blas_nodes'].mean():.1f}; the ray's triangle is the rasterizer's on "
+          f"{100 * agree:.2f} % of the pixels whose centre is not on an edge")  # fmt: skip
+    k = int(np.flatnonzero(hit & np.isin(np.arange(w * h), shadow["ray"][shadow["occluded"]]))[0])
+    s = int(np.flatnonzero(shadow["ray"] == k)[0])
+    print(f"   pixel ({rays['x'][k]}, {rays['y'][k]}): hits instance "
+          f"{scene.meshes[rays['instance'][k]].name} triangle {rays['triangle'][k]} at t = "
+          f"{rays['t'][k]:.4f} after {rays['tlas_nodes'][k]} TLAS and {rays['blas_nodes'][k]} "
+          f"BLAS nodes;\n   its shadow ray is stopped by "
+          f"{scene.meshes[shadow['instance'][s]].name} (any-hit: the first hit ends it, "
+          f"{shadow['blas_nodes'][s]} BLAS nodes)")  # fmt: skip
+    occluded = float(shadow["occluded"].mean())
+    print(f"   {len(shadow['ray'])} shadow rays, {100 * occluded:.1f} % occluded")
+    if out is not None:
+        write_image(out / "raytrace.png", np.clip(image[::-1], 0.0, 1.0))  # rows from the top
+    return {"rt_agree": agree, "rt_tlas_nodes": float(rays["tlas_nodes"].mean()),
+            "rt_blas_nodes": float(rays["blas_nodes"].mean()), "rt_occluded": occluded}  # fmt: skip
+
+
 def run(out: pathlib.Path | None) -> dict[str, float]:
     """Run the parts; write the images to ``out`` unless it is None.
 
@@ -526,6 +567,8 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     figures |= sh_irradiance()
     figures |= ambient_occlusion(out)
     figures |= light_map(out)
+    # Ray tracing
+    figures |= ray_shaders(out)
     return figures
 
 

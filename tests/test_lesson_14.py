@@ -117,3 +117,13 @@ def test_light_map(lesson14) -> None:
     assert f["lightmap_lit"] == pytest.approx(f["lightmap_cos"], abs=1e-15)
     assert 0.01 < f["lightmap_shadow"] < 0.5 and f["lightmap_ao_max"] > 0.2
     assert (out / "lightmap.png").is_file()
+
+
+def test_ray_shaders(lesson14) -> None:
+    """The primary ray's triangle is the rasterizer's away from edges; the TLAS is entered
+    on every ray, some shadow rays are blocked and some are not."""
+    f, out = lesson14
+    assert f["rt_agree"] > 0.999
+    assert f["rt_tlas_nodes"] >= 1.0 and f["rt_blas_nodes"] > 0.0
+    assert 0.0 < f["rt_occluded"] < 1.0
+    assert (out / "raytrace.png").is_file()
