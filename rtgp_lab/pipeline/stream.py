@@ -110,13 +110,24 @@ def constant_colour(colors: np.ndarray) -> np.ndarray | None:
     Args:
         colors: (n, 4) float64 vertex colours of the draw.
     """
-    if len(colors) == 0 or not (colors == colors[0]).all() or not np.isfinite(colors).all():
+    if len(colors) == 0 or not _rows_equal(colors) or not np.isfinite(colors[0]).all():
         return None
     c = colors[0]
     lo, mid, hi = (np.float32(v) for v in (c * (1 - 1e-9), c, c * (1 + 1e-9)))
     if not ((lo == mid).all() and (hi == mid).all()):
         return None
     return mg.to_unorm8(c[None, :])[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _rows_equal(a):  # pragma: no cover - numba
+    """Every row of ``a`` (n, m) equals its first (a scan that stops at the first that
+    does not: a draw's colours are seldom all equal)."""
+    for i in range(1, a.shape[0]):
+        for j in range(a.shape[1]):
+            if a[i, j] != a[0, j]:
+                return False
+    return True
 
 
 @njit(cache=True, error_model="numpy")
@@ -497,8 +508,8 @@ def _piece(  # pragma: no cover - numba
             # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
             # (a loop without branches, which the compiler runs several pixels at a time),
             # then coverage, tests, shading and merge pixel by pixel.
-            quad_x = -2  # the quad whose derivatives ``derivs`` hold (textured draws)
-            derivs = (0.0, 0.0, 0.0, 0.0)
+            quad_x = -2  # the quad whose level of detail ``lod`` holds (textured draws)
+            lod = (0.0, 0.0, 0.0, 0, 0, 0.0, 1, 0.0, 0.0)
             for x_chunk in range(xs, xe + 1, CHUNK):
                 n = min(CHUNK, xe + 1 - x_chunk)
                 for i in range(n):
@@ -559,13 +570,14 @@ def _piece(  # pragma: no cover - numba
                             if tex:  # the texel at the fragment's uv, λ from its quad
                                 if x & ~1 != quad_x:
                                     quad_x = x & ~1
-                                    derivs = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
-                                                                perspective)  # fmt: skip
-                                texel = tk.sample_one(
-                                    texels, level_table, first_level, n_levels,
+                                    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
+                                                            perspective)  # fmt: skip
+                                    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], level_table,
+                                                    first_level, n_levels, sampler)  # fmt: skip
+                                texel = tk.sample_at(
+                                    texels, level_table, first_level,
                                     p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4],
-                                    p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5],
-                                    derivs[0], derivs[1], derivs[2], derivs[3], sampler,
+                                    p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5], lod, sampler,
                                 )[0]  # fmt: skip
                             sf = _shade(mode, p0, p1, p2, colors, normals, positions,
                                         material, n_lights, lights, eye, lit, tex,

@@ -12,9 +12,10 @@ A sampler is handed to the kernels as one float64 row (``sampler_row``, columns 
 texture as its levels packed into one flat array with a (levels, 3) table of (offset, width,
 height) (``Texture.packed``). Scalars in, scalars out: numba inlines them, and a kernel that
 loads a draw's sampler row into a tuple once pays nothing per fragment for it. The small
-equations are inlined into their callers; ``levels_one`` and ``sample_one`` are compiled
-once and called: numba inlines before it infers types, and the sampler's fetches inlined
-into the streaming kernel made its compilation minutes long.
+equations are inlined into their callers; ``levels_one``, ``lod_of`` and ``sample_at`` are
+compiled once and called: numba inlines before it infers types, and the sampler's fetches
+inlined into the streaming kernel made its compilation minutes long. On the 8-bit path the
+four channels are filtered at once, as the 16-bit lanes of one integer (``lerp8``).
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
     return row
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def wrap_one(i, n, mode):  # pragma: no cover - numba
     """A texel coordinate i wrapped into a level of size n (sampler.py), BORDER outside."""
     if mode == _REPEAT:  # i mod n (floored); for a power of two, the low bits of i
@@ -207,34 +208,114 @@ def select_one(lam, n_levels, p):  # pragma: no cover - numba
     return a, min(a + 1, q), frac
 
 
-@njit(cache=True, error_model="numpy")
-def lerp8(a, b, w):  # pragma: no cover - numba
-    """a + (((b − a)·w + 128) >> 8) on unorm8 values, w ∈ [0, 256] (sample.py)."""
-    return a + (((b - a) * w + 128) >> 8)
-
-
-@njit(cache=True, error_model="numpy")
-def _bilinear8(t00, t10, t01, t11, wa, wb):  # pragma: no cover - numba
-    """lerp8(lerp8(τ00, τ10, w_α), lerp8(τ01, τ11, w_α), w_β) of one channel (as float)."""
-    top = lerp8(int(t00), int(t10), wa)
-    bottom = lerp8(int(t01), int(t11), wa)
-    return np.float64(lerp8(top, bottom, wb))
+#: The 8-bit path filters the four channels of RGBA8 texels at once, as four 16-bit lanes
+#: of one uint64 (channel c in bits 16c .. 16c + 15; ``lanes8``).
+_LANE_MASK = np.uint64(0x00FF00FF00FF00FF)
+_LANE_HALF = np.uint64(0x0080008000800080)  # 128 in every lane
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _texel(texels, level, wi, wj, p, eight):  # pragma: no cover - numba
-    """Texel (wi, wj) of a level (offset, width): unorm8 ints on the 8-bit path, float
-    values otherwise; the border colour where either index is BORDER."""
+def lanes8(r, g, b, a):  # pragma: no cover - numba
+    """Four unorm8 channel values (ints or integral floats) as the lanes of one uint64."""
+    return (np.uint64(r) | (np.uint64(g) << np.uint64(16)) | (np.uint64(b) << np.uint64(32))
+            | (np.uint64(a) << np.uint64(48)))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lane8(x, c):  # pragma: no cover - numba
+    """Channel c of lanes x, as an int."""
+    return int((x >> np.uint64(16 * c)) & np.uint64(0xFF))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lerp8(a, b, w):  # pragma: no cover - numba
+    """a + (((b − a)·w + 128) >> 8) on unorm8 values, w ∈ [0, 256] (sample.py), lane by
+    lane of ``lanes8`` values a and b.
+
+    Written as (a·(256 − w) + b·w + 128) >> 8, the same integer: a is an integer, so
+    a + ⌊X / 256⌋ = ⌊(256·a + X) / 256⌋ with X = (b − a)·w + 128. Every term is then
+    non-negative and a lane's sum is at most 255·256 + 128 < 2^16, so no lane carries into
+    the next and one multiply-add serves the four channels.
+    """
+    s = a * np.uint64(256 - w) + b * np.uint64(w) + _LANE_HALF
+    return (s >> np.uint64(8)) & _LANE_MASK
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _texel(texels, level, wi, wj, p):  # pragma: no cover - numba
+    """Texel (wi, wj) of a level (offset, width) as float values (RGBA); the border colour
+    where either index is BORDER."""
     if wi < 0 or wj < 0:
-        if eight:
-            return (p[P_BORDER8], p[P_BORDER8 + 1], p[P_BORDER8 + 2], p[P_BORDER8 + 3])
         return (p[P_BORDER], p[P_BORDER + 1], p[P_BORDER + 2], p[P_BORDER + 3])
     at = level[0] + (wj * level[1] + wi) * 4
-    if eight:
-        return (np.float64(texels[at]), np.float64(texels[at + 1]),
-                np.float64(texels[at + 2]), np.float64(texels[at + 3]))  # fmt: skip
     s = p[P_SCALE]
     return (texels[at] / s, texels[at + 1] / s, texels[at + 2] / s, texels[at + 3] / s)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _texel8(texels, level, wi, wj, p):  # pragma: no cover - numba
+    """Texel (wi, wj) of an RGBA8 level as ``lanes8`` of its unorm8 values; the border
+    colour's where either index is BORDER."""
+    if wi < 0 or wj < 0:
+        return lanes8(p[P_BORDER8], p[P_BORDER8 + 1], p[P_BORDER8 + 2], p[P_BORDER8 + 3])
+    at = level[0] + (wj * level[1] + wi) * 4
+    return lanes8(texels[at], texels[at + 1], texels[at + 2], texels[at + 3])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _taps(level, u, v, linear, p):  # pragma: no cover - numba
+    """The wrapped taps of NEAREST or LINEAR at (u, v) (sample.py's docstring): (i0, i1,
+    j0, j1, α, β), in float32 on the 8-bit path; NEAREST has i1 = i0, j1 = j0, α = β = 0."""
+    w, h = level[1], level[2]
+    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
+    if p[P_EIGHT_BIT] != 0.0:
+        uu = np.float64(F32(F32(u) * F32(w)))
+        vv = np.float64(F32(F32(v) * F32(h)))
+    else:
+        uu, vv = u * w, v * h
+    if not linear:
+        wi, wj = wrap_one(int(np.floor(uu)), w, ws), wrap_one(int(np.floor(vv)), h, wt)
+        return wi, wi, wj, wj, 0.0, 0.0
+    if p[P_EIGHT_BIT] != 0.0:
+        us, vs = F32(F32(uu) - F32(0.5)), F32(F32(vv) - F32(0.5))
+        fi32, fj32 = np.floor(us), np.floor(vs)
+        alpha, beta = np.float64(F32(us - fi32)), np.float64(F32(vs - fj32))
+        i0, j0 = int(fi32), int(fj32)
+    else:
+        us64, vs64 = uu - 0.5, vv - 0.5
+        fi, fj = np.floor(us64), np.floor(vs64)
+        alpha, beta = us64 - fi, vs64 - fj
+        i0, j0 = int(fi), int(fj)
+    return (wrap_one(i0, w, ws), wrap_one(i0 + 1, w, ws), wrap_one(j0, h, wt),
+            wrap_one(j0 + 1, h, wt), alpha, beta)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _recorded_taps(a0, a1, b0, b1):  # pragma: no cover - numba
+    """The taps as recorded, (i0, j0, i1, j1): −1 for both indices of a fetch that read the
+    border colour."""
+    corner = a0 < 0 or b0 < 0
+    return (BORDER if corner else a0, BORDER if corner else b0,
+            BORDER if a1 < 0 or b0 < 0 else a1, BORDER if a0 < 0 or b1 < 0 else b1)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def filter8(texels, level, u, v, linear, p):  # pragma: no cover - numba
+    """``filter_one`` on the 8-bit path: the filtered unorm8 values as ``lanes8``, then the
+    recorded taps and the weights w/256 (0 for NEAREST)."""
+    a0, a1, b0, b1, alpha, beta = _taps(level, u, v, linear, p)
+    if not linear:
+        if a0 < 0 or b0 < 0:
+            a0 = b0 = BORDER
+        return _texel8(texels, level, a0, b0, p), a0, b0, a0, b0, 0.0, 0.0
+    t00 = _texel8(texels, level, a0, b0, p)
+    t10 = _texel8(texels, level, a1, b0, p)
+    t01 = _texel8(texels, level, a0, b1, p)
+    t11 = _texel8(texels, level, a1, b1, p)
+    wa, wb = int(np.rint(alpha * 256.0)), int(np.rint(beta * 256.0))
+    x = lerp8(lerp8(t00, t10, wa), lerp8(t01, t11, wa), wb)
+    i0, j0, i1, j1 = _recorded_taps(a0, a1, b0, b1)
+    return x, i0, j0, i1, j1, wa / 256.0, wb / 256.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -249,58 +330,31 @@ def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
         p: the sampler row as a tuple.
 
     Returns:
-        (r, g, b, a, i0, j0, i1, j1, α, β): unorm8 values on the 8-bit path (as floats),
-        texel values otherwise; the wrapped taps and the weights used (w/256 on the 8-bit
-        path, 0 for NEAREST).
+        (r, g, b, a, i0, j0, i1, j1, α, β): unorm8 values on the 8-bit path (as floats,
+        ``filter8``), texel values otherwise; the wrapped taps and the weights used (w/256
+        on the 8-bit path, 0 for NEAREST).
     """
-    w, h = level[1], level[2]
-    eight = p[P_EIGHT_BIT] != 0.0
-    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
-    if eight:
-        uu = np.float64(F32(F32(u) * F32(w)))
-        vv = np.float64(F32(F32(v) * F32(h)))
-    else:
-        uu, vv = u * w, v * h
+    if p[P_EIGHT_BIT] != 0.0:
+        f = filter8(texels, level, u, v, linear, p)
+        x = f[0]
+        return (np.float64(lane8(x, 0)), np.float64(lane8(x, 1)), np.float64(lane8(x, 2)),
+                np.float64(lane8(x, 3)), f[1], f[2], f[3], f[4], f[5], f[6])  # fmt: skip
+    a0, a1, b0, b1, a, b = _taps(level, u, v, linear, p)
     if not linear:
-        wi, wj = wrap_one(int(np.floor(uu)), w, ws), wrap_one(int(np.floor(vv)), h, wt)
-        if wi < 0 or wj < 0:
-            wi = wj = BORDER
-        t = _texel(texels, level, wi, wj, p, eight)
-        return t[0], t[1], t[2], t[3], wi, wj, wi, wj, 0.0, 0.0
-    if eight:
-        us, vs = F32(F32(uu) - F32(0.5)), F32(F32(vv) - F32(0.5))
-        fi32, fj32 = np.floor(us), np.floor(vs)
-        alpha, beta = np.float64(F32(us - fi32)), np.float64(F32(vs - fj32))
-        i0, j0 = int(fi32), int(fj32)
-    else:
-        us64, vs64 = uu - 0.5, vv - 0.5
-        fi, fj = np.floor(us64), np.floor(vs64)
-        alpha, beta = us64 - fi, vs64 - fj
-        i0, j0 = int(fi), int(fj)
-    a0, a1 = wrap_one(i0, w, ws), wrap_one(i0 + 1, w, ws)
-    b0, b1 = wrap_one(j0, h, wt), wrap_one(j0 + 1, h, wt)
-    t00 = _texel(texels, level, a0, b0, p, eight)
-    t10 = _texel(texels, level, a1, b0, p, eight)
-    t01 = _texel(texels, level, a0, b1, p, eight)
-    t11 = _texel(texels, level, a1, b1, p, eight)
-    # The taps record −1 for both indices of a fetch that read the border colour.
-    wi0 = BORDER if a0 < 0 or b0 < 0 else a0
-    wj0 = BORDER if a0 < 0 or b0 < 0 else b0
-    wi1 = BORDER if a1 < 0 or b0 < 0 else a1
-    wj1 = BORDER if a0 < 0 or b1 < 0 else b1
-    if eight:
-        wa, wb = int(np.rint(alpha * 256.0)), int(np.rint(beta * 256.0))
-        r = _bilinear8(t00[0], t10[0], t01[0], t11[0], wa, wb)
-        g = _bilinear8(t00[1], t10[1], t01[1], t11[1], wa, wb)
-        bl = _bilinear8(t00[2], t10[2], t01[2], t11[2], wa, wb)
-        al = _bilinear8(t00[3], t10[3], t01[3], t11[3], wa, wb)
-        return r, g, bl, al, wi0, wj0, wi1, wj1, wa / 256.0, wb / 256.0
-    a, b = alpha, beta
+        if a0 < 0 or b0 < 0:
+            a0 = b0 = BORDER
+        t = _texel(texels, level, a0, b0, p)
+        return t[0], t[1], t[2], t[3], a0, b0, a0, b0, 0.0, 0.0
+    t00 = _texel(texels, level, a0, b0, p)
+    t10 = _texel(texels, level, a1, b0, p)
+    t01 = _texel(texels, level, a0, b1, p)
+    t11 = _texel(texels, level, a1, b1, p)
+    i0, j0, i1, j1 = _recorded_taps(a0, a1, b0, b1)
     r = (1 - a) * (1 - b) * t00[0] + a * (1 - b) * t10[0] + (1 - a) * b * t01[0] + a * b * t11[0]
     g = (1 - a) * (1 - b) * t00[1] + a * (1 - b) * t10[1] + (1 - a) * b * t01[1] + a * b * t11[1]
     bl = (1 - a) * (1 - b) * t00[2] + a * (1 - b) * t10[2] + (1 - a) * b * t01[2] + a * b * t11[2]
     al = (1 - a) * (1 - b) * t00[3] + a * (1 - b) * t10[3] + (1 - a) * b * t01[3] + a * b * t11[3]
-    return r, g, bl, al, wi0, wj0, wi1, wj1, a, b
+    return r, g, bl, al, i0, j0, i1, j1, a, b
 
 
 @njit(cache=True, error_model="numpy")
@@ -315,27 +369,60 @@ def levels_one(
     """
     linear = (p[P_MAG_LINEAR] if magnified else p[P_MIN_LINEAR]) != 0.0
     ka, kb = first + level_a, first + level_b
-    fa = filter_one(texels, (table[ka, 0], table[ka, 1], table[ka, 2]), u, v, linear, p)
-    if level_b == level_a:  # the blend with itself is itself (8-bit: lerp8 weight 0)
-        fb = fa
-    else:
-        fb = filter_one(texels, (table[kb, 0], table[kb, 1], table[kb, 2]), u, v, linear, p)
-    ta = (fa[4], fa[5], fa[6], fa[7], fa[8], fa[9])
-    tb = (fb[4], fb[5], fb[6], fb[7], fb[8], fb[9])
+    la = (table[ka, 0], table[ka, 1], table[ka, 2])
+    lb = (table[kb, 0], table[kb, 1], table[kb, 2])
     if p[P_EIGHT_BIT] != 0.0:
-        w8 = int(np.floor(weight * 256.0))
-        return (lerp8(int(fa[0]), int(fb[0]), w8) / 255.0,
-                lerp8(int(fa[1]), int(fb[1]), w8) / 255.0,
-                lerp8(int(fa[2]), int(fb[2]), w8) / 255.0,
-                lerp8(int(fa[3]), int(fb[3]), w8) / 255.0, ta, tb)  # fmt: skip
+        fa = filter8(texels, la, u, v, linear, p)
+        # The blend with itself is itself (lerp8 with weight 0).
+        fb = fa if level_b == level_a else filter8(texels, lb, u, v, linear, p)
+        x = lerp8(fa[0], fb[0], int(np.floor(weight * 256.0)))
+        return (lane8(x, 0) / 255.0, lane8(x, 1) / 255.0, lane8(x, 2) / 255.0,
+                lane8(x, 3) / 255.0, fa[1:], fb[1:])  # fmt: skip
+    ga = filter_one(texels, la, u, v, linear, p)
+    gb = ga if level_b == level_a else filter_one(texels, lb, u, v, linear, p)
     f = weight
-    return ((1 - f) * fa[0] + f * fb[0], (1 - f) * fa[1] + f * fb[1],
-            (1 - f) * fa[2] + f * fb[2], (1 - f) * fa[3] + f * fb[3], ta, tb)  # fmt: skip
+    return ((1 - f) * ga[0] + f * gb[0], (1 - f) * ga[1] + f * gb[1],
+            (1 - f) * ga[2] + f * gb[2], (1 - f) * ga[3] + f * gb[3], ga[4:], gb[4:])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - numba
+    """A sample's level of detail from its uv derivatives (du/dx, dv/dx, du/dy, dv/dy):
+    (ρ, λ_raw, λ', level_a, level_b, weight, probes, axis_u, axis_v) (``lod_one``,
+    ``select_one``). The same for the four pixels of a quad, whose derivatives are."""
+    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[first, 1],
+                                                        table[first, 2], p)  # fmt: skip
+    level_a, level_b, weight = select_one(lam, n_levels, p)
+    return rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v
+
+
+@njit(cache=True, error_model="numpy")
+def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
+    """The sample at (u, v) for its ``lod_of``: (rgba (4), taps_a (6), taps_b (6)); with
+    probes (anisotropic) the average of the probes at uv + ((k + ½)/N − ½)·axis along the
+    major axis, and the taps of the probe nearest the centre."""
+    lam, level_a, level_b, weight, probes, axis_u, axis_v = lod[2:]
+    magnified = not lam > 0.0
+    r = g = b = a = 0.0
+    ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
+    for k in range(max(probes, 1)):
+        uk, vk = u, v
+        if probes > 1:
+            offset = (k + 0.5) / probes - 0.5
+            uk, vk = u + offset * axis_u, v + offset * axis_v
+        c = levels_one(texels, table, first, uk, vk, level_a, level_b, weight, magnified, p)
+        if probes <= 1:
+            return (c[0], c[1], c[2], c[3]), c[4], c[5]
+        r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
+        if k == probes // 2:
+            ta, tb = c[4], c[5]
+    return (r, g, b, a), ta, tb
 
 
 @njit(cache=True, error_model="numpy")
 def sample_one(texels, table, first, n_levels, u, v, d0, d1, d2, d3, p):  # pragma: no cover
-    """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend.
+    """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend
+    (``lod_of``, then ``sample_at``).
 
     Args:
         texels, table: packed levels (``Texture.packed``; several textures may share them).
@@ -348,26 +435,9 @@ def sample_one(texels, table, first, n_levels, u, v, d0, d1, d2, d3, p):  # prag
         taps_a (6), taps_b (6)); with probes the taps are those of the probe nearest the
         centre.
     """
-    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[first, 1],
-                                                        table[first, 2], p)  # fmt: skip
-    level_a, level_b, weight = select_one(lam, n_levels, p)
-    magnified = not lam > 0.0
-    lod = (rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v)
-    if probes <= 1:
-        r, g, b, a, ta, tb = levels_one(texels, table, first, u, v, level_a, level_b, weight,
-                                        magnified, p)  # fmt: skip
-        return (r, g, b, a), lod, ta, tb
-    # Anisotropic probes at uv + ((k + ½)/N − ½)·axis along the major axis, averaged.
-    r = g = b = a = 0.0
-    ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
-    for k in range(probes):
-        offset = (k + 0.5) / probes - 0.5
-        c = levels_one(texels, table, first, u + offset * axis_u, v + offset * axis_v, level_a,
-                       level_b, weight, magnified, p)  # fmt: skip
-        r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
-        if k == probes // 2:
-            ta, tb = c[4], c[5]
-    return (r, g, b, a), lod, ta, tb
+    lod = lod_of(d0, d1, d2, d3, table, first, n_levels, p)
+    rgba, ta, tb = sample_at(texels, table, first, u, v, lod, p)
+    return rgba, lod, ta, tb
 
 
 @njit(cache=True, error_model="numpy", inline="always")
