@@ -53,8 +53,6 @@ from rtgp_lab.shading.lights import hemisphere_weight, incident, radiance, sampl
 from rtgp_lab.spatial.boxtree import scene_pad
 from rtgp_lab.spatial.bvh import BVH, prim_boxes_in
 
-#: The largest image side ``render`` accepts (the rasterizer's).
-MAX_SIZE = 16384
 #: Shadow rays start this far (× the scene's extent) along the normal, off their surface.
 SHADOW_OFFSET = 1e-7
 
@@ -276,16 +274,13 @@ def render(
     scene: Scene, width: int, height: int
 ) -> tuple[np.ndarray, dict[str, dict[str, np.ndarray]]]:
     """Ray-trace ``scene``: (H, W, 4) float RGBA in [0, 1], row 0 at the top, and the
-    records ``{"rays": ..., "shadow": ...}`` (module docstring)."""
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer):
-            raise ValueError(f"raytrace.render: {name} must be an integer number of pixels, "
-                             f"got {v!r}")  # fmt: skip
-        if not 1 <= int(v) <= MAX_SIZE:
-            raise ValueError(f"raytrace.render: {name} must be between 1 and {MAX_SIZE} pixels, "
-                             f"got {v}")  # fmt: skip
+    records ``{"rays": ..., "shadow": ...}`` (module docstring). A size that is not a whole
+    number of pixels from 1 to the rasterizer's MAX_SIZE is a ValueError (``RenderError``)."""
+    from rtgp_lab.pipeline.frame import check_size
+
+    width, height = check_size(width, height, "raytrace.render")
     accel = TwoLevel.from_scene(scene)
-    o, d = ray_generation(scene, int(width), int(height))
+    o, d = ray_generation(scene, width, height)
     hits = accel.trace(o, d)
     hit = hits.instance >= 0
     rgba = miss(scene, len(o))
@@ -295,9 +290,9 @@ def render(
     rgba[hit] = shaded
     shadow["ray"] = np.flatnonzero(hit)[shadow["ray"]] if len(shadow["ray"]) else shadow["ray"]
     offsets = np.cumsum([0] + [len(m.indices) for m in scene.meshes])
-    y, x = np.divmod(np.arange(len(o)), int(width))
+    y, x = np.divmod(np.arange(len(o)), width)
     prim = np.where(hit, offsets[np.maximum(hits.instance, 0)] + hits.triangle, -1)
     rays = {"x": x, "y": y, "origin": o, "direction": d, "tlas_nodes": hits.tlas_nodes,
             "blas_nodes": hits.blas_nodes, "instance": hits.instance, "triangle": hits.triangle,
             "prim": prim, "t": hits.t, "bary": hits.bary}  # fmt: skip
-    return rgba.reshape(int(height), int(width), 4), {"rays": rays, "shadow": shadow}
+    return rgba.reshape(height, width, 4), {"rays": rays, "shadow": shadow}

@@ -156,12 +156,17 @@ class Frame:
     gbuffer: Any = None
 
 
-def _check_size(width: Any, height: Any) -> tuple[int, int]:
+def check_size(width: Any, height: Any, who: str = "render") -> tuple[int, int]:
+    """(width, height) as ints, each a whole number of pixels from 1 to MAX_SIZE.
+
+    Raises:
+        RenderError: one line, "WHO: width must be ...", naming the side and its value.
+    """
     for name, v in (("width", width), ("height", height)):
         if isinstance(v, bool) or not isinstance(v, int | np.integer):
-            raise RenderError(f"render: {name} must be an integer number of pixels, got {v!r}")
+            raise RenderError(f"{who}: {name} must be an integer number of pixels, got {v!r}")
         if not 1 <= int(v) <= MAX_SIZE:
-            raise RenderError(f"render: {name} must be between 1 and {MAX_SIZE} pixels, got {v}")
+            raise RenderError(f"{who}: {name} must be between 1 and {MAX_SIZE} pixels, got {v}")
     return int(width), int(height)
 
 
@@ -559,7 +564,7 @@ def _geometry(scene, width, height, rules, win_scissor, counters) -> _Geometry:
 
 def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) -> Frame:
     """Render one frame of ``scene`` and record it at ``settings.trace``."""
-    width, height = _check_size(width, height)
+    width, height = check_size(width, height)
     try:
         samples = ms.check_samples(settings.samples)
     except ms.SamplesError as exc:
