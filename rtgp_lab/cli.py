@@ -138,7 +138,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser(_command_name(argv))
     args = parser.parse_args(argv)
     if args.command is None:
-        from rtgp_lab.tui.command import interactive
+        from rtgp_lab.commands.args import interactive
 
         if not interactive():
             parser.print_help()

@@ -134,11 +134,11 @@ def test_bad_files_and_snapshot_arguments(tmp_path, capsys):
 def test_the_screen_needs_a_terminal(monkeypatch, capsys):
     assert main(["collide"]) == 2
     assert "needs a terminal; --out DIR" in capsys.readouterr().err
+    import rtgp_lab.commands.args as cli_args
     import rtgp_lab.tui.collision as screen
-    import rtgp_lab.tui.command as command
 
     opened = []
-    monkeypatch.setattr(command, "interactive", lambda: True)
+    monkeypatch.setattr(cli_args, "interactive", lambda: True)
     monkeypatch.setattr(screen, "run", lambda loader, name: opened.append((loader, name)) or 0)
     assert main(["collide", "bounce", "--steps", "4"]) == 0
     loader, name = opened[0]

@@ -18,11 +18,11 @@ def test_without_a_terminal_rtgp_prints_help_and_tui_refuses(capsys):
 
 
 def test_bare_rtgp_in_a_terminal_opens_the_debugger_on_default(monkeypatch):
+    import rtgp_lab.commands.args as cli_args
     import rtgp_lab.tui as tui
-    import rtgp_lab.tui.command as command
 
     opened = []
-    monkeypatch.setattr(command, "interactive", lambda: True)
+    monkeypatch.setattr(cli_args, "interactive", lambda: True)
     monkeypatch.setattr(tui, "run", lambda *args: opened.append(args) or 0)
     assert main([]) == 0
     assert main(["tui", "triangles", "--size", "320x240", "--stage", "clipping"]) == 0

@@ -143,6 +143,22 @@ def test_bad_input_is_one_line_exit_2(argv, words, capsys):
     assert err.count("\n") == 1 and words in err and err.startswith("rtgp simplify: error:")
 
 
+def test_the_screen_needs_a_terminal(monkeypatch, capsys):
+    import rtgp_lab.commands.args as cli_args
+    import rtgp_lab.tui.simplify as screen
+
+    assert main(["simplify", "icosphere", "--target", "1270"]) == 2
+    assert "the simplification screen needs a terminal" in capsys.readouterr().err
+    opened: list[SimplifyModel] = []
+    monkeypatch.setattr(cli_args, "interactive", lambda: True)
+    monkeypatch.setattr(screen, "run", lambda model: opened.append(model) or 0)
+    assert main(["simplify", "icosphere", "--target", "1270"]) == 0
+    model = opened[0]  # the mesh and target of the command line, simplified
+    assert model.title == "icosphere" and len(model.mesh()[1]) == 1280
+    model.step_to(model.n_collapses)
+    assert len(model.mesh()[1]) == 1270
+
+
 def test_the_snapshot_draws_the_mesh_and_the_new_vertex(case):
     """Yellow (the new vertex) shows only when a point is given; the blue surface always
     (lit, so only its hue is checked)."""

@@ -8,11 +8,28 @@ was expected; ``cli.main`` prints it and exits with status 2.
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 
 class UsageError(ValueError):
     """A command-line value that is not what the command expects."""
+
+
+def interactive() -> bool:
+    """Whether stdin and stdout are a terminal (the screens need one)."""
+    return sys.stdin.isatty() and sys.stdout.isatty()
+
+
+def need_terminal(screen: str, instead: str = "") -> None:
+    """Refuse to open ``screen`` without a terminal: "the SCREEN needs a terminal", then
+    ``instead`` (what the command can do without one) after a semicolon.
+
+    Raises:
+        UsageError: stdin or stdout is not a terminal.
+    """
+    if not interactive():
+        raise UsageError(f"the {screen} needs a terminal" + (f"; {instead}" if instead else ""))
 
 
 def parse_size(text: str, option: str = "--size", maximum: int | None = None) -> tuple[int, int]:

@@ -28,7 +28,7 @@ import numpy as np
 
 from rtgp_lab.collision.broad import METHODS
 from rtgp_lab.collision.worlds import WORLDS
-from rtgp_lab.commands.args import UsageError, out_folder, parse_size
+from rtgp_lab.commands.args import UsageError, need_terminal, out_folder, parse_size
 from rtgp_lab.files import Writer, write_files
 from rtgp_lab.jit_notice import compile_notice
 from rtgp_lab.limits import check_picture_memory
@@ -171,13 +171,7 @@ def cmd_collide(args: argparse.Namespace) -> int:
         return 0
     options = _check(args)
     if options["out"] is None:
-        from rtgp_lab.tui.command import interactive
-
-        if not interactive():
-            raise UsageError(
-                "the collision screen needs a terminal; --out DIR writes the trace and a "
-                "summary instead"
-            )
+        need_terminal("collision screen", "--out DIR writes the trace and a summary instead")
         from rtgp_lab.tui.collision import run
 
         name = Path(args.source).stem if options["trace"] else args.source

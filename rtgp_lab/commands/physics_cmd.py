@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from rtgp_lab.commands.args import UsageError, out_folder
+from rtgp_lab.commands.args import UsageError, need_terminal, out_folder
 from rtgp_lab.commands.collide_cmd import is_trace_path, parse_dt, parse_steps
 from rtgp_lab.files import Writer, write_files
 from rtgp_lab.physics.integrators import METHODS
@@ -203,13 +203,7 @@ def cmd_physics(args: argparse.Namespace) -> int:
         return 0
     options = _check(args)
     if options["out"] is None:
-        from rtgp_lab.tui.command import interactive
-
-        if not interactive():
-            raise UsageError(
-                "the physics screen needs a terminal; --out DIR writes the trace and a "
-                "summary instead"
-            )
+        need_terminal("physics screen", "--out DIR writes the trace and a summary instead")
         trace, _ = load(args.source, args, options)  # errors are one line, before the screen
         from rtgp_lab.tui.physics import run
 

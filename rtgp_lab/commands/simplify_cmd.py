@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rtgp_lab.commands.args import UsageError
+from rtgp_lab.commands.args import UsageError, need_terminal
 
 Mesh = tuple[np.ndarray, np.ndarray]
 
@@ -125,10 +125,7 @@ def cmd_simplify(args: argparse.Namespace) -> int:
             print(f"{name:<10} {summary}")
         return 0
     model = prepare(args)
-    from rtgp_lab.tui.command import interactive
-
-    if not interactive():
-        raise UsageError("the simplification screen needs a terminal")
+    need_terminal("simplification screen")
     from rtgp_lab.tui.simplify import run
 
     return run(model)

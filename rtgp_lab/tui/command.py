@@ -4,9 +4,8 @@ debugger."""
 from __future__ import annotations
 
 import argparse
-import sys
 
-from rtgp_lab.commands.args import UsageError, parse_size
+from rtgp_lab.commands.args import need_terminal, parse_size
 from rtgp_lab.tui.stages import STAGE_KEYS
 
 
@@ -26,16 +25,10 @@ def add_arguments(t: argparse.ArgumentParser) -> None:
                    help="cull whole meshes before the vertex stage (default none)")  # fmt: skip
 
 
-def interactive() -> bool:
-    """Whether stdin and stdout are a terminal (the debugger needs one)."""
-    return sys.stdin.isatty() and sys.stdout.isatty()
-
-
 def cmd_tui(args: argparse.Namespace) -> int:
     """Run ``rtgp tui``; a bad scene or trace shows on screen and exits with status 1."""
     from rtgp_lab.tui import run
 
     size = parse_size(args.size)
-    if not interactive():
-        raise UsageError("the debugger needs a terminal (stdin and stdout are not a tty)")
+    need_terminal("debugger")
     return run(args.source, size, getattr(args, "stage", None), getattr(args, "cull", "none"))
