@@ -15,11 +15,11 @@ a progress bar. Keys become CollisionModel calls, then every panel redraws from 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from textual import work
-from textual.app import App, ComposeResult, SystemCommand
+from textual.app import ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
 from textual.containers import Grid, Vertical
 from textual.screen import Screen
@@ -29,7 +29,8 @@ from rtgp_lab.collision.record import WorldTrace
 from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.collision.model import EVENT_WINDOW, FILTERS, STRIP_METRICS, CollisionModel
 from rtgp_lab.tui.keymap import key, keymap_rows
-from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
+from rtgp_lab.tui.screens.help_screen import binding_rows
+from rtgp_lab.tui.step_app import STEP_CSS, StepApp, step_keys
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel, load_then_install
 from rtgp_lab.tui.widgets.row_table import RowTable
 from rtgp_lab.tui.widgets.step_strip import StepStrip
@@ -38,17 +39,12 @@ from rtgp_lab.tui.widgets.text_view import TextView
 #: load(progress) -> the trace to show; progress(message, done, total).
 Loader = Callable[[Callable[[str, int, int], None]], WorldTrace]
 
+#: The CSS of this screen beside the step screens' (``STEP_CSS``).
 CSS = """
-#titlebar { height: 1; background: $panel; color: $text; text-style: bold; padding: 0 1; }
-#loading { height: 1fr; padding: 1 2; }
-#loading-bar { width: 60; }
-#strip-box { height: 4; display: none; }
+#strip-box { display: none; }
 #body { height: 1fr; display: none; }
-.panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
-.panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
 #column-help { height: 1; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis; }
 #pairs { height: 1fr; }
-#strip { height: 3; }
 Screen.-narrow #strip-box { height: 3; }
 Screen.-narrow #strip { height: 2; }
 Screen.-narrow #body { grid-size: 1 2; grid-rows: 1fr 9; }
@@ -73,24 +69,20 @@ INTRO = (
 )
 
 
-class CollisionApp(App[None]):
+class CollisionApp(StepApp[CollisionModel]):
     """The collision screen; give it a model, or a loader and a name to show while loading."""
 
     TITLE = "rtgp collide"
-    CSS = CSS
+    CSS = STEP_CSS + CSS
+    INTRO = INTRO
     HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (120, "-wide")]  # noqa: RUF012
     # The keys shared with the debugger come from the one keymap (tui/keymap.py).
     BINDINGS: ClassVar[list[BindingType]] = [
-        key("q", "quit"),
-        key("question_mark", "help"),
-        key("n", "step(1)", "the next step"),
-        key("N", "step(-1)", "the previous step"),
+        *step_keys("the next step", "the previous step", "the first step", "the last step"),
         key("right_square_bracket", "event(1)",
             "the next step where a pair starts touching (after 10+ steps apart)"),
         key("left_square_bracket", "event(-1)",
             "the previous step where a pair starts touching (after 10+ steps apart)"),
-        key("g", "goto(0)", "the first step", show=False),
-        key("G", "goto(1)", "the last step", show=False),
         key("slash", "cycle_filter", "list: " + " / ".join(FILTERS.values())),
         key("o", "cycle_metric", show=False, tooltip="timeline bars: "
             + " / ".join(label for _, label in STRIP_METRICS.values())),
@@ -110,14 +102,12 @@ class CollisionApp(App[None]):
         loader: Loader | None = None,
         name: str = "world",
     ) -> None:
-        super().__init__()
+        super().__init__(model)
         if model is None and loader is None:
             raise ValueError("CollisionApp needs a model or a loader")
-        self.model = model
         self.loader = loader
         self.source_name = name if model is None else model.title
         self.load_error: str | None = None
-        self.status_line = ""
 
     # Layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -164,13 +154,6 @@ class CollisionApp(App[None]):
         self.refresh_views()
 
     # Drawing ------------------------------------------------------------------------------
-    def _status(self, text: str) -> None:
-        """The title bar (a Static updated without layout, as in the debugger)."""
-        line = f"{self.title} — {text}"
-        if line != self.status_line:
-            self.status_line = line
-            self.query_one("#titlebar", Static).update(line, layout=False)
-
     def refresh_views(self) -> None:
         """Redraw every panel from the model."""
         from rtgp_lab.tui.collision.formulas import pair_text, step_text
@@ -200,17 +183,13 @@ class CollisionApp(App[None]):
         self.query_one("#counters", TextView).show(step_text(m))
 
     # Actions ------------------------------------------------------------------------------
-    def _apply(self, change: Callable[[CollisionModel], None]) -> None:
+    def _apply(self, change: Callable[[CollisionModel], Any]) -> None:
+        """The model changed and redrawn; an open 3D snapshot follows the step."""
         from rtgp_lab.tui.screens.collision_snapshot_screen import CollisionSnapshotScreen
 
-        if self.model is not None:
-            change(self.model)
-            self.refresh_views()
-            if isinstance(self.screen, CollisionSnapshotScreen):
-                self.screen.show_step(self.model.step, self._selected_pair())
-
-    def action_step(self, delta: int) -> None:
-        self._apply(lambda m: m.step_by(delta))
+        super()._apply(change)
+        if self.model is not None and isinstance(self.screen, CollisionSnapshotScreen):
+            self.screen.show_step(self.model.step, self._selected_pair())
 
     def action_event(self, direction: int) -> None:
         self._apply(lambda m: m.next_event(direction))
@@ -236,9 +215,6 @@ class CollisionApp(App[None]):
 
         if not isinstance(self.screen, StudyScreen):
             self.push_screen(StudyScreen())
-
-    def action_help(self) -> None:
-        self.push_screen(HelpScreen(self.key_rows(), INTRO))
 
     def key_rows(self) -> list[tuple[str, str, str]]:
         """Every binding of the app and its widgets, for the help screen."""
@@ -291,9 +267,6 @@ class CollisionApp(App[None]):
         from rtgp_lab.tui.collision.pair_table import COLUMNS
 
         self._apply(lambda m: m.move_column(message.delta, len(COLUMNS)))
-
-    def on_step_strip_chosen(self, message: StepStrip.Chosen) -> None:
-        self._apply(lambda m: m.step_to(message.step))
 
     # Command palette ----------------------------------------------------------------------
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:

@@ -6,8 +6,9 @@
     │                                   │ the selected joint's solver iterations          │
     └ footer: main keys ──────────────────────────────────────────────────────────────────┘
 
-The sibling of the collision screen (``tui.collision``): the world is stepped (or a trace
-loaded) in a worker thread; keys become PhysicsModel calls, then every panel redraws.
+The sibling of the collision screen (``tui.collision``; both are ``tui.step_app.StepApp``s, as
+the simplification screen is): the world is stepped (or a trace loaded) in a worker thread;
+keys become PhysicsModel calls, then every panel redraws.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from collections.abc import Callable
 from typing import ClassVar
 
 from textual import work
-from textual.app import App, ComposeResult
+from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Grid, Vertical
 from textual.widgets import Footer, Static
@@ -25,7 +26,7 @@ from rtgp_lab.physics.record import PhysicsTrace
 from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.keymap import key
 from rtgp_lab.tui.physics.model import METRICS, PhysicsModel
-from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
+from rtgp_lab.tui.step_app import STEP_CSS, StepApp, step_keys
 from rtgp_lab.tui.widgets.loading_panel import LoadingPanel, load_then_install
 from rtgp_lab.tui.widgets.step_strip import StepStrip
 from rtgp_lab.tui.widgets.text_view import TextView
@@ -33,17 +34,11 @@ from rtgp_lab.tui.widgets.text_view import TextView
 #: load(progress) -> the trace to show; progress(message, done, total).
 Loader = Callable[[Callable[[str, int, int], None]], PhysicsTrace]
 
+#: The CSS of this screen beside the step screens' (``STEP_CSS``).
 CSS = """
-#titlebar { height: 1; background: $panel; color: $text; text-style: bold; padding: 0 1; }
-#loading { height: 1fr; padding: 1 2; }
-#loading-bar { width: 60; }
-#strip-box { height: 4; display: none; }
-#strip { height: 3; }
-#totals { height: 1; color: $text-muted; }
+#strip-box { display: none; }
 #body { height: 1fr; display: none; grid-size: 2 2; grid-columns: 1fr 1fr; grid-rows: 3fr 2fr; }
 #bodies { row-span: 2; }
-.panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
-.panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
 """
 
 INTRO = (
@@ -58,18 +53,14 @@ INTRO = (
 )
 
 
-class PhysicsApp(App[None]):
+class PhysicsApp(StepApp[PhysicsModel]):
     """The physics screen; give it a model, or a loader and a name to show while loading."""
 
     TITLE = "rtgp physics"
-    CSS = CSS
+    CSS = STEP_CSS + CSS
+    INTRO = INTRO
     BINDINGS: ClassVar[list[BindingType]] = [
-        key("q", "quit"),
-        key("question_mark", "help", "this list of keys"),
-        key("n", "step(1)", "the next frame"),
-        key("N", "step(-1)", "the previous frame"),
-        key("g", "goto(0)", "the first frame", show=False),
-        key("G", "goto(1)", "the last frame", show=False),
+        *step_keys("the next frame", "the previous frame", "the first frame", "the last frame"),
         Binding("b", "body(1)", "body", tooltip="the next body"),
         Binding("B", "body(-1)", "body ◀", show=False, tooltip="the previous body"),
         Binding("j", "joint(1)", "joint", tooltip="the next joint"),
@@ -81,14 +72,12 @@ class PhysicsApp(App[None]):
 
     def __init__(self, model: PhysicsModel | None = None, loader: Loader | None = None,
                  name: str = "world") -> None:  # fmt: skip
-        super().__init__()
+        super().__init__(model)
         if model is None and loader is None:
             raise ValueError("PhysicsApp needs a model or a loader")
-        self.model = model
         self.loader = loader
         self.source_name = name if model is None else model.title
         self.load_error: str | None = None
-        self.status_line = ""
 
     def compose(self) -> ComposeResult:
         yield Static("rtgp physics", id="titlebar")
@@ -128,12 +117,6 @@ class PhysicsApp(App[None]):
         self.query_one("#bodies").focus()
         self.refresh_views()
 
-    def _status(self, text: str) -> None:
-        line = f"{self.title} — {text}"
-        if line != self.status_line:
-            self.status_line = line
-            self.query_one("#titlebar", Static).update(line, layout=False)
-
     def refresh_views(self) -> None:
         m = self.model
         if m is None:
@@ -153,14 +136,6 @@ class PhysicsApp(App[None]):
         name = m.joint_names[m.joint] if m.joint_names else "none"
         _set_title(joint, f"joint · {name} · solver iterations")
         joint.show(m.joint_text())
-
-    def _apply(self, change: Callable[[PhysicsModel], None]) -> None:
-        if self.model is not None:
-            change(self.model)
-            self.refresh_views()
-
-    def action_step(self, delta: int) -> None:
-        self._apply(lambda m: m.step_by(delta))
 
     def action_goto(self, end: int) -> None:
         self._apply(lambda m: m.step_to(m.n_steps - 1 if end else 0))
@@ -189,10 +164,3 @@ class PhysicsApp(App[None]):
             return physics_picture(trace, step, body, size=(960, 720))
 
         self.push_screen(SnapshotScreen(picture, f"{m.title}-frame{step}", "world"))
-
-    def action_help(self) -> None:
-        rows = binding_rows([("everywhere", self.BINDINGS), ("text panels", TextView.BINDINGS)])
-        self.push_screen(HelpScreen(rows, INTRO))
-
-    def on_step_strip_chosen(self, message: StepStrip.Chosen) -> None:
-        self._apply(lambda m: m.step_to(message.step))

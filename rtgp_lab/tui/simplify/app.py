@@ -7,38 +7,33 @@
     │                                     │ the mesh at k: faces, vertices                 │
     └ footer: main keys ──────────────────────────────────────────────────────────────────┘
 
-The sibling of the physics screen (``tui.physics``): keys become SimplifyModel calls, then
-every panel redraws; the mesh at step k is the input with the first k collapses applied.
+The sibling of the physics screen (``tui.physics``; both are ``tui.step_app.StepApp``s): keys
+become SimplifyModel calls, then every panel redraws; the mesh at step k is the input with the
+first k collapses applied.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
 from rich.text import Text
-from textual.app import App, ComposeResult
+from textual.app import ComposeResult
 from textual.binding import BindingType
 from textual.containers import Grid, Vertical
 from textual.widgets import Footer, Static
 
 from rtgp_lab.tui.app import _set_title
 from rtgp_lab.tui.keymap import key
-from rtgp_lab.tui.screens.help_screen import HelpScreen, binding_rows
 from rtgp_lab.tui.simplify.model import SimplifyModel
+from rtgp_lab.tui.step_app import STEP_CSS, StepApp, step_keys
 from rtgp_lab.tui.widgets.step_strip import StepStrip
 from rtgp_lab.tui.widgets.text_view import TextView
 
+#: The CSS of this screen beside the step screens' (``STEP_CSS``).
 CSS = """
-#titlebar { height: 1; background: $panel; color: $text; text-style: bold; padding: 0 1; }
-#strip-box { height: 4; }
-#strip { height: 3; }
-#totals { height: 1; color: $text-muted; }
 #body { height: 1fr; grid-size: 2 2; grid-columns: 1fr 1fr; grid-rows: 3fr 1fr; }
 #collapses { row-span: 2; }
-.panel { border-top: solid $panel-lighten-2; border-title-color: $text-muted; }
-.panel:focus, .panel:focus-within { border-top: solid $accent; border-title-color: $text; }
 """
 
 INTRO = (
@@ -50,25 +45,20 @@ INTRO = (
 )
 
 
-class SimplifyApp(App[None]):
+class SimplifyApp(StepApp[SimplifyModel]):
     """The simplification screen on a SimplifyModel."""
 
     TITLE = "rtgp simplify"
-    CSS = CSS
+    CSS = STEP_CSS + CSS
+    INTRO = INTRO
     BINDINGS: ClassVar[list[BindingType]] = [
-        key("q", "quit"),
-        key("question_mark", "help", "this list of keys"),
-        key("n", "step(1)", "the next collapse"),
-        key("N", "step(-1)", "undo the collapse"),
-        key("g", "goto(0)", "the input mesh", show=False),
-        key("G", "goto(1)", "the result", show=False),
+        *step_keys("the next collapse", "undo the collapse", "the input mesh", "the result"),
         key("s", "snapshot", "3D snapshot of the mesh at this step (pyvista)"),
     ]
 
     def __init__(self, model: SimplifyModel) -> None:
-        super().__init__()
-        self.model = model
-        self.status_line = ""
+        super().__init__(model)
+        self.model: SimplifyModel = model
 
     def compose(self) -> ComposeResult:
         yield Static("rtgp simplify", id="titlebar")
@@ -85,12 +75,6 @@ class SimplifyApp(App[None]):
         self.title = f"rtgp simplify · {self.model.title}"
         self.query_one("#collapses").focus()
         self.refresh_views()
-
-    def _status(self, text: str) -> None:
-        line = f"{self.title} — {text}"
-        if line != self.status_line:
-            self.status_line = line
-            self.query_one("#titlebar", Static).update(line, layout=False)
 
     def refresh_views(self) -> None:
         m = self.model
@@ -109,13 +93,6 @@ class SimplifyApp(App[None]):
         stats = self.query_one("#stats", TextView)
         _set_title(stats, f"the mesh at step {m.step}")
         stats.show(Text(m.stats_text().replace(" · ", "\n")))
-
-    def _apply(self, change: Callable[[SimplifyModel], None]) -> None:
-        change(self.model)
-        self.refresh_views()
-
-    def action_step(self, delta: int) -> None:
-        self._apply(lambda m: m.step_by(delta))
 
     def action_goto(self, end: int) -> None:
         self._apply(lambda m: m.step_to(m.n_collapses if end else 0))
@@ -136,10 +113,3 @@ class SimplifyApp(App[None]):
             return mesh_picture(vertices, faces, point, size=(960, 720))
 
         self.push_screen(SnapshotScreen(picture, f"{m.title}-collapse{m.step}", "world"))
-
-    def action_help(self) -> None:
-        rows = binding_rows([("everywhere", self.BINDINGS), ("text panels", TextView.BINDINGS)])
-        self.push_screen(HelpScreen(rows, INTRO))
-
-    def on_step_strip_chosen(self, message: StepStrip.Chosen) -> None:
-        self._apply(lambda m: m.step_to(message.step))
