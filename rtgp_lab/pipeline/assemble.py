@@ -114,6 +114,7 @@ def assemble(
     vertex_base: np.ndarray,
     guard_band: float,
     cull_eye: np.ndarray,
+    submitted: np.ndarray | None = None,
 ) -> Primitives:
     """Build the frame's triangles and classify them.
 
@@ -124,9 +125,13 @@ def assemble(
         guard_band: x/y clip planes at ±guard_band·w.
         cull_eye: (D,) int8 cull code per draw for the eye-space test (0 none, 1 back,
             2 front); window-space culling happens in setup.
+        submitted: the ids of the draws submitted, in draw order (None = all; the others
+            are culled, pipeline/cull.py, and have no triangles).
     """
     chunks, draw_ids, local_ids = [], [], []
-    for draw_id, mesh in enumerate(scene.meshes):
+    submitted = np.arange(len(scene.meshes)) if submitted is None else submitted
+    for draw_id in submitted.tolist():
+        mesh = scene.meshes[draw_id]
         idx = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
         chunks.append(idx + vertex_base[draw_id])
         draw_ids.append(np.full(len(idx), draw_id, dtype=np.int32))

@@ -27,11 +27,13 @@ hundred times float32's relative rounding of the terms.
                    rectangles of the cells reached through the portals from the eye's cell
                    (``pipeline/portals.py``; the scene's cells and portals)
 
-A culled draw is submitted as an empty mesh: its draw id stays, so the frame's draw state
-and the trace's draw ids are those of the scene; the image is the image without culling,
-bit for bit, since a box outside a plane holds no vertex inside it, so every triangle of
-the draw would have been trivially rejected. Per draw, ``CullRecord`` says which test
-decided (the draw's own box or a BVH node), its outcome and the plane that culled it.
+A culled draw is not submitted (``submitted_draws``): the frame's stages loop over the
+submitted draws alone, each keeping its id, so the frame's draw state and the trace's draw
+ids are those of the scene, and a culled draw costs its tests and no vertex, triangle or
+per-draw work. The image is the image without culling, bit for bit, since a box outside a
+plane holds no vertex inside it, so every triangle of the draw would have been trivially
+rejected. Per draw, ``CullRecord`` says which test decided (the draw's own box or a BVH
+node), its outcome and the plane that culled it.
 """
 
 from __future__ import annotations
@@ -447,19 +449,10 @@ def _portals(scene: Scene, boxes: Boxes, record: CullRecord) -> CullRecord:
                    portal_rows=walk.rows, blocker=blocker)  # fmt: skip
 
 
-def submitted_scene(scene: Scene, record: CullRecord) -> Scene:
-    """The scene with every culled draw emptied (no vertices, no triangles), draw ids kept."""
-    if not record.culled.any():
-        return scene
-    meshes = list(scene.meshes)
-    for d in np.flatnonzero(record.culled):
-        m = meshes[d]
-        meshes[d] = replace(
-            m,
-            positions=m.positions[:0],
-            indices=m.indices[:0],
-            colors=None if m.colors is None else m.colors[:0],
-            normals=None if m.normals is None else m.normals[:0],
-            uvs=None if m.uvs is None else m.uvs[:0],
-        )
-    return replace(scene, meshes=tuple(meshes))
+def submitted_draws(n_draws: int, record: CullRecord | None) -> np.ndarray:
+    """(K,) int64 the ids of the draws submitted to the vertex stage, in draw order: every
+    draw without a record, the ones it did not cull with one. The stages after culling loop
+    over these alone, so a culled draw costs its tests and nothing more."""
+    if record is None:
+        return np.arange(n_draws, dtype=np.int64)
+    return np.flatnonzero(~record.culled).astype(np.int64)

@@ -49,7 +49,7 @@ from rtgp_lab.pipeline.assemble import (
     piece_ids_before_scissor,
 )
 from rtgp_lab.pipeline.clip import clip
-from rtgp_lab.pipeline.cull import CULL_MODES, CullRecord, cull_objects, submitted_scene
+from rtgp_lab.pipeline.cull import CULL_MODES, CullRecord, cull_objects, submitted_draws
 from rtgp_lab.pipeline.deferred import (
     GBufferBuilder,
     check_deferred,
@@ -76,7 +76,7 @@ from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
 from rtgp_lab.pipeline.threads import serial_blas
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
-from rtgp_lab.scene.model import MAX_LIGHTS, Scene
+from rtgp_lab.scene.model import MAX_LIGHTS, Scene, State
 from rtgp_lab.texture import kernel as tk
 from rtgp_lab.trace.schema import LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
@@ -205,22 +205,24 @@ class _DrawTables:
 
     @classmethod
     def of(cls, scene: Scene, rules: Rules, drawn: np.ndarray | None = None) -> _DrawTables:
-        """The tables of ``scene``'s draws; the constant colour and the packed texture only
-        of the ``drawn`` ones ((D,) bool: those with a piece to rasterize; None = all), the
-        only rows the drivers read (a replayed pixel's frame draws a few)."""
+        """The tables of ``scene``'s draws, filled only in the rows of the ``drawn`` ones
+        ((D,) bool: those with a piece to rasterize; None = all), the only rows the drivers
+        read: a culled draw costs nothing here, and a replayed pixel's frame draws a few."""
         modes = resolve_shading(scene)
         n = len(scene.meshes)
         drawn = np.ones(n, dtype=bool) if drawn is None else drawn
+        which = np.flatnonzero(drawn).tolist()
         shade = np.zeros((n, 5))
         const8 = np.zeros((n, 4), dtype=np.uint8)
-        for d, (mesh, mode) in enumerate(zip(scene.meshes, modes, strict=True)):
+        for d in which:
+            mesh, mode = scene.meshes[d], modes[d]
             m = mesh.material
             shade[d, stream.SHADE_MODE] = SHADING_CODES[mode]
             shade[d, stream.SHADE_AMBIENT] = m.ambient
             shade[d, stream.SHADE_SPECULAR] = m.specular
             shade[d, stream.SHADE_SHININESS] = m.shininess
             plain = m.texture is None and m.procedural is None
-            if mode == "unlit" and plain and rules.blend_math != "float" and drawn[d]:
+            if mode == "unlit" and plain and rules.blend_math != "float":
                 # (float blend reads the float colour)
                 colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
                           else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
@@ -233,26 +235,24 @@ class _DrawTables:
         # procedural patterns, normal, bump and parallax maps (pipeline/surface.py) and a
         # back-face stencil or colour mask (merge.separate_state) take the recording
         # driver's batches (texture/sample.py, ewa.py, pipeline/procedural.py).
-        batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
-                            or m.material.environment is not None
-                            or m.material.surface is not None
-                            or mg.separate_state(scene.draw_state(d))
-                            for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
-                           bool)  # fmt: skip
+        batched = np.zeros(n, dtype=bool)
+        for d in which:
+            m = scene.meshes[d].material
+            batched[d] = (m.procedural is not None or uses_brdf(scene, modes[d])
+                          or m.environment is not None or m.surface is not None
+                          or mg.separate_state(scene.draw_state(d)))  # fmt: skip
         draw_levels = np.zeros((n, 2), dtype=np.int64)
         samplers = np.zeros((n, tk.N_PARAMS))
         texels: list[np.ndarray] = [np.zeros(0, np.uint8)]
         levels: list[np.ndarray] = [np.zeros((0, 3), np.int64)]
         packed: dict[int, tuple[int, int]] = {}  # id(texture) -> (first level, levels)
         n_texels = n_levels = 0
-        for d, mesh in enumerate(scene.meshes):
-            mt = mesh.material.texture
+        for d in which:
+            mt = scene.meshes[d].material.texture
             if mt is None or batched[d]:
                 continue
             if mt.sampler.ewa or mt.texture.format != "rgba8":
                 batched[d] = True
-                continue
-            if not drawn[d]:
                 continue
             if id(mt.texture) not in packed:
                 flat, table = mt.texture.packed
@@ -265,9 +265,12 @@ class _DrawTables:
                 n_levels += len(table)
             draw_levels[d] = packed[id(mt.texture)]
             samplers[d] = tk.sampler_row(mt.sampler, mt.texture)
+        states: list[State | None] = [None] * n
+        for d in which:
+            states[d] = scene.draw_state(d)
         return cls(
             modes=modes,
-            state=mg.draw_state_table([scene.draw_state(d) for d in range(n)]),
+            state=mg.draw_state_table(states),
             shade=shade,
             const8=const8,
             batched=batched,
@@ -398,10 +401,9 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
         g_normal, g_position = np.zeros((n, 3)), np.zeros((n, 3))
-    for draw_id, mode in enumerate(draws.modes):
+    for draw_id in np.flatnonzero(np.diff(bounds)).tolist():  # the draws with fragments
+        mode = draws.modes[draw_id]
         run = slice(bounds[draw_id], bounds[draw_id + 1])
-        if run.start == run.stop:
-            continue
         prim, weights = frags.prim_id[run], frags.p[run]
         if SHADING_CODES[mode] == SHADING_CODES["flat"]:
             c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
@@ -519,18 +521,21 @@ class _Geometry:
     st: Setup
 
 
-def _geometry(scene, width, height, rules, win_scissor, counters) -> _Geometry:
-    """Geometry processing (vertex shading, assembly, clipping) and rasterization setup
-    (screen mapping, facing, edges), counting into ``counters``; with ``win_scissor``
-    (window pixels x0, y0, x1, y1 inclusive) only the triangles that can reach it."""
-    vertices, draws = shade_vertices(scene)
+def _geometry(scene, submitted, width, height, rules, win_scissor, counters) -> _Geometry:
+    """Geometry processing (vertex shading, assembly, clipping) of the ``submitted`` draws
+    (their ids) and rasterization setup (screen mapping, facing, edges), counting into
+    ``counters``; with ``win_scissor`` (window pixels x0, y0, x1, y1 inclusive) only the
+    triangles that can reach it."""
+    vertices, draws = shade_vertices(scene, submitted)
     counters["vertices_shaded"] = len(vertices.vertex_id)
-    # Each draw's cull mode (0 none, 1 back, 2 front), applied by the chosen facing test.
-    cull = np.array([CULL_CODES[scene.draw_state(d).cull] for d in range(len(scene.meshes))],
-                    dtype=np.int8)  # fmt: skip
+    # Each submitted draw's cull mode (0 none, 1 back, 2 front), applied by the chosen
+    # facing test.
+    cull = np.zeros(len(scene.meshes), dtype=np.int8)
+    for d in submitted.tolist():
+        cull[d] = CULL_CODES[scene.draw_state(d).cull]
     no_cull = np.zeros_like(cull)
     prims = assemble(scene, vertices, draws.vertex_base, rules.guard_band,
-                     cull if rules.cull_test == "eye" else no_cull)  # fmt: skip
+                     cull if rules.cull_test == "eye" else no_cull, submitted)  # fmt: skip
     counters["triangles"] = len(prims.prim_id)
     for name in ("rejected", "nonfinite", "clipped"):
         counters[f"triangles_{name}"] = int((prims.status == STATUS[name]).sum())
@@ -594,9 +599,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     state = scene.state
     counters: dict[str, float] = {}
 
-    # Culling: whole draws outside the frustum are submitted empty (their ids kept).
-    described = scene
-    scene, culling = _submitted(scene, settings.cull, width, height, rules)
+    # Culling: whole draws outside the frustum are not submitted (the others keep their ids).
+    submitted, culling = _submitted(scene, settings.cull, width, height, rules)
     if culling is not None:
         counters.update(culling.counters())
 
@@ -604,10 +608,11 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     if scissor is not None:  # (a replay) only the triangles that can reach the rectangle
         x0, y0, x1, y1 = scissor
         win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
-    g = _geometry(scene, width, height, rules, win_scissor, counters)
+    g = _geometry(scene, submitted, width, height, rules, win_scissor, counters)
 
-    # The shadow maps' depth passes (shadow.py), each a frame of this runner; a replay's
-    # are untraced.
+    # The shadow maps' depth passes (shadow.py), each a frame of this runner of every
+    # caster (a draw culled from the eye's view may shadow one in it); a replay's are
+    # untraced.
     def depth_pass(pass_scene: Scene, _: int, shadow: Any) -> Frame:
         level_of_pass = "off" if scissor is not None else settings.trace
         return run_frame(pass_scene, shadow.size, shadow.size,
@@ -746,7 +751,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         # The fragments' derived columns come from this frame's own geometry.
         deriver = partial(_derive_from, g, rules) if record else derive_columns
         passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
-        trace = Trace.new(meta, tables, described, replay, deriver, passes)
+        trace = Trace.new(meta, tables, scene, replay, deriver, passes)
     return Frame(
         width=width,
         height=height,
@@ -990,17 +995,17 @@ def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored) ->
 
 def _submitted(
     scene: Scene, mode: str, width: int, height: int, rules: Rules
-) -> tuple[Scene, CullRecord | None]:
-    """The scene the vertex stage gets: the draws culled by ``mode`` emptied
+) -> tuple[np.ndarray, CullRecord | None]:
+    """The ids of the draws the vertex stage gets, those ``mode`` does not cull
     (pipeline/cull.py), and the culling record (None without culling)."""
     if mode == "none":
-        return scene, None
+        return submitted_draws(len(scene.meshes), None), None
 
     def depth_of(prepass: Scene) -> np.ndarray:  # the occlusion prepass: this pipeline
         return run_frame(prepass, width, height, FrameSettings(rules=rules)).depth
 
     culling = cull_objects(scene, mode, depth_of)
-    return submitted_scene(scene, culling), culling
+    return submitted_draws(len(scene.meshes), culling), culling
 
 
 def derive_columns(trace: Trace, name: str, stored) -> dict:
@@ -1010,9 +1015,10 @@ def derive_columns(trace: Trace, name: str, stored) -> dict:
         rules = Rules(**trace.meta["rules"])
     except TypeError as exc:
         raise TraceError(f"trace rules are not understood: {exc}") from None
-    scene, _ = _submitted(trace.scene(), str(trace.meta.get("cull", "none")), trace.width,
-                          trace.height, rules)  # fmt: skip
-    g = _geometry(scene, trace.width, trace.height, rules, None, {})
+    scene = trace.scene()
+    submitted, _ = _submitted(scene, str(trace.meta.get("cull", "none")), trace.width,
+                              trace.height, rules)  # fmt: skip
+    g = _geometry(scene, submitted, trace.width, trace.height, rules, None, {})
     return _derive_from(g, rules, trace, name, stored)
 
 

@@ -27,7 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from rtgp_lab.scene.model import State
+from rtgp_lab.scene.model import State, StencilState
 
 #: GL comparison functions; DEPTH_DISABLED switches the depth test off.
 COMPARE: dict[str, int] = {
@@ -72,22 +72,32 @@ C_STENCIL_FAIL, C_DEPTH_PASS, C_DEPTH_FAIL, C_WRITTEN = 0, 1, 2, 3
 N_MERGE_COUNTERS = 4
 
 
-def draw_state_table(states: Sequence[State]) -> np.ndarray:
+def draw_state_table(states: Sequence[State | None]) -> np.ndarray:
     """(2D, 12) int64 table of every draw's depth, blend, stencil and colour-mask state
-    (DRAW_STATE_COLUMNS): the front faces' rows, then the back faces'."""
-    rows = []
-    for back in (False, True):
-        for st in states:
-            sten = st.stencil.back_face if back else st.stencil
-            depth_func = DEPTH_DISABLED if st.depth_test == "false" else COMPARE[st.depth_test]
-            color_mask = sum(1 << k for k, on in enumerate(st.color_mask) if on)
-            rows.append([
-                depth_func, int(st.depth_write), BLEND[st.blend], int(st.stencil.enabled),
-                COMPARE[sten.func], sten.ref, sten.mask, STENCIL_OPS[sten.fail],
-                STENCIL_OPS[sten.depth_fail], STENCIL_OPS[sten.depth_pass], sten.write_mask,
-                color_mask,
-            ])  # fmt: skip
-    return np.asarray(rows, dtype=np.int64).reshape(-1, len(DRAW_STATE_COLUMNS))
+    (DRAW_STATE_COLUMNS): the front faces' rows, then the back faces'. A draw whose state is
+    None (one the drivers never read: culled, or nothing to rasterize) gets zero rows; a
+    state shared by many draws is translated once."""
+    rows: dict[int, tuple[list[int], list[int]]] = {}
+    table = np.zeros((2, len(states), len(DRAW_STATE_COLUMNS)), dtype=np.int64)
+    for d, st in enumerate(states):
+        if st is None:
+            continue
+        if id(st) not in rows:
+            rows[id(st)] = (_state_row(st, st.stencil), _state_row(st, st.stencil.back_face))
+        table[0, d], table[1, d] = rows[id(st)]
+    return table.reshape(-1, len(DRAW_STATE_COLUMNS))
+
+
+def _state_row(st: State, sten: StencilState) -> list[int]:
+    """One row of the state table: ``st`` with the stencil state ``sten`` of one face."""
+    depth_func = DEPTH_DISABLED if st.depth_test == "false" else COMPARE[st.depth_test]
+    color_mask = sum(1 << k for k, on in enumerate(st.color_mask) if on)
+    return [
+        depth_func, int(st.depth_write), BLEND[st.blend], int(st.stencil.enabled),
+        COMPARE[sten.func], sten.ref, sten.mask, STENCIL_OPS[sten.fail],
+        STENCIL_OPS[sten.depth_fail], STENCIL_OPS[sten.depth_pass], sten.write_mask,
+        color_mask,
+    ]  # fmt: skip
 
 
 def state_rows(draw: np.ndarray, facing: np.ndarray, n_draws: int) -> np.ndarray:

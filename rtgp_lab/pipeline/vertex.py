@@ -42,13 +42,12 @@ class Vertices:
 
 @dataclass(frozen=True)
 class Draws:
-    """Per-draw constants: the index ranges and the shading of each mesh."""
+    """Per-draw constants: the index ranges and the shading of each mesh (a draw not
+    submitted has no vertices and no primitives: its range is empty)."""
 
     vertex_base: np.ndarray  # (D,) int64 first global vertex id of each draw
     prim_base: np.ndarray  # (D,) int64 first global primitive id of each draw
     shading: np.ndarray  # (D,) int8 SHADING_CODES
-    clip_from_model: np.ndarray  # (D, 4, 4) float64
-    world_from_model: np.ndarray  # (D, 4, 4) float64
 
 
 def resolve_shading(scene: Scene) -> list[str]:
@@ -62,16 +61,22 @@ def resolve_shading(scene: Scene) -> list[str]:
     return modes
 
 
-def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
-    """Run the vertex shader of every draw, each writing its rows of the frame's arrays (in
-    draw order; no per-draw arrays concatenated afterwards)."""
+def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[Vertices, Draws]:
+    """Run the vertex shader of every draw submitted (``submitted``: their ids in draw order,
+    None = all; the others culled, pipeline/cull.py), each writing its rows of the frame's
+    arrays (in draw order; no per-draw arrays concatenated afterwards)."""
     clip_from_world = scene.camera.clip_from_view @ scene.camera.view_from_world
     view_from_world_t = np.asarray(scene.camera.view_from_world, dtype=np.float64).T
     eye = scene.camera.eye
     modes = resolve_shading(scene)
-    counts = np.array([len(mesh.positions) for mesh in scene.meshes], dtype=np.int64)
+    n_draws = len(scene.meshes)
+    submitted = np.arange(n_draws) if submitted is None else submitted
+    counts = np.zeros(n_draws, dtype=np.int64)
+    n_prims = np.zeros(n_draws, dtype=np.int64)
+    for d in submitted:
+        counts[d] = len(scene.meshes[d].positions)
+        n_prims[d] = len(scene.meshes[d].indices)
     vertex_base = np.cumsum(counts) - counts
-    n_prims = np.array([len(mesh.indices) for mesh in scene.meshes], dtype=np.int64)
     n_all = int(counts.sum())
     out = Vertices(
         vertex_id=np.arange(n_all, dtype=np.int64),
@@ -86,8 +91,8 @@ def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
         position=np.empty((n_all, 3)),
         uv=np.zeros((n_all, 2)),
     )
-    cfm, wfm = [], []
-    for draw_id, (mesh, mode) in enumerate(zip(scene.meshes, modes, strict=True)):
+    for draw_id in submitted.tolist():
+        mesh, mode = scene.meshes[draw_id], modes[draw_id]
         rows = slice(int(vertex_base[draw_id]), int(vertex_base[draw_id] + counts[draw_id]))
         model = out.model[rows]
         model[:, : mesh.positions.shape[1]] = mesh.positions
@@ -122,14 +127,10 @@ def shade_vertices(scene: Scene) -> tuple[Vertices, Draws]:
                 )
         if mesh.uvs is not None:
             out.uv[rows] = mesh.uvs
-        cfm.append(clip_from_model)
-        wfm.append(world_from_model)
     draws = Draws(
         vertex_base=vertex_base,
         prim_base=np.cumsum(n_prims) - n_prims,
         shading=np.asarray([SHADING_CODES[m] for m in modes], dtype=np.int8),
-        clip_from_model=np.asarray(cfm, dtype=np.float64).reshape(-1, 4, 4),
-        world_from_model=np.asarray(wfm, dtype=np.float64).reshape(-1, 4, 4),
     )
     return out, draws
 
