@@ -302,21 +302,23 @@ def _model_box(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 def world_boxes(meshes: tuple[Mesh, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(lo (D, 3), hi (D, 3), testable (D,)): every draw's world AABB, its model box moved by
     world_from_model with Arvo's rule (centre M c + t, half size |M| h)."""
-    n = len(meshes)
-    lo, hi = np.zeros((n, 3)), np.zeros((n, 3))
-    testable = np.zeros(n, dtype=bool)
-    m = np.zeros((n, 4, 4))
     # Instances share their positions array: bound each array once.
-    boxes: dict[int, tuple[np.ndarray, np.ndarray] | None] = {}
+    shared: dict[int, int] = {}  # id(positions) -> its row of the model boxes
+    first: list[int] = []  # a draw of each row
+    box_of = np.empty(len(meshes), dtype=np.int64)
     for d, mesh in enumerate(meshes):
-        key = id(mesh.positions)
-        if key not in boxes:
-            boxes[key] = _model_box(mesh.positions)
-        box = boxes[key]
-        m[d] = mesh.world_from_model
+        box_of[d] = shared.setdefault(id(mesh.positions), len(first))
+        if box_of[d] == len(first):
+            first.append(d)
+    box_lo, box_hi = np.zeros((len(first), 3)), np.zeros((len(first), 3))
+    bounded = np.zeros(len(first), dtype=bool)
+    for row, d in enumerate(first):
+        box = _model_box(meshes[d].positions)
         if box is not None:
-            lo[d], hi[d] = box
-            testable[d] = True
+            box_lo[row], box_hi[row] = box
+            bounded[row] = True
+    lo, hi, testable = box_lo[box_of], box_hi[box_of], bounded[box_of]
+    m = np.array([mesh.world_from_model for mesh in meshes], dtype=np.float64).reshape(-1, 4, 4)
     c, h = (lo + hi) / 2, (hi - lo) / 2
     c2 = np.einsum("dij,dj->di", m[:, :3, :3], c) + m[:, :3, 3]
     h2 = np.einsum("dij,dj->di", np.abs(m[:, :3, :3]), h)

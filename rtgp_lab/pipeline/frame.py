@@ -521,11 +521,12 @@ class _Geometry:
     st: Setup
 
 
-def _geometry(scene, submitted, width, height, rules, win_scissor, counters) -> _Geometry:
+def _geometry(scene, width, height, rules, win_scissor, counters, submitted=None) -> _Geometry:
     """Geometry processing (vertex shading, assembly, clipping) of the ``submitted`` draws
-    (their ids) and rasterization setup (screen mapping, facing, edges), counting into
+    (their ids; None = all) and rasterization setup (screen mapping, facing, edges), counting into
     ``counters``; with ``win_scissor`` (window pixels x0, y0, x1, y1 inclusive) only the
     triangles that can reach it."""
+    submitted = np.arange(len(scene.meshes)) if submitted is None else submitted
     vertices, draws = shade_vertices(scene, submitted)
     counters["vertices_shaded"] = len(vertices.vertex_id)
     # Each submitted draw's cull mode (0 none, 1 back, 2 front), applied by the chosen
@@ -608,7 +609,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     if scissor is not None:  # (a replay) only the triangles that can reach the rectangle
         x0, y0, x1, y1 = scissor
         win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
-    g = _geometry(scene, submitted, width, height, rules, win_scissor, counters)
+    g = _geometry(scene, width, height, rules, win_scissor, counters, submitted)
 
     # The shadow maps' depth passes (shadow.py), each a frame of this runner of every
     # caster (a draw culled from the eye's view may shadow one in it); a replay's are
@@ -1018,7 +1019,7 @@ def derive_columns(trace: Trace, name: str, stored) -> dict:
     scene = trace.scene()
     submitted, _ = _submitted(scene, str(trace.meta.get("cull", "none")), trace.width,
                               trace.height, rules)  # fmt: skip
-    g = _geometry(scene, submitted, trace.width, trace.height, rules, None, {})
+    g = _geometry(scene, trace.width, trace.height, rules, None, {}, submitted)
     return _derive_from(g, rules, trace, name, stored)
 
 

@@ -14,7 +14,7 @@ Shapes (N vertices of all draws, concatenated in draw order):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -69,13 +69,13 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
     view_from_world_t = np.asarray(scene.camera.view_from_world, dtype=np.float64).T
     eye = scene.camera.eye
     modes = resolve_shading(scene)
-    n_draws = len(scene.meshes)
-    submitted = np.arange(n_draws) if submitted is None else submitted
-    counts = np.zeros(n_draws, dtype=np.int64)
-    n_prims = np.zeros(n_draws, dtype=np.int64)
-    for d in submitted:
-        counts[d] = len(scene.meshes[d].positions)
-        n_prims[d] = len(scene.meshes[d].indices)
+    meshes = scene.meshes
+    submitted = np.arange(len(meshes)) if submitted is None else submitted
+    counts = np.zeros(len(meshes), dtype=np.int64)
+    n_prims = np.zeros(len(meshes), dtype=np.int64)
+    for d in submitted.tolist():
+        counts[d] = len(meshes[d].positions)
+        n_prims[d] = len(meshes[d].indices)
     vertex_base = np.cumsum(counts) - counts
     n_all = int(counts.sum())
     out = Vertices(
@@ -91,42 +91,49 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
         position=np.empty((n_all, 3)),
         uv=np.zeros((n_all, 2)),
     )
-    for draw_id in submitted.tolist():
-        mesh, mode = scene.meshes[draw_id], modes[draw_id]
-        rows = slice(int(vertex_base[draw_id]), int(vertex_base[draw_id] + counts[draw_id]))
-        model = out.model[rows]
-        model[:, : mesh.positions.shape[1]] = mesh.positions
-        world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
-        clip_from_model = clip_from_world @ world_from_model
-        world, position = out.world[rows], out.position[rows]
-        # The GPU sees a float32 uniform and float32 attributes and computes in float32.
-        with np.errstate(all="ignore"):  # NaN / inf inputs are dropped by assembly
+    # The normal matrices of the draws that need normals (lit or environment-mapped), in
+    # one batch.
+    with_normals = [
+        d
+        for d in submitted.tolist()
+        if modes[d] != "unlit" or meshes[d].material.environment is not None
+    ]
+    matrices = _normal_matrices([meshes[d].world_from_model for d in with_normals])
+    normal_matrix = dict(zip(with_normals, matrices, strict=True))
+    # The GPU sees a float32 uniform and float32 attributes and computes in float32.
+    with np.errstate(all="ignore"):  # NaN / inf inputs are dropped by assembly
+        for draw_id in submitted.tolist():
+            mesh = meshes[draw_id]
+            rows = slice(int(vertex_base[draw_id]), int(vertex_base[draw_id] + counts[draw_id]))
+            model = out.model[rows]
+            model[:, : mesh.positions.shape[1]] = mesh.positions
+            world_from_model = np.asarray(mesh.world_from_model, dtype=np.float64)
+            clip_from_model = clip_from_world @ world_from_model
+            world = out.world[rows]
             np.matmul(model.astype(np.float32), clip_from_model.astype(np.float32).T,
                       out=out.clip[rows])  # fmt: skip
             np.matmul(model, world_from_model.T, out=world)
             np.matmul(world, view_from_world_t, out=out.view[rows])
-            np.divide(world[:, :3], world[:, 3:4], out=position)
-        base = (
-            np.asarray(mesh.colors, dtype=np.float64)
-            if mesh.colors is not None
-            else np.asarray(mesh.material.color, dtype=np.float64)[None, :]
-        )
-        out.color[rows] = base
-        if mode != "unlit" or mesh.material.environment is not None:
-            normals = (
-                mesh.normals
-                if mesh.normals is not None
-                else vertex_normals(mesh.positions[:, :3], mesh.indices)
-            )
-            normal = _world_normals(world_from_model, np.asarray(normals, dtype=np.float64))
-            out.normal[rows] = normal
-            if mode in ("gouraud", "flat"):
-                base = np.broadcast_to(base, (len(normal), 4))
-                out.color[rows] = lit_color(
-                    DrawShading.of(mesh.material, mode), normal, position, base, scene.lights, eye
-                )
-        if mesh.uvs is not None:
-            out.uv[rows] = mesh.uvs
+            np.divide(world[:, :3], world[:, 3:4], out=out.position[rows])
+            base = mesh.colors if mesh.colors is not None else [mesh.material.color]
+            out.color[rows] = np.asarray(base, dtype=np.float64)
+            if draw_id in normal_matrix:
+                normals = (mesh.normals if mesh.normals is not None
+                           else vertex_normals(mesh.positions[:, :3], mesh.indices))  # fmt: skip
+                np.matmul(np.asarray(normals, dtype=np.float64), normal_matrix[draw_id],
+                          out=out.normal[rows])  # fmt: skip
+            if mesh.uvs is not None:
+                out.uv[rows] = mesh.uvs
+    out = replace(out, normal=_unit(out.normal))
+    # Gouraud and flat draws are lit per vertex, by the unit normals.
+    for draw_id in with_normals:
+        mode = modes[draw_id]
+        if mode in ("gouraud", "flat"):
+            rows = slice(int(vertex_base[draw_id]), int(vertex_base[draw_id] + counts[draw_id]))
+            out.color[rows] = lit_color(
+                DrawShading.of(meshes[draw_id].material, mode), out.normal[rows],
+                out.position[rows], out.color[rows], scene.lights, eye,
+            )  # fmt: skip
     draws = Draws(
         vertex_base=vertex_base,
         prim_base=np.cumsum(n_prims) - n_prims,
@@ -135,9 +142,15 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
     return out, draws
 
 
-def _world_normals(world_from_model: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """n_world = normalize(inverse(W_3x3)^T · n): normals need the inverse transpose."""
-    normal_matrix = np.linalg.inv(world_from_model[:3, :3]).T
-    n = normals @ normal_matrix.T
+def _normal_matrices(world_from_model: list[np.ndarray]) -> np.ndarray:
+    """(K, 3, 3) the transposes M = inverse(W_3x3)^T of the draws' normal matrices, so that
+    n_world = normalize(inverse(W_3x3)^T · n) = normalize(n · M) for row vectors n:
+    normals need the inverse transpose. One batched inverse for all the draws."""
+    w = np.asarray(world_from_model, dtype=np.float64).reshape(-1, 4, 4)
+    return np.linalg.inv(w[:, :3, :3])
+
+
+def _unit(n: np.ndarray) -> np.ndarray:
+    """n / |n| row by row (zero where |n| is zero or NaN)."""
     length = np.linalg.norm(n, axis=1, keepdims=True)
     return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
