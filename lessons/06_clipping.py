@@ -21,7 +21,12 @@ unclipped, docs/conformance.md R2). The lesson:
     6. occlusion culling: a wall across the same field; a depth prepass of the
        nearest-looking draws, its hierarchical depth buffer (each level the max of 2x2), and
        every box whose nearest depth is behind the HZB's farthest over its screen rectangle
-       is not submitted: the same image again.
+       is not submitted: the same image again;
+    7. portal culling (pipeline/portals.py) on the built-in ``rooms``: the rooms are cells,
+       the doors portals; from the eye's room the screen rectangle narrows at every door
+       (R(next) = R(room) ∩ rect(door)), the rooms never reached are not drawn, nor the
+       draws of reached rooms outside their room's rectangle: fewer triangles than the
+       frustum alone submits, the same image.
 
 Run: ``python lessons/06_clipping.py [--out DIR | --no-figures]`` (default folder
 ``./out/lesson_06``).
@@ -466,6 +471,60 @@ def occlusion_culling() -> dict[str, float]:
     }
 
 
+def portal_culling() -> dict[str, float]:
+    """Part 7: the rooms' cells and portals, the walk's narrowing rectangles, the rooms
+    drawn and the triangles saved."""
+    from rtgp_lab.scene.builtin import rooms_scene
+
+    scene = rooms_scene()
+    plain = rtgp_lab.render(scene, WIDTH, HEIGHT)
+    frames = {m: rtgp_lab.render(scene, WIDTH, HEIGHT, cull=m, trace="counters")
+              for m in ("hierarchical", "portals")}  # fmt: skip
+    record = cull_objects(scene, "portals")
+    walk = record.portal_rows
+    assert walk is not None and record.portal_culled is not None and record.cell is not None
+    names = [c.name for c in scene.cells]
+    eye = names[int(walk["cell"][0])]
+    print(f"\n7. Portal culling: {len(scene.cells)} rooms (cells), {len(scene.portals)} doors "
+          f"(portals), {len(scene.meshes)} draws; the eye in {eye}")  # fmt: skip
+    print("   the walk: cell <- from (door), doors crossed, NDC rectangle x0..x1, y0..y1, "
+          "its share of the screen")  # fmt: skip
+    for k in range(len(walk["cell"])):
+        came = "the eye" if walk["from_cell"][k] < 0 else (
+            f"{names[walk['from_cell'][k]]} (door {walk['portal'][k]})")  # fmt: skip
+        x0, x1, y0, y1 = (float(walk[c][k]) for c in ("x0", "x1", "y0", "y1"))
+        print(f"   {names[walk['cell'][k]]:<9} <- {came:<20} {walk['depth'][k]}  "
+              f"{x0:+.3f}..{x1:+.3f}, {y0:+.3f}..{y1:+.3f}  "
+              f"{(x1 - x0) * (y1 - y0) / 4:.1%}")  # fmt: skip
+    reached = sorted({int(c) for c in walk["cell"]})
+    # A room is drawn when a draw it holds is submitted (the cell that admitted it).
+    submitted = ~record.culled
+    drawn = sorted({int(c) for c in record.cell[submitted] if c >= 0})
+    print(f"   rooms reached: {', '.join(names[c] for c in reached)}; "
+          f"never reached: {len(scene.cells) - len(reached)}")  # fmt: skip
+    print(f"   rooms drawn: {', '.join(names[c] for c in drawn)}")
+    hier, portals = frames["hierarchical"].counters, frames["portals"].counters
+    saved = hier["triangles"] - portals["triangles"]
+    same = bool(np.array_equal(frames["portals"].color, plain.color))
+    print(f"   submitted: the frustum alone {hier['objects'] - hier['objects_culled']:.0f} "
+          f"draws ({hier['triangles']:.0f} triangles), with the portals "
+          f"{portals['objects'] - portals['objects_culled']:.0f} "
+          f"({portals['triangles']:.0f}): {saved:.0f} triangles saved; the same image as "
+          f"without culling: {same}")  # fmt: skip
+    return {
+        "portal_cells": float(len(scene.cells)),
+        "portal_portals": float(len(scene.portals)),
+        "portal_eye_cell": float(walk["cell"][0]),
+        "portal_cells_reached": float(len(reached)),
+        "portal_rooms_drawn": float(len(drawn)),
+        "portal_frustum_kept": float(hier["objects"] - hier["objects_culled"]),
+        "portal_kept": float(portals["objects"] - portals["objects_culled"]),
+        "portal_culled": float(record.portal_culled.sum()),
+        "portal_triangles_saved": float(saved),
+        "portal_same_image": float(same),
+    }
+
+
 def write_culling_figure(out: pathlib.Path, scene: rtgp_lab.Scene, outcome: np.ndarray) -> None:
     """Top view (x right, −z up) of the field: boxes by outcome, the frustum's footprint."""
     import matplotlib
@@ -575,6 +634,7 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     frustum, field, outcome = frustum_culling()
     figures.update(frustum)
     figures.update(occlusion_culling())
+    figures.update(portal_culling())
     if out is not None:
         write_figures(out, near, bary_diff, right, wrong, sphere, naive)
         write_culling_figure(out, field, outcome)

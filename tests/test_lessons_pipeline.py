@@ -317,6 +317,56 @@ def test_lesson06_occlusion_culling(lesson06):
     assert fig["occlusion_hzb_levels"] == 9
 
 
+def test_lesson06_portal_culling(lesson06):
+    """On the rooms: the eye's room is the one holding the eye; the rooms reached are joined
+    to it by doors (a breadth-first search over the portals) and fewer than all; every draw
+    with a pixel in the unculled frame (its prim ids) is submitted and meets a reached
+    room; the triangles saved beyond the frustum are those of the draws only the portals
+    cull (counted from their meshes); every rectangle of the walk lies inside the one of
+    the room it came from; the image is the unculled one."""
+    from rtgp_lab.pipeline.cull import cull_objects
+    from rtgp_lab.scene.builtin import rooms_scene
+
+    module, fig, _ = lesson06
+    scene = rooms_scene()
+    eye = scene.camera.eye
+    holds = [c for c, x in enumerate(scene.cells) if np.all(x.lo <= eye) and np.all(eye <= x.hi)]
+    assert fig["portal_eye_cell"] == holds[0]
+    joined, queue = {holds[0]}, [holds[0]]
+    while queue:
+        here = queue.pop()
+        for p in scene.portals:
+            if here in p.cells and not set(p.cells) <= joined:
+                joined |= set(p.cells)
+                queue += [c for c in p.cells if c != here]
+    record = cull_objects(scene, "portals")
+    assert record.portal_rows is not None and record.portal_culled is not None
+    reached = {int(c) for c in record.portal_rows["cell"]}
+    assert reached <= joined and fig["portal_cells_reached"] == len(reached) < len(scene.cells)
+    # The draws with a pixel, from the unculled frame's primitive ids.
+    plain = rtgp_lab.render(scene, module.WIDTH, module.HEIGHT)
+    first = np.cumsum([0] + [len(m.indices) for m in scene.meshes])
+    seen = np.unique(np.searchsorted(first, plain.prim_id[plain.prim_id >= 0], side="right") - 1)
+    assert not record.culled[seen].any()
+    for d in seen:
+        m = scene.meshes[d]
+        world = (np.c_[m.positions, np.ones(len(m.positions))] @ m.world_from_model.T)[:, :3]
+        lo, hi = world.min(axis=0), world.max(axis=0)
+        assert any(np.all(lo <= scene.cells[c].hi) and np.all(scene.cells[c].lo <= hi)
+                   for c in reached), m.name  # fmt: skip
+    only_portals = record.portal_culled & (record.outcome != OUTSIDE)
+    saved = sum(len(scene.meshes[d].indices) for d in np.flatnonzero(only_portals))
+    assert fig["portal_triangles_saved"] == saved > 0
+    assert fig["portal_kept"] == (~record.culled).sum() < fig["portal_frustum_kept"]
+    rows = record.portal_rows
+    final = {int(c): k for k, c in enumerate(rows["cell"])}  # a cell's last (largest) row
+    for k in np.flatnonzero(rows["from_cell"] >= 0):
+        j = final[int(rows["from_cell"][k])]
+        assert rows["x0"][j] <= rows["x0"][k] <= rows["x1"][k] <= rows["x1"][j]
+        assert rows["y0"][j] <= rows["y0"][k] <= rows["y1"][k] <= rows["y1"][j]
+    assert fig["portal_same_image"] == 1
+
+
 def test_lesson06_figures(lesson06):
     _, _, out = lesson06
     assert_figures(out, ("near_clip.png", "guard_band_bary_diff.png", "clip_vs_naive_divide.png",
