@@ -82,6 +82,10 @@ def test_culling_keeps_the_image_and_saves_the_outside(culling) -> None:
     assert overlook["flat"]["failed"] and overlook["hierarchical"]["failed"]
     assert not street["occlusion"]["failed"]
     assert not street["flat"]["failed"] and not street["none"]["failed"]
+    # The city has no cells: portals submit what the frustum does, marked failed.
+    assert street["portals"]["blocker"] == "the scene has no cells" and street["portals"]["failed"]
+    assert street["portals"]["objects"] == street["hierarchical"]["objects"]
+    assert set(result["per_object"]) == set(result["views"])
     assert (out / "culling.png").stat().st_size > 20_000
 
 
