@@ -59,9 +59,10 @@ def test_skirts_leave_no_crack(view: str) -> None:
 def test_levels_and_triangles_fall_with_distance() -> None:
     """Each chunk's level is clamp(floor(log2(d / d0)) + 1, 0, 4) of its distance, so the
     levels rise and the triangles (2 (16 / 2^l)² on the surface, 2 · 16 / 2^l a side in
-    the skirts, on the sides with a neighbour) fall with distance; the scene uses every
-    level from 0 to 3 and draws a small part of the full resolution's triangles; coarse
-    vertices are samples of the field."""
+    the skirts, on the sides whose neighbour has another level: none on the rim or
+    between chunks of one level) fall with distance; the scene uses every level from 0 to
+    3 and draws a small part of the full resolution's triangles; coarse vertices are
+    samples of the field."""
     heights = height_field(TERRAIN_CELLS, 1.0, 14.0, 1 / 24)
     eye = np.array(TERRAIN_EYE)
     chunks = terrain_chunks(heights, 1.0, TERRAIN_CHUNK, eye, TERRAIN_D0)
@@ -69,12 +70,17 @@ def test_levels_and_triangles_fall_with_distance() -> None:
     level = np.array([c.level for c in chunks])
     order = np.argsort(d)
     assert np.all(np.diff(level[order]) >= 0)
+    grid = {(c.row, c.col): c.level for c in chunks}
+    same = 0
     for c in chunks:
         lo, hi = (0.0, TERRAIN_D0) if c.level == 0 else (TERRAIN_D0 * 2.0 ** (c.level - 1),
                                                            TERRAIN_D0 * 2.0**c.level)  # fmt: skip
         assert lo <= c.distance < hi or c.level == 4
         n = TERRAIN_CHUNK // 2**c.level
-        sides = (c.row > 0) + (c.col < 7) + (c.row < 7) + (c.col > 0)
+        around = [grid.get(k) for k in ((c.row - 1, c.col), (c.row, c.col + 1),
+                                        (c.row + 1, c.col), (c.row, c.col - 1))]  # fmt: skip
+        sides = sum(x is not None and x != c.level for x in around)
+        same += sum(x == c.level for x in around)
         assert c.surface_triangles == 2 * n * n and c.skirt_triangles == 2 * n * sides
         top = c.positions[: (n + 1) ** 2]
         i, j = np.rint(top[:, 2]).astype(int), np.rint(top[:, 0]).astype(int)
@@ -82,6 +88,7 @@ def test_levels_and_triangles_fall_with_distance() -> None:
     triangles = np.array([c.surface_triangles for c in chunks])
     assert np.all(np.diff(triangles[order]) <= 0)
     assert {0, 1, 2, 3} <= set(level.tolist())
+    assert same > 0 and 0 < sum(c.skirt_triangles for c in chunks)
     assert triangles.sum() < 0.2 * 2 * TERRAIN_CELLS**2
 
 
@@ -90,7 +97,11 @@ def test_skirts_hang_below_the_border_and_face_out() -> None:
     border, and its triangles face away from the chunk (outward normals); none hangs from
     the field's rim."""
     heights = height_field(64, 1.0, 14.0, 1 / 24)
-    for c in terrain_chunks(heights, 1.0, 16, np.array([-5.0, 20.0, -5.0]), 16.0):
+    chunks = terrain_chunks(heights, 1.0, 16, np.array([-5.0, 20.0, -5.0]), 16.0)
+    assert sum(c.skirt_triangles > 0 for c in chunks) >= 4
+    for c in chunks:
+        if c.skirt_triangles == 0:  # every neighbour at its level
+            continue
         block = heights[16 * c.row : 16 * c.row + 17, 16 * c.col : 16 * c.col + 17]
         border = np.r_[block[0], block[-1], block[:, 0], block[:, -1]]
         sk = c.indices[-c.skirt_triangles :]

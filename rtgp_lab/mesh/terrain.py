@@ -19,8 +19,12 @@ resolution is drawn.
 Cracks: where neighbouring chunks differ in level, the finer one's border has samples that
 the coarser one's border jumps over (T-junctions), the two border polylines part, and the
 background shows between them. A skirt hangs a vertical strip from every chunk's border down
-to below the lowest sample of the field on that border (minus a margin of one spacing;
-none on the field's own rim, which has no neighbour to part from).
+to below the lowest sample of the field on that border (minus a margin of one spacing), on
+the sides whose neighbour is at another level: none on the field's own rim, which has no
+neighbour to part from, nor where the neighbour has the same level, whose border is the
+same samples joined by the same edges, so nothing parts. (A skirt there would only lie
+under the neighbour's surface, meeting it along the shared edge in a tie of depths that
+two implementations' depth roundings break differently.)
 Both polylines on a shared border lie above that lowest sample, so where one is below the
 other, the other chunk's skirt fills the gap beneath it; and a skirt shares its chunk's
 border vertices, so the two meet edge to edge (no gap of their own). Skirt vertices take
@@ -168,19 +172,27 @@ def terrain_chunks(
     levels = int(np.log2(chunk_cells))
     normals = field_normals(h, spacing)
     count = cells // chunk_cells
-    out = []
+    distance = np.zeros((count, count))
     for row in range(count):
         for col in range(count):
             block = h[row * chunk_cells : (row + 1) * chunk_cells + 1,
                       col * chunk_cells : (col + 1) * chunk_cells + 1]  # fmt: skip
             lo = np.array([col * chunk_cells * spacing, block.min(), row * chunk_cells * spacing])
             hi = lo + np.array([chunk_cells * spacing, np.ptp(block), chunk_cells * spacing])
-            distance = float(np.linalg.norm(np.clip(eye, lo, hi) - eye))
-            level = 0 if full else int(level_of_distance(np.array(distance), d0, levels))
-            # Skirts where a neighbour is (the field's own rim has no crack to fill).
-            sides = (skirts and row > 0, skirts and col < count - 1,
-                     skirts and row < count - 1, skirts and col > 0)  # fmt: skip
-            p, nrm, tri, skirt = chunk_mesh(h, spacing, normals, row, col, chunk_cells, level,
-                                            sides)  # fmt: skip
-            out.append(Chunk(row, col, level, distance, p, nrm, tri, skirt))
+            distance[row, col] = np.linalg.norm(np.clip(eye, lo, hi) - eye)
+    level = np.zeros((count, count), np.int64) if full else level_of_distance(distance, d0, levels)
+    # A skirt on each side whose neighbour is at another level (the field's own rim has no
+    # neighbour; one at the same level shares the border's samples and edges).
+    padded = np.pad(level, 1, constant_values=-1)
+    out = []
+    for row in range(count):
+        for col in range(count):
+            here = level[row, col]
+            neighbours = (padded[row, col + 1], padded[row + 1, col + 2],
+                          padded[row + 2, col + 1], padded[row + 1, col])  # fmt: skip
+            low_z, high_x, high_z, low_x = (bool(skirts and x >= 0 and x != here)
+                                            for x in neighbours)  # fmt: skip
+            p, nrm, tri, skirt = chunk_mesh(h, spacing, normals, row, col, chunk_cells,
+                                            int(here), (low_z, high_x, high_z, low_x))  # fmt: skip
+            out.append(Chunk(row, col, int(here), float(distance[row, col]), p, nrm, tri, skirt))
     return out
