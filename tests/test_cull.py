@@ -242,3 +242,23 @@ def test_fragments_trace_of_a_culled_frame_derives_its_columns(tmp_path) -> None
                               frame.trace.table("fragments")[column]), column  # fmt: skip
     culled = np.flatnonzero(frame.trace.table("culling")["occluded"])
     assert len(culled) and not np.isin(loaded.table("fragments")["draw_id"], culled).any()
+
+
+def test_a_culled_caster_still_casts_its_shadow() -> None:
+    """The shadow passes draw every caster: looking down at the high slab's shadow on the
+    floor of shadow_floor, with the slab and the other casters culled from the eye's view,
+    the image is the unculled one, and the slab's shadow is in it (the image without the
+    slab differs)."""
+    from dataclasses import replace
+
+    scene = builtin_scene("shadow_floor")
+    view = look_at([-2.0, 2.0, -0.5], [-2.0, 0.0, -3.1], [0.0, 1.0, 0.0])
+    scene = replace(scene, camera=replace(scene.camera, view_from_world=view))
+    plain = render(scene, W, H)
+    frame = render(scene, W, H, cull="flat", trace="primitives")
+    assert frame.trace is not None
+    culled = np.flatnonzero(frame.trace.table("culling")["outcome"] == OUTSIDE)
+    assert "slab_high" in {scene.meshes[d].name for d in culled}
+    assert np.array_equal(frame.color, plain.color)
+    no_slab = replace(scene, meshes=tuple(m for m in scene.meshes if m.name != "slab_high"))
+    assert not np.array_equal(render(no_slab, W, H).color, plain.color)
