@@ -27,11 +27,13 @@ hundred times float32's relative rounding of the terms.
                    rectangles of the cells reached through the portals from the eye's cell
                    (``pipeline/portals.py``; the scene's cells and portals)
 
-A culled draw is submitted as an empty mesh: its draw id stays, so the frame's draw state
-and the trace's draw ids are those of the scene; the image is the image without culling,
-bit for bit, since a box outside a plane holds no vertex inside it, so every triangle of
-the draw would have been trivially rejected. Per draw, ``CullRecord`` says which test
-decided (the draw's own box or a BVH node), its outcome and the plane that culled it.
+A culled draw is not submitted (``submitted_draws``): the frame's stages loop over the
+submitted draws alone, each keeping its id, so the frame's draw state and the trace's draw
+ids are those of the scene, and a culled draw costs its tests and no vertex, triangle or
+per-draw work. The image is the image without culling, bit for bit, since a box outside a
+plane holds no vertex inside it, so every triangle of the draw would have been trivially
+rejected. Per draw, ``CullRecord`` says which test decided (the draw's own box or a BVH
+node), its outcome and the plane that culled it.
 """
 
 from __future__ import annotations
@@ -300,21 +302,23 @@ def _model_box(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 def world_boxes(meshes: tuple[Mesh, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(lo (D, 3), hi (D, 3), testable (D,)): every draw's world AABB, its model box moved by
     world_from_model with Arvo's rule (centre M c + t, half size |M| h)."""
-    n = len(meshes)
-    lo, hi = np.zeros((n, 3)), np.zeros((n, 3))
-    testable = np.zeros(n, dtype=bool)
-    m = np.zeros((n, 4, 4))
     # Instances share their positions array: bound each array once.
-    boxes: dict[int, tuple[np.ndarray, np.ndarray] | None] = {}
+    shared: dict[int, int] = {}  # id(positions) -> its row of the model boxes
+    first: list[int] = []  # a draw of each row
+    box_of = np.empty(len(meshes), dtype=np.int64)
     for d, mesh in enumerate(meshes):
-        key = id(mesh.positions)
-        if key not in boxes:
-            boxes[key] = _model_box(mesh.positions)
-        box = boxes[key]
-        m[d] = mesh.world_from_model
+        box_of[d] = shared.setdefault(id(mesh.positions), len(first))
+        if box_of[d] == len(first):
+            first.append(d)
+    box_lo, box_hi = np.zeros((len(first), 3)), np.zeros((len(first), 3))
+    bounded = np.zeros(len(first), dtype=bool)
+    for row, d in enumerate(first):
+        box = _model_box(meshes[d].positions)
         if box is not None:
-            lo[d], hi[d] = box
-            testable[d] = True
+            box_lo[row], box_hi[row] = box
+            bounded[row] = True
+    lo, hi, testable = box_lo[box_of], box_hi[box_of], bounded[box_of]
+    m = np.array([mesh.world_from_model for mesh in meshes], dtype=np.float64).reshape(-1, 4, 4)
     c, h = (lo + hi) / 2, (hi - lo) / 2
     c2 = np.einsum("dij,dj->di", m[:, :3, :3], c) + m[:, :3, 3]
     h2 = np.einsum("dij,dj->di", np.abs(m[:, :3, :3]), h)
@@ -447,19 +451,10 @@ def _portals(scene: Scene, boxes: Boxes, record: CullRecord) -> CullRecord:
                    portal_rows=walk.rows, blocker=blocker)  # fmt: skip
 
 
-def submitted_scene(scene: Scene, record: CullRecord) -> Scene:
-    """The scene with every culled draw emptied (no vertices, no triangles), draw ids kept."""
-    if not record.culled.any():
-        return scene
-    meshes = list(scene.meshes)
-    for d in np.flatnonzero(record.culled):
-        m = meshes[d]
-        meshes[d] = replace(
-            m,
-            positions=m.positions[:0],
-            indices=m.indices[:0],
-            colors=None if m.colors is None else m.colors[:0],
-            normals=None if m.normals is None else m.normals[:0],
-            uvs=None if m.uvs is None else m.uvs[:0],
-        )
-    return replace(scene, meshes=tuple(meshes))
+def submitted_draws(n_draws: int, record: CullRecord | None) -> np.ndarray:
+    """(K,) int64 the ids of the draws submitted to the vertex stage, in draw order: every
+    draw without a record, the ones it did not cull with one. The stages after culling loop
+    over these alone, so a culled draw costs its tests and nothing more."""
+    if record is None:
+        return np.arange(n_draws, dtype=np.int64)
+    return np.flatnonzero(~record.culled).astype(np.int64)
