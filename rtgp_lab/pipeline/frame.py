@@ -18,7 +18,9 @@
       and colour masks take the recording driver's batches in a streamed frame)
     framebuffer.swap()
 
-A scene with shadow-mapped lights runs a depth pass per such light first (shadow.py: this
+A scene that declares passes (``[[pass]]``) is drawn pass by pass (passes.py: each a frame
+of this runner, its attachments textures of the passes after it). A scene with
+shadow-mapped lights runs a depth pass per such light first (shadow.py: this
 runner's frame of the light's depth scene, with its polygon offset); the lit draws look
 the maps up in the recording driver's batches, and the trace holds each pass's trace as a
 section (``Trace.passes``).
@@ -60,6 +62,8 @@ from rtgp_lab.pipeline.environment import environment_run, mix_environment
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
 from rtgp_lab.pipeline.lighting import light_samples, shade_brdf, uses_brdf, vertex_lit_problem
+from rtgp_lab.pipeline.passes import run_passes
+from rtgp_lab.pipeline.post import post_run
 from rtgp_lab.pipeline.procedural import procedural_run
 from rtgp_lab.pipeline.raster import fragment_counts, rasterize
 from rtgp_lab.pipeline.rules import GL, Rules
@@ -236,6 +240,7 @@ class _DrawTables:
         batched = np.array([m.material.procedural is not None or uses_brdf(scene, mode)
                             or m.material.environment is not None
                             or m.material.surface is not None
+                            or m.material.post is not None
                             or mg.separate_state(scene.draw_state(d))
                             for d, (m, mode) in enumerate(zip(scene.meshes, modes, strict=True))],
                            bool)  # fmt: skip
@@ -339,6 +344,7 @@ class _Staged:
     environment_records: list[Any] = field(default_factory=list)
     shadow_records: tuple[Any, ...] = ()
     surface_records: list[Any] = field(default_factory=list)  # normal and bump maps
+    post_records: list[Any] = field(default_factory=list)  # a post pass's effect (post.py)
 
 
 def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pieces, record,
@@ -394,6 +400,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
     shadow_records: list[Any] = []
     shadow = None if draws.shadows is None else draws.shadows.factor
     surface_records: list[Any] = []
+    post_records: list[Any] = []
     texture_samples = brdf_evaluations = forward_evaluations = 0
     if defer is not None:  # the G-buffer's inputs of the BRDF draws' fragments
         deferred = np.zeros(n, dtype=bool)
@@ -462,6 +469,11 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
             c = mix_environment(environment, c, env.rgba)
             if record:
                 environment_records.append((run, draw_id, env, np.zeros(len(env.face))))
+        post = scene.meshes[draw_id].material.post
+        if post is not None:  # a post pass's effect replaces the colour (pipeline/post.py)
+            c, effect = post_run(post, frags.x[run], frags.y[run])
+            if record:
+                post_records.append((run, draw_id, effect, np.zeros(len(c))))
         color[run] = c
 
     # Merge into the framebuffer, in primitive order (a depth pass's z polygon-offset).
@@ -488,7 +500,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                        counters, procedural_records, lighting_records, brdf_evaluations,
                        forward_evaluations, sample_table, environment_records,
                        tuple(shadow_records),
-                       surface_records)  # fmt: skip
+                       surface_records, post_records)  # fmt: skip
     mg.merge_fragments(
         pixel, depth_q, src8, color, frags.prim_id, state_row, fb.back,
         fb.depth, fb.stencil, fb.prim_image, fb.overdraw, draws.state,
@@ -505,7 +517,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                    procedural_records, lighting_records, brdf_evaluations,
                    forward_evaluations, environment_records=environment_records,
                    shadow_records=tuple(shadow_records),
-                   surface_records=surface_records)  # fmt: skip
+                   surface_records=surface_records, post_records=post_records)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -565,6 +577,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     except ms.SamplesError as exc:
         raise RenderError(str(exc)) from None
     check_frame_memory(width * samples, height, settings.trace)
+    if scene.passes:  # the declared passes and the frame, each a frame of this runner
+        return run_passes(scene, width, height, settings, run_frame)
     keep_freed_pages()  # once per process: the next frame reuses this one's pages
     serial_blas()  # once per process: OpenBLAS threads spin on the kernels' core
     if len(scene.lights) > MAX_LIGHTS:  # before the vertex stage lights gouraud vertices
@@ -940,7 +954,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                                   ("environment_samples", part.environment_records),
                                   ("lighting", part.lighting_records),
                                   ("shadow", part.shadow_records),
-                                  ("surface_samples", part.surface_records)):  # fmt: skip
+                                  ("surface_samples", part.surface_records),
+                                  ("post", part.post_records)):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
@@ -1040,7 +1055,8 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
                           ("environment_samples", staged.environment_records),
                           ("lighting", staged.lighting_records),
                           ("shadow", staged.shadow_records),
-                          ("surface_samples", staged.surface_records)):  # fmt: skip
+                          ("surface_samples", staged.surface_records),
+                          ("post", staged.post_records)):  # fmt: skip
         if records:
             tables[name] = samples_table(records, frags, height, roi, prim_filter)
     if staged.sample_table is not None:

@@ -98,16 +98,20 @@ def light_camera(scene: Scene, light: Light) -> Camera:
 
 
 def depth_scene(scene: Scene, index: int) -> Scene:
-    """The depth pass of light ``index``: every mesh from the light's camera, unlit and
-    untextured, depth test ``less`` with writes, no blending or stencil."""
-    light = scene.lights[index]
+    """The depth pass of light ``index``: every mesh from the light's camera (``depth_only``)."""
+    return depth_only(scene, light_camera(scene, scene.lights[index]),
+                      f"{scene.name} / shadow pass of light {index}")  # fmt: skip
+
+
+def depth_only(scene: Scene, camera: Camera, name: str) -> Scene:
+    """``scene``'s meshes from ``camera``, unlit and untextured, depth test ``less`` with
+    writes, no blending or stencil, no lights: a depth-only pass."""
     state = replace(scene.state, depth_test="less", depth_write=True, blend="none",
                     stencil=State().stencil)  # fmt: skip
     meshes = tuple(
         replace(m, material=Material(), state=None, colors=None, uvs=None) for m in scene.meshes
     )
-    return Scene(f"{scene.name} / shadow pass of light {index}", light_camera(scene, light),
-                 meshes, (), state)  # fmt: skip
+    return Scene(name, camera, meshes, (), state)
 
 
 def offset_depth(window: np.ndarray, z: np.ndarray, factor: float, units: float) -> np.ndarray:

@@ -399,6 +399,12 @@ def render_gl(
         ValueError: bad size, too many lights or primitives, indices out of range, a
             sample count llvmpipe does not have.
     """
+    if scene.passes:  # each pass a frame of its own (gl_passes.py)
+        from rtgp_lab.reference.gl_passes import render_passes_gl
+
+        return render_passes_gl(scene, width, height, render_gl, fragments=fragments,
+                                samples=samples, sample_mask=sample_mask,
+                                centroid=centroid)  # fmt: skip
     ref = _reference()
     width, height = check_frame(ref.ctx, scene, width, height, "render_gl")
     if samples not in GL_SAMPLE_COUNTS:

@@ -108,7 +108,7 @@ def _program() -> moderngl.Program:
 
 
 @functools.lru_cache(maxsize=8)
-def _framebuffer(width: int, height: int) -> moderngl.Framebuffer:
+def pass_framebuffer(width: int, height: int) -> moderngl.Framebuffer:
     """The pass's RGBA8 target of a size, kept: moderngl binds the framebuffer it last
     used again when it makes the next one, and a released one is an invalid name then
     (GL_INVALID_OPERATION in the next frame of the reference)."""
@@ -130,7 +130,7 @@ def fxaa_gl(image: np.ndarray, settings: FxaaSettings = QUALITY) -> np.ndarray:
     tex = ctx.texture((w, h), 4, data.tobytes(), dtype="f4")
     tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
     vao = ctx.vertex_array(program, [])
-    fbo = _framebuffer(w, h)
+    fbo = pass_framebuffer(w, h)
     try:
         steps = np.zeros(16, dtype=np.float32)
         preset = PRESETS[settings.preset]

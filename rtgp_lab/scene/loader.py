@@ -63,6 +63,11 @@ Structure (TOML shown; a dict has the same keys, ``[[mesh]]`` being a list under
     The cells and portals of portal culling (``--cull portals``): a cell's ``name``, ``lo``
     and ``hi`` (its world box); a portal's two ``cells`` (names) and ``corners`` (a convex
     polygon, three or more points); see ``scene/portal_table.py``.
+``[[pass]]``
+    Passes drawn before the frame (``color``, ``depth``: a camera or a light's, a size, the
+    meshes drawn) or after it (``post``: a full-screen effect over the previous pass's
+    colour and depth); a material samples an attachment with ``texture = { pass =
+    "NAME.color" }``; see ``scene/pass_table.py`` and ``pipeline/passes.py``.
 ``[[node]]``
     The scene graph: ``name`` (required, unique), ``parent`` (a node's name), the transform
     (parent_from_node, same keys as a mesh's) and ``mesh`` (a mesh's name). A mesh that
@@ -119,6 +124,7 @@ from rtgp_lab.scene.model import (
     StencilOp,
     StencilState,
 )
+from rtgp_lab.scene.pass_table import check_passes, passes_to_dicts, post_to_dict, read_passes
 from rtgp_lab.scene.portal_table import read_cells, read_portals
 from rtgp_lab.scene.portal_table import to_dicts as portal_dicts
 from rtgp_lab.scene.procedural_table import procedural_to_dict
@@ -126,7 +132,7 @@ from rtgp_lab.scene.texture_table import surface_to_dict, texture_to_dict
 
 LightKind = Literal["directional", "point", "spot", "area", "hemisphere"]
 
-TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node", "cell", "portal")
+TOP_KEYS = ("name", "camera", "mesh", "light", "state", "node", "cell", "portal", "pass")
 CAMERA_KEYS = (
     "view",
     "eye",
@@ -523,8 +529,10 @@ def scene_from_dict(d: dict[str, Any], source: str = "<dict>") -> Scene:
     draws = _instances(mesh_list, specs, source) if specs else mesh_list
     cells = read_cells(t.get("cell", []), root.at("cell"))
     portals = read_portals(t.get("portal", []), root.at("portal"), cells)
+    passes = read_passes(t.get("pass", []), root.at("pass"), lights, _camera)
+    check_passes(passes, draws, source)
     return Scene(name=name, camera=camera, meshes=tuple(draws), lights=lights, state=state,
-                 cells=cells, portals=portals)  # fmt: skip
+                 cells=cells, portals=portals, passes=passes)  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------
@@ -567,6 +575,8 @@ def _mesh_to_dict(mesh: Mesh, arrays: bool) -> dict[str, Any]:
         d["material"]["environment"] = environment_to_dict(m.environment)
     if m.surface is not None:
         d["material"]["surface"] = surface_to_dict(m.surface)
+    if m.post is not None:
+        d["material"]["post"] = post_to_dict(m.post)
     if mesh.state is not None:
         d["state"] = _state_to_dict(mesh.state, clears=False)
     return d
@@ -651,16 +661,20 @@ def scene_to_dict(scene: Scene, arrays: bool = False) -> dict[str, Any]:
     ``scene_from_dict(scene_to_dict(s))`` rebuilds bit-identical float64 arrays. An empty
     positions array comes back as (0, 3).
     """
-    return {
-        "name": scene.name,
-        "camera": {
-            "view": _floats(scene.camera.view_from_world),
-            "projection": _floats(scene.camera.clip_from_view),
-        },
-        "mesh": [_mesh_to_dict(m, arrays) for m in scene.meshes],
-        "light": [_light_to_dict(light) for light in scene.lights],
-        "state": _state_to_dict(scene.state, clears=True),
-    } | portal_dicts(scene.cells, scene.portals)
+    return (
+        {
+            "name": scene.name,
+            "camera": {
+                "view": _floats(scene.camera.view_from_world),
+                "projection": _floats(scene.camera.clip_from_view),
+            },
+            "mesh": [_mesh_to_dict(m, arrays) for m in scene.meshes],
+            "light": [_light_to_dict(light) for light in scene.lights],
+            "state": _state_to_dict(scene.state, clears=True),
+        }
+        | portal_dicts(scene.cells, scene.portals)
+        | passes_to_dicts(scene.passes)
+    )
 
 
 # ---------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ from rtgp_lab.scene import meshes
 from rtgp_lab.scene.environment_table import read_environment
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import BRDF_SHADINGS, SHADINGS, Material, Mesh, Shading
+from rtgp_lab.scene.pass_table import read_post
 from rtgp_lab.scene.procedural_table import read_procedural
 from rtgp_lab.scene.texture_table import read_surface, read_texture
 from rtgp_lab.shading.material import material_brdf
@@ -42,7 +43,7 @@ PRIMITIVE_PARAMS: dict[str, tuple[str, ...]] = {
 MATERIAL_KEYS = (
     "shading", "color", "ambient", "specular", "shininess", "texture", "procedural",
     "environment", "roughness", "metallic", "f0", "ior", "anisotropy", "emission", "brdf",
-    "surface",
+    "surface", "post",
 )  # fmt: skip
 
 
@@ -80,6 +81,7 @@ def _material(value: Any, where: Where) -> Material:
         emission=f.rgb(t.get("emission", d.emission), where.at("emission")),
         brdf=tuple(sorted(brdf_params.items())),
         surface=read_surface(t["surface"], where.at("surface")) if "surface" in t else None,
+        post=read_post(t["post"], where.at("post")) if "post" in t else None,
     )
     if m.shading in BRDF_SHADINGS:
         try:  # the BRDF's own checks (its parameters' ranges, combinations)

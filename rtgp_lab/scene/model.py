@@ -99,6 +99,13 @@ ENVIRONMENT_MAPS: tuple[str, ...] = ("sky", "checker")
 ENVIRONMENT_MODES: tuple[str, ...] = ("reflect", "refract", "sphere")
 #: Largest face side of a generated environment cube map.
 MAX_ENVIRONMENT_SIZE = 1024
+#: The kinds of a declared pass (pipeline/passes.py), the attachments a later pass may
+#: sample, the post passes' effects (pipeline/post.py) and the largest pass side
+#: (llvmpipe's GL_MAX_TEXTURE_SIZE: an attachment becomes a texture).
+PASS_KINDS: tuple[str, ...] = ("color", "depth", "post")
+ATTACHMENTS: tuple[str, ...] = ("color", "depth")
+POST_EFFECTS: tuple[str, ...] = ("fog",)
+MAX_PASS_SIZE = 8192
 
 
 def _identity() -> np.ndarray:
@@ -201,6 +208,30 @@ class MaterialEnvironment:
     seamless: bool = True
 
 
+@dataclass(frozen=True, eq=False)
+class MaterialPost:
+    """A post pass's effect (``pipeline/post.py``): what the full-screen quad of a post pass
+    draws at each pixel from the texels of its input's attachments at that pixel
+    (``texelFetch``: no filtering). The runner writes it (pipeline/passes.py).
+
+    Attributes:
+        effect: one of POST_EFFECTS.
+        color: the input's colour attachment (rgba8).
+        depth: its depth attachment (float32, window depth in r).
+        view_from_clip: (4, 4) the inverse of the input camera's clip_from_view (the
+            window depth's eye-space distance).
+        fog_color: ``fog``'s linear RGB.
+        density: ``fog``'s density ρ (per world unit).
+    """
+
+    effect: Literal["fog"]
+    color: MaterialTexture
+    depth: MaterialTexture
+    view_from_clip: np.ndarray
+    fog_color: tuple[float, float, float] = (0.7, 0.75, 0.8)
+    density: float = 0.1
+
+
 @dataclass(frozen=True)
 class Material:
     """How a mesh's fragments are shaded (see ``pipeline/shade.py`` for the equations).
@@ -225,6 +256,7 @@ class Material:
             ``g``, ``nu``, ``sigma``...).
         surface: a normal, bump or parallax map perturbing the normal of per-fragment shadings
             (lambert, blinn_phong, the BRDFs).
+        post: a post pass's effect, which replaces the fragment's colour (unlit quads).
     """
 
     shading: Shading = "auto"
@@ -243,6 +275,7 @@ class Material:
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     brdf: tuple[tuple[str, Any], ...] = ()
     surface: MaterialSurface | None = None
+    post: MaterialPost | None = None
 
 
 @dataclass(frozen=True)
@@ -422,9 +455,42 @@ class Portal:
 
 
 @dataclass(frozen=True, eq=False)
+class RenderPass:
+    """A pass the scene declares (``[[pass]]``, pipeline/passes.py): drawn before the
+    frame (``color``, ``depth``) or after it (``post``); its attachments ``NAME.color``
+    and ``NAME.depth`` become textures of the passes after it.
+
+    Attributes:
+        name: unique; ``frame`` is the scene's own draws.
+        kind: ``color`` (colour and depth attachments), ``depth`` (depth only: the draws
+            unlit and untextured, as a shadow map's pass) or ``post`` (a full-screen quad
+            running ``effect`` over its input's attachments, at the frame's size).
+        camera: the pass's camera (None: the scene's, or the light's).
+        light: the index of a directional or spot light whose fitted camera the pass
+            takes (shadow.light_camera), or None.
+        size: (width, height) of a color or depth pass.
+        draws: the names of the meshes it draws (None: every mesh that samples no pass).
+        effect, fog_color, density: a post pass's effect and its parameters.
+        input: a post pass's input: ``frame`` or an earlier pass (None: the previous
+            pass, the frame for the first post pass).
+    """
+
+    name: str
+    kind: Literal["color", "depth", "post"]
+    camera: Camera | None = None
+    light: int | None = None
+    size: tuple[int, int] = (256, 256)
+    draws: tuple[str, ...] | None = None
+    effect: Literal["fog"] = "fog"
+    fog_color: tuple[float, float, float] = (0.7, 0.75, 0.8)
+    density: float = 0.1
+    input: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
     """A whole frame's input: camera, draws (meshes in draw order), lights and state; the
-    cells and portals of portal culling, if any."""
+    cells and portals of portal culling, if any; the passes it declares, if any."""
 
     name: str
     camera: Camera
@@ -433,6 +499,7 @@ class Scene:
     state: State = field(default_factory=State)
     cells: tuple[Cell, ...] = ()
     portals: tuple[Portal, ...] = ()
+    passes: tuple[RenderPass, ...] = ()
 
     def draw_state(self, draw_id: int) -> State:
         """The fixed-function state of draw ``draw_id``."""

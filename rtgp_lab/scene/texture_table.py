@@ -9,6 +9,11 @@ The texels come from exactly one of
     data = {format, levels = [{width, height, base64}, ...]}
                                            texels embedded (row 0 at v = 0): what
                                            ``to_dict`` writes for textures built in code
+    pass = "NAME.color" | "NAME.depth"     an attachment of a pass the scene declares
+                                           (pipeline/passes.py puts its texels in before
+                                           the draw; the chain is generated unless
+                                           ``mipmaps = false``; a depth attachment is a
+                                           float32 texture (d, 0, 0, 1), as GL samples one)
 
 and the sampler from ``min_filter``, ``mag_filter``, ``wrap_s``, ``wrap_t`` (or ``wrap``
 for both), ``border_color``, ``lod_bias``, ``min_lod``, ``max_lod``, ``anisotropy``
@@ -34,11 +39,11 @@ import numpy as np
 
 from rtgp_lab.scene import fields as f
 from rtgp_lab.scene.fields import Where
-from rtgp_lab.scene.model import SURFACE_KINDS, MaterialSurface, MaterialTexture
+from rtgp_lab.scene.model import ATTACHMENTS, SURFACE_KINDS, MaterialSurface, MaterialTexture
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.sampler import ANISO_FILTERS, MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
 
-SOURCE_KEYS = ("image", "levels", "data")
+SOURCE_KEYS = ("image", "levels", "data", "pass")
 TEXTURE_KEYS = (
     *SOURCE_KEYS,
     "mipmaps",
@@ -99,6 +104,24 @@ def _embedded(value: Any, where: Where) -> Texture:
         where.at("levels").fail("a valid mip chain", str(error))
 
 
+def pass_source(value: Any, where: Where) -> tuple[str, str]:
+    """A ``pass`` source ``"NAME.ATTACHMENT"`` as (pass name, attachment); whether the pass
+    exists is checked with the scene's passes (``scene/pass_table.py``)."""
+    text = f.string(value, where)
+    name, dot, attachment = text.rpartition(".")
+    if not dot or not name or attachment not in ATTACHMENTS:
+        where.fail(f"a pass attachment 'NAME.{'|'.join(ATTACHMENTS)}'", repr(text))
+    return name, attachment
+
+
+def pass_reference(mt: MaterialTexture | None) -> tuple[str, str] | None:
+    """The (pass name, attachment) a material texture samples, or None (a texture of its own)."""
+    if mt is None or "pass" not in mt.source:
+        return None
+    name, _, attachment = str(mt.source["pass"]).rpartition(".")
+    return name, attachment
+
+
 def read_texture(value: Any, where: Where) -> MaterialTexture:
     """A ``texture`` table as a MaterialTexture (module docstring)."""
     t = f.table(value, where, TEXTURE_KEYS)
@@ -123,6 +146,11 @@ def read_texture(value: Any, where: Where) -> MaterialTexture:
         except ValueError as error:
             where.at("levels").fail("each level half the previous (floor, min 1)", str(error))
         source = {"levels": [str(p) for p in paths]}
+    elif given[0] == "pass":  # texels put in by the frame runner (pipeline/passes.py)
+        name, attachment = pass_source(t["pass"], where.at("pass"))
+        texture = Texture.from_array(np.zeros((1, 1, 4), np.uint8), mipmaps=False,
+                                     name=f"{name}.{attachment}")  # fmt: skip
+        source = {"pass": f"{name}.{attachment}", "mipmaps": mipmaps}
     else:
         texture = _embedded(t["data"], where.at("data"))
     if "sha256" in t:
@@ -173,7 +201,7 @@ def texture_to_dict(mt: MaterialTexture) -> dict[str, Any]:
                 for lv in mt.texture.levels
             ],
         }  # fmt: skip
-    else:
+    elif "pass" not in d:
         d["sha256"] = mt.texture.digest()
     s = asdict(mt.sampler)
     s["border_color"] = [float(c) for c in s["border_color"]]

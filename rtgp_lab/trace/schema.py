@@ -14,8 +14,10 @@ from __future__ import annotations
 #: leaves out its DERIVED columns, merge's stencil columns are uint8, and multisampled
 #: frames have a samples table. 5: a frame with shadow-mapped lights holds its depth passes
 #: (meta ``passes``: each pass's own meta; members ``passes/K/TABLE/COLUMN.npy``) and a
-#: shadow table, and a depth pass's meta its ``polygon_offset``.
-SCHEMA_VERSION = 5
+#: shadow table, and a depth pass's meta its ``polygon_offset``. 6: the passes a scene
+#: declares are sections too (their meta ``pass``: name and kind), and a post pass's
+#: fragments a post table.
+SCHEMA_VERSION = 6
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
 #: procedural materials checks that the two agree).
@@ -316,6 +318,16 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         "visibility": ("float64", "", "s: the filter's weighted lit fraction"),
     },
     "surface_samples": _surface_samples(),
+    # A post pass's effect (pipeline/post.py): one row per fragment of the full-screen quad.
+    "post": {
+        "frag_id": ("int64", "id", "fragment"),
+        "draw_id": ("int32", "id", "draw"),
+        "helpers": ("int8", "", "always 0 (texelFetch reads no quad neighbours)"),
+        **{f"in_{c}": ("float64", "unit", f"input colour texel at the pixel, {c}") for c in "rgba"},
+        "depth": ("float64", "window", "input depth texel z at the pixel"),
+        "distance": ("float64", "view", "eye-space depth d = −z_v / w_v of z"),
+        "factor": ("float64", "", "fog factor f = exp(−ρ·d)"),
+    },
     # A frame rendered with view-frustum culling (pipeline/cull.py), a row per draw.
     "culling": {
         "draw_id": ("int32", "id", "draw (mesh)"),
@@ -371,4 +383,5 @@ TABLE_LEVEL: dict[str, str] = {
     "lighting": "fragments",
     "shadow": "fragments",
     "surface_samples": "fragments",
+    "post": "fragments",
 }

@@ -161,6 +161,12 @@ class Trace:
         full.update(meta)
         return cls(full, tables, scene, replayer, deriver, passes)
 
+    def regrouped(self, scene: Any, passes: list[Trace]) -> Trace:
+        """This trace's meta and tables as the frame of ``scene`` (one that declares passes,
+        pipeline/passes.py), its sections ``passes``."""
+        meta = {k: v for k, v in self._meta.items() if k not in ("scene", "passes")}
+        return Trace(meta, self._tables, scene, self._replayer, self._deriver, passes)
+
     # Accessors ---------------------------------------------------------------------------
     @property
     def level(self) -> str:
