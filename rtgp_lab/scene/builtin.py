@@ -10,6 +10,9 @@ From TOML (read them for the details):
     shadow_floor, shadow_spot, shadow_acne: shadow maps (pipeline/shadow.py) — casters at
         several heights over a floor under a directional light (NEAREST), the like under a
         spot light (GL_LINEAR), and a sloped receiver with no bias (acne).
+    render_to_texture: declared passes (pipeline/passes.py) — a colour pass from a second
+        camera shown on a monitor (its colour attachment, trilinear) and a small screen (its
+        depth attachment), then a post pass fogging the frame by depth.
 
 Built in code (their arrays or textures are too big for a readable file):
     textured: texture mapping at a glance for 640x480 — a checkerboard floor (64x64, 8-texel
