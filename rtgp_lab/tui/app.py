@@ -292,15 +292,27 @@ class DebuggerApp(App[None]):
         counters = m.data.counters
         lines: list[NavLine] = []
         frame = self.frame_model or m
-        if frame.passes:  # a multi-pass frame: its passes first, the frame last
+        if frame.passes:  # a multi-pass frame: its passes in the order they are drawn
             lines.append(NavLine("passes"))
-            for k, t in enumerate(frame.passes):
-                name = t.scene().name.rpartition(" / ")[2].removeprefix("shadow pass of ")
-                lines.append(NavLine(f"{k} depth {name}", f"pass:{k}", f"{t.width}²",
+            kinds = [t.meta.get("pass", {}).get("kind", "depth") for t in frame.passes]
+            order = [k for k, kind in enumerate(kinds) if kind != "post"]
+            after = [k for k, kind in enumerate(kinds) if kind == "post"]
+            for n, k in enumerate([*order, None, *after]):
+                if k is None:  # the scene's own draws
+                    lines.append(NavLine(f"{n} frame", "pass:frame",
+                                         f"{frame.data.width}x{frame.data.height}",
+                                         self.shown_pass is None))  # fmt: skip
+                    continue
+                t = frame.passes[k]
+                declared = t.meta.get("pass")  # a declared pass; else a shadow map's
+                name = (
+                    declared["name"]
+                    if declared
+                    else t.scene().name.rpartition(" / ")[2].removeprefix("shadow pass of ")
+                )
+                size = f"{t.width}x{t.height}" if t.width != t.height else f"{t.width}²"
+                lines.append(NavLine(f"{n} {kinds[k]} {name}", f"pass:{k}", size,
                                      self.shown_pass == k))  # fmt: skip
-            lines.append(NavLine(f"{len(frame.passes)} frame", "pass:frame",
-                                 f"{frame.data.width}x{frame.data.height}",
-                                 self.shown_pass is None))  # fmt: skip
         for group in GROUPS:
             stages = [s for s in STAGES if s.group == group]
             if len(stages) == 1 and stages[0].title != group:

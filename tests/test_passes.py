@@ -1,0 +1,180 @@
+"""Passes a scene declares (pipeline/passes.py): the scene fields and their errors, a
+colour pass's attachment against rendering its camera alone, the post pass's fog against
+its closed form, one trace section per pass (byte-identical runs, sections that replay
+alone), and the built-in render_to_texture scene against OpenGL (llvmpipe)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import rtgp_lab
+from rtgp_lab.cli import main
+from rtgp_lab.pipeline.frame import load_trace
+from rtgp_lab.scene import SceneError, scene_from_dict
+from rtgp_lab.scene.loader import scene_to_dict
+
+CAMERA = {"eye": [3.0, 3.0, 3.0], "target": [0.0, 0.3, 0.0], "fovy": 45.0, "near": 1.0,
+          "far": 12.0, "aspect": 4.0 / 3.0}  # fmt: skip
+MESHES = [
+    {"name": "floor", "primitive": "plane", "size": [6.0, 6.0],
+     "material": {"shading": "lambert", "color": [0.7, 0.7, 0.6, 1.0]}},
+    {"name": "box", "primitive": "cube", "translate": [0.5, 0.5, 0.0],
+     "material": {"shading": "lambert", "color": [0.8, 0.3, 0.2, 1.0]}},
+]  # fmt: skip
+LIGHT = [{"kind": "directional", "direction": [-0.4, -1.0, -0.6]}]
+STATE = {"clear_color": [0.2, 0.25, 0.3, 1.0]}
+
+
+def _screen(ref: str, **sampler: Any) -> dict[str, Any]:
+    """A full-screen quad (clip coordinates, uvs 0..1) sampling attachment ``ref``."""
+    return {
+        "name": "screen",
+        "positions": [[-1, -1, 0, 1], [1, -1, 0, 1], [1, 1, 0, 1], [-1, 1, 0, 1]],
+        "indices": [[0, 1, 2], [0, 2, 3]],
+        "uvs": [[0, 0], [1, 0], [1, 1], [0, 1]],
+        "material": {"shading": "unlit", "texture": {"pass": ref, **sampler}},
+    }
+
+
+def _copy_scene(ref: str) -> dict[str, Any]:
+    """A frame whose last draw shows pass ``cam``'s attachment ``ref`` texel for pixel
+    over everything (the pass's draws, drawn in the frame too, in clip space)."""
+    nearest = {"mipmaps": False, "min_filter": "nearest", "mag_filter": "nearest"}
+    screen = {**_screen(ref, **nearest), "state": {"depth_test": "always"}}
+    return {
+        "mesh": [*MESHES, screen],
+        "light": LIGHT,
+        "state": STATE,
+        "pass": [{"name": "cam", "kind": "depth" if ref.endswith("depth") else "color",
+                  "size": [64, 48], "camera": CAMERA}],
+    }  # fmt: skip
+
+
+def test_colour_attachment_is_the_pass_camera_rendered_alone() -> None:
+    """Oracle: the same draws from the same camera as a frame of their own; a NEAREST
+    full-screen quad at the pass's size reads texel (x, y) at pixel (x, y)."""
+    alone = scene_from_dict({"camera": CAMERA, "mesh": MESHES, "light": LIGHT, "state": STATE})
+    expected = rtgp_lab.render(alone, 64, 48).color
+    shown = rtgp_lab.render(scene_from_dict(_copy_scene("cam.color")), 64, 48)
+    assert np.array_equal(shown.color, expected)
+    assert (expected[..., 0] != expected[0, 0, 0]).sum() > 500  # the box and floor are in it
+    # a depth pass's depth attachment is sampled as (d, 0, 0, 1)
+    depth = rtgp_lab.render(scene_from_dict(_copy_scene("cam.depth")), 64, 48).color
+    d = rtgp_lab.render(alone, 64, 48).depth.astype(np.float64)
+    assert np.array_equal(depth[..., 0], np.floor(d * 255.0 + 0.5).astype(np.uint8))
+    assert not depth[..., 1:3].any() and (depth[..., 3] == 255).all()
+
+
+def test_fog_post_pass_is_its_closed_form_and_each_pass_is_a_section(tmp_path: Path) -> None:
+    """Oracle: f = exp(−ρ·d) with d = 2nf / (f + n − z_ndc (f − n)), the perspective's
+    eye-space depth, over the frame's own colour and depth."""
+    fog = {"name": "fog", "kind": "post", "density": 0.2, "fog_color": [1.0, 0.5, 0.0]}
+    scene = scene_from_dict({"camera": CAMERA, "mesh": MESHES, "light": LIGHT, "state": STATE,
+                             "pass": [fog]})  # fmt: skip
+    plain = rtgp_lab.render(replace(scene, passes=()), 64, 48)
+    fogged = rtgp_lab.render(scene, 64, 48, trace="fragments")
+    n, f = CAMERA["near"], CAMERA["far"]
+    z = 2.0 * plain.depth.astype(np.float64) - 1.0
+    dist = 2.0 * n * f / (f + n - z * (f - n))
+    k = np.exp(-0.2 * dist)[..., None]
+    rgb = k * plain.color[..., :3] / 255.0 + (1.0 - k) * np.array([1.0, 0.5, 0.0])
+    assert np.abs(fogged.color[..., :3].astype(int) - np.floor(rgb * 255 + 0.5)).max() <= 1
+    assert np.array_equal(fogged.depth, plain.depth)  # post passes write colour only
+    trace = fogged.trace
+    assert [p.meta["pass"] for p in trace.passes] == [{"name": "fog", "kind": "post"}]
+    post = trace.passes[0].table("post")
+    assert len(post["frag_id"]) == 64 * 48  # the quad's fragments: a pixel each
+    assert np.allclose(np.sort(post["distance"]), np.sort(dist.reshape(-1)), rtol=1e-12)
+    # byte-identical repeated runs; a loaded section derives its own columns
+    a, b = tmp_path / "a.npz", tmp_path / "b.npz"
+    trace.save(a)
+    rtgp_lab.render(scene, 64, 48, trace="fragments").trace.save(b)
+    assert a.read_bytes() == b.read_bytes()
+    loaded = load_trace(a)
+    assert loaded.scene().passes[0].name == "fog"
+    frags = loaded.passes[0].table("fragments")
+    assert set(np.unique(frags["prim_id"])) == {0, 1}
+
+
+def test_render_to_texture_sections_and_opengl() -> None:
+    """The built-in scene: a section per declared pass in draw order (oracle: the scene's
+    passes), exact coverage and colour within 1 LSB of llvmpipe on ≥ 99.9 % of pixels."""
+    from rtgp_lab.reference.compare import compare
+
+    scene = rtgp_lab.load_scene("render_to_texture")
+    trace = rtgp_lab.render(scene, 160, 120, trace="fragments").trace
+    assert [(p.meta["pass"]["name"], p.width, p.height) for p in trace.passes] == [
+        ("camera", 128, 96), ("fog", 160, 120)]  # fmt: skip
+    assert trace.counters["passes_declared"] == 2
+    # the monitor samples the pass's mip chain (trilinear: more than one level read)
+    samples = trace.table("texture_samples")
+    monitor = np.asarray(samples["draw_id"]) == 3
+    assert monitor.any() and np.asarray(samples["level_a"])[monitor].max() >= 1
+    cmp = compare(scene, 320, 240)
+    assert cmp.coverage_mismatches == 0 and cmp.prim_mismatches == 0
+    diff = np.abs(cmp.ours.astype(int) - cmp.opengl.astype(int)).max(-1)
+    assert (diff > 1).sum() <= math.floor(0.001 * diff.size), diff.max()
+    assert scene_to_dict(scene_from_dict(scene_to_dict(scene))) == scene_to_dict(scene)
+
+
+BAD: list[tuple[dict[str, Any], str, str, str]] = [
+    ({"pass": [{"name": "p", "kind": "gbuffer"}]}, "pass[0].kind", "one of", "'gbuffer'"),
+    ({"pass": [{"name": "p", "kind": "color", "size": 0}]}, "pass[0].size", "1", "0"),
+    ({"pass": [{"name": "p", "kind": "color", "size": [64, 9000]}]}, "pass[0].size[1]", "8192",
+     "9000"),
+    ({"pass": [{"name": "p", "kind": "color"}, {"name": "p", "kind": "depth"}]},
+     "pass[1].name", "no other pass", "'p'"),
+    ({"pass": [{"name": "frame", "kind": "color"}]}, "pass[0].name", "other than 'frame'",
+     "'frame'"),
+    ({"pass": [{"name": "f", "kind": "post"}, {"name": "p", "kind": "color"}]},
+     "pass[1].kind", "post passes last", "after post pass 'f'"),
+    ({"pass": [{"name": "f", "kind": "post", "input": "later"}]}, "pass[0].input",
+     "an earlier pass", "'later'"),
+    ({"pass": [{"name": "p", "kind": "post", "size": 64}]}, "pass[0].size", "no size for a post",
+     "64"),
+    ({"pass": [{"name": "p", "kind": "color", "light": 0}]}, "pass[0].light",
+     "directional or spot", "light 0"),
+    ({"mesh": [_screen("nowhere.color")]}, "mesh[0].material.texture.pass", "the name of a pass",
+     "'nowhere'"),
+    ({"mesh": [_screen("p.normal")]}, "mesh[0].material.texture.pass", "NAME.color|depth",
+     "'p.normal'"),
+    ({"mesh": [_screen("p.color")], "pass": [{"name": "p", "kind": "depth"}]},
+     "mesh[0].material.texture.pass", "a depth pass has no colour", "p.color"),
+    ({"mesh": [_screen("f.color")], "pass": [{"name": "f", "kind": "post"}]},
+     "mesh[0].material.texture.pass", "a color or depth pass", "post pass 'f'"),
+    ({"mesh": [_screen("p.color")], "pass": [{"name": "p", "kind": "color",
+                                              "draws": ["screen"]}]},
+     "pass[0].draws[0]", "no cycles", "samples pass 'p'"),
+    ({"mesh": [_screen("q.color")], "pass": [{"name": "p", "kind": "color", "draws": ["screen"]},
+                                              {"name": "q", "kind": "color"}]},
+     "pass[0].draws[0]", "drawn before 'p'", "samples pass 'q'"),
+    ({"pass": [{"name": "p", "kind": "color", "draws": ["ghost"]}]}, "pass[0].draws[0]",
+     "the name of a mesh", "'ghost'"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("description", "path", "expected", "got"), BAD)
+def test_bad_passes_name_the_field(description: dict, path: str, expected: str, got: str) -> None:
+    with pytest.raises(SceneError) as caught:
+        scene_from_dict(description)
+    error = caught.value
+    assert (error.path, str(error).count("\n")) == (path, 0), str(error)
+    assert expected in error.expected and got in error.got, str(error)
+
+
+def test_cli_refuses_a_bad_pass_with_status_2(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "cycle.toml"
+    path.write_text('[[mesh]]\nname = "m"\nprimitive = "plane"\n'
+                    'material = { texture = { pass = "p.color" } }\n'
+                    '[[pass]]\nname = "p"\nkind = "color"\ndraws = ["m"]\n')  # fmt: skip
+    out = tmp_path / "out"
+    assert main(["render", str(path), "--size", "32x24", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and f"{path}: pass[0].draws[0]: expected" in err
+    assert not out.exists()
