@@ -56,3 +56,37 @@ def test_navigator_lists_and_shows_every_pass() -> None:
             assert f"(0 of {int(s['taps'][r])} taps lit) → s = 0" in text
 
     asyncio.run(run())
+
+
+def test_navigator_lists_declared_passes_in_draw_order() -> None:
+    """render_to_texture: the colour pass, the frame, the post pass (oracle: the scene's
+    passes and the sections' own traces); every overlay draws each."""
+    scene = rtgp_lab.load_scene("render_to_texture")
+    trace = rtgp_lab.render(scene, 80, 60, trace="fragments").trace
+    model = DebuggerModel(FrameData.from_trace(trace, "render_to_texture"))
+    model.passes = list(trace.passes)
+    app = DebuggerApp(model=model)
+
+    async def run() -> None:
+        async with app.run_test(size=(100, 30)) as pilot:
+            await pilot.pause()
+            lines = [line for line in app.nav_lines() if (line.key or "").startswith("pass:")]
+            assert [(line.text, line.key) for line in lines] == [
+                ("0 color camera", "pass:0"), ("1 frame", "pass:frame"), ("2 post fog", "pass:1")
+            ]  # fmt: skip
+            for k, (w, h) in enumerate([(128, 96), (80, 60)]):
+                app.post_message(StageNavigator.Chosen(f"pass:{k}"))
+                await pilot.pause()
+                shown = app.model
+                assert shown is not model and (shown.data.width, shown.data.height) == (w, h)
+                frags = trace.passes[k].table("fragments")
+                assert np.array_equal(shown.data.tables["fragments"]["frag_id"], frags["frag_id"])
+                for overlay in OVERLAYS:
+                    shown.overlay = overlay
+                    assert shown.image().shape == (h, w, 3)
+            assert "post pass fog" in app.title
+            app.post_message(StageNavigator.Chosen("pass:frame"))
+            await pilot.pause()
+            assert app.model is model
+
+    asyncio.run(run())
