@@ -191,7 +191,7 @@ def test_old_versions_and_stray_pass_members_are_refused(tmp_path):
 
     old = tmp_path / "old.npz"
     rewrite(old, lambda m: m.update(schema_version=4))
-    with pytest.raises(TraceError, match=r"schema version 4 is not supported .*reads version 5"):
+    with pytest.raises(TraceError, match=r"schema version 4 is not supported .*reads version 6"):
         rtgp_lab.load_trace(old)
     stray = tmp_path / "stray.npz"
     column = io.BytesIO()
