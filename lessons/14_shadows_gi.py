@@ -47,6 +47,13 @@ Ray tracing as the hybrid pipeline has it (rtgp_lab/gi/raytrace.py), one more:
     TLAS over the instances: the ray's triangle against the rasterizer's primitive, the
     nodes each level visits, and one pixel's rays.
 
+Passes a scene declares (rtgp_lab/pipeline/passes.py), one more:
+
+15. ``render_to_texture``: a colour pass from a second camera, its attachments the
+    textures of a monitor (minified through the mip chain built from it) and a depth
+    screen, then a fog post pass; the trace's section per pass, and one pixel's fog redone
+    by hand from its window depth (and how little of [0, 1] the far distances get).
+
 Run: ``python lessons/14_shadows_gi.py [--out DIR | --no-figures]``; images go to ``DIR``
 (default folder ``./out/lesson_14``).
 """
@@ -542,6 +549,47 @@ def ray_shaders(out: pathlib.Path | None) -> dict[str, float]:
             "rt_blas_nodes": float(rays["blas_nodes"].mean()), "rt_occluded": occluded}  # fmt: skip
 
 
+def declared_passes(out: pathlib.Path | None) -> dict[str, float]:
+    """Part 15: a colour pass drawn into a texture, then a post pass over the frame."""
+    print("\n15. Declared passes: a second camera's view on a monitor, then fog from depth")
+    scene = load_scene("render_to_texture")
+    frame = rtgp_lab.render(scene, *SIZE, trace="fragments")
+    trace = frame.trace
+    for k, section in enumerate(trace.passes):
+        p = section.meta["pass"]
+        print(f"   section {k}: {p['kind']} pass {p['name']!r}, {section.width}x{section.height}, "
+              f"{section.counters['fragments']} fragments")  # fmt: skip
+    monitor = [m.name for m in scene.meshes].index("monitor")
+    t = trace.table("texture_samples")
+    on = np.asarray(t["draw_id"]) == monitor
+    lam = float(np.mean(np.asarray(t["lam"])[on]))
+    levels = sorted(
+        {*np.asarray(t["level_a"])[on].tolist(), *np.asarray(t["level_b"])[on].tolist()}
+    )
+    print(f"   the monitor samples camera.color ({trace.passes[0].width} texels wide) at mean "
+          f"λ = {lam:.2f}: levels {levels} of the "
+          f"chain built from the attachment")  # fmt: skip
+    post = trace.passes[1].table("post")
+    fog = scene.passes[1]
+    n, f = 0.5, 30.0  # the scene camera's near and far
+    r = int(np.argmax(np.asarray(post["depth"]) < 1.0))
+    z = float(post["depth"][r])
+    d = 2.0 * n * f / (f + n - (2.0 * z - 1.0) * (f - n))
+    by_hand = math.exp(-fog.density * d)
+    print(f"   a fragment of the post pass: window depth z = {z:.7f} -> d = 2nf/(f + n − "
+          f"(2z − 1)(f − n)) = {d:.4f}, f = exp(−{fog.density:g}·d) = {by_hand:.6f} "
+          f"(table: {float(post['factor'][r]):.6f})")  # fmt: skip
+    near_tenth = n + 0.1 * (f - n)
+    z_tenth = 0.5 + 0.5 * ((f + n) / (f - n) - 2.0 * f * n / ((f - n) * near_tenth))
+    print(f"   the first tenth of [near, far] takes z in [0, {z_tenth:.3f}]: "
+          f"{100 * z_tenth:.1f} % of the depth range\n")  # fmt: skip
+    if out is not None:
+        encode_png(frame.color, out / "render_to_texture.png")
+    return {"passes": float(len(trace.passes)), "monitor_lambda": lam,
+            "fog_by_hand": by_hand, "fog_table": float(post["factor"][r]),
+            "z_first_tenth": z_tenth}  # fmt: skip
+
+
 def run(out: pathlib.Path | None) -> dict[str, float]:
     """Run the parts; write the images to ``out`` unless it is None.
 
@@ -569,6 +617,8 @@ def run(out: pathlib.Path | None) -> dict[str, float]:
     figures |= light_map(out)
     # Ray tracing
     figures |= ray_shaders(out)
+    # Declared passes
+    figures |= declared_passes(out)
     return figures
 
 

@@ -127,3 +127,14 @@ def test_ray_shaders(lesson14) -> None:
     assert f["rt_tlas_nodes"] >= 1.0 and f["rt_blas_nodes"] > 0.0
     assert 0.0 < f["rt_occluded"] < 1.0
     assert (out / "raytrace.png").is_file()
+
+
+def test_declared_passes(lesson14) -> None:
+    """A section per declared pass; the monitor minifies the pass's chain; the fog factor
+    redone from the window depth is the table's; the first tenth of the distances takes
+    most of the depth range."""
+    f, out = lesson14
+    assert f["passes"] == 2 and f["monitor_lambda"] > 0.0
+    assert f["fog_by_hand"] == pytest.approx(f["fog_table"], abs=1e-12)
+    assert f["z_first_tenth"] > 0.8
+    assert (out / "render_to_texture.png").is_file()
