@@ -19,8 +19,8 @@ from rtgp_lab.pipeline.frame import load_trace
 from rtgp_lab.scene import SceneError, scene_from_dict
 from rtgp_lab.scene.loader import scene_to_dict
 
-CAMERA = {"eye": [3.0, 3.0, 3.0], "target": [0.0, 0.3, 0.0], "fovy": 45.0, "near": 1.0,
-          "far": 12.0, "aspect": 4.0 / 3.0}  # fmt: skip
+CAMERA: dict[str, Any] = {"eye": [3.0, 3.0, 3.0], "target": [0.0, 0.3, 0.0], "fovy": 45.0,
+                          "near": 1.0, "far": 12.0, "aspect": 4.0 / 3.0}  # fmt: skip
 MESHES = [
     {"name": "floor", "primitive": "plane", "size": [6.0, 6.0],
      "material": {"shading": "lambert", "color": [0.7, 0.7, 0.6, 1.0]}},

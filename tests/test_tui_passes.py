@@ -20,12 +20,17 @@ from rtgp_lab.tui.overlays import OVERLAYS
 from rtgp_lab.tui.widgets.stage_nav import StageNavigator
 
 
+def _debugger(trace, title: str) -> tuple[DebuggerModel, DebuggerApp]:
+    """The debugger's model of a multi-pass trace (its passes listed) and its app."""
+    model = DebuggerModel(FrameData.from_trace(trace, title))
+    model.passes = list(trace.passes)
+    return model, DebuggerApp(model=model)
+
+
 def test_navigator_lists_and_shows_every_pass() -> None:
     scene = with_shadow(rtgp_lab.load_scene("shadow_spot"), size=64)
     trace = rtgp_lab.render(scene, 64, 48, trace="fragments").trace
-    model = DebuggerModel(FrameData.from_trace(trace, "shadow_spot"))
-    model.passes = list(trace.passes)
-    app = DebuggerApp(model=model)
+    model, app = _debugger(trace, "shadow_spot")
 
     async def run() -> None:
         async with app.run_test(size=(100, 30)) as pilot:
@@ -63,9 +68,7 @@ def test_navigator_lists_declared_passes_in_draw_order() -> None:
     passes and the sections' own traces); every overlay draws each."""
     scene = rtgp_lab.load_scene("render_to_texture")
     trace = rtgp_lab.render(scene, 80, 60, trace="fragments").trace
-    model = DebuggerModel(FrameData.from_trace(trace, "render_to_texture"))
-    model.passes = list(trace.passes)
-    app = DebuggerApp(model=model)
+    model, app = _debugger(trace, "render_to_texture")
 
     async def run() -> None:
         async with app.run_test(size=(100, 30)) as pilot:

@@ -14,10 +14,9 @@ Shapes: F fragments; C (H, W, 4) uint8 and Z (H, W, 4) float32 texels, row 0 at 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from rtgp_lab.pipeline.shadow import ShadowSamples
 from rtgp_lab.scene.model import MaterialPost
 
 #: Columns of the ``post`` trace table after frag_id, draw_id and helpers.
@@ -42,14 +41,9 @@ def fog(c: np.ndarray, d: np.ndarray, fog_color, density: float) -> tuple[np.nda
     return out, f
 
 
-@dataclass(frozen=True)
-class PostSamples:
-    """What the effect read and computed per fragment: the ``post`` table's rows."""
-
-    cols: dict[str, np.ndarray]
-
-    def columns(self) -> dict[str, np.ndarray]:
-        return self.cols
+#: What the effect read and computed per fragment: the ``post`` table's rows (columns by
+#: name, as a shadow lookup's record holds the ``shadow`` table's).
+PostSamples = ShadowSamples
 
 
 def post_run(post: MaterialPost, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, PostSamples]:

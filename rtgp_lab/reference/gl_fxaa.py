@@ -128,9 +128,6 @@ def fxaa_gl(image: np.ndarray, settings: FxaaSettings = QUALITY) -> np.ndarray:
     h, w = image.shape[:2]
     data = np.ascontiguousarray(image[::-1], dtype=np.float32)
     tex = ctx.texture((w, h), 4, data.tobytes(), dtype="f4")
-    tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-    vao = ctx.vertex_array(program, [])
-    fbo = pass_framebuffer(w, h)
     try:
         steps = np.zeros(16, dtype=np.float32)
         preset = PRESETS[settings.preset]
@@ -141,13 +138,28 @@ def fxaa_gl(image: np.ndarray, settings: FxaaSettings = QUALITY) -> np.ndarray:
                   "threshold_min": settings.edge_threshold_min}  # fmt: skip
         for name, value in values.items():
             program[name].value = value  # type: ignore[union-attr]
+        return fullscreen_pass(program, [tex], w, h)
+    finally:
+        tex.release()
+
+
+def fullscreen_pass(program: moderngl.Program, textures: list[moderngl.Texture], width: int,
+                    height: int) -> np.ndarray:  # fmt: skip
+    """One full-screen triangle drawn by ``program`` (its uniforms set) into the RGBA8
+    target of the size, ``textures`` on units 0, 1, ... with NEAREST filters, no blending,
+    depth test or culling: (H, W, 4) uint8, row 0 at the top."""
+    ctx = gl_context()
+    vao = ctx.vertex_array(program, [])
+    fbo = pass_framebuffer(width, height)
+    try:
+        for unit, tex in enumerate(textures):
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            tex.use(unit)
         fbo.use()
-        ctx.viewport = (0, 0, w, h)
+        ctx.viewport = (0, 0, width, height)
         ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        tex.use(0)
         vao.render(moderngl.TRIANGLES, vertices=3)
         out = np.frombuffer(fbo.read(components=4, alignment=1), dtype=np.uint8)
-        return np.ascontiguousarray(out.reshape(h, w, 4)[::-1])
+        return np.ascontiguousarray(out.reshape(height, width, 4)[::-1])
     finally:
-        for obj in (vao, tex):
-            obj.release()
+        vao.release()

@@ -22,7 +22,7 @@ import numpy as np
 
 from rtgp_lab.pipeline.passes import Attachments, walk_passes
 from rtgp_lab.reference.context import gl_context, make_current
-from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS, pass_framebuffer
+from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS, fullscreen_pass
 from rtgp_lab.scene.model import RenderPass, Scene
 
 _FS = """
@@ -61,28 +61,17 @@ def post_gl(p: RenderPass, source: Attachments) -> np.ndarray:
     color = ctx.texture((w, h), 4, np.ascontiguousarray(source.color[::-1]).tobytes())
     depth = ctx.texture((w, h), 1, np.ascontiguousarray(source.depth[::-1], np.float32).tobytes(),
                         dtype="f4")  # fmt: skip
-    vao = ctx.vertex_array(program, [])
-    fbo = pass_framebuffer(w, h)
     try:
-        for tex in (color, depth):
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         m = np.linalg.inv(source.camera.clip_from_view).T.astype(np.float32)
         program["view_from_clip"].write(m.tobytes())  # type: ignore[union-attr]
         values = {"color_tex": 0, "depth_tex": 1, "fog_color": tuple(map(float, p.fog_color)),
                   "density": float(p.density)}  # fmt: skip
         for name, value in values.items():
             program[name].value = value  # type: ignore[union-attr]
-        fbo.use()
-        ctx.viewport = (0, 0, w, h)
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        color.use(0)
-        depth.use(1)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        out = np.frombuffer(fbo.read(components=4, alignment=1), dtype=np.uint8)
-        return np.ascontiguousarray(out.reshape(h, w, 4)[::-1])
+        return fullscreen_pass(program, [color, depth], w, h)
     finally:
-        for obj in (vao, color, depth):
-            obj.release()
+        color.release()
+        depth.release()
 
 
 def render_passes_gl(scene: Scene, width: int, height: int, render: Callable[..., Any],
