@@ -471,8 +471,8 @@ class RenderPass:
         size: (width, height) of a color or depth pass.
         draws: the names of the meshes it draws (None: every mesh that samples no pass).
         effect, fog_color, density: a post pass's effect and its parameters.
-        input: a post pass's input: ``frame`` or an earlier pass (None: the previous
-            pass, the frame for the first post pass).
+        input: a post pass's input: ``frame`` or an earlier post pass (None: the previous
+            one, the frame for the first post pass).
     """
 
     name: str

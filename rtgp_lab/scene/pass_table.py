@@ -12,8 +12,8 @@
     effect = "fog"              (post) one of POST_EFFECTS, with fog_color (RGB) and
                                 density (≥ 0, per world unit)
     input = "frame"             (post) the pass whose attachments it reads: ``frame`` or
-                                an earlier pass; default the previous pass (the frame for
-                                the first post pass)
+                                an earlier post pass (a post pass is the frame's size);
+                                default the previous one (the frame for the first)
 
 Color and depth passes are drawn before the frame, post passes after it, so post passes
 come last. A material samples an attachment with ``texture = { pass = "monitor.color",
@@ -113,7 +113,7 @@ def _pass(value: Any, where: Where, lights: Sequence[Light],
 def read_passes(value: Any, where: Where, lights: Sequence[Light],
                 read_camera: Callable[[Any, Where], Camera]) -> tuple[RenderPass, ...]:  # fmt: skip
     """The ``[[pass]]`` list (module docstring): names unique, post passes last, a post
-    pass's input the frame or an earlier pass with a colour attachment."""
+    pass's input the frame or an earlier post pass."""
     passes: list[RenderPass] = []
     for i, x in enumerate(f.table_list(value, where, "pass")):
         p = _pass(x, where.at(i), lights, read_camera)
@@ -126,14 +126,11 @@ def read_passes(value: Any, where: Where, lights: Sequence[Light],
                 "passes after it)",
                 f"a {p.kind} pass after post pass {passes[-1].name!r}")  # fmt: skip
         if p.kind == "post" and p.input is not None and p.input != "frame":
-            earlier = {q.name: q for q in passes}
+            earlier = [q.name for q in passes if q.kind == "post"]
             if p.input not in earlier:
                 where.at(i).at("input").fail(
-                    f"'frame' or an earlier pass ({', '.join(earlier) or 'there are none'})",
-                    repr(p.input))  # fmt: skip
-            if earlier[p.input].kind == "depth":
-                where.at(i).at("input").fail("a pass with a colour attachment",
-                                             f"depth pass {p.input!r}")  # fmt: skip
+                    f"'frame' or an earlier post pass ({', '.join(earlier) or 'there are none'}"
+                    "; a post pass is the frame's size)", repr(p.input))  # fmt: skip
         passes.append(p)
     return tuple(passes)
 
