@@ -88,6 +88,12 @@ def test_navigator_lists_declared_passes_in_draw_order() -> None:
                     shown.overlay = overlay
                     assert shown.image().shape == (h, w, 3)
             assert "post pass fog" in app.title
+            # a post fragment's formula shows its effect (oracle: the post table)
+            post = trace.passes[1].table("post")
+            shown.select(Selection("frag", int(post["frag_id"][0])))
+            text = explain(shown).plain
+            assert f"z = texelFetch(depth, (x, y)).r = {float(post['depth'][0]):.7f}" in text
+            assert f"f = exp(−ρ·d) = {float(post['factor'][0]):.6f}" in text
             app.post_message(StageNavigator.Chosen("pass:frame"))
             await pilot.pause()
             assert app.model is model

@@ -347,7 +347,9 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
             (_v([float(t[c][sample]) for c in "rgba"], 3), NUM),
             f"  sample {sample}, λ' {float(t['lam'][sample]):.3f} (texturing stage)",
         )
-    if mode in ("unlit", "gouraud"):
+    if _post(model, i, draw, out):
+        out.add(("colour = f·c + (1 − f)·fog_color", EQ), " (alpha c.a) = ", (_v(color, 3), NUM))
+    elif mode in ("unlit", "gouraud"):
         out.add((f"colour = Σ p_k c_k{texel} ({mode})", EQ), " = ", (_v(color, 3), NUM))
     elif mode == "flat":
         out.add(
@@ -497,6 +499,29 @@ def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     rgba = [float(t[c][r]) for c in "rgba"]
     out.add((f"m = {mp.pattern}(q, width)", EQ), " = ", (f"{float(t['mask'][r]):.4f}", NUM),
             ";  mix(a, b, m) = ", (_v(rgba, 3), NUM))  # fmt: skip
+    return True
+
+
+def _post(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
+    """A post pass's effect at fragment ``i`` (the post table, pipeline/post.py; False: its
+    draw runs none)."""
+    t = model.data.tables.get("post")
+    mp = model.data.scene.meshes[draw].material.post
+    if t is None or mp is None:
+        return False
+    rows = np.flatnonzero(t["frag_id"] == i)
+    if not len(rows):
+        return False
+    r = int(rows[0])
+    c = [float(t[f"in_{k}"][r]) for k in "rgba"]
+    out.add((f"post effect {mp.effect} · ρ = {mp.density:g} · fog {_v(list(mp.fog_color), 3)}",
+             HEAD))  # fmt: skip
+    out.add(("c = texelFetch(colour, (x, y))", EQ), " = ", (_v(c, 3), NUM),
+            ("  z = texelFetch(depth, (x, y)).r", EQ), " = ",
+            (f"{float(t['depth'][r]):.7f}", NUM))  # fmt: skip
+    out.add(("d = −z_v / w_v of view_from_clip·(0, 0, 2z − 1, 1)", EQ), " = ",
+            (f"{float(t['distance'][r]):.4f}", NUM), ("  f = exp(−ρ·d)", EQ), " = ",
+            (f"{float(t['factor'][r]):.6f}", NUM))  # fmt: skip
     return True
 
 
