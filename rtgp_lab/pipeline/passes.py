@@ -178,25 +178,30 @@ def run_passes(scene: Scene, width: int, height: int, settings: Any,
 
     def draw(s: Scene, w: int, h: int, p: RenderPass | None):
         frame = run(s, w, h, settings if p is None else own)
-        return frame.color, frame.depth, frame if p is None else _tagged(frame.trace, p)
+        return frame.color, frame.depth, frame if p is None else _sections(frame.trace, p)
 
     def post(p: RenderPass, source: Attachments):
         frame = run(post_scene(scene.name, p, source), source.depth.shape[1],
                     source.depth.shape[0], own)  # fmt: skip
-        return frame.color, _tagged(frame.trace, p)
+        return frame.color, _sections(frame.trace, p)
 
     main, color, sections = walk_passes(scene, width, height, draw, post)
     trace = main.trace
     if trace is not None:
         n = sum(p.kind != "post" for p in scene.passes)
-        ordered = [*sections[:n], *trace.passes, *sections[n:]]
-        trace = trace.regrouped(scene, [t for t in ordered if t is not None])
+        before = [t for part in sections[:n] for t in part]
+        after = [t for part in sections[n:] for t in part]
+        trace = trace.regrouped(scene, [*before, *trace.passes, *after])
         trace.meta["counters"]["passes_declared"] = len(scene.passes)
     return replace(main, color=color, trace=trace)
 
 
-def _tagged(trace: Any, p: RenderPass) -> Any:
-    """``trace`` with its meta's ``pass``: the pass's name and kind (None untraced)."""
-    if trace is not None:
-        trace.meta["pass"] = {"name": p.name, "kind": p.kind}
-    return trace
+def _sections(trace: Any, p: RenderPass) -> list[Any]:
+    """The sections of pass ``p``'s ``trace`` (none untraced): the shadow-map passes it
+    drew first (a pass's lights keep their shadows), then itself, its meta's ``pass`` its
+    name and kind."""
+    if trace is None:
+        return []
+    inner, trace.passes = trace.passes, []
+    trace.meta["pass"] = {"name": p.name, "kind": p.kind}
+    return [*inner, trace]
