@@ -180,3 +180,53 @@ def test_cli_refuses_a_bad_pass_with_status_2(tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and f"{path}: pass[0].draws[0]: expected" in err
     assert not out.exists()
+
+
+def test_chained_passes_replay_alone_and_match_opengl(tmp_path: Path) -> None:
+    """A colour pass drawing a quad that samples an earlier one, a depth pass from a light
+    and two post passes: sections in draw order, each loaded section's fragments derived
+    from its own scene (its attachments embedded), and llvmpipe's frame within 1 LSB."""
+    from rtgp_lab.reference.compare import compare
+
+    def quad(name: str, ref: str, y: float) -> dict[str, Any]:
+        return {
+            "name": name,
+            "primitive": "plane",
+            "size": [1.5, 1.0],
+            "rotate": [1, 0, 0, 90],
+            "translate": [-1.5, y, -1.0],
+            "material": {"shading": "unlit", "texture": {"pass": ref, "min_filter": "linear"}},
+        }
+
+    other = {
+        "eye": [-3.0, 2.0, 4.0],
+        "target": [0.0, 0.5, 0.0],
+        "fovy": 50.0,
+        "near": 0.5,
+        "far": 20.0,
+    }
+    scene = scene_from_dict({
+        "camera": CAMERA, "light": LIGHT, "state": STATE,
+        "mesh": [*MESHES, quad("qa", "a.color", 1.0), quad("qb", "b.color", 2.2),
+                 quad("qs", "sun.depth", 3.4)],
+        "pass": [{"name": "a", "kind": "color", "size": 32},
+                 {"name": "sun", "kind": "depth", "light": 0, "size": 32},
+                 {"name": "b", "kind": "color", "size": [40, 30], "camera": other,
+                  "draws": ["floor", "box", "qa"]},
+                 {"name": "f1", "kind": "post", "density": 0.05},
+                 {"name": "f2", "kind": "post", "input": "f1", "density": 0.3}],
+    })  # fmt: skip
+    trace = rtgp_lab.render(scene, 96, 72, trace="fragments").trace
+    names = [(p.meta["pass"]["name"], p.width, p.height) for p in trace.passes]
+    assert names == [("a", 32, 32), ("sun", 32, 32), ("b", 40, 30), ("f1", 96, 72),
+                     ("f2", 96, 72)]  # fmt: skip
+    assert [len(p.scene().meshes) for p in trace.passes] == [2, 2, 3, 1, 1]
+    path = tmp_path / "chain.npz"
+    trace.save(path)
+    loaded = load_trace(path)
+    for mine, theirs in zip(loaded.passes, trace.passes, strict=True):
+        assert np.array_equal(mine.table("fragments")["prim_id"],
+                              theirs.table("fragments")["prim_id"])  # fmt: skip
+    cmp = compare(scene, 96, 72)
+    assert cmp.coverage_mismatches == 0
+    assert np.abs(cmp.ours.astype(int) - cmp.opengl.astype(int)).max() <= 1
