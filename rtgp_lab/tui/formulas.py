@@ -19,6 +19,7 @@ The text is a rich Text; its plain string is what tests read.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from rich.text import Text
@@ -502,17 +503,23 @@ def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     return True
 
 
+def _first_row(model: DebuggerModel, table: str, i: int) -> tuple[Any, int] | None:
+    """The table ``table`` and its first row of fragment ``i`` (None: no such row)."""
+    t = model.data.tables.get(table)
+    if t is None:
+        return None
+    rows = np.flatnonzero(t["frag_id"] == i)
+    return (t, int(rows[0])) if len(rows) else None
+
+
 def _post(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     """A post pass's effect at fragment ``i`` (the post table, pipeline/post.py; False: its
     draw runs none)."""
-    t = model.data.tables.get("post")
     mp = model.data.scene.meshes[draw].material.post
-    if t is None or mp is None:
+    found = _first_row(model, "post", i)
+    if mp is None or found is None:
         return False
-    rows = np.flatnonzero(t["frag_id"] == i)
-    if not len(rows):
-        return False
-    r = int(rows[0])
+    t, r = found
     c = [float(t[f"in_{k}"][r]) for k in "rgba"]
     out.add((f"post effect {mp.effect} · ρ = {mp.density:g} · fog {_v(list(mp.fog_color), 3)}",
              HEAD))  # fmt: skip
@@ -528,14 +535,11 @@ def _post(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
 def _environment(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     """The environment lookup's lines for fragment ``i`` (pipeline/environment.py; False:
     its draw has none)."""
-    t = model.data.tables.get("environment_samples")
     me = model.data.scene.meshes[draw].material.environment
-    if t is None or me is None:
+    found = _first_row(model, "environment_samples", i)
+    if me is None or found is None:
         return False
-    rows = np.flatnonzero(t["frag_id"] == i)
-    if not len(rows):
-        return False
-    r = int(rows[0])
+    t, r = found
 
     def vec(name: str) -> str:
         return _v([float(t[f"{name}_{c}"][r]) for c in "xyz"], 4)
