@@ -124,7 +124,7 @@ def test_render_to_texture_sections_and_opengl() -> None:
 
 
 BAD: list[tuple[dict[str, Any], str, str, str]] = [
-    ({"pass": [{"name": "p", "kind": "gbuffer"}]}, "pass[0].kind", "one of", "'gbuffer'"),
+    ({"pass": [{"name": "p", "kind": "shadow"}]}, "pass[0].kind", "gbuffer", "'shadow'"),
     ({"pass": [{"name": "p", "kind": "color", "size": 0}]}, "pass[0].size", "1", "0"),
     ({"pass": [{"name": "p", "kind": "color", "size": [64, 9000]}]}, "pass[0].size[1]", "8192",
      "9000"),
@@ -144,12 +144,17 @@ BAD: list[tuple[dict[str, Any], str, str, str]] = [
      "directional or spot", "light 0"),
     ({"mesh": [_screen("nowhere.color")]}, "mesh[0].material.texture.pass", "the name of a pass",
      "'nowhere'"),
-    ({"mesh": [_screen("p.normal")]}, "mesh[0].material.texture.pass", "NAME.color|depth",
-     "'p.normal'"),
+    ({"mesh": [_screen("p.normals")]}, "mesh[0].material.texture.pass",
+     "NAME.color|depth|albedo|normal|position|material", "'p.normals'"),
     ({"mesh": [_screen("p.color")], "pass": [{"name": "p", "kind": "depth"}]},
-     "mesh[0].material.texture.pass", "a depth pass has no colour", "p.color"),
+     "mesh[0].material.texture.pass", "depth pass 'p' (p.depth)", "p.color"),
+    ({"mesh": [_screen("p.normal")], "pass": [{"name": "p", "kind": "color"}]},
+     "mesh[0].material.texture.pass", "color pass 'p' (p.color, p.depth)", "p.normal"),
     ({"mesh": [_screen("f.color")], "pass": [{"name": "f", "kind": "post"}]},
-     "mesh[0].material.texture.pass", "a color or depth pass", "post pass 'f'"),
+     "mesh[0].material.texture.pass", "a color, depth or gbuffer pass", "post pass 'f'"),
+    ({"mesh": [_screen("g.normal")], "pass": [{"name": "g", "kind": "gbuffer",
+                                              "draws": ["screen"]}]},
+     "pass[0].draws[0]", "no cycles", "samples pass 'g'"),
     ({"mesh": [_screen("p.color")], "pass": [{"name": "p", "kind": "color",
                                               "draws": ["screen"]}]},
      "pass[0].draws[0]", "no cycles", "samples pass 'p'"),
@@ -230,3 +235,56 @@ def test_chained_passes_replay_alone_and_match_opengl(tmp_path: Path) -> None:
     cmp = compare(scene, 96, 72)
     assert cmp.coverage_mismatches == 0
     assert np.abs(cmp.ours.astype(int) - cmp.opengl.astype(int)).max() <= 1
+
+
+#: MESHES BRDF-shaded (the G-buffer holds the BRDF draws' pixels).
+BRDF_MESHES = [{**m, "material": {**m["material"], "shading": "cook_torrance"}} for m in MESHES]
+
+
+def _gbuffer_scene(ref: str) -> Any:
+    """``_copy_scene`` with pass ``cam`` a gbuffer pass of BRDF_MESHES."""
+    d = _copy_scene(ref)
+    d["mesh"] = BRDF_MESHES + d["mesh"][len(MESHES) :]
+    d["pass"][0]["kind"] = "gbuffer"
+    return scene_from_dict(d)
+
+
+def test_gbuffer_pass_is_deferred_and_its_normal_is_the_forward_one() -> None:
+    """Oracles: the forward frame of the draws alone (deferred lighting equals it bit for
+    bit), and the normal the forward path interpolated for the last fragment written to
+    each pixel (its lighting and merge tables), shown through a NEAREST quad (unorm8)."""
+    shown = rtgp_lab.render(_gbuffer_scene("cam.color"), 64, 48, trace="fragments")
+    alone = scene_from_dict({"camera": CAMERA, "mesh": BRDF_MESHES, "light": LIGHT,
+                             "state": STATE})  # fmt: skip
+    forward = rtgp_lab.render(alone, 64, 48, trace="fragments")
+    assert np.array_equal(shown.color, forward.color)
+    section = shown.trace.passes[0]
+    assert section.meta["pass"] == {"name": "cam", "kind": "gbuffer"}
+    # a deferred frame's trace: both costs, the lighting pass's rows one per covered pixel
+    assert section.counters["brdf_evaluations_forward"] == forward.counters["brdf_evaluations"]
+    assert section.counters["brdf_evaluations"] < section.counters["brdf_evaluations_forward"]
+    normal = rtgp_lab.render(_gbuffer_scene("cam.normal"), 64, 48).color
+    lit, merge = forward.trace.table("lighting"), forward.trace.table("merge")
+    ids, first = np.unique(lit["frag_id"], return_index=True)
+    n = np.stack([np.asarray(lit[f"n_{c}"])[first] for c in "xyz"], axis=1)
+    expected = np.zeros((48, 64, 3))  # 0 where no BRDF draw wrote the pixel
+    for i in np.flatnonzero(merge["written"]):  # merge order: the last write wins
+        row = np.searchsorted(ids, merge["frag_id"][i])
+        expected[47 - merge["y"][i], merge["x"][i]] = np.floor(np.clip(n[row], 0, 1) * 255 + 0.5)
+    assert np.array_equal(normal[..., :3], expected)
+    assert (expected.sum(-1) > 0).sum() > 1000
+
+
+def test_gbuffer_pass_errors() -> None:
+    """A gbuffer pass with a shadow-mapped light names the pass (deferred frames look no
+    shadow maps up); the GL reference refuses the G-buffer's own attachments."""
+    from rtgp_lab.pipeline.frame import RenderError
+    from rtgp_lab.reference.gl import render_gl
+
+    scene = _gbuffer_scene("cam.normal")
+    with pytest.raises(RenderError, match=r"^pass 'cam' \(gbuffer\): .*shadow") as caught:
+        shadow = rtgp_lab.load_scene("shadow_floor").lights[0].shadow
+        rtgp_lab.render(replace(scene, lights=(replace(scene.lights[0], shadow=shadow),)), 32, 24)
+    assert "\n" not in str(caught.value)
+    with pytest.raises(ValueError, match=r"samples cam\.normal; the GL reference draws"):
+        render_gl(scene, 32, 24)

@@ -67,7 +67,7 @@ class GBuffer:
         rows, cols = height - 1 - self.y, self.x
         for name in ("albedo", "normal", "position", "depth", "draw_id"):
             a = getattr(self, name).astype(np.float64)
-            a = a.reshape(len(a), -1)
+            a = a[:, None] if a.ndim == 1 else a
             fill = -1.0 if name == "draw_id" else np.nan
             image = np.full((height, self.width, a.shape[1]), fill)
             image[rows, cols] = a

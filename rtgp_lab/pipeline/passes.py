@@ -1,24 +1,35 @@
 """Multi-pass frames: the passes a scene declares (``[[pass]]``, scene/pass_table.py), each
 a frame of the runner, their attachments textures of the passes after them.
 
-    order       the color and depth passes as declared, the frame (the scene's own draws),
-                then the post passes as declared
+    order       the color, depth and gbuffer passes as declared, the frame (the scene's
+                own draws), then the post passes as declared
     pass        a color pass draws its meshes (``pass_table.pass_draws``) from its camera
                 (its own, a light's fitted one, or the scene's) at its size, with the scene's
                 lights and state; a depth pass draws them as a shadow map's pass does
-                (shadow.depth_only: unlit, untextured, depth less, no blending or stencil)
+                (shadow.depth_only: unlit, untextured, depth less, no blending or stencil);
+                a gbuffer pass draws them as ``rtgp render --deferred`` does
+                (pipeline/deferred.py: a geometry pass into the G-buffer, then a lighting
+                pass over it; opaque draws, no shadow-mapped light). The frame itself
+                stays forward unless rendered with ``--deferred``: a gbuffer pass is a
+                deferred frame of its own, whose lit colour is NAME.color
     attachment  NAME.color: the pass's colour as an rgba8 texture, texel (i, j) = window
                 pixel (x, y) = (i, j) (row 0 at v = 0 is the bottom row), its mip chain
                 generated (the box filter) unless the texture table says ``mipmaps = false``;
                 NAME.depth: its window depth as a float32 texture (d, 0, 0, 1), as GL
-                samples a depth texture. Sampled through the material texture's sampler
-                like any texture (pipeline/texturing.py)
+                samples a depth texture; a gbuffer pass's NAME.albedo (the base colour
+                rgba), NAME.normal (the interpolated world normal, not renormalized, alpha
+                1), NAME.position (world position, alpha 1) and NAME.material (the draw
+                id = material id in r, alpha 1) as float32 textures, 0 where no BRDF draw
+                wrote the pixel (GBuffer.images). Sampled through the material
+                texture's sampler like any texture (pipeline/texturing.py)
     post        a full-screen quad (two triangles over the clip square, depth test off) at
                 the frame's size, its fragments coloured by post.py's effect of its input's
                 attachments; a post pass's depth attachment is its input's. The frame
                 presents the last post pass's colour; its depth, stencil and primitive ids
                 stay the frame's (post passes write colour only)
-    trace       one section per pass (``Trace.passes``): the color and depth passes, the
+    trace       one section per pass (``Trace.passes``): the color, depth and gbuffer
+                passes (a gbuffer pass's is a deferred frame's trace: its lighting
+                table the lighting pass's rows, the TUI's G-buffer overlays), the
                 frame's own shadow-map passes, the post passes; a section's meta ``pass``
                 names it and its kind; its scene holds the attachments it sampled embedded,
                 so it replays alone. The frame's own section is the trace itself, whose
@@ -33,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from rtgp_lab.pipeline.deferred import GBuffer
 from rtgp_lab.pipeline.shadow import depth_only, light_camera
 from rtgp_lab.scene.model import (
     Camera,
@@ -58,15 +70,32 @@ class Attachments:
         color: (H, W, 4) uint8, or None (a depth pass).
         depth: (H, W) float32 window depth.
         camera: the camera it was drawn from (a post pass: its input's).
+        gbuffer: a gbuffer pass's G-buffer, else None.
     """
 
     color: np.ndarray | None
     depth: np.ndarray
     camera: Camera
+    gbuffer: GBuffer | None = None
+
+
+#: A gbuffer pass's G-buffer attachments: the ``GBuffer.images`` each one is.
+GBUFFER_IMAGES = {"albedo": "albedo", "normal": "normal", "position": "position",
+                  "material": "draw_id"}  # fmt: skip
 
 
 def attachment_texture(a: Attachments, attachment: str, mipmaps: bool) -> Texture:
-    """The texture of attachment ``color`` or ``depth`` of ``a`` (module docstring)."""
+    """The texture of attachment ``attachment`` of ``a`` (module docstring)."""
+    if attachment in GBUFFER_IMAGES:
+        assert a.gbuffer is not None
+        images = a.gbuffer.images(a.depth.shape[0])
+        image = images[GBUFFER_IMAGES[attachment]]
+        texels = np.zeros((*a.depth.shape, 4), np.float32)
+        texels[..., 3] = 1.0
+        texels[..., : image.shape[2]] = image
+        texels[images["draw_id"][..., 0] < 0] = 0.0
+        return Texture.from_array(np.ascontiguousarray(texels[::-1]), mipmaps=mipmaps,
+                                  name=f"{attachment} attachment")  # fmt: skip
     if attachment == "color":
         assert a.color is not None
         return Texture.from_array(np.ascontiguousarray(a.color[::-1]), mipmaps=mipmaps,
@@ -94,7 +123,7 @@ def resolve(meshes: tuple[Mesh, ...], done: dict[str, Attachments],
 
 
 def pass_camera(scene: Scene, p: RenderPass) -> Camera:
-    """A color or depth pass's camera: its own, its light's fitted one, or the scene's."""
+    """A color, depth or gbuffer pass's camera: its own, its light's fitted one, or the scene's."""
     if p.camera is not None:
         return p.camera
     if p.light is not None:
@@ -103,7 +132,7 @@ def pass_camera(scene: Scene, p: RenderPass) -> Camera:
 
 
 def pass_scene(scene: Scene, p: RenderPass, done: dict[str, Attachments]) -> Scene:
-    """The scene a color or depth pass draws (module docstring), the attachments of the
+    """The scene a color, depth or gbuffer pass draws (module docstring), the attachments of the
     passes ``done`` embedded."""
     drawn = tuple(scene.meshes[d] for d in pass_draws(p, scene.meshes))
     own = Scene(f"{scene.name} / {p.kind} pass {p.name}", pass_camera(scene, p),
@@ -138,9 +167,10 @@ def post_input(passes: tuple[RenderPass, ...], k: int) -> str:
 
 
 #: ``draw(scene, width, height, pass)``: a frame of a scene without passes (``pass`` None:
-#: the frame itself) as (colour, depth, what to keep); ``post(pass, input)``: a post pass
-#: as (colour, what to keep).
-Draw = Callable[[Scene, int, int, RenderPass | None], tuple[np.ndarray, np.ndarray, Any]]
+#: the frame itself; a gbuffer pass deferred) as (colour, depth, what to keep, its
+#: G-buffer or None); ``post(pass, input)``: a post pass as (colour, what to keep).
+Draw = Callable[[Scene, int, int, RenderPass | None],
+                tuple[np.ndarray, np.ndarray, Any, GBuffer | None]]  # fmt: skip
 Post = Callable[[RenderPass, Attachments], tuple[np.ndarray, Any]]
 
 
@@ -152,11 +182,12 @@ def walk_passes(scene: Scene, width: int, height: int, draw: Draw, post: Post):
     for p in scene.passes:
         if p.kind != "post":
             s = pass_scene(scene, p, done)
-            color, depth, keep = draw(s, p.size[0], p.size[1], p)
-            done[p.name] = Attachments(color if p.kind == "color" else None, depth, s.camera)
+            color, depth, keep, gbuffer = draw(s, p.size[0], p.size[1], p)
+            done[p.name] = Attachments(None if p.kind == "depth" else color, depth, s.camera,
+                                       gbuffer)  # fmt: skip
             kept.append(keep)
     frame = replace(scene, meshes=resolve(scene.meshes, done, embed=False), passes=())
-    color, depth, main = draw(frame, width, height, None)
+    color, depth, main, _ = draw(frame, width, height, None)
     done["frame"] = Attachments(color, depth, scene.camera)
     for k, p in enumerate(scene.passes):
         if p.kind == "post":
@@ -177,8 +208,14 @@ def run_passes(scene: Scene, width: int, height: int, settings: Any,
                   trace="off" if untraced else settings.trace)  # fmt: skip
 
     def draw(s: Scene, w: int, h: int, p: RenderPass | None):
-        frame = run(s, w, h, settings if p is None else own)
-        return frame.color, frame.depth, frame if p is None else _sections(frame.trace, p)
+        if p is None:
+            frame = run(s, w, h, settings)
+            return frame.color, frame.depth, frame, None
+        try:
+            frame = run(s, w, h, replace(own, deferred=p.kind == "gbuffer"))
+        except ValueError as error:  # (RenderError: which pass could not be drawn)
+            raise type(error)(f"pass {p.name!r} ({p.kind}): {error}") from None
+        return frame.color, frame.depth, _sections(frame.trace, p), frame.gbuffer
 
     def post(p: RenderPass, source: Attachments):
         frame = run(post_scene(scene.name, p, source), source.depth.shape[1],

@@ -4,7 +4,10 @@ Each color or depth pass is the reference's frame of the pass's scene (``passes.
 the attachments of the passes before it as OpenGL drew them); its colour and depth, read
 back, become the textures of the passes after it as the pipeline makes them
 (``passes.attachment_texture``: the same texels, the box-filtered chain), so the frame
-samples OpenGL's attachment through OpenGL's sampler. A post pass is one full-screen
+samples OpenGL's attachment through OpenGL's sampler. A gbuffer pass is drawn as a color
+pass (the deferred image is the forward one bit for bit, pipeline/deferred.py), so its
+colour and depth are OpenGL's; the reference has no G-buffer, so a scene sampling a
+gbuffer pass's albedo, normal, position or material is refused. A post pass is one full-screen
 triangle whose fragment shader below reads its input's colour (an RGBA8 texture) and depth
 (R32F) by texelFetch at gl_FragCoord and runs ``post.py``'s effect in float32, into an
 RGBA8 framebuffer.
@@ -20,10 +23,11 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from rtgp_lab.pipeline.passes import Attachments, walk_passes
+from rtgp_lab.pipeline.passes import GBUFFER_IMAGES, Attachments, walk_passes
 from rtgp_lab.reference.context import gl_context, make_current
 from rtgp_lab.reference.gl_fxaa import FULLSCREEN_TRIANGLE_VS, fullscreen_pass
 from rtgp_lab.scene.model import RenderPass, Scene
+from rtgp_lab.scene.texture_table import pass_reference
 
 _FS = """
 #version 450 core
@@ -80,9 +84,15 @@ def render_passes_gl(scene: Scene, width: int, height: int, render: Callable[...
     ``render(scene, width, height, **options)`` (``render_gl`` of a scene without passes;
     ``options`` go to the frame's draws only): module docstring."""
 
+    for mesh in scene.meshes:
+        ref = pass_reference(mesh.material.texture)
+        if ref is not None and ref[1] in GBUFFER_IMAGES:
+            raise ValueError(f"render_gl: mesh {mesh.name!r} samples {'.'.join(ref)}; the GL "
+                             "reference draws a gbuffer pass's color and depth only")  # fmt: skip
+
     def draw(s: Scene, w: int, h: int, p: RenderPass | None):
         g = render(s, w, h) if p is not None else render(s, w, h, **options)
-        return g.color, g.depth, g
+        return g.color, g.depth, g, None
 
     main, color, _ = walk_passes(scene, width, height, draw, lambda p, a: (post_gl(p, a), None))
     return replace(main, color=color)

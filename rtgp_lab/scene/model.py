@@ -102,8 +102,11 @@ MAX_ENVIRONMENT_SIZE = 1024
 #: The kinds of a declared pass (pipeline/passes.py), the attachments a later pass may
 #: sample, the post passes' effects (pipeline/post.py) and the largest pass side
 #: (llvmpipe's GL_MAX_TEXTURE_SIZE: an attachment becomes a texture).
-PASS_KINDS: tuple[str, ...] = ("color", "depth", "post")
-ATTACHMENTS: tuple[str, ...] = ("color", "depth")
+PASS_KINDS: tuple[str, ...] = ("color", "depth", "gbuffer", "post")
+ATTACHMENTS: tuple[str, ...] = ("color", "depth", "albedo", "normal", "position", "material")
+#: The attachments each kind of pass a mesh may sample has.
+PASS_ATTACHMENTS: dict[str, tuple[str, ...]] = {"color": ("color", "depth"), "depth": ("depth",),
+                                                "gbuffer": ATTACHMENTS}  # fmt: skip
 POST_EFFECTS: tuple[str, ...] = ("fog",)
 MAX_PASS_SIZE = 8192
 
@@ -457,14 +460,16 @@ class Portal:
 @dataclass(frozen=True, eq=False)
 class RenderPass:
     """A pass the scene declares (``[[pass]]``, pipeline/passes.py): drawn before the
-    frame (``color``, ``depth``) or after it (``post``); its attachments ``NAME.color``
-    and ``NAME.depth`` become textures of the passes after it.
+    frame (``color``, ``depth``, ``gbuffer``) or after it (``post``); its attachments
+    (``NAME.color``, ``NAME.depth``; a gbuffer pass's ``NAME.albedo``, ``.normal``,
+    ``.position``, ``.material`` too) become textures of the passes after it.
 
     Attributes:
         name: unique; ``frame`` is the scene's own draws.
         kind: ``color`` (colour and depth attachments), ``depth`` (depth only: the draws
-            unlit and untextured, as a shadow map's pass) or ``post`` (a full-screen quad
-            running ``effect`` over its input's attachments, at the frame's size).
+            unlit and untextured, as a shadow map's pass), ``gbuffer`` (drawn deferred:
+            the G-buffer and its lighting pass, pipeline/deferred.py) or ``post`` (a
+            full-screen quad running ``effect`` over its input's attachments, at the frame's size).
         camera: the pass's camera (None: the scene's, or the light's).
         light: the index of a directional or spot light whose fitted camera the pass
             takes (shadow.light_camera), or None.
@@ -476,7 +481,7 @@ class RenderPass:
     """
 
     name: str
-    kind: Literal["color", "depth", "post"]
+    kind: Literal["color", "depth", "gbuffer", "post"]
     camera: Camera | None = None
     light: int | None = None
     size: tuple[int, int] = (256, 256)

@@ -2,12 +2,13 @@
 
     [[pass]]
     name = "monitor"            unique, not ``frame`` (the scene's own draws)
-    kind = "color"              color | depth | post
-    camera = { eye, target, fovy, near, far, ... }   (color, depth; the [camera] keys)
-    light = 0                   (color, depth; instead of camera) a directional or spot
-                                light's fitted camera (pipeline/shadow.py)
-    size = 256 | [w, h]         (color, depth) 1 … MAX_PASS_SIZE texels, default 256
-    draws = ["floor", "box"]    (color, depth) the meshes it draws, by name; default every
+    kind = "color"              color | depth | gbuffer | post
+    camera = { eye, target, fovy, near, far, ... }   (color, depth, gbuffer; the [camera]
+                                keys)
+    light = 0                   (color, depth, gbuffer; instead of camera) a directional or
+                                spot light's fitted camera (pipeline/shadow.py)
+    size = 256 | [w, h]         (color, depth, gbuffer) 1 … MAX_PASS_SIZE texels, default 256
+    draws = ["floor", "box"]    (color, depth, gbuffer) the meshes it draws, by name; default every
                                 mesh that samples no pass
     effect = "fog"              (post) one of POST_EFFECTS, with fog_color (RGB) and
                                 density (≥ 0, per world unit)
@@ -15,11 +16,13 @@
                                 an earlier post pass (a post pass is the frame's size);
                                 default the previous one (the frame for the first)
 
-Color and depth passes are drawn before the frame, post passes after it, so post passes
-come last. A material samples an attachment with ``texture = { pass = "monitor.color",
-... }`` (``scene/texture_table.py``); ``check_passes`` refuses a pass that does not exist,
-a depth pass's colour, a post pass (drawn after every mesh), and a pass drawing a mesh
-that samples that pass or a later one (a cycle).
+Color, depth and gbuffer passes are drawn before the frame, post passes after it, so post
+passes come last. A gbuffer pass is drawn deferred (pipeline/deferred.py); it has the
+G-buffer's attachments besides color and depth (PASS_ATTACHMENTS). A material samples an
+attachment with ``texture = { pass = "monitor.color", ... }`` (``scene/texture_table.py``);
+``check_passes`` refuses a pass that does not exist, an attachment its pass does not have
+(a depth pass's colour, a color pass's normal), a post pass (drawn after every mesh), and
+a pass drawing a mesh that samples that pass or a later one (a cycle).
 
 A post pass's quad carries ``material.post = { effect, color, depth, view_from_clip,
 fog_color, density }`` (two texture tables and a 4x4 matrix): what the runner draws
@@ -38,6 +41,7 @@ from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import (
     MAX_PASS_SIZE,
+    PASS_ATTACHMENTS,
     PASS_KINDS,
     POST_EFFECTS,
     SHADOW_KINDS,
@@ -54,6 +58,7 @@ _DRAWN_KEYS = ("name", "kind", "camera", "light", "size", "draws")
 PASS_KIND_KEYS: dict[str, tuple[str, ...]] = {
     "color": _DRAWN_KEYS,
     "depth": _DRAWN_KEYS,
+    "gbuffer": _DRAWN_KEYS,
     "post": ("name", "kind", "effect", "input", "fog_color", "density"),
 }
 PASS_KEYS = tuple(dict.fromkeys(k for keys in PASS_KIND_KEYS.values() for k in keys))
@@ -151,11 +156,13 @@ def check_passes(passes: Sequence[RenderPass], meshes: Sequence[Mesh], source: s
             raise SceneError(source, where, f"the name of a pass ({names})", repr(name))
         p = passes[order[name]]
         if p.kind == "post":
-            raise SceneError(source, where, "a color or depth pass (post passes are drawn after "
-                             "every mesh)", f"post pass {name!r}")  # fmt: skip
-        if p.kind == "depth" and attachment == "color":
-            raise SceneError(source, where, f"{name}.depth (a depth pass has no colour)",
-                             f"{name}.color")  # fmt: skip
+            raise SceneError(source, where, "a color, depth or gbuffer pass (post passes are "
+                             "drawn after every mesh)", f"post pass {name!r}")  # fmt: skip
+        has = PASS_ATTACHMENTS[p.kind]
+        if attachment not in has:
+            raise SceneError(source, where, f"an attachment of {p.kind} pass {name!r} "
+                             f"({', '.join(f'{name}.{a}' for a in has)})",
+                             f"{name}.{attachment}")  # fmt: skip
         samples[mesh.name] = order[name]
     mesh_names = [m.name for m in meshes]
     for k, p in enumerate(passes):
@@ -174,7 +181,7 @@ def check_passes(passes: Sequence[RenderPass], meshes: Sequence[Mesh], source: s
 
 
 def pass_draws(p: RenderPass, meshes: Sequence[Mesh]) -> list[int]:
-    """The draw ids a color or depth pass draws (``draws``; default the meshes that sample
+    """The draw ids a color, depth or gbuffer pass draws (``draws``; default the meshes that sample
     no pass)."""
     if p.draws is None:
         return [d for d, m in enumerate(meshes) if pass_reference(m.material.texture) is None]
