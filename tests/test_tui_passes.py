@@ -99,3 +99,36 @@ def test_navigator_lists_declared_passes_in_draw_order() -> None:
             assert app.model is model
 
     asyncio.run(run())
+
+
+def test_navigator_shows_a_gbuffer_pass_with_its_gbuffer_overlays() -> None:
+    """A gbuffer pass's section is a deferred frame's trace: the navigator lists it, and it
+    has the four G-buffer overlays, which paint exactly the pixels its draws wrote (oracle:
+    the section's merge table)."""
+    from test_passes import _gbuffer_scene
+
+    from rtgp_lab.tui.overlays import GBUFFER_OVERLAYS, NO_GBUFFER_RGB
+
+    trace = rtgp_lab.render(_gbuffer_scene("cam.normal"), 64, 48, trace="fragments").trace
+    model, app = _debugger(trace, "gbuffer")
+    merge = trace.passes[0].table("merge")
+    written = np.asarray(merge["written"], bool)
+    pixels = np.unique(np.asarray(merge["y"])[written] * 64 + np.asarray(merge["x"])[written])
+
+    async def run() -> None:
+        async with app.run_test(size=(100, 30)) as pilot:
+            await pilot.pause()
+            lines = [line for line in app.nav_lines() if (line.key or "").startswith("pass:")]
+            assert [(line.text, line.key) for line in lines] == [
+                ("0 gbuffer cam", "pass:0"), ("1 frame", "pass:frame")]  # fmt: skip
+            app.post_message(StageNavigator.Chosen("pass:0"))
+            await pilot.pause()
+            shown = app.model
+            assert shown is not model and set(GBUFFER_OVERLAYS) <= set(shown.painter.modes)
+            for overlay in GBUFFER_OVERLAYS:
+                shown.overlay = overlay
+                image = shown.image()
+                assert image.shape == (48, 64, 3)
+                assert (image != NO_GBUFFER_RGB).any(-1).sum() == len(pixels), overlay
+
+    asyncio.run(run())
