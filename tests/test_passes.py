@@ -275,6 +275,16 @@ def test_gbuffer_pass_is_deferred_and_its_normal_is_the_forward_one() -> None:
     assert (expected.sum(-1) > 0).sum() > 1000
 
 
+def test_gbuffer_pass_colour_matches_opengl() -> None:
+    """The reference draws a gbuffer pass as a color pass (deferred lighting is forward
+    lighting); the frame showing its colour: exact coverage, within 1 LSB of llvmpipe."""
+    from rtgp_lab.reference.compare import compare
+
+    cmp = compare(_gbuffer_scene("cam.color"), 64, 48)
+    assert cmp.coverage_mismatches == 0 and cmp.prim_mismatches == 0
+    assert np.abs(cmp.ours.astype(int) - cmp.opengl.astype(int)).max() <= 1
+
+
 def test_gbuffer_pass_errors() -> None:
     """A gbuffer pass with a shadow-mapped light names the pass (deferred frames look no
     shadow maps up); the GL reference refuses the G-buffer's own attachments."""
