@@ -15,7 +15,7 @@ import pytest
 
 import rtgp_lab
 from rtgp_lab.cli import main
-from rtgp_lab.pipeline.frame import load_trace
+from rtgp_lab.pipeline.frame import RenderError, load_trace
 from rtgp_lab.scene import SceneError, scene_from_dict
 from rtgp_lab.scene.loader import scene_to_dict
 
@@ -163,6 +163,20 @@ BAD: list[tuple[dict[str, Any], str, str, str]] = [
      "pass[0].draws[0]", "drawn before 'p'", "samples pass 'q'"),
     ({"pass": [{"name": "p", "kind": "color", "draws": ["ghost"]}]}, "pass[0].draws[0]",
      "the name of a mesh", "'ghost'"),
+    ({"pass": [{"name": "a", "kind": "post", "effect": "ssao"}]}, "pass[0].gbuffer",
+     "a gbuffer pass", "nothing"),
+    ({"pass": [{"name": "g", "kind": "gbuffer", "light": 0}, {"name": "a", "kind": "post",
+                "effect": "ssao", "gbuffer": "g"}], "light": LIGHT},
+     "pass[1].gbuffer", "the scene's camera (no camera, no light): there are none", "'g'"),
+    ({"pass": [{"name": "a", "kind": "post", "effect": "ssao", "density": 0.2}]},
+     "pass[0].density", "no density for a ssao post pass", "0.2"),
+    ({"pass": [{"name": "a", "kind": "post", "gbuffer": "g"}]}, "pass[0].gbuffer",
+     "no gbuffer for a fog post pass", "'g'"),
+    ({"pass": [{"name": "g", "kind": "gbuffer"}, {"name": "a", "kind": "post",
+                "effect": "ssao", "gbuffer": "g", "radius": 0}]}, "pass[1].radius", "0", "0"),
+    ({"pass": [{"name": "g", "kind": "gbuffer"}, {"name": "a", "kind": "post",
+                "effect": "ssao", "gbuffer": "g", "samples": 2000}]}, "pass[1].samples",
+     "1024", "2000"),
 ]  # fmt: skip
 
 
@@ -264,15 +278,56 @@ def test_gbuffer_pass_is_deferred_and_its_normal_is_the_forward_one() -> None:
     assert section.counters["brdf_evaluations_forward"] == forward.counters["brdf_evaluations"]
     assert section.counters["brdf_evaluations"] < section.counters["brdf_evaluations_forward"]
     normal = rtgp_lab.render(_gbuffer_scene("cam.normal"), 64, 48).color
-    lit, merge = forward.trace.table("lighting"), forward.trace.table("merge")
-    ids, first = np.unique(lit["frag_id"], return_index=True)
-    n = np.stack([np.asarray(lit[f"n_{c}"])[first] for c in "xyz"], axis=1)
-    expected = np.zeros((48, 64, 3))  # 0 where no BRDF draw wrote the pixel
-    for i in np.flatnonzero(merge["written"]):  # merge order: the last write wins
-        row = np.searchsorted(ids, merge["frag_id"][i])
-        expected[47 - merge["y"][i], merge["x"][i]] = np.floor(np.clip(n[row], 0, 1) * 255 + 0.5)
+    n, _ = _forward_normals(forward.trace, 64, 48)
+    expected = np.floor(np.clip(n, 0, 1) * 255 + 0.5)  # 0 where no BRDF draw wrote
     assert np.array_equal(normal[..., :3], expected)
     assert (expected.sum(-1) > 0).sum() > 1000
+
+
+def _forward_normals(trace: Any, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
+    """((H, W, 3) the normal the forward frame interpolated for the last fragment written
+    to each pixel, rows y up, 0 elsewhere; (H, W) where one was), from its lighting and
+    merge tables."""
+    lit, merge = trace.table("lighting"), trace.table("merge")
+    ids, first = np.unique(lit["frag_id"], return_index=True)
+    n = np.stack([np.asarray(lit[f"n_{c}"])[first] for c in "xyz"], axis=1)
+    out, has = np.zeros((h, w, 3)), np.zeros((h, w), bool)
+    for i in np.flatnonzero(merge["written"]):  # merge order: the last write wins
+        row = np.searchsorted(ids, merge["frag_id"][i])
+        out[h - 1 - merge["y"][i], merge["x"][i]] = n[row]
+        has[h - 1 - merge["y"][i], merge["x"][i]] = True
+    return out, has
+
+
+def test_ssao_post_pass_darkens_by_the_gbuffer_occlusion() -> None:
+    """Oracle: gi/ao.py's SSAO of the forward frame's own depth and interpolated normals
+    (turned to view space), rgb = (1 − AO)·c over the forward frame; the box's contact
+    with the floor is occluded."""
+    from rtgp_lab.gi.ao import SsaoSettings, ssao
+
+    d = {"camera": CAMERA, "mesh": BRDF_MESHES, "light": LIGHT, "state": STATE}
+    alone = scene_from_dict(d)
+    passes = [{"name": "g", "kind": "gbuffer", "size": [64, 48]},
+              {"name": "ao", "kind": "post", "effect": "ssao", "gbuffer": "g", "radius": 0.6,
+               "samples": 24}]  # fmt: skip
+    shown = rtgp_lab.render(scene_from_dict({**d, "pass": passes}), 64, 48, trace="fragments")
+    forward = rtgp_lab.render(alone, 64, 48, trace="fragments")
+    n, has = _forward_normals(forward.trace, 64, 48)
+    view = n @ alone.camera.view_from_world[:3, :3].T
+    view[has] /= np.linalg.norm(view[has], axis=-1, keepdims=True)
+    depth = np.where(has, forward.depth, 1.0)
+    ao = ssao(depth[::-1], view[::-1], alone.camera.clip_from_view,
+              SsaoSettings(samples=24, radius=0.6)).occlusion[::-1]  # fmt: skip
+    rgb = (1.0 - ao)[..., None] * forward.color[..., :3] / 255.0
+    assert np.abs(shown.color[..., :3].astype(int) - np.floor(rgb * 255 + 0.5)).max() <= 1
+    assert (ao > 0.05).sum() > 40 and (ao[has] < 0.02).sum() > 1000  # contact vs open floor
+    darker = forward.color[..., :3].astype(int) - shown.color[..., :3]
+    assert (darker.max(-1) > 1).sum() > 20 and darker.min() >= 0
+    post = shown.trace.passes[1].table("post")
+    assert shown.trace.passes[1].meta["pass"] == {"name": "ao", "kind": "post"}
+    assert np.allclose(np.sort(post["factor"]), np.sort(1.0 - ao.reshape(-1)), atol=1e-6)
+    with pytest.raises(RenderError, match=r"gbuffer pass 'g' is 64x48, its input 32x24"):
+        rtgp_lab.render(scene_from_dict({**d, "pass": passes}), 32, 24)
 
 
 def test_gbuffer_pass_colour_matches_opengl() -> None:
@@ -288,7 +343,6 @@ def test_gbuffer_pass_colour_matches_opengl() -> None:
 def test_gbuffer_pass_errors() -> None:
     """A gbuffer pass with a shadow-mapped light names the pass (deferred frames look no
     shadow maps up); the GL reference refuses the G-buffer's own attachments."""
-    from rtgp_lab.pipeline.frame import RenderError
     from rtgp_lab.reference.gl import render_gl
 
     scene = _gbuffer_scene("cam.normal")
@@ -298,3 +352,16 @@ def test_gbuffer_pass_errors() -> None:
     assert "\n" not in str(caught.value)
     with pytest.raises(ValueError, match=r"samples cam\.normal; the GL reference draws"):
         render_gl(scene, 32, 24)
+
+
+def test_cli_refuses_an_ssao_gbuffer_of_another_size(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "ao.toml"
+    path.write_text('[[mesh]]\nname = "m"\nprimitive = "plane"\nmaterial = { shading = "ggx" }\n'
+                    '[[pass]]\nname = "g"\nkind = "gbuffer"\nsize = [64, 48]\n'
+                    '[[pass]]\nname = "ao"\nkind = "post"\neffect = "ssao"\n'
+                    'gbuffer = "g"\n')  # fmt: skip
+    out = tmp_path / "out"
+    assert main(["render", str(path), "--size", "32x24", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "gbuffer pass 'g' is 64x48, its input 32x24" in err
+    assert not out.exists()

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.pipeline.deferred import GBuffer
+from rtgp_lab.pipeline.post import gbuffer_occlusion
 from rtgp_lab.pipeline.shadow import depth_only, light_camera
 from rtgp_lab.scene.model import (
     Camera,
@@ -140,8 +141,22 @@ def pass_scene(scene: Scene, p: RenderPass, done: dict[str, Attachments]) -> Sce
     return depth_only(own, own.camera, own.name) if p.kind == "depth" else own
 
 
-def post_scene(scene_name: str, p: RenderPass, source: Attachments) -> Scene:
-    """A post pass's full-screen quad over ``source``'s attachments (module docstring)."""
+def post_scene(scene_name: str, p: RenderPass, source: Attachments,
+               gbuffer: Attachments | None = None) -> Scene:  # fmt: skip
+    """A post pass's full-screen quad over ``source``'s attachments (module docstring); an
+    ssao pass's AO from its ``gbuffer`` pass's (post.gbuffer_occlusion)."""
+    occlusion = None
+    if p.effect == "ssao":
+        assert gbuffer is not None and gbuffer.gbuffer is not None
+        (h, w), (fh, fw) = gbuffer.depth.shape, source.depth.shape
+        if (h, w) != (fh, fw):
+            raise ValueError(f"post pass {p.name!r}: gbuffer pass {p.gbuffer!r} is {w}x{h}, "
+                             f"its input {fw}x{fh} (ssao reads it pixel for pixel)")  # fmt: skip
+        ao = gbuffer_occlusion(gbuffer.gbuffer, h, gbuffer.camera, p.radius, p.samples)
+        texels = np.zeros((h, w, 4), np.float32)
+        texels[..., 0], texels[..., 3] = ao, 1.0
+        occlusion = MaterialTexture(Texture.from_array(texels, mipmaps=False, name="occlusion"),
+                                    Sampler())  # fmt: skip
     post = MaterialPost(
         p.effect,
         MaterialTexture(attachment_texture(source, "color", False), Sampler()),
@@ -149,6 +164,7 @@ def post_scene(scene_name: str, p: RenderPass, source: Attachments) -> Scene:
         np.linalg.inv(source.camera.clip_from_view),
         p.fog_color,
         p.density,
+        occlusion,
     )
     corners = np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]])
     quad = Mesh("full-screen quad", corners, np.array([[0, 1, 2], [0, 2, 3]]),
@@ -168,10 +184,11 @@ def post_input(passes: tuple[RenderPass, ...], k: int) -> str:
 
 #: ``draw(scene, width, height, pass)``: a frame of a scene without passes (``pass`` None:
 #: the frame itself; a gbuffer pass deferred) as (colour, depth, what to keep, its
-#: G-buffer or None); ``post(pass, input)``: a post pass as (colour, what to keep).
+#: G-buffer or None); ``post(pass, input, gbuffer)``: a post pass (an ssao one's gbuffer
+#: pass's attachments, else None) as (colour, what to keep).
 Draw = Callable[[Scene, int, int, RenderPass | None],
                 tuple[np.ndarray, np.ndarray, Any, GBuffer | None]]  # fmt: skip
-Post = Callable[[RenderPass, Attachments], tuple[np.ndarray, Any]]
+Post = Callable[[RenderPass, Attachments, Attachments | None], tuple[np.ndarray, Any]]
 
 
 def walk_passes(scene: Scene, width: int, height: int, draw: Draw, post: Post):
@@ -192,7 +209,7 @@ def walk_passes(scene: Scene, width: int, height: int, draw: Draw, post: Post):
     for k, p in enumerate(scene.passes):
         if p.kind == "post":
             source = done[post_input(scene.passes, k)]
-            color, keep = post(p, source)
+            color, keep = post(p, source, None if p.gbuffer is None else done[p.gbuffer])
             done[p.name] = Attachments(color, source.depth, source.camera)
             kept.append(keep)
     return main, color, kept
@@ -217,9 +234,14 @@ def run_passes(scene: Scene, width: int, height: int, settings: Any,
             raise type(error)(f"pass {p.name!r} ({p.kind}): {error}") from None
         return frame.color, frame.depth, _sections(frame.trace, p), frame.gbuffer
 
-    def post(p: RenderPass, source: Attachments):
-        frame = run(post_scene(scene.name, p, source), source.depth.shape[1],
-                    source.depth.shape[0], own)  # fmt: skip
+    def post(p: RenderPass, source: Attachments, gbuffer: Attachments | None):
+        try:
+            quad = post_scene(scene.name, p, source, gbuffer)
+        except ValueError as error:  # (a gbuffer of another size: a RenderError)
+            from rtgp_lab.pipeline.frame import RenderError
+
+            raise RenderError(str(error)) from None
+        frame = run(quad, source.depth.shape[1], source.depth.shape[0], own)
         return frame.color, _sections(frame.trace, p)
 
     main, color, sections = walk_passes(scene, width, height, draw, post)

@@ -7,7 +7,8 @@ back, become the textures of the passes after it as the pipeline makes them
 samples OpenGL's attachment through OpenGL's sampler. A gbuffer pass is drawn as a color
 pass (the deferred image is the forward one bit for bit, pipeline/deferred.py), so its
 colour and depth are OpenGL's; the reference has no G-buffer, so a scene sampling a
-gbuffer pass's albedo, normal, position or material is refused. A post pass is one full-screen
+gbuffer pass's albedo, normal, position or material, or an ssao post pass, is refused. A
+post pass is one full-screen
 triangle whose fragment shader below reads its input's colour (an RGBA8 texture) and depth
 (R32F) by texelFetch at gl_FragCoord and runs ``post.py``'s effect in float32, into an
 RGBA8 framebuffer.
@@ -90,9 +91,15 @@ def render_passes_gl(scene: Scene, width: int, height: int, render: Callable[...
             raise ValueError(f"render_gl: mesh {mesh.name!r} samples {'.'.join(ref)}; the GL "
                              "reference draws a gbuffer pass's color and depth only")  # fmt: skip
 
+    for p in scene.passes:
+        if p.kind == "post" and p.effect == "ssao":
+            raise ValueError(f"render_gl: post pass {p.name!r} is ssao; the GL reference has "
+                             "no G-buffer to run it on")  # fmt: skip
+
     def draw(s: Scene, w: int, h: int, p: RenderPass | None):
         g = render(s, w, h) if p is not None else render(s, w, h, **options)
         return g.color, g.depth, g, None
 
-    main, color, _ = walk_passes(scene, width, height, draw, lambda p, a: (post_gl(p, a), None))
+    main, color, _ = walk_passes(scene, width, height, draw,
+                                 lambda p, a, _: (post_gl(p, a), None))  # fmt: skip
     return replace(main, color=color)

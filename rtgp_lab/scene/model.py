@@ -107,7 +107,7 @@ ATTACHMENTS: tuple[str, ...] = ("color", "depth", "albedo", "normal", "position"
 #: The attachments each kind of pass a mesh may sample has.
 PASS_ATTACHMENTS: dict[str, tuple[str, ...]] = {"color": ("color", "depth"), "depth": ("depth",),
                                                 "gbuffer": ATTACHMENTS}  # fmt: skip
-POST_EFFECTS: tuple[str, ...] = ("fog",)
+POST_EFFECTS: tuple[str, ...] = ("fog", "ssao")
 MAX_PASS_SIZE = 8192
 
 
@@ -225,14 +225,17 @@ class MaterialPost:
             window depth's eye-space distance).
         fog_color: ``fog``'s linear RGB.
         density: ``fog``'s density ρ (per world unit).
+        occlusion: ``ssao``'s ambient occlusion per pixel (float32, AO in r), made from a
+            gbuffer pass's depth and normals by the runner (post.gbuffer_occlusion).
     """
 
-    effect: Literal["fog"]
+    effect: Literal["fog", "ssao"]
     color: MaterialTexture
     depth: MaterialTexture
     view_from_clip: np.ndarray
     fog_color: tuple[float, float, float] = (0.7, 0.75, 0.8)
     density: float = 0.1
+    occlusion: MaterialTexture | None = None
 
 
 @dataclass(frozen=True)
@@ -478,6 +481,8 @@ class RenderPass:
         effect, fog_color, density: a post pass's effect and its parameters.
         input: a post pass's input: ``frame`` or an earlier post pass (None: the previous
             one, the frame for the first post pass).
+        gbuffer, radius, samples: an ``ssao`` post pass's gbuffer pass (drawn from the
+            frame's camera at the frame's size), SSAO radius R and kernel size K (gi/ao.py).
     """
 
     name: str
@@ -486,10 +491,13 @@ class RenderPass:
     light: int | None = None
     size: tuple[int, int] = (256, 256)
     draws: tuple[str, ...] | None = None
-    effect: Literal["fog"] = "fog"
+    effect: Literal["fog", "ssao"] = "fog"
     fog_color: tuple[float, float, float] = (0.7, 0.75, 0.8)
     density: float = 0.1
     input: str | None = None
+    gbuffer: str | None = None
+    radius: float = 0.5
+    samples: int = 16
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,8 +10,11 @@
     size = 256 | [w, h]         (color, depth, gbuffer) 1 … MAX_PASS_SIZE texels, default 256
     draws = ["floor", "box"]    (color, depth, gbuffer) the meshes it draws, by name; default every
                                 mesh that samples no pass
-    effect = "fog"              (post) one of POST_EFFECTS, with fog_color (RGB) and
-                                density (≥ 0, per world unit)
+    effect = "fog"              (post) one of POST_EFFECTS: fog, with fog_color (RGB) and
+                                density (≥ 0, per world unit); ssao, with gbuffer (an
+                                earlier gbuffer pass drawn from the scene's camera, at the
+                                frame's size), radius (> 0, view units, default 0.5) and
+                                samples (1 … 1024, default 16)
     input = "frame"             (post) the pass whose attachments it reads: ``frame`` or
                                 an earlier post pass (a post pass is the frame's size);
                                 default the previous one (the frame for the first)
@@ -25,7 +28,8 @@ attachment with ``texture = { pass = "monitor.color", ... }`` (``scene/texture_t
 a pass drawing a mesh that samples that pass or a later one (a cycle).
 
 A post pass's quad carries ``material.post = { effect, color, depth, view_from_clip,
-fog_color, density }`` (two texture tables and a 4x4 matrix): what the runner draws
+fog_color, density, occlusion }`` (texture tables, occlusion for ssao only, and a 4x4
+matrix): what the runner draws
 (pipeline/passes.py), written into the post pass's trace.
 """
 
@@ -59,10 +63,14 @@ PASS_KIND_KEYS: dict[str, tuple[str, ...]] = {
     "color": _DRAWN_KEYS,
     "depth": _DRAWN_KEYS,
     "gbuffer": _DRAWN_KEYS,
-    "post": ("name", "kind", "effect", "input", "fog_color", "density"),
-}
+    "post": ("name", "kind", "effect", "input", "fog_color", "density", "gbuffer", "radius",
+             "samples"),
+}  # fmt: skip
+#: The keys only one post effect takes.
+EFFECT_KEYS: dict[str, tuple[str, ...]] = {"fog": ("fog_color", "density"),
+                                           "ssao": ("gbuffer", "radius", "samples")}  # fmt: skip
 PASS_KEYS = tuple(dict.fromkeys(k for keys in PASS_KIND_KEYS.values() for k in keys))
-POST_KEYS = ("effect", "color", "depth", "view_from_clip", "fog_color", "density")
+POST_KEYS = ("effect", "color", "depth", "view_from_clip", "fog_color", "density", "occlusion")
 
 
 def _size(value: Any, where: Where) -> tuple[int, int]:
@@ -93,9 +101,21 @@ def _pass(value: Any, where: Where, lights: Sequence[Light],
         fog = f.rgb(t.get("fog_color", d.fog_color), where.at("fog_color"))
         density = f.number(t.get("density", d.density), where.at("density"), 0.0, 1e6)
         effect = f.choice(t.get("effect", d.effect), where.at("effect"), POST_EFFECTS)
+        for other, keys in EFFECT_KEYS.items():
+            for key in keys:
+                if other != effect and key in t:
+                    where.at(key).fail(f"no {key} for a {effect} post pass (it is {other}'s)",
+                                       f.describe(t[key]))  # fmt: skip
+        if effect == "ssao" and "gbuffer" not in t:
+            where.at("gbuffer").fail("the name of a gbuffer pass (ssao reads its depth and "
+                                     "normals)", "nothing")  # fmt: skip
+        gbuffer = None if "gbuffer" not in t else f.string(t["gbuffer"], where.at("gbuffer"))
+        radius = f.number(t.get("radius", d.radius), where.at("radius"), 0.0, 1e6, lo_open=True)
+        samples = f.integer(t.get("samples", d.samples), where.at("samples"), 1, 1024)
         source = None if "input" not in t else f.string(t["input"], where.at("input"))
         return RenderPass(name, "post", effect=cast(Any, effect), fog_color=fog, density=density,
-                          input=source)  # fmt: skip
+                          input=source, gbuffer=gbuffer, radius=radius,
+                          samples=samples)  # fmt: skip
     if "camera" in t and "light" in t:
         where.at("light").fail("a camera or a light, not both", "both")
     camera = read_camera(t["camera"], where.at("camera")) if "camera" in t else None
@@ -136,6 +156,13 @@ def read_passes(value: Any, where: Where, lights: Sequence[Light],
                 where.at(i).at("input").fail(
                     f"'frame' or an earlier post pass ({', '.join(earlier) or 'there are none'}"
                     "; a post pass is the frame's size)", repr(p.input))  # fmt: skip
+        if p.gbuffer is not None:
+            frames = [q.name for q in passes if q.kind == "gbuffer" and q.camera is None
+                      and q.light is None]  # fmt: skip
+            if p.gbuffer not in frames:
+                where.at(i).at("gbuffer").fail(
+                    "an earlier gbuffer pass with the scene's camera (no camera, no light): "
+                    f"{', '.join(frames) or 'there are none'}", repr(p.gbuffer))  # fmt: skip
         passes.append(p)
     return tuple(passes)
 
@@ -201,6 +228,9 @@ def passes_to_dicts(passes: Sequence[RenderPass]) -> dict[str, Any]:
                      density=float(p.density))  # fmt: skip
             if p.input is not None:
                 d["input"] = p.input
+            if p.effect == "ssao":
+                del d["fog_color"], d["density"]
+                d.update(gbuffer=p.gbuffer, radius=float(p.radius), samples=int(p.samples))
         else:
             d["size"] = [int(p.size[0]), int(p.size[1])]
             if p.camera is not None:
@@ -218,14 +248,17 @@ def passes_to_dicts(passes: Sequence[RenderPass]) -> dict[str, Any]:
 
 def read_post(value: Any, where: Where) -> MaterialPost:
     """A quad's ``material.post`` table (module docstring)."""
-    t = f.table(value, where, POST_KEYS, POST_KEYS)
+    t = f.table(value, where, POST_KEYS, POST_KEYS[:-1])
     effect = f.choice(t["effect"], where.at("effect"), POST_EFFECTS)
+    occlusion = None
+    if effect == "ssao" or "occlusion" in t:
+        occlusion = read_texture(t.get("occlusion"), where.at("occlusion"))
     return MaterialPost(
         cast(Any, effect), read_texture(t["color"], where.at("color")),
         read_texture(t["depth"], where.at("depth")),
         f.matrix4(t["view_from_clip"], where.at("view_from_clip")),
         f.rgb(t["fog_color"], where.at("fog_color")),
-        f.number(t["density"], where.at("density"), 0.0, 1e6),
+        f.number(t["density"], where.at("density"), 0.0, 1e6), occlusion,
     )  # fmt: skip
 
 
@@ -235,4 +268,6 @@ def post_to_dict(post: MaterialPost) -> dict[str, Any]:
             "depth": texture_to_dict(post.depth),
             "view_from_clip": np.asarray(post.view_from_clip, float).tolist(),
             "fog_color": [float(c) for c in post.fog_color],
-            "density": float(post.density)}  # fmt: skip
+            "density": float(post.density),
+            **({} if post.occlusion is None else
+               {"occlusion": texture_to_dict(post.occlusion)})}  # fmt: skip

@@ -326,7 +326,7 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
         **{f"in_{c}": ("float64", "unit", f"input colour texel at the pixel, {c}") for c in "rgba"},
         "depth": ("float64", "window", "input depth texel z at the pixel"),
         "distance": ("float64", "view", "eye-space depth d = −z_v / w_v of z"),
-        "factor": ("float64", "", "fog factor f = exp(−ρ·d)"),
+        "factor": ("float64", "", "fog f = exp(−ρ·d); ssao f = 1 − AO"),
     },
     # A frame rendered with view-frustum culling (pipeline/cull.py), a row per draw.
     "culling": {

@@ -349,7 +349,10 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
             f"  sample {sample}, λ' {float(t['lam'][sample]):.3f} (texturing stage)",
         )
     if _post(model, i, draw, out):
-        out.add(("colour = f·c + (1 − f)·fog_color", EQ), " (alpha c.a) = ", (_v(color, 3), NUM))
+        mp = data.scene.meshes[draw].material.post
+        fogged = mp is not None and mp.effect == "fog"
+        rule = "colour = f·c + (1 − f)·fog_color" if fogged else "colour = f·c"
+        out.add((rule, EQ), " (alpha c.a) = ", (_v(color, 3), NUM))
     elif mode in ("unlit", "gouraud"):
         out.add((f"colour = Σ p_k c_k{texel} ({mode})", EQ), " = ", (_v(color, 3), NUM))
     elif mode == "flat":
@@ -521,13 +524,17 @@ def _post(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
         return False
     t, r = found
     c = [float(t[f"in_{k}"][r]) for k in "rgba"]
-    out.add((f"post effect {mp.effect} · ρ = {mp.density:g} · fog {_v(list(mp.fog_color), 3)}",
-             HEAD))  # fmt: skip
+    if mp.effect == "fog":
+        out.add((f"post effect fog · ρ = {mp.density:g} · fog {_v(list(mp.fog_color), 3)}",
+                 HEAD))  # fmt: skip
+    else:
+        out.add(("post effect ssao (AO from a gbuffer pass, gi/ao.py)", HEAD))
     out.add(("c = texelFetch(colour, (x, y))", EQ), " = ", (_v(c, 3), NUM),
             ("  z = texelFetch(depth, (x, y)).r", EQ), " = ",
             (f"{float(t['depth'][r]):.7f}", NUM))  # fmt: skip
     out.add(("d = −z_v / w_v of view_from_clip·(0, 0, 2z − 1, 1)", EQ), " = ",
-            (f"{float(t['distance'][r]):.4f}", NUM), ("  f = exp(−ρ·d)", EQ), " = ",
+            (f"{float(t['distance'][r]):.4f}", NUM),
+            ("  f = exp(−ρ·d)" if mp.effect == "fog" else "  f = 1 − AO(x, y)", EQ), " = ",
             (f"{float(t['factor'][r]):.6f}", NUM))  # fmt: skip
     return True
 
