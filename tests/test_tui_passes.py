@@ -132,3 +132,24 @@ def test_navigator_shows_a_gbuffer_pass_with_its_gbuffer_overlays() -> None:
                 assert (image != NO_GBUFFER_RGB).any(-1).sum() == len(pixels), overlay
 
     asyncio.run(run())
+
+
+def test_an_ssao_fragment_formula_shows_its_occlusion() -> None:
+    """An ssao post fragment's formula: f = 1 − AO and colour = f·c (oracle: the post
+    table)."""
+    from test_passes import BRDF_MESHES, CAMERA, LIGHT, STATE
+
+    from rtgp_lab.scene import scene_from_dict
+
+    passes = [{"name": "g", "kind": "gbuffer", "size": [32, 24]},
+              {"name": "ao", "kind": "post", "effect": "ssao", "gbuffer": "g"}]  # fmt: skip
+    scene = scene_from_dict({"camera": CAMERA, "mesh": BRDF_MESHES, "light": LIGHT,
+                             "state": STATE, "pass": passes})  # fmt: skip
+    trace = rtgp_lab.render(scene, 32, 24, trace="fragments").trace
+    model = DebuggerModel(FrameData.from_trace(trace.passes[1], "ao"))
+    post = trace.passes[1].table("post")
+    r = int(np.argmin(post["factor"]))
+    model.select(Selection("frag", int(post["frag_id"][r])))
+    text = explain(model).plain
+    assert "post effect ssao" in text and "colour = f·c (alpha c.a)" in text
+    assert f"f = 1 − AO(x, y) = {float(post['factor'][r]):.6f}" in text
