@@ -53,6 +53,9 @@ Passes a scene declares (rtgp_lab/pipeline/passes.py), one more:
     textures of a monitor (minified through the mip chain built from it) and a depth
     screen, then a fog post pass; the trace's section per pass, and one pixel's fog redone
     by hand from its window depth (and how little of [0, 1] the far distances get).
+    Then ``spheres`` with a gbuffer pass from its own camera (a deferred frame of its own:
+    the BRDF evaluations it takes against forward's) and an ssao post pass reading that
+    G-buffer's depth and normals (how dark its contacts get).
 
 Run: ``python lessons/14_shadows_gi.py [--out DIR | --no-figures]``; images go to ``DIR``
 (default folder ``./out/lesson_14``).
@@ -62,6 +65,7 @@ from __future__ import annotations
 
 import math
 import pathlib
+from dataclasses import replace
 
 import numpy as np
 
@@ -79,7 +83,7 @@ from rtgp_lab.pipeline.frame import render
 from rtgp_lab.pipeline.shadow import MRD_D24, light_camera
 from rtgp_lab.png import encode_png, write_png
 from rtgp_lab.scene import load_scene, shadows
-from rtgp_lab.scene.model import Light
+from rtgp_lab.scene.model import Light, RenderPass
 from rtgp_lab.shading.lights import hemisphere_weight
 from rtgp_lab.spatial.bvh import BVH
 from rtgp_lab.study.ao import ao_buffers, ao_scene, halo_band
@@ -587,7 +591,28 @@ def declared_passes(out: pathlib.Path | None) -> dict[str, float]:
         encode_png(frame.color, out / "render_to_texture.png")
     return {"passes": float(len(trace.passes)), "monitor_lambda": lam,
             "fog_by_hand": by_hand, "fog_table": float(post["factor"][r]),
-            "z_first_tenth": z_tenth}  # fmt: skip
+            "z_first_tenth": z_tenth} | gbuffer_and_ssao(out)  # fmt: skip
+
+
+def gbuffer_and_ssao(out: pathlib.Path | None) -> dict[str, float]:
+    """Part 15 (end): a gbuffer pass from the frame's camera, then SSAO from it."""
+    w, h = SIZE[0] // 2, SIZE[1] // 2
+    passes = (RenderPass("g", "gbuffer", size=(w, h)),
+              RenderPass("ao", "post", effect="ssao", gbuffer="g", radius=0.5))  # fmt: skip
+    scene = replace(load_scene("spheres"), passes=passes)
+    frame = rtgp_lab.render(scene, w, h, trace="fragments")
+    g, ao = frame.trace.passes
+    deferred, forward = g.counters["brdf_evaluations"], g.counters["brdf_evaluations_forward"]
+    print(f"   spheres' gbuffer pass g: {deferred} BRDF evaluations (one per covered pixel "
+          f"and light sample) against forward's {forward}")  # fmt: skip
+    f = np.asarray(ao.table("post")["factor"])
+    print(f"   the ssao post pass over it: f = 1 − AO down to {f.min():.3f}; "
+          f"{np.mean(f < 0.95) * 100:.1f} % of the pixels darkened by more than 5 %\n")  # fmt: skip
+    if out is not None:
+        encode_png(frame.color, out / "spheres_ssao.png")
+    darkened = float(np.mean(f < 0.95))
+    return {"gbuffer_evaluations": float(deferred), "forward_evaluations": float(forward),
+            "ssao_min_factor": float(f.min()), "ssao_darkened": darkened}  # fmt: skip
 
 
 def run(out: pathlib.Path | None) -> dict[str, float]:

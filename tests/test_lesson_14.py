@@ -138,3 +138,8 @@ def test_declared_passes(lesson14) -> None:
     assert f["fog_by_hand"] == pytest.approx(f["fog_table"], abs=1e-12)
     assert f["z_first_tenth"] > 0.8
     assert (out / "render_to_texture.png").is_file()
+    # the gbuffer pass shades each covered pixel once (forward: every fragment, hidden ones
+    # too); its ssao darkens some pixels, none to black
+    assert f["gbuffer_evaluations"] < f["forward_evaluations"]
+    assert 0.0 < f["ssao_min_factor"] < 0.95 and 0.0 < f["ssao_darkened"] < 0.5
+    assert (out / "spheres_ssao.png").is_file()
