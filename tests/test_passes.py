@@ -326,7 +326,7 @@ def test_ssao_post_pass_darkens_by_the_gbuffer_occlusion() -> None:
     post = shown.trace.passes[1].table("post")
     assert shown.trace.passes[1].meta["pass"] == {"name": "ao", "kind": "post"}
     assert np.allclose(np.sort(post["factor"]), np.sort(1.0 - ao.reshape(-1)), atol=1e-6)
-    with pytest.raises(RenderError, match=r"gbuffer pass 'g' is 64x48, its input 32x24"):
+    with pytest.raises(RenderError, match=r"gbuffer pass 'g' is 64x48, the frame 32x24"):
         rtgp_lab.render(scene_from_dict({**d, "pass": passes}), 32, 24)
 
 
@@ -363,5 +363,5 @@ def test_cli_refuses_an_ssao_gbuffer_of_another_size(tmp_path: Path, capsys) -> 
     out = tmp_path / "out"
     assert main(["render", str(path), "--size", "32x24", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "gbuffer pass 'g' is 64x48, its input 32x24" in err
+    assert err.count("\n") == 0 and "gbuffer pass 'g' is 64x48, the frame 32x24" in err
     assert not out.exists()

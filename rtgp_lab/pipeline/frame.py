@@ -62,7 +62,7 @@ from rtgp_lab.pipeline.environment import environment_run, mix_environment
 from rtgp_lab.pipeline.framebuffer import Framebuffer
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
 from rtgp_lab.pipeline.lighting import light_samples, shade_brdf, uses_brdf, vertex_lit_problem
-from rtgp_lab.pipeline.passes import run_passes
+from rtgp_lab.pipeline.passes import passes_problem, run_passes
 from rtgp_lab.pipeline.post import post_run
 from rtgp_lab.pipeline.procedural import procedural_run
 from rtgp_lab.pipeline.raster import fragment_counts, rasterize
@@ -578,6 +578,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         raise RenderError(str(exc)) from None
     check_frame_memory(width * samples, height, settings.trace)
     if scene.passes:  # the declared passes and the frame, each a frame of this runner
+        if (problem := passes_problem(scene, width, height)) is not None:
+            raise RenderError(problem)
         return run_passes(scene, width, height, settings, run_frame)
     keep_freed_pages()  # once per process: the next frame reuses this one's pages
     serial_blas()  # once per process: OpenBLAS threads spin on the kernels' core

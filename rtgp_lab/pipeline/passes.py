@@ -148,10 +148,7 @@ def post_scene(scene_name: str, p: RenderPass, source: Attachments,
     occlusion = None
     if p.effect == "ssao":
         assert gbuffer is not None and gbuffer.gbuffer is not None
-        (h, w), (fh, fw) = gbuffer.depth.shape, source.depth.shape
-        if (h, w) != (fh, fw):
-            raise ValueError(f"post pass {p.name!r}: gbuffer pass {p.gbuffer!r} is {w}x{h}, "
-                             f"its input {fw}x{fh} (ssao reads it pixel for pixel)")  # fmt: skip
+        h, w = gbuffer.depth.shape
         ao = gbuffer_occlusion(gbuffer.gbuffer, h, gbuffer.camera, p.radius, p.samples)
         texels = np.zeros((h, w, 4), np.float32)
         texels[..., 0], texels[..., 3] = ao, 1.0
@@ -215,6 +212,18 @@ def walk_passes(scene: Scene, width: int, height: int, draw: Draw, post: Post):
     return main, color, kept
 
 
+def passes_problem(scene: Scene, width: int, height: int) -> str | None:
+    """Why ``scene``'s passes cannot be drawn at ``width`` x ``height`` (an ssao pass's
+    gbuffer pass of another size: SSAO reads it pixel for pixel), or None."""
+    size = {p.name: p.size for p in scene.passes}
+    for p in scene.passes:
+        if p.gbuffer is not None and size[p.gbuffer] != (width, height):
+            w, h = size[p.gbuffer]
+            return (f"post pass {p.name!r}: gbuffer pass {p.gbuffer!r} is {w}x{h}, the frame "
+                    f"{width}x{height} (ssao reads it pixel for pixel)")  # fmt: skip
+    return None
+
+
 def run_passes(scene: Scene, width: int, height: int, settings: Any,
                run: Callable[[Scene, int, int, Any], Any]) -> Any:  # fmt: skip
     """The frame of a scene that declares passes, by ``run(scene, width, height,
@@ -235,13 +244,8 @@ def run_passes(scene: Scene, width: int, height: int, settings: Any,
         return frame.color, frame.depth, _sections(frame.trace, p), frame.gbuffer
 
     def post(p: RenderPass, source: Attachments, gbuffer: Attachments | None):
-        try:
-            quad = post_scene(scene.name, p, source, gbuffer)
-        except ValueError as error:  # (a gbuffer of another size: a RenderError)
-            from rtgp_lab.pipeline.frame import RenderError
-
-            raise RenderError(str(error)) from None
-        frame = run(quad, source.depth.shape[1], source.depth.shape[0], own)
+        frame = run(post_scene(scene.name, p, source, gbuffer), source.depth.shape[1],
+                    source.depth.shape[0], own)  # fmt: skip
         return frame.color, _sections(frame.trace, p)
 
     main, color, sections = walk_passes(scene, width, height, draw, post)
