@@ -24,7 +24,9 @@ a frame of the runner, their attachments textures of the passes after them.
                 texture's sampler like any texture (pipeline/texturing.py)
     post        a full-screen quad (two triangles over the clip square, depth test off) at
                 the frame's size, its fragments coloured by post.py's effect of its input's
-                attachments; a post pass's depth attachment is its input's. The frame
+                attachments (an ssao pass's also its gbuffer pass's depth and normals,
+                post.gbuffer_occlusion, at the frame's size: ``passes_problem``); a post
+                pass's depth attachment is its input's. The frame
                 presents the last post pass's colour; its depth, stencil and primitive ids
                 stay the frame's (post passes write colour only)
     trace       one section per pass (``Trace.passes``): the color, depth and gbuffer
