@@ -19,6 +19,7 @@ The text is a rich Text; its plain string is what tests read.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from rich.text import Text
@@ -347,7 +348,12 @@ def _fragment(model: DebuggerModel, i: int, out: Lines) -> None:
             (_v([float(t[c][sample]) for c in "rgba"], 3), NUM),
             f"  sample {sample}, λ' {float(t['lam'][sample]):.3f} (texturing stage)",
         )
-    if mode in ("unlit", "gouraud"):
+    if _post(model, i, draw, out):
+        mp = data.scene.meshes[draw].material.post
+        fogged = mp is not None and mp.effect == "fog"
+        rule = "colour = f·c + (1 − f)·fog_color" if fogged else "colour = f·c"
+        out.add((rule, EQ), " (alpha c.a) = ", (_v(color, 3), NUM))
+    elif mode in ("unlit", "gouraud"):
         out.add((f"colour = Σ p_k c_k{texel} ({mode})", EQ), " = ", (_v(color, 3), NUM))
     elif mode == "flat":
         out.add(
@@ -500,17 +506,47 @@ def _procedural(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     return True
 
 
+def _first_row(model: DebuggerModel, table: str, i: int) -> tuple[Any, int] | None:
+    """The table ``table`` and its first row of fragment ``i`` (None: no such row)."""
+    t = model.data.tables.get(table)
+    if t is None:
+        return None
+    rows = np.flatnonzero(t["frag_id"] == i)
+    return (t, int(rows[0])) if len(rows) else None
+
+
+def _post(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
+    """A post pass's effect at fragment ``i`` (the post table, pipeline/post.py; False: its
+    draw runs none)."""
+    mp = model.data.scene.meshes[draw].material.post
+    found = _first_row(model, "post", i)
+    if mp is None or found is None:
+        return False
+    t, r = found
+    c = [float(t[f"in_{k}"][r]) for k in "rgba"]
+    if mp.effect == "fog":
+        out.add((f"post effect fog · ρ = {mp.density:g} · fog {_v(list(mp.fog_color), 3)}",
+                 HEAD))  # fmt: skip
+    else:
+        out.add(("post effect ssao (AO from a gbuffer pass, gi/ao.py)", HEAD))
+    out.add(("c = texelFetch(colour, (x, y))", EQ), " = ", (_v(c, 3), NUM),
+            ("  z = texelFetch(depth, (x, y)).r", EQ), " = ",
+            (f"{float(t['depth'][r]):.7f}", NUM))  # fmt: skip
+    out.add(("d = −z_v / w_v of view_from_clip·(0, 0, 2z − 1, 1)", EQ), " = ",
+            (f"{float(t['distance'][r]):.4f}", NUM),
+            ("  f = exp(−ρ·d)" if mp.effect == "fog" else "  f = 1 − AO(x, y)", EQ), " = ",
+            (f"{float(t['factor'][r]):.6f}", NUM))  # fmt: skip
+    return True
+
+
 def _environment(model: DebuggerModel, i: int, draw: int, out: Lines) -> bool:
     """The environment lookup's lines for fragment ``i`` (pipeline/environment.py; False:
     its draw has none)."""
-    t = model.data.tables.get("environment_samples")
     me = model.data.scene.meshes[draw].material.environment
-    if t is None or me is None:
+    found = _first_row(model, "environment_samples", i)
+    if me is None or found is None:
         return False
-    rows = np.flatnonzero(t["frag_id"] == i)
-    if not len(rows):
-        return False
-    r = int(rows[0])
+    t, r = found
 
     def vec(name: str) -> str:
         return _v([float(t[f"{name}_{c}"][r]) for c in "xyz"], 4)
