@@ -20,6 +20,7 @@ from rtgp_lab.study.bench import (
     STANDARD_SCENES,
     WARMUPS,
     BenchSettings,
+    _interleaved,
     run_bench,
     scene_names,
 )
@@ -162,3 +163,17 @@ def test_cli_bad_arguments_exit_2(capsys: pytest.CaptureFixture[str], args, mess
 def test_run_bench_refuses_bad_settings(settings: BenchSettings, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         run_bench(settings)
+
+
+def test_measurements_are_timed_in_rounds() -> None:
+    """Every function's warm-ups come first, then each round times every function once in
+    turn, so a slow spell of the machine falls on all of them alike."""
+    calls: list[str] = []
+    fns = {name: (lambda name=name: calls.append(name), warm)
+           for name, warm in (("a", 1), ("b", 2), ("c", 0))}  # fmt: skip
+    times = _interleaved(fns, 3)
+    assert calls == ["a", "b", "b", "a", "b", "c", "a", "b", "c", "a", "b", "c"]
+    for name, warm in (("a", 1), ("b", 2), ("c", 0)):
+        t = times[name]
+        assert len(t["warmup_s"]) == warm and len(t["samples_s"]) == 3
+        assert t["min_s"] == min(t["samples_s"]) <= t["median_s"] == sorted(t["samples_s"])[1]

@@ -109,7 +109,8 @@ def format_bench(result: dict[str, Any]) -> str:
     lines = [
         f"rtgp bench {w}x{h}: medians of {result['repeats']} timed runs, after "
         f"{warm['ours']} warm-up run for ours, {warm['llvmpipe_fair']} for llvmpipe fair and "
-        f"{warm['llvmpipe_end_to_end']} for llvmpipe end to end",
+        f"{warm['llvmpipe_end_to_end']} for llvmpipe end to end; timed in rounds, every "
+        "measurement once per round",
         f"OpenGL {env['gl_renderer']} ({env['gl_version']}); LP_NUM_THREADS {threads}; "
         f"{env['cpus']} CPUs ({env['cpus_available']} available)",
         f"first call incl. JIT/cache load ({result['first_call']['scene']}): "

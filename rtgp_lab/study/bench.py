@@ -18,7 +18,9 @@ For every scene, in this process:
                        warm runs;
     rates              million fragments / s and million triangles / s over each median,
                        with the same counts (our counters) for ours and llvmpipe.
-Ratios are ours / llvmpipe (> 1: we are slower). The first render of the process is timed
+The measurements run in rounds, each round timing every one once, after their warm-ups
+(``_interleaved``): a slow spell of the machine falls on all of them alike. Ratios are
+ours / llvmpipe (> 1: we are slower). The first render of the process is timed
 apart ("first call incl. JIT/cache load"), as is the first render_gl (context creation,
 shader compile) and each TimedFrame's construction (``setup_s``). Results are one
 JSON-ready dict.
@@ -116,13 +118,35 @@ def _timings(fn: Callable[[], Any], repeats: int, warmups: int) -> dict[str, Any
     Returns:
         warmup_s (list of the warm-up times), median_s, min_s, samples_s (list).
     """
-    warmup = [_time(fn) for _ in range(warmups)]
-    samples = [_time(fn) for _ in range(repeats)]
+    return _interleaved({"fn": (fn, warmups)}, repeats)["fn"]
+
+
+def _interleaved(
+    fns: dict[str, tuple[Callable[[], Any], int]], repeats: int
+) -> dict[str, dict[str, Any]]:
+    """Each function's warm-up runs, then ``repeats`` rounds that time every function once,
+    in turn: a slow spell of the machine (its other load, a shared host) falls on all of
+    them alike instead of on whichever was timed during it, so their ratios stay fair.
+
+    Args:
+        fns: name -> (function, warm-up runs).
+
+    Returns:
+        name -> ``_timings``' dict.
+    """
+    warmup = {name: [_time(fn) for _ in range(n)] for name, (fn, n) in fns.items()}
+    samples: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, (fn, _) in fns.items():
+            samples[name].append(_time(fn))
     return {
-        "warmup_s": warmup,
-        "median_s": statistics.median(samples),
-        "min_s": min(samples),
-        "samples_s": samples,
+        name: {
+            "warmup_s": warmup[name],
+            "median_s": statistics.median(samples[name]),
+            "min_s": min(samples[name]),
+            "samples_s": samples[name],
+        }
+        for name in fns
     }
 
 
@@ -172,28 +196,28 @@ def bench_scene(
 ) -> dict[str, Any]:
     """All measurements of one scene (module docstring)."""
     counters = render(scene, width, height, trace="counters").counters
-    ours: dict[str, Any] = {}
-    for level in levels:
 
-        def frame(level: str = level) -> Any:
-            return render(scene, width, height, trace=level)
+    def frame(level: str) -> Callable[[], Any]:
+        return lambda: render(scene, width, height, trace=level)
 
-        ours[level] = _rates(_timings(frame, repeats, WARMUPS["ours"]), counters)
+    def end_to_end() -> Any:
+        return render_gl(scene, width, height)
 
     start = time.perf_counter()
     timed = TimedFrame(scene, width, height)
     try:
         setup = time.perf_counter() - start
-        fair = _timings(timed.draw, repeats, WARMUPS["llvmpipe_fair"])
-        fair = {"setup_s": setup, **fair, "programs": [list(p) for p in timed.programs]}
+        fns = {level: (frame(level), WARMUPS["ours"]) for level in levels}
+        fns["llvmpipe_fair"] = (timed.draw, WARMUPS["llvmpipe_fair"])
+        fns["llvmpipe_end_to_end"] = (end_to_end, WARMUPS["llvmpipe_end_to_end"])
+        times = _interleaved(fns, repeats)
+        programs = [list(p) for p in timed.programs]
     finally:
         timed.release()
+    ours = {level: _rates(times[level], counters) for level in levels}
+    fair = {"setup_s": setup, **times["llvmpipe_fair"], "programs": programs}
     fair = _rates(fair, counters)
-
-    def end_to_end() -> Any:
-        return render_gl(scene, width, height)
-
-    e2e = _rates(_timings(end_to_end, repeats, WARMUPS["llvmpipe_end_to_end"]), counters)
+    e2e = _rates(times["llvmpipe_end_to_end"], counters)
     for t in ours.values():
         t["ratio_to_llvmpipe"] = t["median_s"] / fair["median_s"]
         t["ratio_to_llvmpipe_end_to_end"] = t["median_s"] / e2e["median_s"]
