@@ -25,7 +25,7 @@ from hypothesis import given, note
 from hypothesis import strategies as st
 
 import rtgp_lab
-from rtgp_lab.pipeline import raster, stream
+from rtgp_lab.pipeline import merge, raster, stream
 from rtgp_lab.pipeline.rules import RULES
 from rtgp_lab.scene.model import (
     Camera,
@@ -206,16 +206,33 @@ def test_row_span_is_exactly_the_covered_pixels(r, a, x0, width):
     assert list(range(xs, xe + 1)) == expected.tolist()
 
 
-def test_constant_colour_shortcut_refuses_a_float32_rounding_edge():
-    """The shortcut applies where c·(1 ± 1e-9) round to c's float32, and not where c sits
-    on a float32 rounding midpoint (there the interpolated colour could round either way)."""
-    ok = np.tile([0.25, 0.5, 0.75, 1.0], (3, 1))
-    assert stream.constant_colour(ok) is not None
-    f = np.float32(0.3)
+def _unorm8_edge() -> tuple[float, float]:
+    """Two neighbouring float32 values whose unorm8 values differ (a ×255 rounding edge)."""
+    for k in range(255):
+        f = np.float32((k + 0.5) / 255)
+        for a, b in ((np.nextafter(f, np.float32(0)), f), (f, np.nextafter(f, np.float32(1)))):
+            a8, b8 = merge.to_unorm8(np.array([[a] * 4, [b] * 4]))[:, 0]
+            if a8 != b8:
+                return float(a), float(b)
+    raise AssertionError("no unorm8 rounding edge among float32 values")
+
+
+def test_constant_colour_shortcut_is_exact_and_refuses_a_unorm8_rounding_edge():
+    """Where the shortcut applies, every colour within c·(1 ± 1e-9) (the interpolated one
+    is) converts to its unorm8 value; where c sits between two float32 values of different
+    unorm8 values it is refused. A float32 rounding midpoint whose two neighbours share a
+    unorm8 value is accepted."""
+    f = np.float32(0.2)  # 0.2·255 = 51, far from a rounding edge
     midpoint = (float(f) + float(np.nextafter(f, np.float32(1.0)))) / 2
-    edge = np.tile([midpoint, 0.5, 0.5, 1.0], (3, 1))
-    assert stream.constant_colour(edge) is None
+    a, b = _unorm8_edge()
+    for c in ([0.25, 0.5, 0.75, 1.0], [midpoint, 0.5, 0.5, 1.0], [0.1, 0.2, 0.3, 0.25]):
+        v = stream.constant_colour(np.tile(c, (3, 1)))
+        assert v is not None
+        eps = np.linspace(-1e-9, 1e-9, 41)
+        assert (merge.to_unorm8(np.array(c)[None, :] * (1 + eps[:, None])) == v).all()
+    assert stream.constant_colour(np.tile([(a + b) / 2, 0.5, 0.5, 1.0], (3, 1))) is None
     assert stream.constant_colour(np.array([[0.1, 0.2, 0.3, 1.0], [0.1, 0.2, 0.3, 0.9]])) is None
+    assert stream.constant_colour(np.tile([np.nan, 0.5, 0.5, 1.0], (2, 1))) is None
 
 
 _THREADS_SCRIPT = """

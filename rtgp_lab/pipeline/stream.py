@@ -103,9 +103,11 @@ def constant_colour(colors: np.ndarray) -> np.ndarray | None:
     """The unorm8 colour every fragment of an unlit draw with these vertex colours gets, or None.
 
     With equal corner colours c, Σ p_i c differs from c by a few ulps (Σ p_i = 1 up to
-    rounding; the kernel checks |λ| per fragment so that the p_i stay bounded). The unorm8
-    conversion rounds c to float32 first, so the result is c's unorm8 value whenever c·(1 ± δ)
-    round to the same float32 — checked here with δ = 1e-9, far above those ulps.
+    rounding; the kernel checks |λ| per fragment so that the p_i stay bounded), so it lies
+    between c·(1 − δ) and c·(1 + δ) with δ = 1e-9, far above those ulps. The unorm8
+    conversion (float32 rounding, clamp, ×255, rounding) never decreases as its input
+    grows, so where both ends of that interval convert to the same unorm8 value, so does
+    everything between them: c's unorm8 value is then every fragment's.
 
     Args:
         colors: (n, 4) float64 vertex colours of the draw.
@@ -113,8 +115,8 @@ def constant_colour(colors: np.ndarray) -> np.ndarray | None:
     if len(colors) == 0 or not _rows_equal(colors) or not np.isfinite(colors[0]).all():
         return None
     c = colors[0]
-    lo, mid, hi = (np.float32(v) for v in (c * (1 - 1e-9), c, c * (1 + 1e-9)))
-    if not ((lo == mid).all() and (hi == mid).all()):
+    lo8, hi8 = mg.to_unorm8(np.sort(np.stack([c * (1 - 1e-9), c * (1 + 1e-9)]), axis=0))
+    if not (lo8 == hi8).all():
         return None
     return mg.to_unorm8(c[None, :])[0]
 
