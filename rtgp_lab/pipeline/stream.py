@@ -116,9 +116,7 @@ def constant_colour(colors: np.ndarray) -> np.ndarray | None:
         return None
     c = colors[0]
     lo8, hi8 = mg.to_unorm8(np.sort(np.stack([c * (1 - 1e-9), c * (1 + 1e-9)]), axis=0))
-    if not (lo8 == hi8).all():
-        return None
-    return mg.to_unorm8(c[None, :])[0]
+    return lo8 if (lo8 == hi8).all() else None  # (c lies between the ends: lo8 is its value)
 
 
 @njit(cache=True, error_model="numpy")
