@@ -267,11 +267,11 @@ def test_output_is_the_same_with_one_and_two_threads():
     assert results[0] == results[1] == results[2]
 
 
-def _third_frame_faults(env: dict[str, str]) -> tuple[str, int]:
+def _third_frame_faults(env: dict[str, str], scene: str = "near_plane") -> tuple[str, int]:
     script = (
         "import resource, rtgp_lab\n"
         "from rtgp_lab.pipeline.allocator import keep_freed_pages\n"
-        "scene = rtgp_lab.load_scene('near_plane')\n"
+        f"scene = rtgp_lab.load_scene({scene!r})\n"
         "for _ in range(2): rtgp_lab.render(scene, 160, 120)\n"
         "f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt\n"
         "rtgp_lab.render(scene, 160, 120)\n"
@@ -294,6 +294,18 @@ def test_a_frame_reuses_the_pages_of_the_frame_before():
     assert took == "False" and faults > 200
 
 
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="tunes glibc's malloc only")
+def test_a_million_pieces_reuse_their_pages_too():
+    """Arrays above glibc's largest mmap threshold (a million pieces' barycentrics are 72 MB)
+    come from the heap too, so a warm frame of ``small_triangles`` touches no new page
+    either; glibc's own mapping of them (a user's MALLOC_MMAP_MAX_) faults them in again."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    took, faults = _third_frame_faults(env, "small_triangles")
+    assert took == "True" and faults < 50
+    took, faults = _third_frame_faults({**env, "MALLOC_MMAP_MAX_": "65536"}, "small_triangles")
+    assert took == "False" and faults > 200
+
+
 @given(scene=scenes(), rules=st.sampled_from(sorted(RULES)))
 def test_fragment_counts_are_what_the_traversal_emits(scene, rules):
     """The recording driver sizes a trace's columns by ``fragment_counts`` (a row span at a
@@ -305,3 +317,39 @@ def test_fragment_counts_are_what_the_traversal_emits(scene, rules):
     piece, _, _ = raster.rasterize(st_, r.subpixel_bits)
     expected = np.bincount(piece, minlength=len(st_.piece_id))
     np.testing.assert_array_equal(raster.fragment_counts(st_, r.subpixel_bits), expected)
+
+
+def test_comparison_codes_are_the_sets_of_outcomes_that_pass():
+    """merge._compare (branch-free: the codes as bits less 1, equal 2, greater 4) against
+    Python's comparisons, every GL function on every order of a and b."""
+    table = {"never": lambda a, b: False, "less": lambda a, b: a < b,
+             "equal": lambda a, b: a == b, "lequal": lambda a, b: a <= b,
+             "greater": lambda a, b: a > b, "notequal": lambda a, b: a != b,
+             "gequal": lambda a, b: a >= b, "always": lambda a, b: True}  # fmt: skip
+    assert set(table) == set(merge.COMPARE)
+    for name, code in merge.COMPARE.items():
+        for a, b in ((1, 2), (2, 2), (3, 2), (0, 2**32 - 1), (2**32 - 1, 0)):
+            got = merge._compare(code, np.uint32(a), np.uint32(b))
+            assert bool(got) == table[name](a, b), (name, a, b)
+
+
+def test_blended_layers_equal_the_closed_form():
+    """The 20 layers (alpha 0.25, back to front, each a constant colour over the whole frame:
+    the row-span merge) equal the blend equation applied layer by layer in Python:
+    min(255, mul8(S, A) + mul8(D, 255 - A)), mul8(a, b) = (t + (t >> 8) + 0x80) >> 8."""
+
+    def mul8(a: int, b: int) -> int:
+        t = a * b
+        return (t + (t >> 8) + 0x80) >> 8
+
+    scene = rtgp_lab.load_scene("layers")
+    frame = rtgp_lab.render(scene, 64, 48)
+    dst = [0, 0, 0, 255]  # the clear colour
+    for mesh in scene.meshes:
+        src = merge.to_unorm8(np.asarray(mesh.colors[0], dtype=np.float32)[None, :])[0]
+        a = int(src[3])
+        dst = [min(255, mul8(int(s), a) + mul8(d, 255 - a)) for s, d in zip(src, dst, strict=True)]
+    assert (frame.color.reshape(-1, 4) == dst).all()
+    assert (frame.overdraw == len(scene.meshes)).all()
+    last = 2 * len(scene.meshes) - 2  # the last layer's two triangles
+    assert set(np.unique(frame.prim_id)) == {last, last + 1}

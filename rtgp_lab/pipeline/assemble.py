@@ -18,8 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.vertex import Vertices
 from rtgp_lab.scene.model import Scene
 
@@ -72,12 +73,13 @@ def outcode(x, y, z, w, g):  # pragma: no cover - numba
     return np.uint8(code)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
 def _classify(  # pragma: no cover - numba
     clip, view, vertex_ids, draw_of_prim, cull_eye, g, outcodes, status, eye_facing
 ):
-    """Outcodes, trivial accept / reject and the eye-space facing of every triangle."""
-    for t in range(vertex_ids.shape[0]):
+    """Outcodes, trivial accept / reject and the eye-space facing of every triangle
+    (independent: split between the threads)."""
+    for t in prange(vertex_ids.shape[0]):
         finite = True
         real_and = np.uint8(0xFF)
         guarded_or = np.uint8(0)

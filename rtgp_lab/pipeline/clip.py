@@ -195,8 +195,8 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
     cap_p = n_acc + n_clip * (MAX_POLY - 2)
     p_prim = np.empty(cap_p, dtype=np.int64)
     p_clip = np.empty((cap_p, 3, 4), dtype=np.float32)
-    p_bary = np.zeros((cap_p, 3, 3), dtype=np.float64)
-    p_bnp = np.zeros((cap_p, 3, 3), dtype=np.float64)
+    p_bary = np.empty((cap_p, 3, 3), dtype=np.float64)
+    p_bnp = np.empty((cap_p, 3, 3), dtype=np.float64)
     p_cv = np.empty((cap_p, 3), dtype=np.int64)
     corners = np.empty((3, 4), dtype=np.float32)
     cur = np.empty(MAX_POLY, dtype=np.int64)
@@ -208,8 +208,9 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
             for k in range(3):
                 for j in range(4):
                     p_clip[n_p, k, j] = clip[vertex_ids[t, k], j]
-                p_bary[n_p, k, k] = 1.0
-                p_bnp[n_p, k, k] = 1.0
+                for j in range(3):  # (the identity: every entry written, none zeroed first)
+                    p_bary[n_p, k, j] = 1.0 if j == k else 0.0
+                    p_bnp[n_p, k, j] = 1.0 if j == k else 0.0
                 p_cv[n_p, k] = -1
             p_prim[n_p] = t
             n_p += 1

@@ -175,21 +175,14 @@ def to_unorm8(c: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _compare(func, a, b):  # pragma: no cover - numba
-    if func == 0:
-        return False
-    if func == 1:
-        return a < b
-    if func == 2:
-        return a == b
-    if func == 3:
-        return a <= b
-    if func == 4:
-        return a > b
-    if func == 5:
-        return a != b
-    if func == 6:
-        return a >= b
-    return True
+    """GL's comparison ``func`` (COMPARE) of a against b. Its codes are the sets of the
+    outcomes that pass, as bits: 1 less, 2 equal, 4 greater (lequal 3, notequal 5, gequal 6,
+    always 7, never 0); without branches, so that a loop of them runs several at a time."""
+    return (
+        (((func & 1) != 0) & (a < b))
+        | (((func & 2) != 0) & (a == b))
+        | (((func & 4) != 0) & (a > b))
+    )
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -213,8 +206,10 @@ def _stencil_op(op, s, ref):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _mul8(a, b):  # pragma: no cover - numba
-    t = a * b
-    return (t + (t >> 8) + 0x80) >> 8
+    """mul8(a, b) of two values 0..255, in 32-bit integers (t < 2^16; 32 bits let a loop
+    of them run eight at a time)."""
+    t = np.int32(a) * np.int32(b)
+    return np.int32(np.int32(t + np.int32(np.int32(t) >> 8) + np.int32(0x80)) >> 8)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -293,7 +288,7 @@ def blend(s8, sf, d8, mode, float_blend):  # pragma: no cover - numba
 @njit(cache=True, error_model="numpy", inline="always")
 def _lerp8(s, d, a):  # pragma: no cover - numba
     """min(255, mul8(S, A) + mul8(D, 255 − A)): SRC_ALPHA, ONE_MINUS_SRC_ALPHA in 8 bits."""
-    v = _mul8(np.int64(s), a) + _mul8(np.int64(d), 255 - a)
+    v = np.int32(_mul8(s, a) + _mul8(d, 255 - a))
     return np.uint8(v if v < 255 else 255)
 
 

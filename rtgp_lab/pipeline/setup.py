@@ -24,8 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.clip import Pieces
 from rtgp_lab.pipeline.rules import Rules
 
@@ -100,18 +101,20 @@ def window_corner(clip, k, i, half_w, half_h, scale):  # pragma: no cover - numb
     return wx, wy, wz, snap(wx, scale), snap(wy, scale), ok
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
 def _setup_pieces(  # pragma: no cover - numba
     clip, bary_in, bary_np_in, cv_in, cull, half_w, half_h, bits, tie_rule, rect,
     status, facing, area2, window, inv_w, X, Y, A, B, C, bias, bbox, bary, bary_np, cv,
 ):  # fmt: skip
     """The equations of the module docstring for every piece, in one readable loop.
 
-    (Pieces are independent, but a parallel loop was slower here: on a million pieces the
-    first touches of the fresh output pages serialize across threads.)"""
+    Pieces are independent, so they are split between the threads. (On fresh output pages
+    the first touches serialized across threads and made this slower than one thread; the
+    frame's pages are its predecessor's now, pipeline/allocator.py: on a million pieces 38
+    against 66 ms on two threads.)"""
     scale = np.float32(1 << bits)
     s = np.int64(1) << bits
-    for k in range(clip.shape[0]):
+    for k in prange(clip.shape[0]):
         c0 = window_corner(clip, k, 0, half_w, half_h, scale)
         c1 = window_corner(clip, k, 1, half_w, half_h, scale)
         c2 = window_corner(clip, k, 2, half_w, half_h, scale)

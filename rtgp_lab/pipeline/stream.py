@@ -21,6 +21,14 @@ keeps only its own values in registers, where one loop for every case spilled th
 the stack and reloaded them per fragment. A band calls the loop once per run of pieces
 of one kind, not per piece: a call hands over every array of the frame.
 
+The constant-colour and unlit loops merge a long exact span (SPAN_MIN pixels or more) a
+step at a time instead of a pixel at a time: the depths and colours of all its pixels
+(``_span_depths``, ``_span_shade``), then their depth tests, then their blends and writes
+(``_merge_span``). Each step is a loop without branches over distinct pixels, which the
+compiler runs eight pixels at a time (the colour buffer is read as one uint32 per pixel,
+the 8-bit blend computed in 32-bit integers); the values are those of the pixel loop, and
+so are the bits. On the 20 layers this made the frame 2.4x faster.
+
 Bands run in parallel (numba ``prange``); each pixel still sees its fragments in primitive
 order, so the output and counters are the same with 1 or 2 threads. Shading is per draw:
 ``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel, and
@@ -57,6 +65,9 @@ BAND_ROWS = 8
 NARROW = 8
 #: Pixels of a row whose λ and depth are computed together, before the per-pixel merge.
 CHUNK = 32
+#: Exact spans of at least this many pixels of a constant or unlit colour are merged a span
+#: at a time (``_merge_span``); shorter ones do not repay its two calls.
+SPAN_MIN = 16
 #: Indices into a band's counters row; N_COUNTERS of them.
 K_FRAGMENTS = mg.N_MERGE_COUNTERS
 K_TEXTURE_SAMPLES = mg.N_MERGE_COUNTERS + 1
@@ -182,6 +193,16 @@ def _weights(l0, l1, l2, iw, beta, perspective):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _base_colour(mode, p0, p1, p2, colors):  # pragma: no cover - numba
+    """The interpolated vertex colour (RGBA) at the weights p, or for ``flat`` shading the
+    provoking (last) vertex's."""
+    if mode == _FLAT:
+        return colors[8], colors[9], colors[10], colors[11]
+    return (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
+            _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
     mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye, lit, tex,
     texel,
@@ -195,11 +216,7 @@ def _shade(  # pragma: no cover - numba
     Scalars and tuples only: an array handed to an inlined function costs a reference
     count per fragment.
     """
-    if mode == _FLAT:  # the provoking (last) vertex
-        r, g, b, a = colors[8], colors[9], colors[10], colors[11]
-    else:
-        r, g, b, a = (_mix(p0, p1, p2, colors, 0), _mix(p0, p1, p2, colors, 1),
-                      _mix(p0, p1, p2, colors, 2), _mix(p0, p1, p2, colors, 3))  # fmt: skip
+    r, g, b, a = _base_colour(mode, p0, p1, p2, colors)
     if tex:
         r, g, b, a = r * texel[0], g * texel[1], b * texel[2], a * texel[3]
     if lit:
@@ -283,6 +300,120 @@ def _record_after(  # pragma: no cover - numba
     rec_stencil_after[o] = s_after
     for c in range(4):
         rec_after[o, c] = color[pix, c]
+
+
+@njit(cache=True, error_model="numpy")
+def _span_depths(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, xs, y, n, depth_scale, nearest, dqs
+):
+    """The fixed-point depth of pixels xs..xs+n−1 of row y into dqs[:n] (λ -> z -> depth,
+    as the pixel loop computes them); returns whether every pixel's |λ0| + |λ1| ≤ 4, the
+    bound under which the constant-colour shortcut holds. A loop without branches: the
+    compiler runs it several pixels at a time."""
+    short = True
+    for i in range(n):
+        l0, l1, l2 = screen_weights(plane, exact, edges, s, xs + i, y)
+        dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+        short &= abs(l0) + abs(l1) <= 4.0
+    return short
+
+
+@njit(cache=True, error_model="numpy")
+def _span_shade(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32,
+):  # fmt: skip
+    """``_span_depths`` for an unlit draw's pixels, and each one's unorm8 colour into
+    src32[:n] (``_pack``), shaded as the pixel loop shades it (``_weights``, ``_shade``,
+    merge.unorm8); every pixel's, passed or not, so that the loop has no branch."""
+    for i in range(n):
+        l0, l1, l2 = screen_weights(plane, exact, edges, s, xs + i, y)
+        dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+        p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+        sf = _base_colour(mode, p0, p1, p2, colors)  # (``_shade`` of an unlit draw)
+        src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                          mg.unorm8(sf[3])))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _pack(c8):  # pragma: no cover - numba
+    """Four unorm8 channels (RGBA) as the little-endian uint32 of their bytes."""
+    return (np.uint32(c8[0]) | (np.uint32(c8[1]) << 8) | (np.uint32(c8[2]) << 16)
+            | (np.uint32(c8[3]) << 24))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _unpack(v):  # pragma: no cover - numba
+    return (np.uint8(v & 0xFF), np.uint8((v >> 8) & 0xFF), np.uint8((v >> 16) & 0xFF),
+            np.uint8(v >> 24))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _merge_span(  # pragma: no cover - numba
+    base, n, dqs, src32, prim, depth_func, depth_write, blend, color32, depth, prim_image,
+    overdraw, reached, passed,
+):  # fmt: skip
+    """Merge a run of n covered pixels (flat indices base..base+n−1) of a piece without
+    the stencil test, their fixed-point depths in dqs and unorm8 colours in src32
+    (``_pack``): the pixel loop's depth test, depth write and blend (merge.py), each step
+    for every pixel at once (the pixels are distinct, so their order does not matter) in
+    loops the compiler runs several pixels at a time. ``color32`` is the colour buffer's
+    pixels as uint32 (``_pack``); ``passed`` (≥ n,) bool scratch for the depth verdicts.
+    Returns how many passed.
+
+    When every pixel passes (or none) no write depends on a verdict: a write kept or
+    undone per pixel becomes a masked store, several times slower here."""
+    n_pass = 0
+    depth_on = depth_func != mg.DEPTH_DISABLED
+    for i in range(n):
+        j = base + np.uint64(i)  # (unsigned: no negative-index wraparound to check)
+        d_pass = (not depth_on) | mg._compare(depth_func, dqs[i], depth[j])
+        passed[i] = d_pass
+        n_pass += d_pass
+        reached[j] = 1
+    if n_pass == 0:
+        return 0
+    every = n_pass == n
+    if depth_write:
+        for i in range(n):
+            if every or passed[i]:
+                depth[base + np.uint64(i)] = dqs[i]
+    if blend == 0:
+        _blend_run(base, n, src32, prim, passed, every, color32, prim_image, overdraw, 0)
+    elif blend == 1:
+        _blend_run(base, n, src32, prim, passed, every, color32, prim_image, overdraw, 1)
+    else:
+        _blend_run(base, n, src32, prim, passed, every, color32, prim_image, overdraw, 2)
+    return n_pass
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_run(  # pragma: no cover - numba
+    base, n, src32, prim, passed, every, color32, prim_image, overdraw, blend
+):  # fmt: skip
+    """``_merge_span``'s blend and writes for one blend mode (a constant of its caller),
+    of every pixel or, unless ``every``, of those that passed."""
+    if every:  # (colour apart: a loop of 32-bit values only runs eight at a time)
+        for i in range(n):
+            j = base + np.uint64(i)
+            color32[j, 0] = _blend_packed(src32[i], color32[j, 0], blend)
+        for i in range(n):
+            j = base + np.uint64(i)
+            prim_image[j] = prim
+            overdraw[j] += 1
+    else:
+        for i in range(n):
+            if passed[i]:
+                j = base + np.uint64(i)
+                color32[j, 0] = _blend_packed(src32[i], color32[j, 0], blend)
+                prim_image[j] = prim
+                overdraw[j] += 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_packed(src, dst, blend):  # pragma: no cover - numba
+    """merge.blend of packed unorm8 colours (``_pack``)."""
+    return _pack(mg.blend(_unpack(src), (0.0, 0.0, 0.0, 0.0), _unpack(dst), blend, False))
 
 
 @njit(cache=True, error_model="numpy")
@@ -436,6 +567,12 @@ def _piece(  # pragma: no cover - numba
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
     dqs = np.empty(CHUNK, dtype=np.uint32)
+    # The constant-colour loop merges whole row spans (``_constant_span``).
+    spans = path == _CONSTANT or (path == _UNLIT and not float_blend)
+    span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
+    span_src = np.empty(width if spans else 0, dtype=np.uint32)
+    span_passed = np.empty(width if spans else 0, dtype=np.bool_)
+    color32 = color.view(np.uint32)
     for e in range(e0, e1):
         k = entries[e]
         prim = piece_prim[k]
@@ -459,6 +596,7 @@ def _piece(  # pragma: no cover - numba
         )  # (S_ST_ENABLED = 3)
         stencil_on = ds[mg.S_ST_ENABLED] != 0
         blend = ds[mg.S_BLEND]
+        write_depth_on = ds[mg.S_DEPTH_WRITE] != 0 and ds[mg.S_DEPTH_FUNC] != mg.DEPTH_DISABLED
         mode = int(draw_shade[draw, SHADE_MODE])
         material = (draw_shade[draw, SHADE_AMBIENT], draw_shade[draw, SHADE_SPECULAR],
                     draw_shade[draw, SHADE_SHININESS])  # fmt: skip
@@ -505,6 +643,29 @@ def _piece(  # pragma: no cover - numba
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
+            if spans and not test_each and xe - xs + 1 >= SPAN_MIN:
+                # An exact span of a constant or an unlit colour: all its pixels at once
+                # (for a constant colour, unless a λ is out of the shortcut's bound: then
+                # pixel by pixel, below).
+                n = xe - xs + 1
+                if constant:
+                    ready = _span_depths(plane, exact, edges, s, zs, xs, y, n, depth_scale,
+                                         nearest, span_dqs)  # fmt: skip
+                    span_src[:n] = _pack(c8)
+                else:
+                    _span_shade(plane, exact, edges, s, zs, iw, beta, perspective, mode,
+                                colors, xs, y, n, depth_scale, nearest, span_dqs,
+                                span_src)  # fmt: skip
+                    ready = True
+                if ready:
+                    n_pass = _merge_span(
+                        np.uint64(y * width + xs), n, span_dqs, span_src, prim,
+                        ds[mg.S_DEPTH_FUNC], write_depth_on, blend, color32, depth,
+                        prim_image, overdraw, reached, span_passed,
+                    )  # fmt: skip
+                    n_written += n_pass
+                    n_depth_fail += n - n_pass
+                    continue
             # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
             # (a loop without branches, which the compiler runs several pixels at a time),
             # then coverage, tests, shading and merge pixel by pixel.

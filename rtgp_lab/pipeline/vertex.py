@@ -14,7 +14,7 @@ Shapes (N vertices of all draws, concatenated in draw order):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -124,7 +124,11 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
                           out=out.normal[rows])  # fmt: skip
             if mesh.uvs is not None:
                 out.uv[rows] = mesh.uvs
-    out = replace(out, normal=_unit(out.normal))
+    # Unit normals, only on the rows of the draws that have them (the others stay zero):
+    # runs of consecutive such draws' rows at a time.
+    for start, stop in _runs([(int(vertex_base[d]), int(vertex_base[d] + counts[d]))
+                              for d in with_normals]):  # fmt: skip
+        out.normal[start:stop] = _unit(out.normal[start:stop])
     # Gouraud and flat draws are lit per vertex, by the unit normals.
     for draw_id in with_normals:
         mode = modes[draw_id]
@@ -148,6 +152,18 @@ def _normal_matrices(world_from_model: list[np.ndarray]) -> np.ndarray:
     normals need the inverse transpose. One batched inverse for all the draws."""
     w = np.asarray(world_from_model, dtype=np.float64).reshape(-1, 4, 4)
     return np.linalg.inv(w[:, :3, :3])
+
+
+def _runs(ranges: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Row ranges (start, stop), ascending, with each one that starts where the last
+    stopped merged into it."""
+    runs: list[tuple[int, int]] = []
+    for start, stop in ranges:
+        if runs and runs[-1][1] == start:
+            runs[-1] = (runs[-1][0], stop)
+        else:
+            runs.append((start, stop))
+    return runs
 
 
 def _unit(n: np.ndarray) -> np.ndarray:
