@@ -728,15 +728,19 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         counters["shadow_lookups"] = per_draw.shadows.lookups
     # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
     # that any fragment reached (it counts the depth-test failures too).
-    images = (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw)
+    presented = None
     if samples > 1:  # the per-pixel buffers of the multisampled ones (the resolve)
-        images = ms.resolved_images(images, samples)
-    overdraw = images[4]
-    covered = int(np.count_nonzero(overdraw))
-    n_reached = int(np.count_nonzero(reached))
+        images = ms.resolved_images((fb.back, fb.depth, fb.stencil, fb.prim_image,
+                                     fb.overdraw), samples)  # fmt: skip
+        overdraw = images[4]
+        covered = int(np.count_nonzero(overdraw))
+        n_reached = int(np.count_nonzero(reached))
+        overdraw_max = int(overdraw.max()) if overdraw.size else 0
+    else:  # the images the frame presents, and the counts, in one pass
+        presented, (covered, n_reached, overdraw_max) = fb.presented(reached)
     counters["pixels_covered"] = covered
     counters["overdraw"] = float(counters["fragments_written"] / covered) if covered else 0.0
-    counters["overdraw_max"] = int(overdraw.max()) if overdraw.size else 0
+    counters["overdraw_max"] = overdraw_max
     counters["depth_complexity"] = float(counters["fragments"] / n_reached) if n_reached else 0.0
     fb.swap()
     counters["buffer_swaps"] = len(fb.swaps)
@@ -774,14 +778,18 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         deriver = partial(_derive_from, g, rules) if record else derive_columns
         passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
         trace = Trace.new(meta, tables, scene, replay, deriver, passes)
+    if presented is None:
+        presented = (fb.image(fb.front), fb.depth_image(), fb.image(fb.stencil),
+                     fb.image(fb.prim_image), fb.image(fb.overdraw))  # fmt: skip
+    color_image, depth_image, stencil_image, prim_ids, overdraw_image = presented
     return Frame(
         width=width,
         height=height,
-        color=fb.image(fb.front),
-        depth=fb.depth_image(),
-        stencil=fb.image(fb.stencil),
-        prim_id=fb.image(fb.prim_image),
-        overdraw=fb.image(fb.overdraw),
+        color=color_image,
+        depth=depth_image,
+        stencil=stencil_image,
+        prim_id=prim_ids,
+        overdraw=overdraw_image,
         counters=counters,
         trace=trace,
         gbuffer=gbuffer,

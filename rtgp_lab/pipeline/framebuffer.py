@@ -12,7 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit, prange
 
+from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.merge import to_unorm8
 from rtgp_lab.scene.model import State
 
@@ -64,7 +66,49 @@ class Framebuffer:
         shaped = flat.reshape(self.height, self.width, *flat.shape[1:])
         return np.ascontiguousarray(shaped[::-1])
 
+    def presented(self, reached: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[int, int, int]]:
+        """The back buffer's images as ``image`` and ``depth_image`` make them (colour, depth,
+        stencil, primitive ids, overdraw), and the counts of the pixels written (overdraw >
+        0), of those ``reached`` ((H·W,) nonzero where a fragment arrived) and the largest
+        overdraw: one pass over the single-sampled buffers, rows split between threads."""
+        h, w = self.height, self.width
+        out = (np.empty((h, w, 4), np.uint8), np.empty((h, w), np.float32),
+               np.empty((h, w), np.uint8), np.empty((h, w), np.int64),
+               np.empty((h, w), np.int32))  # fmt: skip
+        counts = np.zeros((h, 3), np.int64)
+        _present(self.back, self.depth, self.stencil, self.prim_image, self.overdraw, reached,
+                 np.float64((1 << self.depth_bits) - 1), *out, counts)  # fmt: skip
+        covered, n_reached = (int(v) for v in counts[:, :2].sum(axis=0))
+        return out, (covered, n_reached, int(counts[:, 2].max()) if h else 0)
+
     def depth_image(self) -> np.ndarray:
         """(H, W) float32 window depth, row 0 at the top."""
         scale = np.float64((1 << self.depth_bits) - 1)
         return (self.image(self.depth).astype(np.float64) / scale).astype(np.float32)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _present(  # pragma: no cover - numba
+    color, depth, stencil, prim_image, overdraw, reached, scale, out_color, out_depth,
+    out_stencil, out_prim, out_overdraw, counts,
+):  # fmt: skip
+    """``Framebuffer.presented``: image row r is window row H − 1 − r; depth d / (2^b − 1)
+    in float64, then float32 (as ``depth_image``); counts[r] = (written, reached, largest
+    overdraw) of the row."""
+    h, w = out_depth.shape
+    for r in prange(h):
+        row = (h - 1 - r) * w
+        written = n_reached = most = 0
+        for x in range(w):
+            p = row + x
+            for c in range(4):
+                out_color[r, x, c] = color[p, c]
+            out_depth[r, x] = np.float32(np.float64(depth[p]) / scale)
+            out_stencil[r, x] = stencil[p]
+            out_prim[r, x] = prim_image[p]
+            o = overdraw[p]
+            out_overdraw[r, x] = o
+            written += o != 0
+            n_reached += reached[p] != 0
+            most = max(most, np.int64(o))
+        counts[r, 0], counts[r, 1], counts[r, 2] = written, n_reached, most
