@@ -26,8 +26,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.assemble import STATUS_ACCEPTED, STATUS_CLIPPED, Primitives
 from rtgp_lab.pipeline.vertex import Vertices
 
@@ -169,20 +170,22 @@ def _clip_triangle(  # pragma: no cover - numba
     return n_cur, n_v
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
 def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
     """Pieces of every primitive in primitive order: accepted triangles whole, clipped ones
     cut (``_clip_triangle``) and split into a fan (p[k−1], p[k], p[0]) as Mesa emits it.
 
+    The clipped triangles are cut first, in primitive order (they append to one table of
+    polygon vertices); then each triangle's first piece is the number of pieces before it,
+    and the pieces are written with the triangles split between the threads.
+
     Returns the pieces (prim, clip, bary, bary_np, cv) and the polygon vertices (clip, bary,
     bary_np, plane, t, prim, vertex_id), each with the number actually used.
     """
-    n_acc = 0
+    n_tri = status.shape[0]
     n_clip = 0
-    for t in range(status.shape[0]):
-        if status[t] == STATUS_ACCEPTED:
-            n_acc += 1
-        elif status[t] == STATUS_CLIPPED:
+    for t in range(n_tri):
+        if status[t] == STATUS_CLIPPED:
             n_clip += 1
     cap_v = n_clip * MAX_POLY
     v_clip = np.empty((cap_v, 4), dtype=np.float32)
@@ -192,46 +195,61 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
     v_t = np.empty(cap_v, dtype=np.float64)
     v_prim = np.empty(cap_v, dtype=np.int64)
     v_vid = np.empty(cap_v, dtype=np.int64)
-    cap_p = n_acc + n_clip * (MAX_POLY - 2)
-    p_prim = np.empty(cap_p, dtype=np.int64)
-    p_clip = np.empty((cap_p, 3, 4), dtype=np.float32)
-    p_bary = np.empty((cap_p, 3, 3), dtype=np.float64)
-    p_bnp = np.empty((cap_p, 3, 3), dtype=np.float64)
-    p_cv = np.empty((cap_p, 3), dtype=np.int64)
+    polygons = np.empty((n_clip, 1 + MAX_POLY), dtype=np.int64)  # (count, vertex indices)
+    polygon_of = np.empty(n_tri, dtype=np.int64)
+    first = np.empty(n_tri + 1, dtype=np.int64)  # pieces before each triangle
     corners = np.empty((3, 4), dtype=np.float32)
     cur = np.empty(MAX_POLY, dtype=np.int64)
     nxt = np.empty(MAX_POLY, dtype=np.int64)
     n_v = 0
-    n_p = 0
-    for t in range(status.shape[0]):
-        if status[t] == STATUS_ACCEPTED:
-            for k in range(3):
-                for j in range(4):
-                    p_clip[n_p, k, j] = clip[vertex_ids[t, k], j]
-                for j in range(3):  # (the identity: every entry written, none zeroed first)
-                    p_bary[n_p, k, j] = 1.0 if j == k else 0.0
-                    p_bnp[n_p, k, j] = 1.0 if j == k else 0.0
-                p_cv[n_p, k] = -1
-            p_prim[n_p] = t
-            n_p += 1
-        elif status[t] == STATUS_CLIPPED:
+    n_poly = 0
+    first[0] = 0
+    for t in range(n_tri):
+        count = 1 if status[t] == STATUS_ACCEPTED else 0
+        if status[t] == STATUS_CLIPPED:
             for k in range(3):
                 for j in range(4):
                     corners[k, j] = clip[vertex_ids[t, k], j]
             n_cur, n_v = _clip_triangle(corners, t, vertex_ids[t], g, cur, nxt, v_clip, v_bary,
                                         v_bnp, v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
-            for k in range(2, n_cur):
-                fan = (cur[k - 1], cur[k], cur[0])
+            polygons[n_poly, 0] = n_cur
+            for k in range(n_cur):
+                polygons[n_poly, 1 + k] = cur[k]
+            polygon_of[t] = n_poly
+            n_poly += 1
+            count = max(n_cur - 2, 0)
+        first[t + 1] = first[t] + count
+    n_p = first[n_tri]
+    p_prim = np.empty(n_p, dtype=np.int64)
+    p_clip = np.empty((n_p, 3, 4), dtype=np.float32)
+    p_bary = np.empty((n_p, 3, 3), dtype=np.float64)
+    p_bnp = np.empty((n_p, 3, 3), dtype=np.float64)
+    p_cv = np.empty((n_p, 3), dtype=np.int64)
+    for t in prange(n_tri):
+        o = first[t]
+        if status[t] == STATUS_ACCEPTED:
+            for k in range(3):
+                for j in range(4):
+                    p_clip[o, k, j] = clip[vertex_ids[t, k], j]
+                for j in range(3):  # (the identity)
+                    p_bary[o, k, j] = 1.0 if j == k else 0.0
+                    p_bnp[o, k, j] = 1.0 if j == k else 0.0
+                p_cv[o, k] = -1
+            p_prim[o] = t
+        elif status[t] == STATUS_CLIPPED:
+            poly = polygon_of[t]
+            for k in range(2, polygons[poly, 0]):
+                fan = (polygons[poly, k], polygons[poly, 1 + k], polygons[poly, 1])
+                q = o + k - 2
                 for i in range(3):
                     c = fan[i]
                     for j in range(4):
-                        p_clip[n_p, i, j] = v_clip[c, j]
+                        p_clip[q, i, j] = v_clip[c, j]
                     for j in range(3):
-                        p_bary[n_p, i, j] = v_bary[c, j]
-                        p_bnp[n_p, i, j] = v_bnp[c, j]
-                    p_cv[n_p, i] = c
-                p_prim[n_p] = t
-                n_p += 1
+                        p_bary[q, i, j] = v_bary[c, j]
+                        p_bnp[q, i, j] = v_bnp[c, j]
+                    p_cv[q, i] = c
+                p_prim[q] = t
     return (p_prim, p_clip, p_bary, p_bnp, p_cv, n_p,
             v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
 
