@@ -555,8 +555,9 @@ def _geometry(scene, width, height, rules, win_scissor, counters, submitted=None
     prims = assemble(scene, vertices, draws.vertex_base, rules.guard_band,
                      cull if rules.cull_test == "eye" else no_cull, submitted)  # fmt: skip
     counters["triangles"] = len(prims.prim_id)
+    by_status = np.bincount(prims.status, minlength=len(STATUS))  # (one pass, not three)
     for name in ("rejected", "nonfinite", "clipped"):
-        counters[f"triangles_{name}"] = int((prims.status == STATUS[name]).sum())
+        counters[f"triangles_{name}"] = int(by_status[STATUS[name]])
     if win_scissor is not None:  # (a replay) only the triangles that can reach it
         scissored = outside_scissor(prims, vertices.clip, width, height, win_scissor)
         pieces, polygon = clip(replace(prims, status=scissored), vertices, rules.guard_band)
@@ -571,12 +572,13 @@ def _geometry(scene, width, height, rules, win_scissor, counters, submitted=None
     cull_window = cull if rules.cull_test == "window" else no_cull
     st = setup(pieces, width, height, cull_window[prims.draw_id[pieces.prim_id]], rules,
                win_scissor)  # fmt: skip
-    counters["triangles_culled"] = int((st.status == SETUP_STATUS["culled"]).sum()) + int(
-        (prims.status == STATUS["culled_eye"]).sum()
+    by_setup = np.bincount(st.status, minlength=len(SETUP_STATUS))
+    counters["triangles_culled"] = int(by_setup[SETUP_STATUS["culled"]]) + int(
+        by_status[STATUS["culled_eye"]]
     )
-    counters["triangles_degenerate"] = int((st.status == SETUP_STATUS["degenerate"]).sum())
-    counters["triangles_offscreen"] = int((st.status == SETUP_STATUS["offscreen"]).sum())
-    counters["triangles_rasterized"] = int((st.status == SETUP_STATUS["raster"]).sum())
+    counters["triangles_degenerate"] = int(by_setup[SETUP_STATUS["degenerate"]])
+    counters["triangles_offscreen"] = int(by_setup[SETUP_STATUS["offscreen"]])
+    counters["triangles_rasterized"] = int(by_setup[SETUP_STATUS["raster"]])
     return _Geometry(vertices, draws, prims, polygon, st)
 
 
@@ -646,7 +648,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
     drawn = np.zeros(len(scene.meshes), dtype=bool)
-    drawn[g.prims.draw_id[g.st.prim_id[g.st.status == SETUP_STATUS["raster"]]]] = True
+    draw_of_piece = g.prims.draw_id[g.st.prim_id]
+    drawn[draw_of_piece[g.st.status == SETUP_STATUS["raster"]]] = True
     per_draw = _DrawTables.of(scene, rules, drawn)
     if maps:
         per_draw = replace(per_draw, shadows=ShadowLookups(maps, level >= level_index("fragments")))
@@ -686,7 +689,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         merge_counters += part_counters
         texture_samples += part_samples
     else:  # the streaming driver; EWA and float textures through the recording batches
-        for first, stop, batched in _segments(per_draw.batched, prims.draw_id[st.prim_id]):
+        for first, stop, batched in _segments(per_draw.batched, draw_of_piece):
             if batched:
                 part = _staged_fragments(scene, vertices, prims, st, rules, per_draw, fb, reached,
                                          (first, stop), record=False)  # fmt: skip
