@@ -18,6 +18,7 @@ import platform
 import subprocess
 import sys
 from dataclasses import replace
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -353,3 +354,29 @@ def test_blended_layers_equal_the_closed_form():
     assert (frame.overdraw == len(scene.meshes)).all()
     last = 2 * len(scene.meshes) - 2  # the last layer's two triangles
     assert set(np.unique(frame.prim_id)) == {last, last + 1}
+
+
+def _batched_tables(original):
+    """``_DrawTables.of`` with every draw sent to the recording driver's batches."""
+
+    def of(*args, **kwargs):
+        tables = original(*args, **kwargs)
+        tables.batched[:] = True
+        return tables
+
+    return of
+
+
+@given(scene=scenes(), rules=st.sampled_from(sorted(RULES)))
+def test_streamed_frame_equals_the_recording_drivers_batches(scene, rules):
+    """The streaming kernel (its pixel loops and its span loops) against the recording
+    driver's columnar batches (frame._staged_fragments), another implementation of the
+    same stages, on an untraced frame: every buffer and counter, bit for bit."""
+    from rtgp_lab.pipeline import frame as frame_module
+
+    note(f"rules {rules}")
+    streamed = rtgp_lab.render(scene, W, H, trace="off", rules=RULES[rules])
+    with mock.patch.object(frame_module._DrawTables, "of",
+                           _batched_tables(frame_module._DrawTables.of)):  # fmt: skip
+        batched = rtgp_lab.render(scene, W, H, trace="off", rules=RULES[rules])
+    _assert_same(streamed, batched)

@@ -237,15 +237,14 @@ def _sampler(row):  # pragma: no cover - numba
             row[19], row[20], row[21], row[22])  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _shaded(  # pragma: no cover - numba
     l0, l1, l2, iw, beta, perspective, mode, colors, normals, positions, material, n_lights,
     lights, eye,
 ):  # fmt: skip
-    """A recorded fragment's shaded colour and its unorm8 value (untextured draws: a
-    trace takes textured ones through the recording driver, which records the samples).
-    The recording sink's functions are not inlined: inlined, they slowed the untraced
-    kernel's pixel loop by 15-25 % on the 20 layers (its code and registers)."""
+    """An untextured fragment's shaded colour and its unorm8 value: what a trace records
+    of every fragment (a trace takes textured draws through the recording driver, which
+    records the samples), and ``_shaded_at`` computes."""
     p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
     sf = _shade(mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye,
                 _is_lit(mode), False, (1.0, 1.0, 1.0, 1.0))  # fmt: skip
@@ -277,32 +276,6 @@ def _shaded_at(
 
 
 @njit(cache=True, error_model="numpy")
-def _record_before(  # pragma: no cover - numba
-    o, piece, x, y, z, dq, sf, s8, d_before, s_before, color, pix, rec_piece, rec_x, rec_y,
-    rec_z, rec_color, rec_depth, rec_depth_before, rec_stencil_before, rec_src8, rec_before,
-):  # fmt: skip
-    """Row ``o`` of the sink: what the fragment is and finds before its tests."""
-    rec_piece[o], rec_x[o], rec_y[o], rec_z[o], rec_depth[o] = piece, x, y, z, dq
-    rec_depth_before[o], rec_stencil_before[o] = d_before, s_before
-    for c in range(4):
-        rec_color[o, c] = sf[c]
-        rec_src8[o, c] = s8[c]
-        rec_before[o, c] = color[pix, c]
-
-
-@njit(cache=True, error_model="numpy")
-def _record_after(  # pragma: no cover - numba
-    o, s_pass, d_pass, s_after, color, pix, rec_depth_pass, rec_stencil_pass,
-    rec_stencil_after, rec_after, rec_written,
-):  # fmt: skip
-    """Row ``o`` of the sink: the tests' verdicts and the colour after."""
-    rec_depth_pass[o], rec_stencil_pass[o], rec_written[o] = d_pass, s_pass, d_pass
-    rec_stencil_after[o] = s_after
-    for c in range(4):
-        rec_after[o, c] = color[pix, c]
-
-
-@njit(cache=True, error_model="numpy")
 def _span_depths(  # pragma: no cover - numba
     plane, exact, edges, s, zs, xs, y, n, depth_scale, nearest, dqs
 ):
@@ -321,18 +294,84 @@ def _span_depths(  # pragma: no cover - numba
 @njit(cache=True, error_model="numpy")
 def _span_shade(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32,
+    nearest, dqs, src32, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
     """``_span_depths`` for an unlit draw's pixels, and each one's unorm8 colour into
     src32[:n] (``_pack``), shaded as the pixel loop shades it (``_weights``, ``_shade``,
-    merge.unorm8); every pixel's, passed or not, so that the loop has no branch."""
+    merge.unorm8); every pixel's, passed or not, so that the loop has no branch. (The
+    sink's columns only type the loop it shares with ``_span_shade_recorded``.)"""
+    _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
+                  depth_scale, nearest, dqs, src32, 0, rec_z, rec_color, rec_src32,
+                  False)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _span_shade_recorded(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
+):  # fmt: skip
+    """``_span_shade``, and the fragments' window z, float and unorm8 colours into rows
+    o..o+n−1 of the recording sink (``rec_src32``: its src8 column as packed uint32)."""
+    _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
+                  depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
+                  True)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _span_colours(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, keep,
+):  # fmt: skip
+    """The loop of ``_span_shade``, recording as well when ``keep`` (a constant of its
+    callers)."""
     for i in range(n):
         l0, l1, l2 = screen_weights(plane, exact, edges, s, xs + i, y)
-        dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+        z = window_depth(l0, l1, l2, zs)
+        dqs[i] = mg.fixed_depth(z, depth_scale, nearest)
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
         sf = _base_colour(mode, p0, p1, p2, colors)  # (``_shade`` of an unlit draw)
-        src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
-                          mg.unorm8(sf[3])))  # fmt: skip
+        s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
+        src32[i] = _pack(s8)
+        if keep:
+            q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
+            rec_z[q] = z
+            rec_src32[q, 0] = src32[i]
+            # (unrolled: a tuple indexed by a loop variable goes through memory)
+            rec_color[q, 0], rec_color[q, 1], rec_color[q, 2], rec_color[q, 3] = sf
+
+
+@njit(cache=True, error_model="numpy")
+def _record_span(  # pragma: no cover - numba
+    o, n, base, xs, y, piece_id, dqs, depth, stencil, color32, rec_piece, rec_x, rec_y,
+    rec_depth, rec_depth_before, rec_stencil_before, rec_before32,
+):  # fmt: skip
+    """Rows o..o+n−1 of the recording sink for the pixels base..base+n−1 (x = xs.., row y)
+    of a span, before their tests: what they are and what they find (colours as packed
+    uint32, one store each: four byte stores a pixel kept this loop from running several
+    pixels at a time, 14 against 3 ns a pixel)."""
+    for i in range(n):
+        j = base + np.uint64(i)
+        q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
+        rec_piece[q], rec_x[q], rec_y[q] = piece_id, xs + i, y
+        rec_depth[q] = dqs[i]
+        rec_depth_before[q], rec_stencil_before[q] = depth[j], stencil[j]
+        rec_before32[q, 0] = color32[j, 0]
+
+
+@njit(cache=True, error_model="numpy")
+def _record_span_after(  # pragma: no cover - numba
+    o, n, base, passed, stencil, color32, rec_depth_pass, rec_stencil_pass, rec_written,
+    rec_stencil_after, rec_after32,
+):  # fmt: skip
+    """Rows o..o+n−1 of the sink after ``_merge_span``: the depth verdicts (the stencil
+    test is off: it passes, and the stencil stays) and the colours after."""
+    for i in range(n):
+        j = base + np.uint64(i)
+        q = np.uint64(o) + np.uint64(i)
+        rec_depth_pass[q] = rec_written[q] = passed[i]
+        rec_stencil_pass[q] = True
+        rec_stencil_after[q] = stencil[j]
+        rec_after32[q, 0] = color32[j, 0]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -568,11 +607,14 @@ def _piece(  # pragma: no cover - numba
     lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
     dqs = np.empty(CHUNK, dtype=np.uint32)
     # The constant-colour loop merges whole row spans (``_constant_span``).
-    spans = path == _CONSTANT or (path == _UNLIT and not float_blend)
+    spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
     span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
     span_src = np.empty(width if spans else 0, dtype=np.uint32)
     span_passed = np.empty(width if spans else 0, dtype=np.bool_)
     color32 = color.view(np.uint32)
+    rec_src32, rec_before32, rec_after32 = (rec_src8.view(np.uint32),
+                                            rec_before.view(np.uint32),
+                                            rec_after.view(np.uint32))  # fmt: skip
     for e in range(e0, e1):
         k = entries[e]
         prim = piece_prim[k]
@@ -604,6 +646,8 @@ def _piece(  # pragma: no cover - numba
         edges, zs, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
         colors = _corners(color_v, vertex_ids, prim, 4)
         lit = path == _LIT or ((path == _RECORDED or path == _GENERIC) and _is_lit(mode))
+        # The span loops: a constant or unlit colour without the stencil test.
+        span_piece = spans and not (record and (lit or stencil_on))
         normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
         positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
         # A textured draw: its levels, sampler, corner uvs and window corners (quad.py).
@@ -643,28 +687,43 @@ def _piece(  # pragma: no cover - numba
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
-            if spans and not test_each and xe - xs + 1 >= SPAN_MIN:
+            if span_piece and not test_each and xe - xs + 1 >= SPAN_MIN:
                 # An exact span of a constant or an unlit colour: all its pixels at once
                 # (for a constant colour, unless a λ is out of the shortcut's bound: then
-                # pixel by pixel, below).
+                # pixel by pixel, below); recorded, a trace's rows of them likewise.
                 n = xe - xs + 1
+                base = np.uint64(y * width + xs)
                 if constant:
                     ready = _span_depths(plane, exact, edges, s, zs, xs, y, n, depth_scale,
                                          nearest, span_dqs)  # fmt: skip
                     span_src[:n] = _pack(c8)
+                elif record:
+                    _span_shade_recorded(plane, exact, edges, s, zs, iw, beta, perspective,
+                                         mode, colors, xs, y, n, depth_scale, nearest,
+                                         span_dqs, span_src, o, rec_z, rec_color,
+                                         rec_src32)  # fmt: skip
+                    _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
+                                 color32, rec_piece, rec_x, rec_y, rec_depth,
+                                 rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
+                    ready = True
                 else:
                     _span_shade(plane, exact, edges, s, zs, iw, beta, perspective, mode,
-                                colors, xs, y, n, depth_scale, nearest, span_dqs,
-                                span_src)  # fmt: skip
+                                colors, xs, y, n, depth_scale, nearest, span_dqs, span_src,
+                                rec_z, rec_color, rec_src32)  # fmt: skip
                     ready = True
                 if ready:
                     n_pass = _merge_span(
-                        np.uint64(y * width + xs), n, span_dqs, span_src, prim,
-                        ds[mg.S_DEPTH_FUNC], write_depth_on, blend, color32, depth,
-                        prim_image, overdraw, reached, span_passed,
+                        base, n, span_dqs, span_src, prim, ds[mg.S_DEPTH_FUNC],
+                        write_depth_on, blend, color32, depth, prim_image, overdraw,
+                        reached, span_passed,
                     )  # fmt: skip
                     n_written += n_pass
                     n_depth_fail += n - n_pass
+                    if record:
+                        _record_span_after(o, n, base, span_passed, stencil, color32,
+                                           rec_depth_pass, rec_stencil_pass, rec_written,
+                                           rec_stencil_after, rec_after32)  # fmt: skip
+                        o += n
                     continue
             # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
             # (a loop without branches, which the compiler runs several pixels at a time),
@@ -694,11 +753,16 @@ def _piece(  # pragma: no cover - numba
                         sf, s8 = _shaded(l0, l1, l2, iw, beta, perspective, mode, colors,
                                          normals, positions, material, n_lights, lights,
                                          eye)  # fmt: skip
-                        _record_before(o, piece_ids[k], x, y, window_depth(l0, l1, l2, zs), dq,
-                                       sf, s8, depth[pix],
-                                       stencil[pix], color, pix, rec_piece, rec_x, rec_y,
-                                       rec_z, rec_color, rec_depth, rec_depth_before,
-                                       rec_stencil_before, rec_src8, rec_before)  # fmt: skip
+                        # Row o of the sink: what the fragment is and finds before its
+                        # tests (stored here: an array handed to a function costs two
+                        # reference counts a call, 100 ns a fragment for the sink's ten).
+                        rec_piece[o], rec_x[o], rec_y[o] = piece_ids[k], x, y
+                        rec_z[o], rec_depth[o] = window_depth(l0, l1, l2, zs), dq
+                        rec_depth_before[o], rec_stencil_before[o] = depth[pix], stencil[pix]
+                        for c in range(4):
+                            rec_color[o, c] = sf[c]
+                            rec_src8[o, c] = s8[c]
+                            rec_before[o, c] = color[pix, c]
                     s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                         ds, dq, depth[pix], np.int64(stencil[pix])
                     )
@@ -711,10 +775,11 @@ def _piece(  # pragma: no cover - numba
                             n_depth_fail += 1
                         else:
                             n_stencil_fail += 1
-                        if record:
-                            _record_after(o, s_pass, d_pass, s_after, color, pix,
-                                          rec_depth_pass, rec_stencil_pass, rec_stencil_after,
-                                          rec_after, rec_written)  # fmt: skip
+                        if record:  # row o: the verdicts, the colour unchanged
+                            rec_depth_pass[o], rec_stencil_pass[o] = d_pass, s_pass
+                            rec_written[o], rec_stencil_after[o] = d_pass, s_after
+                            for c in range(4):
+                                rec_after[o, c] = color[pix, c]
                             o += 1
                         continue
                     d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
@@ -750,10 +815,11 @@ def _piece(  # pragma: no cover - numba
                     prim_image[pix] = prim
                     overdraw[pix] += 1
                     n_written += 1
-                    if record:
-                        _record_after(o, s_pass, d_pass, s_after, color, pix, rec_depth_pass,
-                                      rec_stencil_pass, rec_stencil_after, rec_after,
-                                      rec_written)  # fmt: skip
+                    if record:  # row o: the verdicts and the colour after
+                        rec_depth_pass[o], rec_stencil_pass[o] = d_pass, s_pass
+                        rec_written[o], rec_stencil_after[o] = d_pass, s_after
+                        for c in range(4):
+                            rec_after[o, c] = color[pix, c]
                         o += 1
 
     return n_stencil_fail, n_depth_fail, n_written, n_textured
