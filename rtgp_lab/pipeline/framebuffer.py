@@ -110,5 +110,6 @@ def _present(  # pragma: no cover - numba
             out_overdraw[r, x] = o
             written += o != 0
             n_reached += reached[p] != 0
-            most = max(most, np.int64(o))
+            if o > most:
+                most = o
         counts[r, 0], counts[r, 1], counts[r, 2] = written, n_reached, most
