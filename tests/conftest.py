@@ -1,9 +1,10 @@
 """Shared pytest configuration: hypothesis profiles, the order of the VTK test files, the
 test workers (pytest-xdist) and their numba compiles.
 
-``dev`` (the default) runs 50 examples per property; ``ci`` runs 200, derandomized so that a CI
-run is reproducible. The profile is chosen by the environment variable HYPOTHESIS_PROFILE, and
-``ci`` is picked automatically when CI=true (as GitHub Actions and most CI services set it).
+``dev`` (the default) runs 50 examples per property; ``ci`` runs 100 (with 200 a clean CI run
+took 29 minutes on two cores), derandomized so that a CI run is reproducible. The profile is
+chosen by the environment variable HYPOTHESIS_PROFILE, and ``ci`` is picked automatically when
+CI=true (as GitHub Actions and most CI services set it).
 Neither profile has a deadline: timing never goes in a test's assertion (docs/design.md), and a
 loaded machine must not turn a correct property into a failure.
 """
@@ -21,7 +22,7 @@ from numba_lock import serialize_compiles
 _BASE = settings.get_profile("default")
 settings.register_profile("dev", parent=_BASE, max_examples=50, deadline=None)
 settings.register_profile(
-    "ci", parent=_BASE, max_examples=200, deadline=None, derandomize=True, print_blob=True
+    "ci", parent=_BASE, max_examples=100, deadline=None, derandomize=True, print_blob=True
 )
 
 
