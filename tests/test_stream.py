@@ -268,6 +268,24 @@ def test_output_is_the_same_with_one_and_two_threads():
     assert results[0] == results[1] == results[2]
 
 
+def test_band_order_deals_every_band_once_and_any_order_gives_the_same_frame():
+    """``band_order`` deals the bands out like cards (thread t's contiguous share of the
+    order is bands t, t + T, ...), each band once; and since bands share no pixel, running
+    them reversed or shuffled gives the same frame, counters and recorded rows."""
+    for n in range(12):
+        for t in range(1, 5):
+            order = stream.band_order(n, t)
+            assert sorted(order.tolist()) == list(range(n))
+            share = -(-n // t) if n else 0
+            assert order[:share].tolist() == list(range(0, n, t))
+    scene = rtgp_lab.load_scene("textured")
+    expected = rtgp_lab.render(scene, 101, 75, trace="counters")
+    rng = np.random.default_rng(7)
+    for order in (lambda n, t: np.arange(n)[::-1].copy(), lambda n, t: rng.permutation(n)):
+        with mock.patch.object(stream, "band_order", order):
+            _assert_same(expected, rtgp_lab.render(scene, 101, 75, trace="counters"))
+
+
 def _third_frame_faults(env: dict[str, str], scene: str = "near_plane") -> tuple[str, int]:
     script = (
         "import resource, rtgp_lab\n"

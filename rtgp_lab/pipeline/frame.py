@@ -38,6 +38,7 @@ from functools import partial
 from typing import Any
 
 import numpy as np
+from numba import get_num_threads
 
 from rtgp_lab.limits import check_frame_memory
 from rtgp_lab.pipeline import merge as mg
@@ -315,7 +316,8 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye,
                                             stream.BAND_ROWS, n_bands)  # fmt: skip
     counters = np.zeros((n_bands, stream.N_COUNTERS), dtype=np.int64)
     stream.stream_bands(
-        band_start, entries, stream.BAND_ROWS, fb.height,
+        stream.band_order(n_bands, get_num_threads()), band_start, entries,
+        stream.BAND_ROWS, fb.height,
         (st.A, st.B, st.C, st.bias, st.bbox, st.window, st.inv_w, st.bary, st.prim_id),
         (prims.vertex_ids, prims.draw_id, vertices.color, vertices.normal, vertices.position,
          vertices.uv),
@@ -731,26 +733,21 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         counters["shadow_lookups"] = per_draw.shadows.lookups
     # Overdraw = colour writes per written pixel; depth complexity = fragments per pixel
     # that any fragment reached (it counts the depth-test failures too).
-    presented = None
-    if samples > 1:  # the per-pixel buffers of the multisampled ones (the resolve)
-        images = ms.resolved_images((fb.back, fb.depth, fb.stencil, fb.prim_image,
-                                     fb.overdraw), samples)  # fmt: skip
-        overdraw = images[4]
-        covered = int(np.count_nonzero(overdraw))
-        n_reached = int(np.count_nonzero(reached))
-        overdraw_max = int(overdraw.max()) if overdraw.size else 0
-    else:  # the images the frame presents, and the counts, in one pass
-        presented, (covered, n_reached, overdraw_max) = fb.presented(reached)
+    shown = fb
+    if samples > 1:  # the resolve: a single-sampled framebuffer of per-pixel buffers
+        color8, depth_px, stencil_px, prim_px, overdraw_px = ms.resolved_images(
+            (fb.back, fb.depth, fb.stencil, fb.prim_image, fb.overdraw), samples
+        )
+        shown = replace(fb, back=color8, depth=depth_px, stencil=stencil_px,
+                        prim_image=prim_px, overdraw=overdraw_px, samples=1)  # fmt: skip
+    # The images the frame presents, and the counts, in one pass.
+    presented, (covered, n_reached, overdraw_max) = shown.presented(reached)
     counters["pixels_covered"] = covered
     counters["overdraw"] = float(counters["fragments_written"] / covered) if covered else 0.0
     counters["overdraw_max"] = overdraw_max
     counters["depth_complexity"] = float(counters["fragments"] / n_reached) if n_reached else 0.0
     fb.swap()
     counters["buffer_swaps"] = len(fb.swaps)
-    if samples > 1:  # present the resolve: a single-sampled framebuffer of the images
-        color8, depth_px, stencil_px, prim_px, _ = images
-        fb = replace(fb, front=color8, depth=depth_px, stencil=stencil_px, prim_image=prim_px,
-                     overdraw=overdraw, samples=1)  # fmt: skip
 
     tables: dict[str, dict[str, np.ndarray]] = {}
     if culling is not None and level >= level_index("primitives"):
@@ -781,9 +778,6 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         deriver = partial(_derive_from, g, rules) if record else derive_columns
         passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
         trace = Trace.new(meta, tables, scene, replay, deriver, passes)
-    if presented is None:
-        presented = (fb.image(fb.front), fb.depth_image(), fb.image(fb.stencil),
-                     fb.image(fb.prim_image), fb.image(fb.overdraw))  # fmt: skip
     color_image, depth_image, stencil_image, prim_ids, overdraw_image = presented
     return Frame(
         width=width,
@@ -939,19 +933,18 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     first_frag = np.concatenate((np.zeros(1, np.int64), np.cumsum(counts)))
     total = int(first_frag[-1])
     sink = stream.sink_arrays(total)
-    frag_id = np.empty(total, dtype=np.int64)
+    filtered = roi is not None or prim_filter is not None
+    # Unfiltered, row r is fragment r (streamed or batched); filtered, the kept rows'.
+    frag_id = np.empty(total, dtype=np.int64) if filtered else np.arange(total)
     samples: dict[str, dict[str, list[np.ndarray]]] = {}
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     n_samples = rows = n_brdf = n_forward = 0
-    filtered = roi is not None or prim_filter is not None
     recorded = draws.batched | (draws.draw_levels[:, 1] > 0) | filtered | (defer is not None)
     for first, stop, batched in _segments(recorded, g.prims.draw_id[st.prim_id]):
         if not batched:
             counters += _stream(st, first, stop, g.vertices, g.prims, draws, rules, fb,
                                 reached, scene.camera.eye,
                                 stream.sink_tuple(first_frag, sink, st.piece_id))  # fmt: skip
-            frag_id[first_frag[first] : first_frag[stop]] = np.arange(first_frag[first],
-                                                                      first_frag[stop])  # fmt: skip
             rows = int(first_frag[stop])
             continue
         for run in _runs(st, RUN_PIXELS, first, stop):

@@ -61,13 +61,8 @@ class Framebuffer:
         self.front, self.back = self.back, self.front
         self.swaps.append("swap")
 
-    def image(self, flat: np.ndarray) -> np.ndarray:
-        """A flat window-y-up buffer as an image, row 0 at the top."""
-        shaped = flat.reshape(self.height, self.width, *flat.shape[1:])
-        return np.ascontiguousarray(shaped[::-1])
-
     def presented(self, reached: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[int, int, int]]:
-        """The back buffer's images as ``image`` and ``depth_image`` make them (colour, depth,
+        """The back buffer's images, row 0 at the top (colour; depth as float32 window depth;
         stencil, primitive ids, overdraw), and the counts of the pixels written (overdraw >
         0), of those ``reached`` ((H·W,) nonzero where a fragment arrived) and the largest
         overdraw: one pass over the single-sampled buffers, rows split between threads."""
@@ -81,11 +76,6 @@ class Framebuffer:
         covered, n_reached = (int(v) for v in counts[:, :2].sum(axis=0))
         return out, (covered, n_reached, int(counts[:, 2].max()) if h else 0)
 
-    def depth_image(self) -> np.ndarray:
-        """(H, W) float32 window depth, row 0 at the top."""
-        scale = np.float64((1 << self.depth_bits) - 1)
-        return (self.image(self.depth).astype(np.float64) / scale).astype(np.float32)
-
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _present(  # pragma: no cover - numba
@@ -93,7 +83,7 @@ def _present(  # pragma: no cover - numba
     out_stencil, out_prim, out_overdraw, counts,
 ):  # fmt: skip
     """``Framebuffer.presented``: image row r is window row H − 1 − r; depth d / (2^b − 1)
-    in float64, then float32 (as ``depth_image``); counts[r] = (written, reached, largest
+    in float64, then float32; counts[r] = (written, reached, largest
     overdraw) of the row."""
     h, w = out_depth.shape
     for r in prange(h):

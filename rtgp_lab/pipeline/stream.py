@@ -29,8 +29,12 @@ compiler runs eight pixels at a time (the colour buffer is read as one uint32 pe
 the 8-bit blend computed in 32-bit integers); the values are those of the pixel loop, and
 so are the bits. On the 20 layers this made the frame 2.4x faster.
 
-Bands run in parallel (numba ``prange``); each pixel still sees its fragments in primitive
-order, so the output and counters are the same with 1 or 2 threads. Shading is per draw:
+Bands run in parallel (numba ``prange``), dealt out to the threads like cards
+(``band_order``); each pixel still sees its fragments in primitive order, so the output and
+counters are the same with 1 or 2 threads. The functions a loop calls per span or per
+fragment allocate nothing and are built without reference counting (``tk.NO_REFCOUNT``, as
+texture/kernel.py's): counting their array arguments up and down at every call made the
+two threads fight over the counters. Shading is per draw:
 ``unlit``, ``flat``, ``gouraud``, ``lambert`` and ``blinn_phong`` run inside the kernel, and
 so does texturing of RGBA8 textures (texture/kernel.py: the quad's derivatives from the
 piece's planes, λ, levels, filters); EWA-filtered and float textures go through the
@@ -251,7 +255,7 @@ def _shaded(  # pragma: no cover - numba
     return sf, (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _shaded_at(
     k, l0, l1, l2, geometry, varyings, per_draw, perspective
 ):  # pragma: no cover - numba
@@ -275,7 +279,32 @@ def _shaded_at(
                    (eye_xyz[0], eye_xyz[1], eye_xyz[2]))  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _depth_at(plane, exact, edges, s, zs, x, y, depth_scale, nearest):  # pragma: no cover
+    """Pixel (x, y)'s λ (interpolate.py), window z and fixed-point depth (merge.py): the
+    first step of every loop over a piece's pixels."""
+    l0, l1, l2 = screen_weights(plane, exact, edges, s, x, y)
+    z = window_depth(l0, l1, l2, zs)
+    return l0, l1, l2, z, mg.fixed_depth(z, depth_scale, nearest)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _cache_lod(quad_lod, qx, lod):  # pragma: no cover - numba
+    """Keep a quad's ``tk.lod_of`` in row qx of quad_lod (9 floats; its ints are exact)."""
+    quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2] = lod[0], lod[1], lod[2]
+    quad_lod[qx, 3], quad_lod[qx, 4], quad_lod[qx, 5] = lod[3], lod[4], lod[5]
+    quad_lod[qx, 6], quad_lod[qx, 7], quad_lod[qx, 8] = lod[6], lod[7], lod[8]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _cached_lod(quad_lod, qx):  # pragma: no cover - numba
+    """The ``tk.lod_of`` that ``_cache_lod`` kept in row qx."""
+    return (quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2], int(quad_lod[qx, 3]),
+            int(quad_lod[qx, 4]), quad_lod[qx, 5], int(quad_lod[qx, 6]), quad_lod[qx, 7],
+            quad_lod[qx, 8])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_depths(  # pragma: no cover - numba
     plane, exact, edges, s, zs, xs, y, n, depth_scale, nearest, dqs
 ):
@@ -285,13 +314,13 @@ def _span_depths(  # pragma: no cover - numba
     compiler runs it several pixels at a time."""
     short = True
     for i in range(n):
-        l0, l1, l2 = screen_weights(plane, exact, edges, s, xs + i, y)
-        dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+        l0, l1, _, _, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
+                                         nearest)  # fmt: skip
         short &= abs(l0) + abs(l1) <= 4.0
     return short
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_shade(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, rec_z, rec_color, rec_src32,
@@ -305,7 +334,7 @@ def _span_shade(  # pragma: no cover - numba
                   False)  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_shade_recorded(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
@@ -325,9 +354,8 @@ def _span_colours(  # pragma: no cover - numba
     """The loop of ``_span_shade``, recording as well when ``keep`` (a constant of its
     callers)."""
     for i in range(n):
-        l0, l1, l2 = screen_weights(plane, exact, edges, s, xs + i, y)
-        z = window_depth(l0, l1, l2, zs)
-        dqs[i] = mg.fixed_depth(z, depth_scale, nearest)
+        l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
+                                          nearest)  # fmt: skip
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
         sf = _base_colour(mode, p0, p1, p2, colors)  # (``_shade`` of an unlit draw)
         s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
@@ -340,7 +368,7 @@ def _span_colours(  # pragma: no cover - numba
             rec_color[q, 0], rec_color[q, 1], rec_color[q, 2], rec_color[q, 3] = sf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _record_span(  # pragma: no cover - numba
     o, n, base, xs, y, piece_id, dqs, depth, stencil, color32, rec_piece, rec_x, rec_y,
     rec_depth, rec_depth_before, rec_stencil_before, rec_before32,
@@ -358,7 +386,7 @@ def _record_span(  # pragma: no cover - numba
         rec_before32[q, 0] = color32[j, 0]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _record_span_after(  # pragma: no cover - numba
     o, n, base, passed, stencil, color32, rec_depth_pass, rec_stencil_pass, rec_written,
     rec_stencil_after, rec_after32,
@@ -387,7 +415,7 @@ def _unpack(v):  # pragma: no cover - numba
             np.uint8(v >> 24))  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _merge_span(  # pragma: no cover - numba
     base, n, dqs, src32, prim, depth_func, depth_write, blend, color32, depth, prim_image,
     overdraw, reached, passed,
@@ -605,12 +633,19 @@ def _piece(  # pragma: no cover - numba
     piece_ids = sink[16]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
-    dqs = np.empty(CHUNK, dtype=np.uint32)
-    # The constant-colour loop merges whole row spans (``_constant_span``).
+    zch, dqs = np.empty(CHUNK), np.empty(CHUNK, dtype=np.uint32)
+    # Long exact spans of a constant, unlit or recorded colour go through the span loops
+    # (``_merge_span``), into these.
     spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
     span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
     span_src = np.empty(width if spans else 0, dtype=np.uint32)
     span_passed = np.empty(width if spans else 0, dtype=np.bool_)
+    # A textured piece's quads have one level of detail for both their rows: the lower row
+    # keeps it (quad x // 2, with the piece and the row pair that it belongs to) for the
+    # upper one. (Bands have an even number of rows: a quad is in one band.)
+    n_quads = width // 2 + 1 if path == _GENERIC else 0
+    quad_lod = np.empty((n_quads, 9))
+    quad_piece, quad_row = np.full(n_quads, -1, np.int64), np.full(n_quads, -1, np.int64)
     color32 = color.view(np.uint32)
     rec_src32, rec_before32, rec_after32 = (rec_src8.view(np.uint32),
                                             rec_before.view(np.uint32),
@@ -733,9 +768,9 @@ def _piece(  # pragma: no cover - numba
             for x_chunk in range(xs, xe + 1, CHUNK):
                 n = min(CHUNK, xe + 1 - x_chunk)
                 for i in range(n):
-                    l0, l1, l2 = screen_weights(plane, exact, edges, s, x_chunk + i, y)
-                    lam0[i], lam1[i], lam2[i] = l0, l1, l2
-                    dqs[i] = mg.fixed_depth(window_depth(l0, l1, l2, zs), depth_scale, nearest)
+                    lam0[i], lam1[i], lam2[i], zch[i], dqs[i] = _depth_at(
+                        plane, exact, edges, s, zs, x_chunk + i, y, depth_scale, nearest
+                    )  # fmt: skip
                 for i in range(n):
                     x = x_chunk + i
                     d = x - x0
@@ -757,12 +792,10 @@ def _piece(  # pragma: no cover - numba
                         # tests (stored here: an array handed to a function costs two
                         # reference counts a call, 100 ns a fragment for the sink's ten).
                         rec_piece[o], rec_x[o], rec_y[o] = piece_ids[k], x, y
-                        rec_z[o], rec_depth[o] = window_depth(l0, l1, l2, zs), dq
+                        rec_z[o], rec_depth[o] = zch[i], dq
                         rec_depth_before[o], rec_stencil_before[o] = depth[pix], stencil[pix]
-                        for c in range(4):
-                            rec_color[o, c] = sf[c]
-                            rec_src8[o, c] = s8[c]
-                            rec_before[o, c] = color[pix, c]
+                        rec_color[o, 0], rec_color[o, 1], rec_color[o, 2], rec_color[o, 3] = sf
+                        rec_src32[o, 0], rec_before32[o, 0] = _pack(s8), color32[pix, 0]
                     s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                         ds, dq, depth[pix], np.int64(stencil[pix])
                     )
@@ -775,51 +808,55 @@ def _piece(  # pragma: no cover - numba
                             n_depth_fail += 1
                         else:
                             n_stencil_fail += 1
-                        if record:  # row o: the verdicts, the colour unchanged
-                            rec_depth_pass[o], rec_stencil_pass[o] = d_pass, s_pass
-                            rec_written[o], rec_stencil_after[o] = d_pass, s_after
-                            for c in range(4):
-                                rec_after[o, c] = color[pix, c]
-                            o += 1
-                        continue
-                    d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
-                    if shortcut:
-                        out = mg.blend(c8, (0.0, 0.0, 0.0, 0.0), d8, blend, float_blend)
-                    elif constant:  # (|λ| too large for the shortcut: rare, not inlined)
-                        sf, s8 = _shaded_at(k, l0, l1, l2, geometry, varyings, per_draw,
-                                            perspective)  # fmt: skip
-                        out = mg.blend(s8, sf, d8, blend, float_blend)
                     else:
-                        if not record:
+                        d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+                        # The source: the constant colour and a trace's shaded one as set
+                        # above, or shaded here. (One blend for all: numba inlines a body
+                        # at every call, and compiles it again each time.)
+                        if constant and not shortcut:  # (|λ| too large: rare, not inlined)
+                            sf, s8 = _shaded_at(k, l0, l1, l2, geometry, varyings, per_draw,
+                                                perspective)  # fmt: skip
+                        elif not constant and not record:
                             p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                             texel = (1.0, 1.0, 1.0, 1.0)
                             if tex:  # the texel at the fragment's uv, λ from its quad
                                 if x & ~1 != quad_x:
                                     quad_x = x & ~1
-                                    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
-                                                            perspective)  # fmt: skip
-                                    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], level_table,
-                                                    first_level, n_levels, sampler)  # fmt: skip
-                                texel = tk.sample_at(
-                                    texels, level_table, first_level,
-                                    p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4],
-                                    p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5], lod, sampler,
-                                )[0]  # fmt: skip
+                                    qx, qy = x >> 1, y >> 1
+                                    if quad_piece[qx] == k and quad_row[qx] == qy:
+                                        lod = _cached_lod(quad_lod, qx)  # (the row below's)
+                                    else:
+                                        qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
+                                                                perspective)  # fmt: skip
+                                        lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3],
+                                                        level_table, first_level, n_levels,
+                                                        sampler)  # fmt: skip
+                                        quad_piece[qx], quad_row[qx] = k, qy
+                                        _cache_lod(quad_lod, qx, lod)
+                                u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
+                                v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+                                if lod[6] > 1:  # probes: their average
+                                    texel = tk.sample_at(texels, level_table, first_level,
+                                                         u, v, lod, sampler)[0]  # fmt: skip
+                                else:  # what sample_at does for one probe, one call less
+                                    t = tk.levels_one(texels, level_table, first_level, u,
+                                                      v, lod[3], lod[4], lod[5],
+                                                      not lod[2] > 0.0, sampler)  # fmt: skip
+                                    texel = (t[0], t[1], t[2], t[3])
                             sf = _shade(mode, p0, p1, p2, colors, normals, positions,
                                         material, n_lights, lights, eye, lit, tex,
                                         texel)  # fmt: skip
                             s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                                   mg.unorm8(sf[3]))  # fmt: skip
                         out = mg.blend(s8, sf, d8, blend, float_blend)
-                    color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
-                    prim_image[pix] = prim
-                    overdraw[pix] += 1
-                    n_written += 1
+                        color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
+                        prim_image[pix] = prim
+                        overdraw[pix] += 1
+                        n_written += 1
                     if record:  # row o: the verdicts and the colour after
                         rec_depth_pass[o], rec_stencil_pass[o] = d_pass, s_pass
                         rec_written[o], rec_stencil_after[o] = d_pass, s_after
-                        for c in range(4):
-                            rec_after[o, c] = color[pix, c]
+                        rec_after32[o, 0] = color32[pix, 0]
                         o += 1
 
     return n_stencil_fail, n_depth_fail, n_written, n_textured
@@ -827,12 +864,13 @@ def _piece(  # pragma: no cover - numba
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def stream_bands(  # pragma: no cover - numba
-    band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers, params,
-    sink, counters,
+    order, band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers,
+    params, sink, counters,
 ):  # fmt: skip
-    """Run every band (in parallel); band b counts into counters[b].
+    """Run every band (in parallel, in ``order``); band b counts into counters[b].
 
     Args:
+        order: every band once, as ``band_order`` deals them out to the threads.
         band_start, entries: ``bin_pieces``' output.
         band_rows, height: rows per band, of the framebuffer.
         geometry: the setup arrays (A, B, C, bias, bbox, window, inv_w, bary, prim_id).
@@ -846,6 +884,17 @@ def stream_bands(  # pragma: no cover - numba
         sink: the recording sink, SINK_COLUMNS (``empty_sink()`` when nothing records).
         counters: (bands, N_COUNTERS) int64.
     """
-    for b in prange(band_start.shape[0] - 1):
-        _band(b, band_start, entries, band_rows, height, geometry, varyings, per_draw,
+    for i in prange(order.shape[0]):
+        _band(order[i], band_start, entries, band_rows, height, geometry, varyings, per_draw,
               buffers, params, sink, counters)  # fmt: skip
+
+
+def band_order(n_bands: int, n_threads: int) -> np.ndarray:
+    """The bands in the order ``stream_bands`` runs them. ``prange`` gives each of the
+    n_threads threads one contiguous share of the order, so the order deals the bands out
+    like cards: thread t gets bands t, t + n_threads, t + 2·n_threads, ... A scene's work
+    is seldom even down the screen: in screen order, the textured floor and the default
+    scene put 85% of their fragments in the lower half, and the thread with the upper half
+    waited. The result does not depend on the order: bands share no pixel."""
+    return np.concatenate([np.arange(t, n_bands, dtype=np.int64)[::n_threads]
+                           for t in range(max(n_threads, 1))])  # fmt: skip

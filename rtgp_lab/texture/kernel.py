@@ -16,17 +16,29 @@ equations are inlined into their callers; ``levels_one``, ``lod_of`` and ``sampl
 compiled once and called: numba inlines before it infers types, and the sampler's fetches
 inlined into the streaming kernel made its compilation minutes long. On the 8-bit path the
 four channels are filtered at once, as the 16-bit lanes of one integer (``lerp8``).
+
+The compiled ones allocate nothing and are built without numba's reference counting
+(``NO_REFCOUNT``). With it, every call counted its array arguments up on entry and down on
+exit: atomic adds on one shared counter per array, which the two threads of the streaming
+kernel fought over a fragment at a time. A probe cost 88 ns on one thread and 64 ns a
+probe on two; without the counts, 70 and 36.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.sampler import BORDER, WRAP_CODES, Sampler
+
+#: The option that builds a function without numba's reference counting (``_nrt``, not in
+#: numba's typed signature): for the compiled ones here and the streaming kernel's span
+#: functions, which allocate nothing (module docstring).
+NO_REFCOUNT: dict[str, Any] = {"_nrt": False}
 
 F32 = np.float32
 _TINY32 = F32(np.finfo(np.float32).tiny)
@@ -339,6 +351,13 @@ def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
         x = f[0]
         return (np.float64(lane8(x, 0)), np.float64(lane8(x, 1)), np.float64(lane8(x, 2)),
                 np.float64(lane8(x, 3)), f[1], f[2], f[3], f[4], f[5], f[6])  # fmt: skip
+    return filter_float(texels, level, u, v, linear, p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def filter_float(texels, level, u, v, linear, p):  # pragma: no cover - numba
+    """``filter_one`` off the 8-bit path: the filtered texel values (float), the recorded
+    taps and the weights (0 for NEAREST)."""
     a0, a1, b0, b1, a, b = _taps(level, u, v, linear, p)
     if not linear:
         if a0 < 0 or b0 < 0:
@@ -357,7 +376,7 @@ def filter_one(texels, level, u, v, linear, p):  # pragma: no cover - numba
     return r, g, bl, al, i0, j0, i1, j1, a, b
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **NO_REFCOUNT)
 def levels_one(
     texels, table, first, u, v, level_a, level_b, weight, magnified, p
 ):  # pragma: no cover
@@ -371,6 +390,11 @@ def levels_one(
     ka, kb = first + level_a, first + level_b
     la = (table[ka, 0], table[ka, 1], table[ka, 2])
     lb = (table[kb, 0], table[kb, 1], table[kb, 2])
+    # Each filter appears at two calls; numba inlines a body at every call and types the
+    # grown function again, so the float path calls ``filter_float``, not ``filter_one``
+    # (which holds ``filter8`` too): that took 85 s to compile, this 34 s. (A loop over
+    # the two levels, one call each, compiles in 14 s but runs 15% slower: the two
+    # filters no longer overlap.)
     if p[P_EIGHT_BIT] != 0.0:
         fa = filter8(texels, la, u, v, linear, p)
         # The blend with itself is itself (lerp8 with weight 0).
@@ -378,14 +402,14 @@ def levels_one(
         x = lerp8(fa[0], fb[0], int(np.floor(weight * 256.0)))
         return (lane8(x, 0) / 255.0, lane8(x, 1) / 255.0, lane8(x, 2) / 255.0,
                 lane8(x, 3) / 255.0, fa[1:], fb[1:])  # fmt: skip
-    ga = filter_one(texels, la, u, v, linear, p)
-    gb = ga if level_b == level_a else filter_one(texels, lb, u, v, linear, p)
+    ga = filter_float(texels, la, u, v, linear, p)
+    gb = ga if level_b == level_a else filter_float(texels, lb, u, v, linear, p)
     f = weight
     return ((1 - f) * ga[0] + f * gb[0], (1 - f) * ga[1] + f * gb[1],
             (1 - f) * ga[2] + f * gb[2], (1 - f) * ga[3] + f * gb[3], ga[4:], gb[4:])  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **NO_REFCOUNT)
 def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - numba
     """A sample's level of detail from its uv derivatives (du/dx, dv/dx, du/dy, dv/dy):
     (ρ, λ_raw, λ', level_a, level_b, weight, probes, axis_u, axis_v) (``lod_one``,
@@ -396,7 +420,7 @@ def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - num
     return rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **NO_REFCOUNT)
 def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
     """The sample at (u, v) for its ``lod_of``: (rgba (4), taps_a (6), taps_b (6)); with
     probes (anisotropic) the average of the probes at uv + ((k + ½)/N − ½)·axis along the
@@ -419,7 +443,7 @@ def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
     return (r, g, b, a), ta, tb
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **NO_REFCOUNT)
 def sample_one(texels, table, first, n_levels, u, v, d0, d1, d2, d3, p):  # pragma: no cover
     """One isotropic or probe-filtered sample (not EWA): λ, levels, filters, blend
     (``lod_of``, then ``sample_at``).
