@@ -22,7 +22,7 @@ from numba_lock import serialize_compiles
 _BASE = settings.get_profile("default")
 settings.register_profile("dev", parent=_BASE, max_examples=50, deadline=None)
 settings.register_profile(
-    "ci", parent=_BASE, max_examples=100, deadline=None, derandomize=True, print_blob=True
+    "ci", parent=_BASE, max_examples=200, deadline=None, derandomize=True, print_blob=True
 )
 
 
