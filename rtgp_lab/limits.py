@@ -9,8 +9,8 @@ What ``frame_bytes`` counts, per pixel:
     framebuffer  colour front and back RGBA8 (8 B), depth uint32 (4), stencil uint8 (1),
                  prim_id int64 (8), overdraw int32 (4): 25 B
     images       the copies the Frame returns, colour 4, depth float32 4, stencil 1,
-                 prim_id 8, overdraw 4 (21 B), and the two float64 arrays the depth image
-                 passes through while it is converted (16 B)
+                 prim_id 8, overdraw 4: 21 B (the present converts the depth in place,
+                 without float64 arrays on the way)
     trace        an allowance per trace level, for one fragment per pixel (one full-screen
                  layer: a scene with more depth complexity needs proportionally more).
                  off, counters, primitives: 0 (counters are numbers, the primitives tables
@@ -32,9 +32,8 @@ import os
 #: Bytes per pixel of the framebuffer (pipeline/framebuffer.py).
 FRAMEBUFFER_BYTES = {"color front": 4, "color back": 4, "depth": 4, "stencil": 1,
                      "prim_id": 8, "overdraw": 4}  # fmt: skip
-#: Bytes per pixel of the images a Frame returns, and of the depth image's conversion.
-IMAGE_BYTES = {"color": 4, "depth": 4, "stencil": 1, "prim_id": 8, "overdraw": 4,
-               "depth as float64, twice": 16}  # fmt: skip
+#: Bytes per pixel of the images a Frame returns.
+IMAGE_BYTES = {"color": 4, "depth": 4, "stencil": 1, "prim_id": 8, "overdraw": 4}
 #: The trace tables recorded per fragment at each level (module docstring).
 TRACE_TABLES = {"off": (), "counters": (), "primitives": (), "fragments": ("fragments", "merge")}
 #: Columns two tables share (one array): merge's are the fragments'.

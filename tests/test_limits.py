@@ -40,8 +40,8 @@ def test_memory_available_is_a_positive_number_of_bytes() -> None:
 
 
 def test_the_estimate_counts_the_framebuffer_and_the_images() -> None:
-    """frame_bytes("off") is the framebuffer's and the returned images' bytes (plus the
-    documented float64 transients of the depth image): checked against the real arrays."""
+    """frame_bytes("off") is the framebuffer's and the returned images' bytes: checked
+    against the real arrays."""
     w, h = 16, 8
     fb = Framebuffer.cleared(w, h, State(), 24)
     buffers = sum(a.nbytes for a in (fb.front, fb.back, fb.depth, fb.stencil, fb.prim_image,
@@ -49,8 +49,7 @@ def test_the_estimate_counts_the_framebuffer_and_the_images() -> None:
     frame = rtgp_lab.render(rtgp_lab.load_scene("triangles"), w, h)
     images = sum(a.nbytes for a in (frame.color, frame.depth, frame.stencil, frame.prim_id,
                                     frame.overdraw))  # fmt: skip
-    transients = w * h * limits.IMAGE_BYTES["depth as float64, twice"]
-    assert frame_bytes(w, h, "off") == buffers + images + transients
+    assert frame_bytes(w, h, "off") == buffers + images
     assert frame_bytes(w, h, "counters") == frame_bytes(w, h, "primitives") == frame_bytes(w, h)
 
 
@@ -79,14 +78,14 @@ def test_render_refuses_a_frame_larger_than_the_memory(little_memory) -> None:
     assert message.startswith("render: 8000x6000 needs about ")
     assert f"{frame_bytes(8000, 6000) / 1e9:.1f} GB for its buffers;" in message
     assert message.endswith("2.0 MB is available")
-    rtgp_lab.render(scene, 64, 48)  # 190 kB fits
+    rtgp_lab.render(scene, 64, 48)  # 141 kB fits
 
 
 def test_the_trace_level_is_in_the_estimate_and_the_message(little_memory) -> None:
     scene = rtgp_lab.load_scene("triangles")
-    rtgp_lab.render(scene, 160, 120)  # 1.2 MB: fits without a trace
+    rtgp_lab.render(scene, 160, 120)  # 0.9 MB: fits without a trace
     with pytest.raises(LimitError, match=r"for its buffers and its fragments trace; 2\.0 MB"):
-        rtgp_lab.render(scene, 160, 120, trace="fragments")  # 9 MB with the trace
+        rtgp_lab.render(scene, 160, 120, trace="fragments")  # 2.5 MB with the trace
 
 
 def test_cli_render_refusal_is_one_line_and_writes_nothing(tmp_path, capsys, little_memory):
