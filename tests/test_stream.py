@@ -286,6 +286,30 @@ def test_band_order_deals_every_band_once_and_any_order_gives_the_same_frame():
             _assert_same(expected, rtgp_lab.render(scene, 101, 75, trace="counters"))
 
 
+@given(
+    st.lists(st.tuples(st.integers(0, 3), st.integers(0, 60), st.integers(0, 30)),
+             max_size=40),
+    st.integers(0, 45),
+    st.integers(1, 6),
+)  # fmt: skip
+def test_bin_pieces_runs_give_the_bands_of_one_pass_in_order(pieces, start, runs):
+    """Counted and placed by ``runs`` runs of pieces in parallel, each band holds exactly the
+    rasterized pieces (status 0) from start on whose rows reach it, in primitive order:
+    what a brute-force scan of each band finds."""
+    n_bands = 12
+    status = np.array([p[0] for p in pieces], dtype=np.int8).reshape(-1)
+    bbox = np.array([(0, y0, 5, min(y0 + h, n_bands * stream.BAND_ROWS - 1))
+                     for _, y0, h in pieces], dtype=np.int64).reshape(-1, 4)  # fmt: skip
+    start = min(start, len(pieces))
+    band_start, entries = stream.bin_pieces(status, bbox, start, len(pieces), n_bands, runs)
+    for b in range(n_bands):
+        rows = range(b * stream.BAND_ROWS, (b + 1) * stream.BAND_ROWS)
+        expected = [k for k in range(start, len(pieces)) if status[k] == 0
+                    and bbox[k, 1] <= rows[-1] and bbox[k, 3] >= rows[0]]  # fmt: skip
+        assert entries[band_start[b] : band_start[b + 1]].tolist() == expected
+    assert band_start[0] == 0 and band_start[-1] == len(entries)
+
+
 def _third_frame_faults(env: dict[str, str], scene: str = "near_plane") -> tuple[str, int]:
     script = (
         "import resource, rtgp_lab\n"

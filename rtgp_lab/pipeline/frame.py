@@ -312,8 +312,8 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye,
     ``sink`` (``stream.sink_tuple``) when given; returns its counters summed over the
     bands."""
     n_bands = -(-fb.height // stream.BAND_ROWS)
-    band_start, entries = stream.bin_pieces(st.status, st.bbox, start, stop,
-                                            stream.BAND_ROWS, n_bands)  # fmt: skip
+    band_start, entries = stream.bin_pieces(st.status, st.bbox, start, stop, n_bands,
+                                            get_num_threads())  # fmt: skip
     counters = np.zeros((n_bands, stream.N_COUNTERS), dtype=np.int64)
     stream.stream_bands(
         stream.band_order(n_bands, get_num_threads()), band_start, entries,

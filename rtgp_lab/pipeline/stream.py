@@ -145,28 +145,43 @@ def _rows_equal(a):  # pragma: no cover - numba
     return True
 
 
-@njit(cache=True, error_model="numpy")
-def bin_pieces(status, bbox, start, stop, band_rows, n_bands):  # pragma: no cover - numba
-    """The rasterized pieces of ``start..stop`` that reach each band, in primitive order.
+@njit(cache=True, parallel=True, error_model="numpy")
+def bin_pieces(status, bbox, start, stop, n_bands, n_runs):  # pragma: no cover - numba
+    """The rasterized pieces of ``start..stop`` that reach each band (of BAND_ROWS rows), in
+    primitive order.
+
+    The pieces are cut into n_runs consecutive runs, which the threads count band by band
+    and then place: run r's pieces of band b go after those of the runs before it, so the
+    entries are those of one pass in order. (BAND_ROWS is a constant here: a row // band
+    is a shift, not a division. A million pieces: 24 ms in one serial pass.)
 
     Returns:
         (band_start (n_bands + 1,), entries): band b's pieces are
         entries[band_start[b]:band_start[b + 1]].
     """
-    band_start = np.zeros(n_bands + 1, dtype=np.int64)
-    for k in range(start, stop):
-        if status[k] == 0:
-            for b in range(bbox[k, 1] // band_rows, bbox[k, 3] // band_rows + 1):
-                band_start[b + 1] += 1
+    n = stop - start
+    counts = np.zeros((n_runs, n_bands), dtype=np.int64)
+    for r in prange(n_runs):
+        for k in range(start + r * n // n_runs, start + (r + 1) * n // n_runs):
+            if status[k] == 0:
+                for b in range(bbox[k, 1] // BAND_ROWS, bbox[k, 3] // BAND_ROWS + 1):
+                    counts[r, b] += 1
+    band_start = np.empty(n_bands + 1, dtype=np.int64)
+    fill = np.empty((n_runs, n_bands), dtype=np.int64)  # where run r's next entry of b goes
+    total = 0
     for b in range(n_bands):
-        band_start[b + 1] += band_start[b]
-    fill = band_start[:-1].copy()
-    entries = np.empty(band_start[n_bands], dtype=np.int64)
-    for k in range(start, stop):
-        if status[k] == 0:
-            for b in range(bbox[k, 1] // band_rows, bbox[k, 3] // band_rows + 1):
-                entries[fill[b]] = k
-                fill[b] += 1
+        band_start[b] = total
+        for r in range(n_runs):
+            fill[r, b] = total
+            total += counts[r, b]
+    band_start[n_bands] = total
+    entries = np.empty(total, dtype=np.int64)
+    for r in prange(n_runs):
+        for k in range(start + r * n // n_runs, start + (r + 1) * n // n_runs):
+            if status[k] == 0:
+                for b in range(bbox[k, 1] // BAND_ROWS, bbox[k, 3] // BAND_ROWS + 1):
+                    entries[fill[r, b]] = k
+                    fill[r, b] += 1
     return band_start, entries
 
 
@@ -728,6 +743,7 @@ def _piece(  # pragma: no cover - numba
                 # pixel by pixel, below); recorded, a trace's rows of them likewise.
                 n = xe - xs + 1
                 base = np.uint64(y * width + xs)
+                ready = True
                 if constant:
                     ready = _span_depths(plane, exact, edges, s, zs, xs, y, n, depth_scale,
                                          nearest, span_dqs)  # fmt: skip
@@ -740,12 +756,10 @@ def _piece(  # pragma: no cover - numba
                     _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
                                  color32, rec_piece, rec_x, rec_y, rec_depth,
                                  rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
-                    ready = True
                 else:
                     _span_shade(plane, exact, edges, s, zs, iw, beta, perspective, mode,
                                 colors, xs, y, n, depth_scale, nearest, span_dqs, span_src,
                                 rec_z, rec_color, rec_src32)  # fmt: skip
-                    ready = True
                 if ready:
                     n_pass = _merge_span(
                         base, n, span_dqs, span_src, prim, ds[mg.S_DEPTH_FUNC],
@@ -809,7 +823,7 @@ def _piece(  # pragma: no cover - numba
                         else:
                             n_stencil_fail += 1
                     else:
-                        d8 = (color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3])
+                        d8 = _unpack(color32[pix, 0])  # (one load, one store a pixel)
                         # The source: the constant colour and a trace's shaded one as set
                         # above, or shaded here. (One blend for all: numba inlines a body
                         # at every call, and compiles it again each time.)
@@ -838,18 +852,16 @@ def _piece(  # pragma: no cover - numba
                                 if lod[6] > 1:  # probes: their average
                                     texel = tk.sample_at(texels, level_table, first_level,
                                                          u, v, lod, sampler)[0]  # fmt: skip
-                                else:  # what sample_at does for one probe, one call less
-                                    t = tk.levels_one(texels, level_table, first_level, u,
-                                                      v, lod[3], lod[4], lod[5],
-                                                      not lod[2] > 0.0, sampler)  # fmt: skip
+                                else:  # one probe (sample_at's, one call less)
+                                    t = tk.probe_at(texels, level_table, first_level, u, v,
+                                                    lod, sampler)  # fmt: skip
                                     texel = (t[0], t[1], t[2], t[3])
                             sf = _shade(mode, p0, p1, p2, colors, normals, positions,
                                         material, n_lights, lights, eye, lit, tex,
                                         texel)  # fmt: skip
                             s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                                   mg.unorm8(sf[3]))  # fmt: skip
-                        out = mg.blend(s8, sf, d8, blend, float_blend)
-                        color[pix, 0], color[pix, 1], color[pix, 2], color[pix, 3] = out
+                        color32[pix, 0] = _pack(mg.blend(s8, sf, d8, blend, float_blend))
                         prim_image[pix] = prim
                         overdraw[pix] += 1
                         n_written += 1

@@ -224,6 +224,9 @@ def select_one(lam, n_levels, p):  # pragma: no cover - numba
 #: of one uint64 (channel c in bits 16c .. 16c + 15; ``lanes8``).
 _LANE_MASK = np.uint64(0x00FF00FF00FF00FF)
 _LANE_HALF = np.uint64(0x0080008000800080)  # 128 in every lane
+#: k / 255 for every unorm8 value k: the same divisions, made once (four divisions a probe
+#: were a fifth of the 8-bit path's time).
+_UNORM8_FLOAT = np.arange(256) / 255.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -237,6 +240,12 @@ def lanes8(r, g, b, a):  # pragma: no cover - numba
 def lane8(x, c):  # pragma: no cover - numba
     """Channel c of lanes x, as an int."""
     return int((x >> np.uint64(16 * c)) & np.uint64(0xFF))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def unit8(x, c):  # pragma: no cover - numba
+    """Channel c of lanes x as a texel value in [0, 1]: its unorm8 value / 255."""
+    return _UNORM8_FLOAT[(x >> np.uint64(16 * c)) & np.uint64(0xFF)]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -400,8 +409,7 @@ def levels_one(
         # The blend with itself is itself (lerp8 with weight 0).
         fb = fa if level_b == level_a else filter8(texels, lb, u, v, linear, p)
         x = lerp8(fa[0], fb[0], int(np.floor(weight * 256.0)))
-        return (lane8(x, 0) / 255.0, lane8(x, 1) / 255.0, lane8(x, 2) / 255.0,
-                lane8(x, 3) / 255.0, fa[1:], fb[1:])  # fmt: skip
+        return unit8(x, 0), unit8(x, 1), unit8(x, 2), unit8(x, 3), fa[1:], fb[1:]
     ga = filter_float(texels, la, u, v, linear, p)
     gb = ga if level_b == level_a else filter_float(texels, lb, u, v, linear, p)
     f = weight
@@ -420,13 +428,20 @@ def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - num
     return rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def probe_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
+    """One probe at (u, v) with the levels, weight and filter of its ``lod_of``: what
+    ``sample_at`` averages, and a sample without probes is (``levels_one``)."""
+    magnified = not lod[2] > 0.0
+    return levels_one(texels, table, first, u, v, lod[3], lod[4], lod[5], magnified, p)
+
+
 @njit(cache=True, error_model="numpy", **NO_REFCOUNT)
 def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
     """The sample at (u, v) for its ``lod_of``: (rgba (4), taps_a (6), taps_b (6)); with
     probes (anisotropic) the average of the probes at uv + ((k + ½)/N − ½)·axis along the
     major axis, and the taps of the probe nearest the centre."""
-    lam, level_a, level_b, weight, probes, axis_u, axis_v = lod[2:]
-    magnified = not lam > 0.0
+    probes, axis_u, axis_v = lod[6:]
     r = g = b = a = 0.0
     ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
     for k in range(max(probes, 1)):
@@ -434,7 +449,7 @@ def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
         if probes > 1:
             offset = (k + 0.5) / probes - 0.5
             uk, vk = u + offset * axis_u, v + offset * axis_v
-        c = levels_one(texels, table, first, uk, vk, level_a, level_b, weight, magnified, p)
+        c = probe_at(texels, table, first, uk, vk, lod, p)
         if probes <= 1:
             return (c[0], c[1], c[2], c[3]), c[4], c[5]
         r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
