@@ -268,9 +268,11 @@ def _texel(texels, level, wi, wj, p):  # pragma: no cover - numba
     where either index is BORDER."""
     if wi < 0 or wj < 0:
         return (p[P_BORDER], p[P_BORDER + 1], p[P_BORDER + 2], p[P_BORDER + 3])
-    at = level[0] + (wj * level[1] + wi) * 4
+    at = np.uint64(level[0] + (wj * level[1] + wi) * 4)  # (unsigned: no wraparound check)
     s = p[P_SCALE]
-    return (texels[at] / s, texels[at + 1] / s, texels[at + 2] / s, texels[at + 3] / s)
+    one = np.uint64(1)
+    return (texels[at] / s, texels[at + one] / s, texels[at + 2 * one] / s,
+            texels[at + 3 * one] / s)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -279,8 +281,9 @@ def _texel8(texels, level, wi, wj, p):  # pragma: no cover - numba
     colour's where either index is BORDER."""
     if wi < 0 or wj < 0:
         return lanes8(p[P_BORDER8], p[P_BORDER8 + 1], p[P_BORDER8 + 2], p[P_BORDER8 + 3])
-    at = level[0] + (wj * level[1] + wi) * 4
-    return lanes8(texels[at], texels[at + 1], texels[at + 2], texels[at + 3])
+    at = np.uint64(level[0] + (wj * level[1] + wi) * 4)  # (unsigned: no wraparound check)
+    one = np.uint64(1)
+    return lanes8(texels[at], texels[at + one], texels[at + 2 * one], texels[at + 3 * one])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
