@@ -9,8 +9,8 @@ What ``frame_bytes`` counts, per pixel:
     framebuffer  colour front and back RGBA8 (8 B), depth uint32 (4), stencil uint8 (1),
                  prim_id int64 (8), overdraw int32 (4): 25 B
     images       the copies the Frame returns, colour 4, depth float32 4, stencil 1,
-                 prim_id 8, overdraw 4: 21 B (the present converts the depth in place,
-                 without float64 arrays on the way)
+                 prim_id 8, overdraw 4: 21 B (the present converts the depth pixel by
+                 pixel, without float64 arrays on the way)
     trace        an allowance per trace level, for one fragment per pixel (one full-screen
                  layer: a scene with more depth complexity needs proportionally more).
                  off, counters, primitives: 0 (counters are numbers, the primitives tables

@@ -316,8 +316,7 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye,
                                             get_num_threads())  # fmt: skip
     counters = np.zeros((n_bands, stream.N_COUNTERS), dtype=np.int64)
     stream.stream_bands(
-        stream.band_order(n_bands, get_num_threads()), band_start, entries,
-        stream.BAND_ROWS, fb.height,
+        stream.band_order(n_bands, get_num_threads()), band_start, entries, fb.height,
         (st.A, st.B, st.C, st.bias, st.bbox, st.window, st.inv_w, st.bary, st.prim_id),
         (prims.vertex_ids, prims.draw_id, vertices.color, vertices.normal, vertices.position,
          vertices.uv),

@@ -91,7 +91,7 @@ def _present(  # pragma: no cover - numba
     for r in prange(h):
         # Unsigned indices: a signed one is checked for Python's negative-index wraparound
         # at every access, which kept this loop from running several pixels at a time
-        # (a frame's present: 1.9 -> 0.6 ms at 640x480 on two threads).
+        # (a frame's present: 1.9 -> 0.9 ms at 640x480 on two threads).
         ur, row = np.uint64(r), np.uint64((h - 1 - r) * w)
         written = n_reached = most = 0
         for x in range(np.uint64(w)):

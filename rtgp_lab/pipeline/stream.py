@@ -571,14 +571,14 @@ def _path(record, k, geometry, varyings, per_draw):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy")
 def _band(  # pragma: no cover - numba
-    b, band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers, params,
+    b, band_start, entries, height, geometry, varyings, per_draw, buffers, params,
     sink, counters,
 ):  # fmt: skip
     """Every fragment of band b, piece by piece in primitive order (``_piece``), counted
     into counters[b]."""
     record = sink[0].shape[0] > 0
-    y_lo = b * band_rows
-    y_hi = min(y_lo + band_rows, height) - 1
+    y_lo = b * BAND_ROWS
+    y_hi = min(y_lo + BAND_ROWS, height) - 1
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     e0, stop = band_start[b], band_start[b + 1]
     path = _path(record, entries[e0], geometry, varyings, per_draw) if e0 < stop else 0
@@ -879,15 +879,15 @@ def _piece(  # pragma: no cover - numba
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def stream_bands(  # pragma: no cover - numba
-    order, band_start, entries, band_rows, height, geometry, varyings, per_draw, buffers,
-    params, sink, counters,
+    order, band_start, entries, height, geometry, varyings, per_draw, buffers, params, sink,
+    counters,
 ):  # fmt: skip
     """Run every band (in parallel, in ``order``); band b counts into counters[b].
 
     Args:
         order: every band once, as ``band_order`` deals them out to the threads.
         band_start, entries: ``bin_pieces``' output.
-        band_rows, height: rows per band, of the framebuffer.
+        height: rows of the framebuffer (bands are BAND_ROWS rows, as ``bin_pieces``').
         geometry: the setup arrays (A, B, C, bias, bbox, window, inv_w, bary, prim_id).
         varyings: (vertex_ids, draw_of_prim, colour, normal, position, uv) of the frame.
         per_draw: (merge state, shading table, constant colours, number of lights, light
@@ -900,8 +900,8 @@ def stream_bands(  # pragma: no cover - numba
         counters: (bands, N_COUNTERS) int64.
     """
     for i in prange(order.shape[0]):
-        _band(order[i], band_start, entries, band_rows, height, geometry, varyings, per_draw,
-              buffers, params, sink, counters)  # fmt: skip
+        _band(order[i], band_start, entries, height, geometry, varyings, per_draw, buffers,
+              params, sink, counters)  # fmt: skip
 
 
 def band_order(n_bands: int, n_threads: int) -> np.ndarray:
