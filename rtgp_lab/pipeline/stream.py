@@ -96,8 +96,9 @@ def sink_arrays(rows: int) -> dict[str, np.ndarray]:
 
 
 def sink_tuple(first_frag: np.ndarray, arrays: dict[str, np.ndarray], piece_ids: np.ndarray):
-    """The kernel's ``sink`` argument; ``empty_sink()`` has no rows and records nothing."""
-    return (first_frag, *(arrays[name] for name, _, _ in SINK_COLUMNS), piece_ids)
+    """The kernel's ``sink`` argument, its columns of several values flat (views: row q's
+    value k at 4q + k); ``empty_sink()`` has no rows and records nothing."""
+    return (first_frag, *(arrays[name].reshape(-1) for name, _, _ in SINK_COLUMNS), piece_ids)
 
 
 def empty_sink():
@@ -379,9 +380,9 @@ def _span_colours(  # pragma: no cover - numba
         if keep:
             q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
             rec_z[q] = z
-            rec_src32[q, 0] = src32[i]
+            rec_src32[q] = src32[i]
             # (unrolled: a tuple indexed by a loop variable goes through memory)
-            rec_color[q, 0], rec_color[q, 1], rec_color[q, 2], rec_color[q, 3] = sf
+            _store4(rec_color, q, sf)
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -399,7 +400,7 @@ def _record_span(  # pragma: no cover - numba
         rec_piece[q], rec_x[q], rec_y[q] = piece_id, xs + i, y
         rec_depth[q] = dqs[i]
         rec_depth_before[q], rec_stencil_before[q] = depth[j], stencil[j]
-        rec_before32[q, 0] = color32[j, 0]
+        rec_before32[q] = color32[j, 0]
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -415,7 +416,17 @@ def _record_span_after(  # pragma: no cover - numba
         rec_depth_pass[q] = rec_written[q] = passed[i]
         rec_stencil_pass[q] = True
         rec_stencil_after[q] = stencil[j]
-        rec_after32[q, 0] = color32[j, 0]
+        rec_after32[q] = color32[j, 0]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _store4(flat, q, v):  # pragma: no cover - numba
+    """Row q (unsigned) of a flat sink column of four values (``sink_tuple``) = v. (In a
+    2D column numba finds row q through the row length, read at run time, so the compiler
+    could not tell one row's stores from the next's and ran the span loops a pixel at a
+    time: the layers' fragments trace took 128 ms a frame, 64 ms flat.)"""
+    q4 = np.uint64(4) * q
+    flat[q4], flat[q4 + np.uint64(1)], flat[q4 + np.uint64(2)], flat[q4 + np.uint64(3)] = v
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -810,8 +821,8 @@ def _piece(  # pragma: no cover - numba
                         rec_piece[uo], rec_x[uo], rec_y[uo] = piece_ids[k], x, y
                         rec_z[uo], rec_depth[uo] = zch[i], dq
                         rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
-                        rec_color[uo, 0], rec_color[uo, 1], rec_color[uo, 2], rec_color[uo, 3] = sf
-                        rec_src32[uo, 0], rec_before32[uo, 0] = _pack(s8), color32[pix, 0]
+                        _store4(rec_color, uo, sf)
+                        rec_src32[uo], rec_before32[uo] = _pack(s8), color32[pix, 0]
                     s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                         ds, dq, depth[pix], np.int64(stencil[pix])
                     )
@@ -871,7 +882,7 @@ def _piece(  # pragma: no cover - numba
                         uo = np.uint64(o)
                         rec_depth_pass[uo], rec_stencil_pass[uo] = d_pass, s_pass
                         rec_written[uo], rec_stencil_after[uo] = d_pass, s_after
-                        rec_after32[uo, 0] = color32[pix, 0]
+                        rec_after32[uo] = color32[pix, 0]
                         o += 1
 
     return n_stencil_fail, n_depth_fail, n_written, n_textured
