@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import example, given
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rtgp_lab.texture import (
@@ -179,6 +179,37 @@ def test_quad_derivatives_affine_field_and_helpers() -> None:
     assert helpers.tolist() == [1, 1, 1, 3, 3]
     fine, _ = quad_derivatives(x, y, np.zeros(5, dtype=int), uv_at, mode="fine")
     np.testing.assert_allclose(fine, d, atol=1e-15)
+
+
+@settings(deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 3), st.integers(0, 9), st.integers(0, 7)),
+        min_size=1,
+        max_size=60,
+        unique=True,
+    ),
+    st.randoms(use_true_random=False),
+)
+def test_quad_derivatives_in_raster_order_or_not_match_brute_force(cells, rnd) -> None:
+    """Fragments in raster order (by piece, then row, then x: the one-pass grouping) or
+    shuffled (the sorting one) get the derivatives of their own quad's members and the
+    count of its members they lack, counted by brute force."""
+
+    def uv_at(piece: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+        return np.stack([px * py + piece, px * px - 0.5 * py], axis=1)
+
+    ordered = sorted(cells)  # (piece, y, x)
+    for frags in (ordered, rnd.sample(ordered, len(ordered))):
+        piece, y, x = (np.array(c) for c in zip(*frags, strict=True))
+        d, helpers = quad_derivatives(x, y, piece, uv_at)
+        for k, (p, fy, fx) in enumerate(frags):
+            ox, oy = fx & ~1, fy & ~1
+            at = [uv_at(np.array([p]), np.array([ox + dx + 0.5]), np.array([oy + dy + 0.5]))[0]
+                  for dx, dy in ((0, 0), (1, 0), (0, 1))]  # fmt: skip
+            assert d[k].tolist() == [*(at[1] - at[0]), *(at[2] - at[0])]
+            members = sum((p, oy + dy, ox + dx) in cells for dx in (0, 1) for dy in (0, 1))
+            assert helpers[k] == 4 - members
 
 
 def test_anisotropic_probe_count() -> None:

@@ -978,7 +978,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                         samples.setdefault(name, {}).setdefault(column, []).append(values)
     tables = _fragment_tables(sink, frag_id, rows)
     for name, cols in samples.items():
-        tables[name] = {c: np.concatenate(v) for c, v in cols.items()}
+        tables[name] = {c: np.concatenate(v) if len(v) > 1 else v[0] for c, v in cols.items()}
     return tables, counters, n_samples, n_brdf, n_forward
 
 

@@ -124,7 +124,11 @@ def samples_table(
         cols["helpers"].append(helpers.astype(np.int8))
         for name, values in samples.columns().items():
             cols.setdefault(name, []).append(values)
-    table = {k: np.concatenate(v) for k, v in cols.items()}
+    # Each column copied once at most: a record's strided views (``columns()``) become
+    # contiguous here, by the concatenation or, of a single record, by the last line.
+    table = {k: np.concatenate(v) if len(v) > 1 else v[0] for k, v in cols.items()}
+    if prim_filter is None and roi is None:
+        return {k: np.ascontiguousarray(v) for k, v in table.items()}
     f = np.concatenate(rows)
     keep = np.ones(len(f), dtype=bool)
     if prim_filter is not None:

@@ -57,12 +57,13 @@ def quad_derivatives(
     if n == 0:
         return np.zeros((0, 4)), np.zeros(0, dtype=np.int64)
     qx, qy = x & ~1, y & ~1
-    # One integer key per (piece, quad): a 1-D unique sorts 20x faster than rows would.
-    span_x = int(qx.max() - qx.min()) // 2 + 1
-    span_y = int(qy.max() - qy.min()) // 2 + 1
-    keys = (piece * span_y + (qy - qy.min()) // 2) * span_x + (qx - qx.min()) // 2
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
+    first, inverse, ordered = _quads_in_order(qx - qx.min(), qy, piece)
+    if not ordered:  # One integer key per (piece, quad): a 1-D unique sorts 20x faster
+        span_x = int(qx.max() - qx.min()) // 2 + 1  # than rows would.
+        span_y = int(qy.max() - qy.min()) // 2 + 1
+        keys = (piece * span_y + (qy - qy.min()) // 2) * span_x + (qx - qx.min()) // 2
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
     qp, ox, oy = piece[first], qx[first], qy[first]
     # Evaluate all four members of every quad once: index m = dx + 2·dy.
     members = []
@@ -83,6 +84,31 @@ def quad_derivatives(
     ddx = uv[q, 2 * row + 1] - uv[q, 2 * row]
     ddy = uv[q, 2 + col] - uv[q, col]
     return np.concatenate([ddx, ddy], axis=1), helpers
+
+
+@njit(cache=True, error_model="numpy")
+def _quads_in_order(qx, qy, piece):  # pragma: no cover - numba
+    """The quads of fragments in raster order (each piece's, and in it each row pair's,
+    consecutive, as the rasterizer emits them): (first fragment of each quad, each
+    fragment's quad, True), in one pass without sorting; (.., .., False) when the order
+    does not hold. ``qx`` ≥ 0 and even, ``qy`` even."""
+    n = qx.shape[0]
+    first, inverse = np.empty(n, np.int64), np.empty(n, np.int64)
+    n_cols = qx.max() // 2 + 1
+    block_of, quad_of = np.full(n_cols, -1, np.int64), np.empty(n_cols, np.int64)
+    n_quads = block = 0
+    for f in range(n):
+        if f > 0 and (piece[f] != piece[f - 1] or qy[f] != qy[f - 1]):
+            if piece[f] < piece[f - 1] or (piece[f] == piece[f - 1] and qy[f] < qy[f - 1]):
+                return first[:0], inverse, False  # (a row pair seen before: not in order)
+            block += 1
+        c = qx[f] // 2
+        if block_of[c] != block:
+            block_of[c], quad_of[c] = block, n_quads
+            first[n_quads] = f
+            n_quads += 1
+        inverse[f] = quad_of[c]
+    return first[:n_quads], inverse, True
 
 
 def perspective_uv(

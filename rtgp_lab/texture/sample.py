@@ -35,7 +35,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from rtgp_lab.texture.ewa import Ellipses, ewa_filter
 from rtgp_lab.texture.image import Texture
@@ -91,7 +91,8 @@ class Samples:
     ellipses: Ellipses  # the EWA filter's record (zeros where it did not run)
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The record as named columns (SAMPLE_COLUMNS), ready for a trace table."""
+        """The record as named columns (SAMPLE_COLUMNS): views of its arrays, some strided
+        (a trace table makes them contiguous, ``pipeline/texturing.samples_table``)."""
         lod, a, b = self.lod, self.taps_a, self.taps_b
         cols: dict[str, np.ndarray] = {
             "u": self.uv[:, 0], "v": self.uv[:, 1],
@@ -110,7 +111,7 @@ class Samples:
         for k, c in enumerate("abcf"):
             cols[f"ewa_{c}"] = e.coefficients[:, k]
         cols["ewa_texels"], cols["ewa_sum_w"] = e.texels, e.sum_w
-        return {k: np.ascontiguousarray(v) for k, v in cols.items()}
+        return cols
 
 
 def uses_eight_bit(texture: Texture, sampler: Sampler) -> bool:
@@ -154,11 +155,11 @@ def level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
     return np.where(magnified, s.mag_filter == "linear", min_linear)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
 def _sample_all(texels, table, uv, derivs, p, rgba, lod_f, lod_i, axis, taps, weights):
     """``sample_one`` for every fragment; taps (F, 8) and weights (F, 4) hold level_a's
-    then level_b's."""  # pragma: no cover - numba
-    for k in range(uv.shape[0]):
+    then level_b's. Rows are independent: split between the threads."""  # pragma: no cover
+    for k in prange(uv.shape[0]):
         c, lod, ta, tb = sample_one(texels, table, 0, table.shape[0], uv[k, 0], uv[k, 1],
                                     derivs[k, 0], derivs[k, 1], derivs[k, 2], derivs[k, 3],
                                     p)  # fmt: skip
@@ -187,6 +188,10 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
     if sampler.ewa:
         lod = compute_lod(derivs, texture.width, texture.height, texture.n_levels, sampler)
         return _sample_ewa(texture, sampler, uv, derivs, lod)
+    # numba's threading layer, before the parallel kernel (imported here: the pipeline
+    # package imports this module).
+    from rtgp_lab.pipeline import threads  # noqa: F401
+
     n = len(uv)
     texels, table = texture.packed
     rgba, lod_f, axis, weights = (
