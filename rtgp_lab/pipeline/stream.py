@@ -67,8 +67,6 @@ BAND_ROWS = 8
 #: Pieces at most this many pixels wide are traversed by testing every pixel of the bounding
 #: box; wider ones by the exact span of each row (three integer divisions per row).
 NARROW = 8
-#: Pixels of a row whose λ and depth are computed together, before the per-pixel merge.
-CHUNK = 32
 #: Exact spans of at least this many pixels of a constant or unlit colour are merged a span
 #: at a time (``_merge_span``); shorter ones do not repay its two calls.
 SPAN_MIN = 16
@@ -659,8 +657,6 @@ def _piece(  # pragma: no cover - numba
     rec_stencil_after, rec_src8, rec_before, rec_after, rec_written = sink[11:16]
     piece_ids = sink[16]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
-    lam0, lam1, lam2 = np.empty(CHUNK), np.empty(CHUNK), np.empty(CHUNK)
-    zch, dqs = np.empty(CHUNK), np.empty(CHUNK, dtype=np.uint32)
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
     spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
@@ -786,104 +782,98 @@ def _piece(  # pragma: no cover - numba
                                            rec_stencil_after, rec_after32)  # fmt: skip
                         o += n
                     continue
-            # In chunks of CHUNK pixels: first λ and the fixed-point depth of every pixel
-            # (a loop without branches, which the compiler runs several pixels at a time),
-            # then coverage, tests, shading and merge pixel by pixel.
+            # Pixel by pixel: coverage (narrow boxes), λ -> z -> depth, tests, shading and
+            # merge. (λ and the depth were computed for a chunk of pixels at once before:
+            # stored in five arrays, that loop ran a pixel at a time all the same, and for
+            # the pixels a narrow box does not cover too.)
             quad_x = -2  # the quad whose level of detail ``lod`` holds (textured draws)
             lod = (0.0, 0.0, 0.0, 0, 0, 0.0, 1, 0.0, 0.0)
-            for x_chunk in range(xs, xe + 1, CHUNK):
-                n = min(CHUNK, xe + 1 - x_chunk)
-                for i in range(n):
-                    lam0[i], lam1[i], lam2[i], zch[i], dqs[i] = _depth_at(
-                        plane, exact, edges, s, zs, x_chunk + i, y, depth_scale, nearest
-                    )  # fmt: skip
-                for i in range(n):
-                    x = x_chunk + i
-                    d = x - x0
-                    if test_each and (r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0):
-                        continue
-                    dq = dqs[i]
-                    pix = np.uint64(y * width + x)  # (unsigned: no wraparound to check)
-                    n_textured += tex
-                    reached[pix] = 1
-                    l0, l1, l2 = lam0[i], lam1[i], lam2[i]
-                    shortcut = constant and abs(l0) + abs(l1) <= 4.0
-                    sf = (0.0, 0.0, 0.0, 0.0)
-                    s8 = c8
-                    if record:  # a trace stores every fragment's colour, tested or not
-                        sf, s8 = _shaded(l0, l1, l2, iw, beta, perspective, mode, colors,
-                                         normals, positions, material, n_lights, lights,
-                                         eye)  # fmt: skip
-                        uo = np.uint64(o)
-                        # Row o of the sink: what the fragment is and finds before its
-                        # tests (stored here: an array handed to a function costs two
-                        # reference counts a call, 100 ns a fragment for the sink's ten).
-                        rec_piece[uo], rec_x[uo], rec_y[uo] = piece_ids[k], x, y
-                        rec_z[uo], rec_depth[uo] = zch[i], dq
-                        rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
-                        _store4(rec_color, uo, sf)
-                        rec_src32[uo], rec_before32[uo] = _pack(s8), color32[pix, 0]
-                    s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
-                        ds, dq, depth[pix], np.int64(stencil[pix])
-                    )
-                    if stencil_on:
-                        stencil[pix] = np.uint8(s_after)
-                    if write_depth:
-                        depth[pix] = dq
-                    if not d_pass:
-                        if s_pass:
-                            n_depth_fail += 1
-                        else:
-                            n_stencil_fail += 1
+            for x in range(xs, xe + 1):
+                d = x - x0
+                if test_each and (r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0):
+                    continue
+                l0, l1, l2, z, dq = _depth_at(plane, exact, edges, s, zs, x, y, depth_scale,
+                                              nearest)  # fmt: skip
+                pix = np.uint64(y * width + x)  # (unsigned: no wraparound to check)
+                n_textured += tex
+                reached[pix] = 1
+                shortcut = constant and abs(l0) + abs(l1) <= 4.0
+                sf = (0.0, 0.0, 0.0, 0.0)
+                s8 = c8
+                if record:  # a trace stores every fragment's colour, tested or not
+                    sf, s8 = _shaded(l0, l1, l2, iw, beta, perspective, mode, colors,
+                                     normals, positions, material, n_lights, lights,
+                                     eye)  # fmt: skip
+                    uo = np.uint64(o)
+                    # Row o of the sink: what the fragment is and finds before its
+                    # tests (stored here: an array handed to a function costs two
+                    # reference counts a call, 100 ns a fragment for the sink's ten).
+                    rec_piece[uo], rec_x[uo], rec_y[uo] = piece_ids[k], x, y
+                    rec_z[uo], rec_depth[uo] = z, dq
+                    rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
+                    _store4(rec_color, uo, sf)
+                    rec_src32[uo], rec_before32[uo] = _pack(s8), color32[pix, 0]
+                s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
+                    ds, dq, depth[pix], np.int64(stencil[pix])
+                )
+                if stencil_on:
+                    stencil[pix] = np.uint8(s_after)
+                if write_depth:
+                    depth[pix] = dq
+                if not d_pass:
+                    if s_pass:
+                        n_depth_fail += 1
                     else:
-                        d8 = _unpack(color32[pix, 0])  # (one load, one store a pixel)
-                        # The source: the constant colour and a trace's shaded one as set
-                        # above, or shaded here. (One blend for all: numba inlines a body
-                        # at every call, and compiles it again each time.)
-                        if constant and not shortcut:  # (|λ| too large: rare, not inlined)
-                            sf, s8 = _shaded_at(k, l0, l1, l2, geometry, varyings, per_draw,
-                                                perspective)  # fmt: skip
-                        elif not constant and not record:
-                            p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
-                            texel = (1.0, 1.0, 1.0, 1.0)
-                            if tex:  # the texel at the fragment's uv, λ from its quad
-                                if x & ~1 != quad_x:
-                                    quad_x = x & ~1
-                                    qx, qy = x >> 1, y >> 1
-                                    if quad_piece[qx] == k and quad_row[qx] == qy:
-                                        lod = _cached_lod(quad_lod, qx)  # (the row below's)
-                                    else:
-                                        qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
-                                                                perspective)  # fmt: skip
-                                        lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3],
-                                                        level_table, first_level, n_levels,
-                                                        sampler)  # fmt: skip
-                                        quad_piece[qx], quad_row[qx] = k, qy
-                                        _cache_lod(quad_lod, qx, lod)
-                                u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
-                                v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
-                                if lod[6] > 1:  # probes: their average
-                                    texel = tk.sample_at(texels, level_table, first_level,
-                                                         u, v, lod, sampler)[0]  # fmt: skip
-                                else:  # one probe (sample_at's, one call less)
-                                    t = tk.probe_at(texels, level_table, first_level, u, v,
-                                                    lod, sampler)  # fmt: skip
-                                    texel = (t[0], t[1], t[2], t[3])
-                            sf = _shade(mode, p0, p1, p2, colors, normals, positions,
-                                        material, n_lights, lights, eye, lit, tex,
-                                        texel)  # fmt: skip
-                            s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
-                                  mg.unorm8(sf[3]))  # fmt: skip
-                        color32[pix, 0] = _pack(mg.blend(s8, sf, d8, blend, float_blend))
-                        prim_image[pix] = prim
-                        overdraw[pix] += 1
-                        n_written += 1
-                    if record:  # row o: the verdicts and the colour after
-                        uo = np.uint64(o)
-                        rec_depth_pass[uo], rec_stencil_pass[uo] = d_pass, s_pass
-                        rec_written[uo], rec_stencil_after[uo] = d_pass, s_after
-                        rec_after32[uo] = color32[pix, 0]
-                        o += 1
+                        n_stencil_fail += 1
+                else:
+                    d8 = _unpack(color32[pix, 0])  # (one load, one store a pixel)
+                    # The source: the constant colour and a trace's shaded one as set
+                    # above, or shaded here. (One blend for all: numba inlines a body
+                    # at every call, and compiles it again each time.)
+                    if constant and not shortcut:  # (|λ| too large: rare, not inlined)
+                        sf, s8 = _shaded_at(k, l0, l1, l2, geometry, varyings, per_draw,
+                                            perspective)  # fmt: skip
+                    elif not constant and not record:
+                        p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+                        texel = (1.0, 1.0, 1.0, 1.0)
+                        if tex:  # the texel at the fragment's uv, λ from its quad
+                            if x & ~1 != quad_x:
+                                quad_x = x & ~1
+                                qx, qy = x >> 1, y >> 1
+                                if quad_piece[qx] == k and quad_row[qx] == qy:
+                                    lod = _cached_lod(quad_lod, qx)  # (the row below's)
+                                else:
+                                    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
+                                                            perspective)  # fmt: skip
+                                    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3],
+                                                    level_table, first_level, n_levels,
+                                                    sampler)  # fmt: skip
+                                    quad_piece[qx], quad_row[qx] = k, qy
+                                    _cache_lod(quad_lod, qx, lod)
+                            u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
+                            v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+                            if lod[6] > 1:  # probes: their average
+                                texel = tk.sample_at(texels, level_table, first_level,
+                                                     u, v, lod, sampler)[0]  # fmt: skip
+                            else:  # one probe (sample_at's, one call less)
+                                t = tk.probe_at(texels, level_table, first_level, u, v,
+                                                lod, sampler)  # fmt: skip
+                                texel = (t[0], t[1], t[2], t[3])
+                        sf = _shade(mode, p0, p1, p2, colors, normals, positions,
+                                    material, n_lights, lights, eye, lit, tex,
+                                    texel)  # fmt: skip
+                        s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                              mg.unorm8(sf[3]))  # fmt: skip
+                    color32[pix, 0] = _pack(mg.blend(s8, sf, d8, blend, float_blend))
+                    prim_image[pix] = prim
+                    overdraw[pix] += 1
+                    n_written += 1
+                if record:  # row o: the verdicts and the colour after
+                    uo = np.uint64(o)
+                    rec_depth_pass[uo], rec_stencil_pass[uo] = d_pass, s_pass
+                    rec_written[uo], rec_stencil_after[uo] = d_pass, s_after
+                    rec_after32[uo] = color32[pix, 0]
+                    o += 1
 
     return n_stencil_fail, n_depth_fail, n_written, n_textured
 
