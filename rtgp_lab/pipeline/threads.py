@@ -1,10 +1,16 @@
 """The pipeline's threads: numba's threading layer for the parallel kernels (import before
 the first one), and OpenBLAS kept to one thread (``serial_blas``).
 
-A parallel region per stage under the OpenMP layer cost up to 10 ms when the other core was
-busy (llvmpipe's threads, a test run); the workqueue layer does not spin. A user's
-NUMBA_THREADING_LAYER wins. Every parallel kernel writes disjoint outputs per iteration, so
-results do not depend on the layer or the number of threads.
+The OpenMP layer, its threads waiting passively (``OMP_WAIT_POLICY=PASSIVE``: asleep
+between regions, not spinning), or where numba has no OpenMP the workqueue layer. A frame
+runs six parallel regions (classify, clip, setup, binning, bands, present), most under a
+millisecond on a small scene. OpenMP's calling thread takes a share of each region itself;
+the workqueue's waits while its workers are woken, run and wake it again, and on two cores
+that cost near_plane's frame 7.1-8.1 against 5.5-5.7 ms. Spinning OpenMP threads (its
+default) cost a region up to 10 ms when the other core was busy (llvmpipe's threads, a test
+run), hence the passive wait. A user's NUMBA_THREADING_LAYER (or _PRIORITY) and
+OMP_WAIT_POLICY win. Every parallel kernel writes disjoint outputs per iteration, so results
+do not depend on the layer or the number of threads.
 """
 
 from __future__ import annotations
@@ -15,8 +21,10 @@ import os
 
 import numba
 
-if "NUMBA_THREADING_LAYER" not in os.environ:
-    numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
+if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
+    numba.config.THREADING_LAYER = "default"  # type: ignore[attr-defined]
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]  # type: ignore[attr-defined]
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # (read when OpenMP starts)
 
 
 # OpenBLAS's worker threads keep spinning after numpy's ``@`` on the vertex arrays, taking
