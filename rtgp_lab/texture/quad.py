@@ -65,12 +65,13 @@ def quad_derivatives(
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
         inverse = inverse.reshape(-1)
     qp, ox, oy = piece[first], qx[first], qy[first]
-    # Evaluate all four members of every quad once: index m = dx + 2·dy.
-    members = []
-    for dy in (0, 1):
-        for dx in (0, 1):
-            members.append(uv_at(qp, (ox + dx) + 0.5, (oy + dy) + 0.5))
-    uv = np.stack(members, axis=1)  # (Q, 4, 2)
+    # Evaluate the members of every quad once: index m = dx + 2·dy (llvmpipe's derivatives
+    # read three: its upper right one is evaluated only for ``fine``).
+    members = [
+        uv_at(qp, (ox + dx) + 0.5, (oy + dy) + 0.5)
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1))[: 3 if mode == "llvmpipe" else 4]
+    ]
+    uv = np.stack(members, axis=1)  # (Q, 3 or 4, 2)
     counts = np.bincount(inverse, minlength=len(first))
     helpers = (4 - counts)[inverse]
     if mode == "llvmpipe":

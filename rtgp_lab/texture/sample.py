@@ -91,13 +91,16 @@ class Samples:
     ellipses: Ellipses  # the EWA filter's record (zeros where it did not run)
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The record as named columns (SAMPLE_COLUMNS): views of its arrays, some strided
-        (a trace table makes them contiguous, ``pipeline/texturing.samples_table``)."""
+        """The record as named columns (SAMPLE_COLUMNS): views of its arrays where they are
+        contiguous (a trace table makes any other contiguous,
+        ``pipeline/texturing.samples_table``). The (F, k) uvs and derivatives are transposed
+        first: one pass over them, where taking k strided columns one at a time read every
+        row k times (concatenating 8 such columns of 210,000 rows: 7 ms, against 1 ms)."""
         lod, a, b = self.lod, self.taps_a, self.taps_b
+        uv, derivs = np.ascontiguousarray(self.uv.T), np.ascontiguousarray(self.derivs.T)
         cols: dict[str, np.ndarray] = {
-            "u": self.uv[:, 0], "v": self.uv[:, 1],
-            "dudx": self.derivs[:, 0], "dvdx": self.derivs[:, 1],
-            "dudy": self.derivs[:, 2], "dvdy": self.derivs[:, 3],
+            "u": uv[0], "v": uv[1], "dudx": derivs[0], "dvdx": derivs[1],
+            "dudy": derivs[2], "dvdy": derivs[3],
             "rho": lod.rho, "lam_raw": lod.lam_raw, "lam": lod.lam,
             "magnified": lod.magnified, "level_a": lod.level_a, "level_b": lod.level_b,
             "weight": lod.weight, "n_probes": lod.n_probes,
@@ -108,8 +111,9 @@ class Samples:
         for k, c in enumerate("rgba"):
             cols[c] = self.rgba[:, k]
         e = self.ellipses
+        coefficients = np.ascontiguousarray(e.coefficients.T)
         for k, c in enumerate("abcf"):
-            cols[f"ewa_{c}"] = e.coefficients[:, k]
+            cols[f"ewa_{c}"] = coefficients[k]
         cols["ewa_texels"], cols["ewa_sum_w"] = e.texels, e.sum_w
         return cols
 
@@ -157,19 +161,21 @@ def level_filter_linear(s: Sampler, magnified: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _sample_all(texels, table, uv, derivs, p, rgba, lod_f, lod_i, axis, taps, weights):
-    """``sample_one`` for every fragment; taps (F, 8) and weights (F, 4) hold level_a's
-    then level_b's. Rows are independent: split between the threads."""  # pragma: no cover
+    """``sample_one`` for every fragment k into column k of each output (one row per value,
+    so that a trace takes each value's row as a contiguous column); taps (8, F) and weights
+    (4, F) hold level_a's then level_b's. Fragments are independent: split between the
+    threads."""  # pragma: no cover - numba
     for k in prange(uv.shape[0]):
         c, lod, ta, tb = sample_one(texels, table, 0, table.shape[0], uv[k, 0], uv[k, 1],
                                     derivs[k, 0], derivs[k, 1], derivs[k, 2], derivs[k, 3],
                                     p)  # fmt: skip
-        rgba[k, 0], rgba[k, 1], rgba[k, 2], rgba[k, 3] = c
-        lod_f[k, 0], lod_f[k, 1], lod_f[k, 2], lod_f[k, 3] = lod[0], lod[1], lod[2], lod[5]
-        lod_i[k, 0], lod_i[k, 1], lod_i[k, 2] = lod[3], lod[4], lod[6]
-        axis[k, 0], axis[k, 1] = lod[7], lod[8]
-        taps[k, 0], taps[k, 1], taps[k, 2], taps[k, 3] = ta[0], ta[1], ta[2], ta[3]
-        taps[k, 4], taps[k, 5], taps[k, 6], taps[k, 7] = tb[0], tb[1], tb[2], tb[3]
-        weights[k, 0], weights[k, 1], weights[k, 2], weights[k, 3] = ta[4], ta[5], tb[4], tb[5]
+        rgba[0, k], rgba[1, k], rgba[2, k], rgba[3, k] = c
+        lod_f[0, k], lod_f[1, k], lod_f[2, k], lod_f[3, k] = lod[0], lod[1], lod[2], lod[5]
+        lod_i[0, k], lod_i[1, k], lod_i[2, k] = lod[3], lod[4], lod[6]
+        axis[0, k], axis[1, k] = lod[7], lod[8]
+        taps[0, k], taps[1, k], taps[2, k], taps[3, k] = ta[0], ta[1], ta[2], ta[3]
+        taps[4, k], taps[5, k], taps[6, k], taps[7, k] = tb[0], tb[1], tb[2], tb[3]
+        weights[0, k], weights[1, k], weights[2, k], weights[3, k] = ta[4], ta[5], tb[4], tb[5]
 
 
 def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarray) -> Samples:
@@ -194,21 +200,22 @@ def sample(texture: Texture, sampler: Sampler, uv: np.ndarray, derivs: np.ndarra
 
     n = len(uv)
     texels, table = texture.packed
+    # One row per value (``_sample_all``): the record's columns are contiguous rows, and
+    # rgba and the axis (F, k) views of them.
     rgba, lod_f, axis, weights = (
-        np.empty((n, 4)),
-        np.empty((n, 4)),
-        np.empty((n, 2)),
-        np.empty((n, 4)),
+        np.empty((4, n)),
+        np.empty((4, n)),
+        np.empty((2, n)),
+        np.empty((4, n)),
     )
-    lod_i, taps = np.empty((n, 3), np.int64), np.empty((n, 8), np.int64)
+    lod_i, taps = np.empty((3, n), np.int64), np.empty((8, n), np.int64)
     _sample_all(texels, table, np.ascontiguousarray(uv), np.ascontiguousarray(derivs),
                 sampler_row(sampler, texture), rgba, lod_f, lod_i, axis, taps, weights)  # fmt: skip
-    lam = lod_f[:, 2]
-    lod = Lod(lod_f[:, 0], lod_f[:, 1], lam, lam <= 0.0, lod_i[:, 0], lod_i[:, 1], lod_f[:, 3],
-              lod_i[:, 2], axis)  # fmt: skip
-    ta = LevelTaps(taps[:, 0], taps[:, 1], taps[:, 2], taps[:, 3], weights[:, 0], weights[:, 1])
-    tb = LevelTaps(taps[:, 4], taps[:, 5], taps[:, 6], taps[:, 7], weights[:, 2], weights[:, 3])
-    return Samples(rgba, uv, derivs, lod, ta, tb, uses_eight_bit(texture, sampler),
+    lam = lod_f[2]
+    lod = Lod(lod_f[0], lod_f[1], lam, lam <= 0.0, lod_i[0], lod_i[1], lod_f[3], lod_i[2], axis.T)
+    ta = LevelTaps(taps[0], taps[1], taps[2], taps[3], weights[0], weights[1])
+    tb = LevelTaps(taps[4], taps[5], taps[6], taps[7], weights[2], weights[3])
+    return Samples(rgba.T, uv, derivs, lod, ta, tb, uses_eight_bit(texture, sampler),
                    Ellipses.empty(n))  # fmt: skip
 
 
