@@ -654,7 +654,10 @@ def _piece(  # pragma: no cover - numba
     first_frag = sink[0]
     rec_piece, rec_x, rec_y, rec_z, rec_color, rec_depth = sink[1:7]
     rec_depth_before, rec_depth_pass, rec_stencil_pass, rec_stencil_before = sink[7:11]
-    rec_stencil_after, rec_src8, rec_before, rec_after, rec_written = sink[11:16]
+    rec_stencil_after, rec_written = sink[11], sink[15]
+    # The unorm8 colours (src8, color_before, color_after), flat bytes, a uint32 a row.
+    rec_src32, rec_before32, rec_after32 = (sink[12].view(np.uint32), sink[13].view(np.uint32),
+                                            sink[14].view(np.uint32))  # fmt: skip
     piece_ids = sink[16]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
@@ -670,9 +673,6 @@ def _piece(  # pragma: no cover - numba
     quad_lod = np.empty((n_quads, 9))
     quad_piece, quad_row = np.full(n_quads, -1, np.int64), np.full(n_quads, -1, np.int64)
     color32 = color.view(np.uint32)
-    rec_src32, rec_before32, rec_after32 = (rec_src8.view(np.uint32),
-                                            rec_before.view(np.uint32),
-                                            rec_after.view(np.uint32))  # fmt: skip
     for e in range(e0, e1):
         k = entries[e]
         prim = piece_prim[k]

@@ -238,14 +238,14 @@ def lanes8(r, g, b, a):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def lane8(x, c):  # pragma: no cover - numba
-    """Channel c of lanes x, as an int."""
-    return int((x >> np.uint64(16 * c)) & np.uint64(0xFF))
+    """Channel c of lanes x, unsigned (as an index it needs no wraparound check)."""
+    return (x >> np.uint64(16 * c)) & np.uint64(0xFF)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def unit8(x, c):  # pragma: no cover - numba
     """Channel c of lanes x as a texel value in [0, 1]: its unorm8 value / 255."""
-    return _UNORM8_FLOAT[(x >> np.uint64(16 * c)) & np.uint64(0xFF)]
+    return _UNORM8_FLOAT[lane8(x, c)]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
