@@ -345,8 +345,8 @@ def _span_shade(  # pragma: no cover - numba
     merge.unorm8); every pixel's, passed or not, so that the loop has no branch. (The
     sink's columns only type the loop it shares with ``_span_shade_recorded``.)"""
     _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                  depth_scale, nearest, dqs, src32, 0, rec_z, rec_color, rec_src32,
-                  False)  # fmt: skip
+                  depth_scale, nearest, dqs, src32, 0, rec_z, rec_color, rec_src32, False,
+                  False, np.uint32(0))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -357,30 +357,53 @@ def _span_shade_recorded(  # pragma: no cover - numba
     """``_span_shade``, and the fragments' window z, float and unorm8 colours into rows
     o..o+n−1 of the recording sink (``rec_src32``: its src8 column as packed uint32)."""
     _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                  depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
-                  True)  # fmt: skip
+                  depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32, True,
+                  False, np.uint32(0))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _span_shade_recorded_constant(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, c8,
+):  # fmt: skip
+    """``_span_shade_recorded`` for a piece that the constant-colour shortcut holds for (a
+    constant draw, an unclipped piece with equal 1/w): every unorm8 colour is c8 (packed)
+    wherever |λ0| + |λ1| ≤ 4, so it is stored without the four conversions a pixel. Returns
+    whether that bound held for every pixel; where not, ``_span_shade_recorded`` redoes
+    the span (the float colours are computed either way: the trace stores them)."""
+    return _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs,
+                         y, n, depth_scale, nearest, dqs, src32, o, rec_z, rec_color,
+                         rec_src32, True, True, c8)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _span_colours(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, keep,
+    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, keep, constant, c8,
 ):  # fmt: skip
-    """The loop of ``_span_shade``, recording as well when ``keep`` (a constant of its
-    callers)."""
+    """The loop of ``_span_shade``, recording as well when ``keep``, and with ``constant``
+    the unorm8 colour c8 (packed) instead of each pixel's conversions (constants of its
+    callers). Returns whether every pixel's |λ0| + |λ1| ≤ 4 (with ``constant``; else
+    True)."""
+    short = True
     for i in range(n):
         l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
                                           nearest)  # fmt: skip
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
         sf = _base_colour(mode, p0, p1, p2, colors)  # (``_shade`` of an unlit draw)
-        s8 = (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
-        src32[i] = _pack(s8)
+        if constant:
+            src32[i] = c8
+            short &= abs(l0) + abs(l1) <= 4.0
+        else:
+            src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                              mg.unorm8(sf[3])))  # fmt: skip
         if keep:
             q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
             rec_z[q] = z
             rec_src32[q] = src32[i]
             # (unrolled: a tuple indexed by a loop variable goes through memory)
             _store4(rec_color, q, sf)
+    return short
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -718,8 +741,12 @@ def _piece(  # pragma: no cover - numba
         win = (np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1]),
                np.float64(window[k, 1, 0]), np.float64(window[k, 1, 1]),
                np.float64(window[k, 2, 0]), np.float64(window[k, 2, 1]))  # fmt: skip
-        # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece).
+        # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece):
+        # the constant loop's pieces, and a trace's pieces that would take it untraced.
         constant = path == _CONSTANT
+        record_constant = (record and draw_shade[draw, SHADE_CONSTANT] != 0.0
+                           and iw[0] == iw[1] == iw[2]
+                           and beta[0] == 1.0 and beta[4] == 1.0 and beta[8] == 1.0)  # fmt: skip
         c8 = (draw_const8[draw, 0], draw_const8[draw, 1], draw_const8[draw, 2],
               draw_const8[draw, 3])  # fmt: skip
         x0, x1 = bbox[k, 0], bbox[k, 2]
@@ -757,10 +784,14 @@ def _piece(  # pragma: no cover - numba
                                          nearest, span_dqs)  # fmt: skip
                     span_src[:n] = _pack(c8)
                 elif record:
-                    _span_shade_recorded(plane, exact, edges, s, zs, iw, beta, perspective,
-                                         mode, colors, xs, y, n, depth_scale, nearest,
-                                         span_dqs, span_src, o, rec_z, rec_color,
-                                         rec_src32)  # fmt: skip
+                    if not (record_constant and _span_shade_recorded_constant(
+                            plane, exact, edges, s, zs, iw, beta, perspective, mode, colors,
+                            xs, y, n, depth_scale, nearest, span_dqs, span_src, o, rec_z,
+                            rec_color, rec_src32, _pack(c8))):  # fmt: skip
+                        _span_shade_recorded(plane, exact, edges, s, zs, iw, beta,
+                                             perspective, mode, colors, xs, y, n,
+                                             depth_scale, nearest, span_dqs, span_src, o,
+                                             rec_z, rec_color, rec_src32)  # fmt: skip
                     _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
                                  color32, rec_piece, rec_x, rec_y, rec_depth,
                                  rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
