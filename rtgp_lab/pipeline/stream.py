@@ -584,9 +584,17 @@ def _is_lit(mode):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _constant_holds(draw_shade, draw, inv_w, bary, k):  # pragma: no cover - numba
+    """Whether piece k of ``draw`` takes the constant-colour shortcut: a constant draw, and
+    Σ p_i = Σ λ_i (equal 1/w, an unclipped piece)."""
+    unclipped = bary[k, 0, 0] == 1.0 and bary[k, 1, 1] == 1.0 and bary[k, 2, 2] == 1.0
+    return (draw_shade[draw, SHADE_CONSTANT] != 0.0
+            and inv_w[k, 0] == inv_w[k, 1] == inv_w[k, 2] and unclipped)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _path(record, k, geometry, varyings, per_draw):  # pragma: no cover - numba
-    """Which pixel loop piece k takes (``_RECORDED``...). The constant-colour shortcut
-    needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece)."""
+    """Which pixel loop piece k takes (``_RECORDED``...)."""
     inv_w, bary, piece_prim = geometry[6], geometry[7], geometry[8]
     draw = varyings[1][piece_prim[k]]
     draw_state, draw_shade, draw_levels = per_draw[0], per_draw[1], per_draw[8]
@@ -594,9 +602,7 @@ def _path(record, k, geometry, varyings, per_draw):  # pragma: no cover - numba
         return _RECORDED
     if draw_levels[draw, 1] > 0 or draw_state[draw, mg.S_ST_ENABLED] != 0:
         return _GENERIC
-    unclipped = bary[k, 0, 0] == 1.0 and bary[k, 1, 1] == 1.0 and bary[k, 2, 2] == 1.0
-    if (draw_shade[draw, SHADE_CONSTANT] != 0.0
-            and inv_w[k, 0] == inv_w[k, 1] == inv_w[k, 2] and unclipped):  # fmt: skip
+    if _constant_holds(draw_shade, draw, inv_w, bary, k):
         return _CONSTANT
     return _LIT if _is_lit(int(draw_shade[draw, SHADE_MODE])) else _UNLIT
 
@@ -741,12 +747,10 @@ def _piece(  # pragma: no cover - numba
         win = (np.float64(window[k, 0, 0]), np.float64(window[k, 0, 1]),
                np.float64(window[k, 1, 0]), np.float64(window[k, 1, 1]),
                np.float64(window[k, 2, 0]), np.float64(window[k, 2, 1]))  # fmt: skip
-        # The constant-colour shortcut needs Σ p_i = Σ λ_i (equal 1/w, an unclipped piece):
-        # the constant loop's pieces, and a trace's pieces that would take it untraced.
+        # The constant-colour shortcut (``_constant_holds``): the constant loop's pieces,
+        # and a trace's pieces that would take it untraced.
         constant = path == _CONSTANT
-        record_constant = (record and draw_shade[draw, SHADE_CONSTANT] != 0.0
-                           and iw[0] == iw[1] == iw[2]
-                           and beta[0] == 1.0 and beta[4] == 1.0 and beta[8] == 1.0)  # fmt: skip
+        record_constant = record and _constant_holds(draw_shade, draw, inv_w, bary, k)
         c8 = (draw_const8[draw, 0], draw_const8[draw, 1], draw_const8[draw, 2],
               draw_const8[draw, 3])  # fmt: skip
         x0, x1 = bbox[k, 0], bbox[k, 2]
