@@ -57,11 +57,13 @@ def quad_derivatives(
     if n == 0:
         return np.zeros((0, 4)), np.zeros(0, dtype=np.int64)
     qx, qy = x & ~1, y & ~1
-    first, inverse, ordered = _quads_in_order(qx - qx.min(), qy, piece)
-    if not ordered:  # One integer key per (piece, quad): a 1-D unique sorts 20x faster
-        span_x = int(qx.max() - qx.min()) // 2 + 1  # than rows would.
+    cx = qx - qx.min()  # (≥ 0 and even)
+    first, inverse, ordered = _quads_in_order(cx, qy, piece)
+    if not ordered:
+        # One integer key per (piece, quad): a 1-D unique sorts 20x faster than rows would.
+        span_x = int(cx.max()) // 2 + 1
         span_y = int(qy.max() - qy.min()) // 2 + 1
-        keys = (piece * span_y + (qy - qy.min()) // 2) * span_x + (qx - qx.min()) // 2
+        keys = (piece * span_y + (qy - qy.min()) // 2) * span_x + cx // 2
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
         inverse = inverse.reshape(-1)
     qp, ox, oy = piece[first], qx[first], qy[first]
