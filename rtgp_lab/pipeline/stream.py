@@ -303,15 +303,17 @@ def _depth_at(plane, exact, edges, s, zs, x, y, depth_scale, nearest):  # pragma
     return l0, l1, l2, z, mg.fixed_depth(z, depth_scale, nearest)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _cache_lod(quad_lod, qx, lod):  # pragma: no cover - numba
-    """Keep a quad's ``tk.lod_of`` in row qx of quad_lod (9 floats; its ints are exact)."""
+    """Keep a quad's ``tk.lod_of`` in row qx of quad_lod (9 floats; its ints are exact).
+    (Called, not inlined, as ``_cached_lod``: handed to an inlined function, quad_lod
+    would be counted up and down at every quad, ``tk.probe_levels``.)"""
     quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2] = lod[0], lod[1], lod[2]
     quad_lod[qx, 3], quad_lod[qx, 4], quad_lod[qx, 5] = lod[3], lod[4], lod[5]
     quad_lod[qx, 6], quad_lod[qx, 7], quad_lod[qx, 8] = lod[6], lod[7], lod[8]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _cached_lod(quad_lod, qx):  # pragma: no cover - numba
     """The ``tk.lod_of`` that ``_cache_lod`` kept in row qx."""
     return (quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2], int(quad_lod[qx, 3]),
@@ -448,6 +450,15 @@ def _store4(flat, q, v):  # pragma: no cover - numba
     time: the layers' fragments trace took 128 ms a frame, 64 ms flat.)"""
     q4 = np.uint64(4) * q
     flat[q4], flat[q4 + np.uint64(1)], flat[q4 + np.uint64(2)], flat[q4 + np.uint64(3)] = v
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _store4_called(flat, q, v):  # pragma: no cover - numba
+    """``_store4`` as a call, for the pixel loop: handed to an inlined function there, the
+    sink's column would be counted up and down at every fragment, on a counter that the
+    threads share (``tk.probe_levels``). The span loops inline ``_store4``; they keep no
+    counts."""
+    _store4(flat, q, v)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -846,7 +857,7 @@ def _piece(  # pragma: no cover - numba
                     rec_piece[uo], rec_x[uo], rec_y[uo] = piece_ids[k], x, y
                     rec_z[uo], rec_depth[uo] = z, dq
                     rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
-                    _store4(rec_color, uo, sf)
+                    _store4_called(rec_color, uo, sf)
                     rec_src32[uo], rec_before32[uo] = _pack(s8), color32[pix, 0]
                 s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                     ds, dq, depth[pix], np.int64(stencil[pix])
@@ -891,8 +902,9 @@ def _piece(  # pragma: no cover - numba
                                 texel = tk.sample_at(texels, level_table, first_level,
                                                      u, v, lod, sampler)[0]  # fmt: skip
                             else:  # one probe (sample_at's, one call less)
-                                t = tk.probe_at(texels, level_table, first_level, u, v,
-                                                lod, sampler)  # fmt: skip
+                                la, lb, wt, mag = tk.probe_levels(lod)
+                                t = tk.levels_one(texels, level_table, first_level, u, v,
+                                                  la, lb, wt, mag, sampler)  # fmt: skip
                                 texel = (t[0], t[1], t[2], t[3])
                         sf = _shade(mode, p0, p1, p2, colors, normals, positions,
                                     material, n_lights, lights, eye, lit, tex,

@@ -432,11 +432,17 @@ def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - num
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def probe_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
-    """One probe at (u, v) with the levels, weight and filter of its ``lod_of``: what
-    ``sample_at`` averages, and a sample without probes is (``levels_one``)."""
-    magnified = not lod[2] > 0.0
-    return levels_one(texels, table, first, u, v, lod[3], lod[4], lod[5], magnified, p)
+def probe_levels(lod):  # pragma: no cover - numba
+    """The (level_a, level_b, weight, magnified) of a ``lod_of`` with which ``levels_one``
+    filters one probe: what ``sample_at`` averages, and a sample without probes is.
+
+    Scalars only, and the callers hand the arrays to ``levels_one`` themselves: an array
+    handed to an inlined function is a new reference in its caller, counted up and down at
+    every call. Those counts were four atomic operations a fragment, on two counters that
+    the streaming kernel's threads share: the textured scene's bands took 24.0-25.0 ms
+    with them and 22.0-24.7 without on one thread, 25.0 and 22.8-23.2 ms of CPU on two.
+    """
+    return lod[3], lod[4], lod[5], not lod[2] > 0.0
 
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNT)
@@ -447,12 +453,13 @@ def sample_at(texels, table, first, u, v, lod, p):  # pragma: no cover - numba
     probes, axis_u, axis_v = lod[6:]
     r = g = b = a = 0.0
     ta = tb = (-1, -1, -1, -1, 0.0, 0.0)
+    level_a, level_b, weight, magnified = probe_levels(lod)
     for k in range(max(probes, 1)):
         uk, vk = u, v
         if probes > 1:
             offset = (k + 0.5) / probes - 0.5
             uk, vk = u + offset * axis_u, v + offset * axis_v
-        c = probe_at(texels, table, first, uk, vk, lod, p)
+        c = levels_one(texels, table, first, uk, vk, level_a, level_b, weight, magnified, p)
         if probes <= 1:
             return (c[0], c[1], c[2], c[3]), c[4], c[5]
         r, g, b, a = r + c[0] / probes, g + c[1] / probes, b + c[2] / probes, a + c[3] / probes
