@@ -160,7 +160,11 @@ def test_streamed_textures_equal_the_recorded_ones(
 ):
     """The streaming kernel samples textures in-kernel (texture/kernel.py) exactly as the
     recording driver's batches: every wrap mode, filter, bias, probes, both precisions,
-    under every shading mode, on a floor that runs from magnified to far minified."""
+    under every shading mode, on a floor that runs from magnified to far minified. Its
+    trace (the texture_samples the kernel records: uv, derivatives, helpers, λ, levels,
+    taps, values) is the batches' trace, table for table and byte for byte."""
+    from rtgp_lab.pipeline import frame as frame_module
+
     note(f"{wrap} {mag} {minf} bias {bias} aniso {aniso} {precision} {lod} {shading}")
     sampler = Sampler(wrap_s=wrap, wrap_t="repeat" if wrap == "clamp_to_border" else wrap,
                       mag_filter=mag, min_filter=minf, lod_bias=bias, max_anisotropy=aniso,
@@ -174,9 +178,29 @@ def test_streamed_textures_equal_the_recorded_ones(
     )  # fmt: skip
     scene = replace(base, meshes=meshes, lights=(Light("directional", (-1.0, -1.0, -1.0)),))
     streamed = rtgp_lab.render(scene, 64, 48, trace="off")
-    recorded = rtgp_lab.render(scene, 64, 48, trace="fragments")
+    with mock.patch.object(frame_module, "_staged_fragments",
+                           wraps=frame_module._staged_fragments) as batches:  # fmt: skip
+        recorded = rtgp_lab.render(scene, 64, 48, trace="fragments")
+    assert batches.call_count == 0  # (the kernel recorded every draw)
     _assert_same(streamed, recorded)
     assert streamed.counters["texture_samples"] == len(recorded.trace.table("fragments")["frag_id"])
+    with mock.patch.object(frame_module._DrawTables, "of",
+                           _batched_tables(frame_module._DrawTables.of)):  # fmt: skip
+        batched = rtgp_lab.render(scene, 64, 48, trace="fragments")
+    _assert_same(recorded, batched)
+    _assert_same_tables(recorded.trace, batched.trace)
+
+
+def _assert_same_tables(a, b) -> None:
+    """Two traces' tables: the same names, columns, dtypes and bytes."""
+    assert list(a._tables) == list(b._tables)
+    for name in a._tables:
+        x, y = a._tables[name], b._tables[name]
+        assert list(x) == list(y), name
+        for column in x:
+            u, v = np.asarray(x[column]), np.asarray(y[column])
+            assert u.dtype == v.dtype and u.shape == v.shape, (name, column)
+            assert u.tobytes() == v.tobytes(), f"{name}.{column}: {(u != v).sum()} rows differ"
 
 
 def test_builtin_scenes_stream_as_they_record():

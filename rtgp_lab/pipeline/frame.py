@@ -923,10 +923,10 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
 
     The trace's columns are made once, one row per fragment in primitive order
     (``fragment_counts``; rows a filter leaves unwritten cost no memory), and filled
-    where they stay. Untextured draws of an unfiltered trace stream into them
-    (stream.py's sink: the kernel's speed, the same bits); textured draws, whose samples
-    it records, the recording batches' draws and filtered traces take the recording
-    driver, a run of pieces at a time (``_runs``), so its working memory is a run's."""
+    where they stay. The draws of an unfiltered trace stream into them, with the samples
+    of those that the kernel textures (stream.py's sink: the kernel's speed, the same
+    bits); the recording batches' draws and filtered traces take the recording driver, a
+    run of pieces at a time (``_runs``), so its working memory is a run's."""
     st = g.st
     counts = fragment_counts(st, rules.subpixel_bits)
     first_frag = np.concatenate((np.zeros(1, np.int64), np.cumsum(counts)))
@@ -938,12 +938,19 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     samples: dict[str, dict[str, list[np.ndarray]]] = {}
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     n_samples = rows = n_brdf = n_forward = 0
-    recorded = draws.batched | (draws.draw_levels[:, 1] > 0) | filtered | (defer is not None)
-    for first, stop, batched in _segments(recorded, g.prims.draw_id[st.prim_id]):
+    recorded = draws.batched | filtered | (defer is not None)
+    draw_of_piece = g.prims.draw_id[st.prim_id]
+    for first, stop, batched in _segments(recorded, draw_of_piece):
         if not batched:
-            counters += _stream(st, first, stop, g.vertices, g.prims, draws, rules, fb,
-                                reached, scene.camera.eye,
-                                stream.sink_tuple(first_frag, sink, st.piece_id))  # fmt: skip
+            part_sink = _sample_sink(counts, first, stop, draws, draw_of_piece)
+            part = _stream(st, first, stop, g.vertices, g.prims, draws, rules, fb, reached,
+                           scene.camera.eye,
+                           stream.sink_tuple(first_frag, sink, st.piece_id, part_sink))  # fmt: skip
+            counters += part
+            n_samples += int(part[stream.K_TEXTURE_SAMPLES])
+            if part_sink is not None:
+                for column, values in stream.sample_columns(part_sink).items():
+                    samples.setdefault("texture_samples", {}).setdefault(column, []).append(values)
             rows = int(first_frag[stop])
             continue
         for run in _runs(st, RUN_PIXELS, first, stop):
@@ -965,21 +972,39 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             ):  # fmt: skip
                 sink[name][rows:end] = values[keep]
             rows = end
-            for name, records in (("texture_samples", part.texture_records),
-                                  ("procedural_samples", part.procedural_records),
-                                  ("environment_samples", part.environment_records),
-                                  ("lighting", part.lighting_records),
-                                  ("shadow", part.shadow_records),
-                                  ("surface_samples", part.surface_records),
-                                  ("post", part.post_records)):  # fmt: skip
+            for name, records in zip(_SAMPLE_TABLES, (
+                    part.texture_records, part.procedural_records, part.environment_records,
+                    part.lighting_records, part.shadow_records, part.surface_records,
+                    part.post_records), strict=True):  # fmt: skip
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
                         samples.setdefault(name, {}).setdefault(column, []).append(values)
     tables = _fragment_tables(sink, frag_id, rows)
-    for name, cols in samples.items():
-        tables[name] = {c: np.concatenate(v) if len(v) > 1 else v[0] for c, v in cols.items()}
+    for name in _SAMPLE_TABLES:  # (in this order whichever driver filled them)
+        if name in samples:
+            tables[name] = {c: np.concatenate(v) if len(v) > 1 else v[0]
+                            for c, v in samples[name].items()}  # fmt: skip
     return tables, counters, n_samples, n_brdf, n_forward
+
+
+#: The per-sample tables of a fragments trace, in the order it holds them.
+_SAMPLE_TABLES = ("texture_samples", "procedural_samples", "environment_samples", "lighting",
+                  "shadow", "surface_samples", "post")  # fmt: skip
+
+
+def _sample_sink(counts, first, stop, draws, draw_of_piece):
+    """The sink's texture_samples part for the streamed pieces first..stop
+    (``stream.sample_arrays``): a row per fragment of their textured draws, in fragment
+    order; None where they have none (as the recording driver records no draw without
+    fragments)."""
+    textured = draws.draw_levels[draw_of_piece[first:stop], 1] > 0
+    n = np.where(textured, counts[first:stop], 0)
+    if not n.any():
+        return None
+    first_sample = np.full(len(counts), -1, np.int64)
+    first_sample[first:stop] = np.where(textured, np.cumsum(n) - n, -1)
+    return stream.sample_arrays(first_sample, int(n.sum()))
 
 
 def _deferred_untraced(scene, g, rules, draws, fb, reached, defer):

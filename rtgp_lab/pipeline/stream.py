@@ -1,8 +1,9 @@
 """The streaming driver: pieces flow through traversal, interpolation, shading and merge
 straight into the framebuffer, band by band, with no per-fragment arrays.
 
-What an untraced or ``counters`` frame runs, and a ``fragments`` trace's untextured draws
-(it fills the recording sink, SINK_COLUMNS, then). It calls the same scalar equations as the
+What an untraced or ``counters`` frame runs, and an unfiltered ``fragments`` trace's draws
+(it fills the recording sink then: SINK_COLUMNS, and for an RGBA8-textured draw its
+texture_samples rows, ``sample_arrays``). It calls the same scalar equations as the
 recording driver (``frame._staged_fragments``): the edge tests with the tie rule
 (setup.py), λ, z, the perspective weights (interpolate.py), the lighting (shade.py), the
 depth quantization, unorm8 conversion, tests and blend (merge.py), in the same order and
@@ -61,6 +62,7 @@ from rtgp_lab.pipeline.interpolate import (
 from rtgp_lab.pipeline.raster import row_span
 from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
 from rtgp_lab.texture import kernel as tk
+from rtgp_lab.texture.sample import SAMPLE_COLUMNS
 
 #: Rows of the framebuffer per band (the unit of parallel work).
 BAND_ROWS = 8
@@ -87,16 +89,64 @@ SINK_COLUMNS: tuple[tuple[str, str, int], ...] = (
 )  # fmt: skip
 
 
+#: A streamed textured draw's texture_samples rows (texture/sample.py's SAMPLE_COLUMNS): its
+#: float and integer columns each in one flat array, column c's rows at c·S .. c·S + S − 1
+#: for S samples (``sample_arrays``), so that every column is a contiguous slice.
+SAMPLE_FLOATS = ("u", "v", "dudx", "dvdx", "dudy", "dvdy", "rho", "lam_raw", "lam", "weight",
+                 "alpha_a", "beta_a", "alpha_b", "beta_b", "r", "g", "b", "a")  # fmt: skip
+SAMPLE_INTS = ("level_a", "level_b", "n_probes", "i0_a", "j0_a", "i1_a", "j1_a", "i0_b",
+               "j0_b", "i1_b", "j1_b")  # fmt: skip
+
+
+def sample_arrays(first_sample: np.ndarray, rows: int) -> tuple[np.ndarray, ...]:
+    """The sink's texture_samples part for ``rows`` samples: (each piece's first sample row,
+    (P,) int64, −1 for an untextured piece; the float columns, the integer columns (flat,
+    SAMPLE_FLOATS and SAMPLE_INTS); frag_id (S,) int64, draw_id (S,) int32, helpers (S,)
+    int8)."""
+    return (first_sample, np.empty(len(SAMPLE_FLOATS) * rows),
+            np.empty(len(SAMPLE_INTS) * rows, np.int64), np.empty(rows, np.int64),
+            np.empty(rows, np.int32), np.empty(rows, np.int8))  # fmt: skip
+
+
+def sample_columns(samples: tuple[np.ndarray, ...]) -> dict[str, np.ndarray]:
+    """The texture_samples columns (frag_id, draw_id, helpers, SAMPLE_COLUMNS) of a filled
+    ``sample_arrays``: views, and the columns the kernel does not write (``magnified`` is
+    λ' ≤ 0, sample.py's rule; the EWA filter's record is empty)."""
+    _, floats, ints, frag_id, draw_id, helpers = samples
+    n = len(frag_id)
+    f = dict(zip(SAMPLE_FLOATS, floats.reshape(len(SAMPLE_FLOATS), n), strict=True))
+    i = dict(zip(SAMPLE_INTS, ints.reshape(len(SAMPLE_INTS), n), strict=True))
+    cols = {"frag_id": frag_id, "draw_id": draw_id, "helpers": helpers}
+    for name in SAMPLE_COLUMNS:
+        if name == "magnified":
+            cols[name] = f["lam"] <= 0.0
+        elif name in f or name in i:
+            cols[name] = f[name] if name in f else i[name]
+        else:  # the EWA filter's columns (Ellipses.empty)
+            cols[name] = np.zeros(n, np.int64 if name == "ewa_texels" else np.float64)
+    return cols
+
+
 def sink_arrays(rows: int) -> dict[str, np.ndarray]:
     """The sink's per-fragment columns for ``rows`` fragments (SINK_COLUMNS)."""
     return {name: np.empty((rows, width) if width > 1 else rows, dtype=dtype)
             for name, dtype, width in SINK_COLUMNS}  # fmt: skip
 
 
-def sink_tuple(first_frag: np.ndarray, arrays: dict[str, np.ndarray], piece_ids: np.ndarray):
+def sink_tuple(
+    first_frag: np.ndarray,
+    arrays: dict[str, np.ndarray],
+    piece_ids: np.ndarray,
+    samples: tuple[np.ndarray, ...] | None = None,
+):
     """The kernel's ``sink`` argument, its columns of several values flat (views: row q's
-    value k at 4q + k); ``empty_sink()`` has no rows and records nothing."""
-    return (first_frag, *(arrays[name].reshape(-1) for name, _, _ in SINK_COLUMNS), piece_ids)
+    value k at 4q + k), then the textured draws' samples (``sample_arrays``; none: the
+    pieces record none); ``empty_sink()`` has no rows and records nothing."""
+    if samples is None:  # (the first rows are read for textured pieces only)
+        samples = sample_arrays(np.zeros(0, np.int64), 0)
+    # (Flat: a tuple inside the tuple is not an argument numba's parallel region takes.)
+    return (first_frag, *(arrays[name].reshape(-1) for name, _, _ in SINK_COLUMNS), piece_ids,
+            *samples)  # fmt: skip
 
 
 def empty_sink():
@@ -258,15 +308,12 @@ def _sampler(row):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _shaded(  # pragma: no cover - numba
-    l0, l1, l2, iw, beta, perspective, mode, colors, normals, positions, material, n_lights,
-    lights, eye,
+    p0, p1, p2, mode, colors, normals, positions, material, n_lights, lights, eye, tex, texel,
 ):  # fmt: skip
-    """An untextured fragment's shaded colour and its unorm8 value: what a trace records
-    of every fragment (a trace takes textured draws through the recording driver, which
-    records the samples), and ``_shaded_at`` computes."""
-    p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+    """A fragment's shaded colour at its perspective weights p and its unorm8 value: what
+    a trace records of every fragment, and ``_shaded_at`` computes."""
     sf = _shade(mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye,
-                _is_lit(mode), False, (1.0, 1.0, 1.0, 1.0))  # fmt: skip
+                _is_lit(mode), tex, texel)  # fmt: skip
     return sf, (mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]), mg.unorm8(sf[3]))
 
 
@@ -274,8 +321,8 @@ def _shaded(  # pragma: no cover - numba
 def _shaded_at(
     k, l0, l1, l2, geometry, varyings, per_draw, perspective
 ):  # pragma: no cover - numba
-    """``_shaded`` for a fragment of piece k, its values read here: what a loop calls for
-    a rare fragment without keeping the piece's values in registers."""
+    """``_shaded`` for an untextured fragment of piece k at λ, its values read here: what
+    a loop calls for a rare fragment without keeping the piece's values in registers."""
     A, B, C, _, _, window, inv_w, bary, piece_prim = geometry
     vertex_ids, draw_of_prim, color_v, normal_v, position_v = varyings[:5]
     draw_shade, light_table, eye_xyz = per_draw[1], per_draw[4], per_draw[5]
@@ -289,9 +336,10 @@ def _shaded_at(
     lit = _is_lit(mode)
     normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
     positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
-    return _shaded(l0, l1, l2, iw, beta, perspective, mode, colors, normals, positions,
-                   material, per_draw[3], light_scalars(light_table),
-                   (eye_xyz[0], eye_xyz[1], eye_xyz[2]))  # fmt: skip
+    p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+    return _shaded(p0, p1, p2, mode, colors, normals, positions, material, per_draw[3],
+                   light_scalars(light_table), (eye_xyz[0], eye_xyz[1], eye_xyz[2]), False,
+                   (1.0, 1.0, 1.0, 1.0))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -304,21 +352,69 @@ def _depth_at(plane, exact, edges, s, zs, x, y, depth_scale, nearest):  # pragma
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
-def _cache_lod(quad_lod, qx, lod):  # pragma: no cover - numba
-    """Keep a quad's ``tk.lod_of`` in row qx of quad_lod (9 floats; its ints are exact).
-    (Called, not inlined, as ``_cached_lod``: handed to an inlined function, quad_lod
-    would be counted up and down at every quad, ``tk.probe_levels``.)"""
+def _quad_lod(  # pragma: no cover - numba
+    quad_lod, quad_piece, quad_row, k, x, y, win, iw, beta, uvs, perspective, level_table,
+    first_level, n_levels, sampler,
+):  # fmt: skip
+    """The level of detail (``tk.lod_of``) and derivatives (``tk.quad_derivs_one``) of the
+    quad of piece k holding pixel (x, y): computed for its first pixel and kept in row
+    x // 2 of quad_lod (13 floats; the ints are exact) for the others, the row below's for
+    the row above. (Called, not inlined: handed to an inlined function, the arrays would
+    be counted up and down at every quad, ``tk.probe_levels``.)"""
+    qx, qy = x >> 1, y >> 1
+    if quad_piece[qx] == k and quad_row[qx] == qy:
+        q = quad_lod[qx]
+        return ((q[0], q[1], q[2], int(q[3]), int(q[4]), q[5], int(q[6]), q[7], q[8]),
+                (q[9], q[10], q[11], q[12]))  # fmt: skip
+    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y, perspective)
+    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], level_table, first_level, n_levels, sampler)
+    quad_piece[qx], quad_row[qx] = k, qy
     quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2] = lod[0], lod[1], lod[2]
     quad_lod[qx, 3], quad_lod[qx, 4], quad_lod[qx, 5] = lod[3], lod[4], lod[5]
     quad_lod[qx, 6], quad_lod[qx, 7], quad_lod[qx, 8] = lod[6], lod[7], lod[8]
+    quad_lod[qx, 9], quad_lod[qx, 10], quad_lod[qx, 11], quad_lod[qx, 12] = qd
+    return lod, qd
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _covered(edges, s, bias, x, y):  # pragma: no cover - numba
+    """Whether pixel (x, y) is covered: the three biased edge values (integers: exact)."""
+    return (edges[0] * s * x + edges[1] * s * y + edges[2] + bias[0] >= 0
+            and edges[3] * s * x + edges[4] * s * y + edges[5] + bias[1] >= 0
+            and edges[6] * s * x + edges[7] * s * y + edges[8] + bias[2] >= 0)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _helpers(edges, s, bias, box, x, y):  # pragma: no cover - numba
+    """The helper pixels of pixel (x, y)'s quad: its members that are not fragments of the
+    piece (outside the piece's box or not covered; quad.py)."""
+    ox, oy = x & ~1, y & ~1
+    n = 0
+    for m in range(4):
+        px, py = ox + (m & 1), oy + (m >> 1)
+        inside = box[0] <= px <= box[2] and box[1] <= py <= box[3]
+        n += not (inside and _covered(edges, s, bias, px, py))
+    return n
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
-def _cached_lod(quad_lod, qx):  # pragma: no cover - numba
-    """The ``tk.lod_of`` that ``_cache_lod`` kept in row qx."""
-    return (quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2], int(quad_lod[qx, 3]),
-            int(quad_lod[qx, 4]), quad_lod[qx, 5], int(quad_lod[qx, 6]), quad_lod[qx, 7],
-            quad_lod[qx, 8])  # fmt: skip
+def _record_sample(  # pragma: no cover - numba
+    floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd, lod, rgba,
+    ta, tb,
+):  # fmt: skip
+    """Row q of the sink's texture_samples (``sample_arrays``): the sample's uv,
+    derivatives, level of detail, taps of both levels and value."""
+    n = np.uint64(frag_ids.shape[0])
+    uq = np.uint64(q)
+    frag_ids[uq], draw_ids[uq], helper_ids[uq] = frag, draw, helpers
+    fv = (u, v, qd[0], qd[1], qd[2], qd[3], lod[0], lod[1], lod[2], lod[5], ta[4], ta[5],
+          tb[4], tb[5], rgba[0], rgba[1], rgba[2], rgba[3])  # (SAMPLE_FLOATS)  # fmt: skip
+    iv = (lod[3], lod[4], lod[6], ta[0], ta[1], ta[2], ta[3], tb[0], tb[1], tb[2],
+          tb[3])  # (SAMPLE_INTS)  # fmt: skip
+    for c in range(18):
+        floats[np.uint64(c) * n + uq] = fv[c]
+    for c in range(11):
+        ints[np.uint64(c) * n + uq] = iv[c]
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -699,6 +795,9 @@ def _piece(  # pragma: no cover - numba
     rec_src32, rec_before32, rec_after32 = (sink[12].view(np.uint32), sink[13].view(np.uint32),
                                             sink[14].view(np.uint32))  # fmt: skip
     piece_ids = sink[16]
+    # Its texture_samples rows (``sample_arrays``): a textured piece's first row, then the
+    # columns.
+    first_sample, s_floats, s_ints, s_frag, s_draw, s_helpers = sink[17:23]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
@@ -709,8 +808,8 @@ def _piece(  # pragma: no cover - numba
     # A textured piece's quads have one level of detail for both their rows: the lower row
     # keeps it (quad x // 2, with the piece and the row pair that it belongs to) for the
     # upper one. (Bands have an even number of rows: a quad is in one band.)
-    n_quads = width // 2 + 1 if path == _GENERIC else 0
-    quad_lod = np.empty((n_quads, 9))
+    n_quads = width // 2 + 1 if path == _GENERIC or record else 0
+    quad_lod = np.empty((n_quads, 13))
     quad_piece, quad_row = np.full(n_quads, -1, np.int64), np.full(n_quads, -1, np.int64)
     color32 = color.view(np.uint32)
     for e in range(e0, e1):
@@ -744,13 +843,13 @@ def _piece(  # pragma: no cover - numba
         edges, zs, iw, beta = piece_scalars(A, B, C, inv_w, bary, window, k)
         colors = _corners(color_v, vertex_ids, prim, 4)
         lit = path == _LIT or ((path == _RECORDED or path == _GENERIC) and _is_lit(mode))
-        # The span loops: a constant or unlit colour without the stencil test.
-        span_piece = spans and not (record and (lit or stencil_on))
         normals = _corners(normal_v, vertex_ids, prim, 3) if lit else colors
         positions = _corners(position_v, vertex_ids, prim, 3) if lit else colors
         # A textured draw: its levels, sampler, corner uvs and window corners (quad.py).
         first_level, n_levels = draw_levels[draw, 0], draw_levels[draw, 1]
-        tex = path == _GENERIC and n_levels > 0
+        tex = (path == _GENERIC or record) and n_levels > 0
+        # The span loops: a constant or unlit colour without the stencil test or a texture.
+        span_piece = spans and not (record and (lit or stencil_on or tex))
         sampler = _sampler(draw_sampler[draw])
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
@@ -847,9 +946,23 @@ def _piece(  # pragma: no cover - numba
                 sf = (0.0, 0.0, 0.0, 0.0)
                 s8 = c8
                 if record:  # a trace stores every fragment's colour, tested or not
-                    sf, s8 = _shaded(l0, l1, l2, iw, beta, perspective, mode, colors,
-                                     normals, positions, material, n_lights, lights,
-                                     eye)  # fmt: skip
+                    p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+                    texel = (1.0, 1.0, 1.0, 1.0)
+                    if tex:  # and a textured one's sample, as the untraced loop takes it
+                        lod, qd = _quad_lod(quad_lod, quad_piece, quad_row, k, x, y, win, iw,
+                                            beta, uvs, perspective, level_table, first_level,
+                                            n_levels, sampler)  # fmt: skip
+                        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
+                        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+                        texel, ta, tb = tk.sample_at(texels, level_table, first_level, u, v,
+                                                     lod, sampler)  # fmt: skip
+                        _record_sample(s_floats, s_ints, s_frag, s_draw, s_helpers,
+                                       first_sample[k] + o - first_frag[k], o, draw,
+                                       _helpers(edges, s, (bias[k, 0], bias[k, 1], bias[k, 2]),
+                                                (x0, bbox[k, 1], x1, bbox[k, 3]), x, y),
+                                       u, v, qd, lod, texel, ta, tb)  # fmt: skip
+                    sf, s8 = _shaded(p0, p1, p2, mode, colors, normals, positions, material,
+                                     n_lights, lights, eye, tex, texel)  # fmt: skip
                     uo = np.uint64(o)
                     # Row o of the sink: what the fragment is and finds before its
                     # tests (stored here: an array handed to a function costs two
@@ -885,17 +998,9 @@ def _piece(  # pragma: no cover - numba
                         if tex:  # the texel at the fragment's uv, λ from its quad
                             if x & ~1 != quad_x:
                                 quad_x = x & ~1
-                                qx, qy = x >> 1, y >> 1
-                                if quad_piece[qx] == k and quad_row[qx] == qy:
-                                    lod = _cached_lod(quad_lod, qx)  # (the row below's)
-                                else:
-                                    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y,
-                                                            perspective)  # fmt: skip
-                                    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3],
-                                                    level_table, first_level, n_levels,
-                                                    sampler)  # fmt: skip
-                                    quad_piece[qx], quad_row[qx] = k, qy
-                                    _cache_lod(quad_lod, qx, lod)
+                                lod = _quad_lod(quad_lod, quad_piece, quad_row, k, x, y, win,
+                                                iw, beta, uvs, perspective, level_table,
+                                                first_level, n_levels, sampler)[0]  # fmt: skip
                             u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
                             v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
                             if lod[6] > 1:  # probes: their average
