@@ -352,28 +352,24 @@ def _depth_at(plane, exact, edges, s, zs, x, y, depth_scale, nearest):  # pragma
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
-def _quad_lod(  # pragma: no cover - numba
-    quad_lod, quad_piece, quad_row, k, x, y, win, iw, beta, uvs, perspective, level_table,
-    first_level, n_levels, sampler,
-):  # fmt: skip
-    """The level of detail (``tk.lod_of``) and derivatives (``tk.quad_derivs_one``) of the
-    quad of piece k holding pixel (x, y): computed for its first pixel and kept in row
-    x // 2 of quad_lod (13 floats; the ints are exact) for the others, the row below's for
-    the row above. (Called, not inlined: handed to an inlined function, the arrays would
-    be counted up and down at every quad, ``tk.probe_levels``.)"""
-    qx, qy = x >> 1, y >> 1
-    if quad_piece[qx] == k and quad_row[qx] == qy:
-        q = quad_lod[qx]
-        return ((q[0], q[1], q[2], int(q[3]), int(q[4]), q[5], int(q[6]), q[7], q[8]),
-                (q[9], q[10], q[11], q[12]))  # fmt: skip
-    qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y, perspective)
-    lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], level_table, first_level, n_levels, sampler)
-    quad_piece[qx], quad_row[qx] = k, qy
+def _cache_quad(quad_lod, qx, lod, qd):  # pragma: no cover - numba
+    """Keep a quad's ``tk.lod_of`` and derivatives (``tk.quad_derivs_one``) in row qx of
+    quad_lod (13 floats; the ints are exact). (Called, not inlined, as ``_cached_quad``:
+    handed to an inlined function, quad_lod would be counted up and down at every quad,
+    ``tk.probe_levels``.)"""
     quad_lod[qx, 0], quad_lod[qx, 1], quad_lod[qx, 2] = lod[0], lod[1], lod[2]
     quad_lod[qx, 3], quad_lod[qx, 4], quad_lod[qx, 5] = lod[3], lod[4], lod[5]
     quad_lod[qx, 6], quad_lod[qx, 7], quad_lod[qx, 8] = lod[6], lod[7], lod[8]
     quad_lod[qx, 9], quad_lod[qx, 10], quad_lod[qx, 11], quad_lod[qx, 12] = qd
-    return lod, qd
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _cached_quad(quad_lod, qx):  # pragma: no cover - numba
+    """The ``tk.lod_of`` and derivatives that ``_cache_quad`` kept in row qx."""
+    q = quad_lod
+    return ((q[qx, 0], q[qx, 1], q[qx, 2], int(q[qx, 3]), int(q[qx, 4]), q[qx, 5],
+             int(q[qx, 6]), q[qx, 7], q[qx, 8]),
+            (q[qx, 9], q[qx, 10], q[qx, 11], q[qx, 12]))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -931,14 +927,26 @@ def _piece(  # pragma: no cover - numba
             # merge. (λ and the depth were computed for a chunk of pixels at once before:
             # stored in five arrays, that loop ran a pixel at a time all the same, and for
             # the pixels a narrow box does not cover too.)
-            quad_x = -2  # the quad whose level of detail ``lod`` holds (textured draws)
+            quad_x = -2  # the quad whose ``lod`` and ``qd`` these are (textured draws)
             lod = (0.0, 0.0, 0.0, 0, 0, 0.0, 1, 0.0, 0.0)
+            qd = (0.0, 0.0, 0.0, 0.0)
             for x in range(xs, xe + 1):
                 d = x - x0
                 if test_each and (r0 + a0 * d < 0 or r1 + a1 * d < 0 or r2 + a2 * d < 0):
                     continue
                 l0, l1, l2, z, dq = _depth_at(plane, exact, edges, s, zs, x, y, depth_scale,
                                               nearest)  # fmt: skip
+                if tex and x & ~1 != quad_x:  # a textured quad's λ and derivatives
+                    quad_x = x & ~1
+                    qx, qy = x >> 1, y >> 1
+                    if quad_piece[qx] == k and quad_row[qx] == qy:
+                        lod, qd = _cached_quad(quad_lod, qx)  # (the row below's)
+                    else:
+                        qd = tk.quad_derivs_one(win, iw, beta, uvs, x, y, perspective)
+                        lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], level_table, first_level,
+                                        n_levels, sampler)  # fmt: skip
+                        quad_piece[qx], quad_row[qx] = k, qy
+                        _cache_quad(quad_lod, qx, lod, qd)
                 pix = np.uint64(y * width + x)  # (unsigned: no wraparound to check)
                 n_textured += tex
                 reached[pix] = 1
@@ -949,9 +957,6 @@ def _piece(  # pragma: no cover - numba
                     p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                     texel = (1.0, 1.0, 1.0, 1.0)
                     if tex:  # and a textured one's sample, as the untraced loop takes it
-                        lod, qd = _quad_lod(quad_lod, quad_piece, quad_row, k, x, y, win, iw,
-                                            beta, uvs, perspective, level_table, first_level,
-                                            n_levels, sampler)  # fmt: skip
                         u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
                         v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
                         texel, ta, tb = tk.sample_at(texels, level_table, first_level, u, v,
@@ -996,11 +1001,6 @@ def _piece(  # pragma: no cover - numba
                         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                         texel = (1.0, 1.0, 1.0, 1.0)
                         if tex:  # the texel at the fragment's uv, λ from its quad
-                            if x & ~1 != quad_x:
-                                quad_x = x & ~1
-                                lod = _quad_lod(quad_lod, quad_piece, quad_row, k, x, y, win,
-                                                iw, beta, uvs, perspective, level_table,
-                                                first_level, n_levels, sampler)[0]  # fmt: skip
                             u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
                             v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
                             if lod[6] > 1:  # probes: their average
