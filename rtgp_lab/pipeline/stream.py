@@ -272,6 +272,12 @@ def _base_colour(mode, p0, p1, p2, colors):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _textured(rgba, texel):  # pragma: no cover - numba
+    """The colour times the texel, channel by channel (pipeline/texturing.py)."""
+    return rgba[0] * texel[0], rgba[1] * texel[1], rgba[2] * texel[2], rgba[3] * texel[3]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _shade(  # pragma: no cover - numba
     mode, p0, p1, p2, colors, normals, positions, material, n_lights, lights, eye, lit, tex,
     texel,
@@ -287,7 +293,7 @@ def _shade(  # pragma: no cover - numba
     """
     r, g, b, a = _base_colour(mode, p0, p1, p2, colors)
     if tex:
-        r, g, b, a = r * texel[0], g * texel[1], b * texel[2], a * texel[3]
+        r, g, b, a = _textured((r, g, b, a), texel)
     if lit:
         r, g, b = lit_rgb(
             _mix(p0, p1, p2, normals, 0), _mix(p0, p1, p2, normals, 1),
@@ -498,6 +504,98 @@ def _span_colours(  # pragma: no cover - numba
             # (unrolled: a tuple indexed by a loop variable goes through memory)
             _store4(rec_color, q, sf)
     return short
+
+
+#: Rows of a textured span's integer scratch (``_span_texture``), per pixel of the span:
+#: the sizes of its quad's two levels, their filter (LINEAR 1), their first texels (as
+#: uint32 indices), the mip weight (``tk.mip_weight8``); then each level's unwrapped taps
+#: and bilinear weights (``tk.tap_coords``, ``tk.weight8``).
+(T_WA, T_HA, T_WB, T_HB, T_LINEAR, T_OFFSET_A, T_OFFSET_B, T_MIP_WEIGHT, T_I0A, T_J0A,
+ T_ALPHA_A, T_BETA_A, T_I0B, T_J0B, T_ALPHA_B, T_BETA_B) = range(16)  # fmt: skip
+N_TEX_ROWS = 16
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _span_quads(  # pragma: no cover - numba
+    quad_lod, quad_piece, quad_row, k, xs, xe, y, win, iw, beta, uvs, perspective, table,
+    first, n_levels, p, ti,
+):  # fmt: skip
+    """The level of detail of every quad that pixels xs..xe of row y of piece k touch, as
+    the pixel loop finds it (the row below's, kept in quad_lod, or ``tk.quad_derivs_one``
+    and ``tk.lod_of``), and each pixel's levels, filter and mip weight from its quad's, in
+    ti's first rows (``T_WA``...) at column x − xs."""
+    qy = y >> 1
+    for qx in range(xs >> 1, (xe >> 1) + 1):
+        if quad_piece[qx] == k and quad_row[qx] == qy:
+            lod, _ = _cached_quad(quad_lod, qx)
+        else:
+            qd = tk.quad_derivs_one(win, iw, beta, uvs, 2 * qx, y, perspective)
+            lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], table, first, n_levels, p)
+            quad_piece[qx], quad_row[qx] = k, qy
+            _cache_quad(quad_lod, qx, lod, qd)
+        level_a, level_b, weight, magnified = tk.probe_levels(lod)
+        ka, kb = first + level_a, first + level_b
+        linear, w8 = tk.linear_of(magnified, p), tk.mip_weight8(weight)
+        for x in range(max(2 * qx, xs), min(2 * qx + 1, xe) + 1):
+            i = x - xs
+            ti[T_WA, i], ti[T_HA, i] = table[ka, 1], table[ka, 2]
+            ti[T_WB, i], ti[T_HB, i] = table[kb, 1], table[kb, 2]
+            ti[T_OFFSET_A, i], ti[T_OFFSET_B, i] = table[ka, 0] >> 2, table[kb, 0] >> 2
+            ti[T_LINEAR, i], ti[T_MIP_WEIGHT, i] = linear, w8
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _span_texture(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw,
+):  # fmt: skip
+    """``_span_shade`` for the pixels of a span of a draw textured on the 8-bit path (not
+    lit; ``_span_quads`` has put each pixel's levels in ti): each pixel's depth into dqs and
+    its unorm8 colour into src32, shaded as the pixel loop shades it (``tk.levels_one`` of
+    its quad's levels at its uv, times its colour). In three loops, so that the two
+    without loads from computed addresses run several pixels at a time:
+
+    1. λ, depth, the perspective weights (into tw), uv and both levels' taps before the
+       wrap (``tk.tap_coords``) and bilinear weights (into ti);
+    2. the wrap (``tk.wrap_taps``) and the eight texels' loads, as one uint32 each (``tt``,
+       8 rows), a pixel at a time;
+    3. the filters (``tk.bilerp8``), the mip blend, the shading and the unorm8 colour.
+
+    The 8-bit path wraps REPEAT or CLAMP_TO_EDGE (``tk.eight_bit``): no border colour."""
+    for i in range(n):
+        l0, l1, l2, _, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
+                                          nearest)  # fmt: skip
+        p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
+        tw[0, i], tw[1, i], tw[2, i] = p0, p1, p2
+        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
+        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+        linear = ti[T_LINEAR, i] != 0
+        i0, j0, alpha, b = tk.tap_coords(ti[T_WA, i], ti[T_HA, i], u, v, linear, p)
+        ti[T_I0A, i], ti[T_J0A, i] = i0, j0
+        ti[T_ALPHA_A, i], ti[T_BETA_A, i] = tk.weight8(alpha), tk.weight8(b)
+        i0, j0, alpha, b = tk.tap_coords(ti[T_WB, i], ti[T_HB, i], u, v, linear, p)
+        ti[T_I0B, i], ti[T_J0B, i] = i0, j0
+        ti[T_ALPHA_B, i], ti[T_BETA_B, i] = tk.weight8(alpha), tk.weight8(b)
+    for i in range(n):
+        linear = ti[T_LINEAR, i] != 0
+        for level in range(2):  # (rows T_WA.. and T_I0A.. of level a, then of level b)
+            w, h, at = ti[2 * level, i], ti[2 * level + 1, i], ti[T_OFFSET_A + level, i]
+            a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, i], ti[T_J0A + 4 * level, i],
+                                          w, h, linear, p)  # fmt: skip
+            tt[4 * level, i] = texels32[np.uint64(at + b0 * w + a0)]
+            tt[4 * level + 1, i] = texels32[np.uint64(at + b0 * w + a1)]
+            tt[4 * level + 2, i] = texels32[np.uint64(at + b1 * w + a0)]
+            tt[4 * level + 3, i] = texels32[np.uint64(at + b1 * w + a1)]
+    for i in range(n):
+        fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
+                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, i], ti[T_BETA_A, i])  # fmt: skip
+        fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
+                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, i], ti[T_BETA_B, i])  # fmt: skip
+        x = tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, i])
+        texel = (tk.unit8(x, 0), tk.unit8(x, 1), tk.unit8(x, 2), tk.unit8(x, 3))
+        sf = _textured(_base_colour(mode, tw[0, i], tw[1, i], tw[2, i], colors), texel)
+        src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                          mg.unorm8(sf[3])))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -797,10 +895,16 @@ def _piece(  # pragma: no cover - numba
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
-    spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
+    # So do an untraced textured draw's (``_span_texture``), with its scratch rows.
+    tex_spans = path == _GENERIC and not float_blend
+    spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend) or tex_spans
     span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
     span_src = np.empty(width if spans else 0, dtype=np.uint32)
     span_passed = np.empty(width if spans else 0, dtype=np.bool_)
+    tex_i = np.empty((N_TEX_ROWS, width if tex_spans else 0), dtype=np.int64)
+    tex_t = np.empty((8, width if tex_spans else 0), dtype=np.uint32)
+    tex_w = np.empty((3, width if tex_spans else 0))
+    texels32 = texels.view(np.uint32)  # (RGBA8 levels: 4-byte texels at 4-byte offsets)
     # A textured piece's quads have one level of detail for both their rows: the lower row
     # keeps it (quad x // 2, with the piece and the row pair that it belongs to) for the
     # upper one. (Bands have an even number of rows: a quad is in one band.)
@@ -845,8 +949,12 @@ def _piece(  # pragma: no cover - numba
         first_level, n_levels = draw_levels[draw, 0], draw_levels[draw, 1]
         tex = (path == _GENERIC or record) and n_levels > 0
         # The span loops: a constant or unlit colour without the stencil test or a texture.
-        span_piece = spans and not (record and (lit or stencil_on or tex))
+        span_piece = spans and not (record and (lit or stencil_on or tex)) and not tex_spans
         sampler = _sampler(draw_sampler[draw])
+        # And a texture on the 8-bit path, one probe, not lit, without the stencil test.
+        span_tex = (tex_spans and tex and not stencil_on and not lit
+                    and sampler[tk.P_EIGHT_BIT] != 0.0 and sampler[tk.P_PROBES] == 0.0
+                    and sampler[tk.P_EWA] == 0.0)  # fmt: skip
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
                if tex else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
@@ -882,6 +990,25 @@ def _piece(  # pragma: no cover - numba
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
+            if span_tex and not test_each and xe - xs + 1 >= SPAN_MIN:
+                # An exact span of a textured draw: its quads' levels, then every pixel's
+                # depth and colour, then the merge.
+                n = xe - xs + 1
+                _span_quads(quad_lod, quad_piece, quad_row, k, xs, xe, y, win, iw, beta, uvs,
+                            perspective, level_table, first_level, n_levels, sampler,
+                            tex_i)  # fmt: skip
+                _span_texture(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors,
+                              xs, y, n, depth_scale, nearest, span_dqs, span_src, uvs,
+                              texels32, sampler, tex_i, tex_t, tex_w)  # fmt: skip
+                n_pass = _merge_span(
+                    np.uint64(y * width + xs), n, span_dqs, span_src, prim,
+                    ds[mg.S_DEPTH_FUNC], write_depth_on, blend, color32, depth, prim_image,
+                    overdraw, reached, span_passed,
+                )  # fmt: skip
+                n_written += n_pass
+                n_depth_fail += n - n_pass
+                n_textured += n
+                continue
             if span_piece and not test_each and xe - xs + 1 >= SPAN_MIN:
                 # An exact span of a constant or an unlit colour: all its pixels at once
                 # (for a constant colour, unless a λ is out of the shortcut's bound: then

@@ -263,6 +263,40 @@ def lerp8(a, b, w):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def weight8(f):  # pragma: no cover - numba
+    """A bilinear weight α or β in [0, 1) as the 8-bit path's integer w = round(256·f)."""
+    return int(np.rint(f * 256.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def mip_weight8(f):  # pragma: no cover - numba
+    """The level weight f of a mip blend as the 8-bit path's w = ⌊256·f⌋ (truncated)."""
+    return int(np.floor(f * 256.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def bilerp8(t00, t10, t01, t11, wa, wb):  # pragma: no cover - numba
+    """The bilinear blend of four ``lanes8`` texels with the weights w_α, w_β (sample.py:
+    lerp8(lerp8(τ00, τ10, w_α), lerp8(τ01, τ11, w_α), w_β))."""
+    return lerp8(lerp8(t00, t10, wa), lerp8(t01, t11, wa), wb)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def spread8(t):  # pragma: no cover - numba
+    """An RGBA8 texel read as one little-endian uint32 (R in the low byte) as ``lanes8``."""
+    t = np.uint64(t)
+    m = np.uint64(0xFF)
+    return lanes8(t & m, (t >> np.uint64(8)) & m, (t >> np.uint64(16)) & m, t >> np.uint64(24))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def linear_of(magnified, p):  # pragma: no cover - numba
+    """Whether a sample filters LINEAR: the magnification filter's where λ' ≤ 0, else the
+    minification filter's."""
+    return (p[P_MAG_LINEAR] if magnified else p[P_MIN_LINEAR]) != 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _texel(texels, level, wi, wj, p):  # pragma: no cover - numba
     """Texel (wi, wj) of a level (offset, width) as float values (RGBA); the border colour
     where either index is BORDER."""
@@ -287,31 +321,46 @@ def _texel8(texels, level, wi, wj, p):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _taps(level, u, v, linear, p):  # pragma: no cover - numba
-    """The wrapped taps of NEAREST or LINEAR at (u, v) (sample.py's docstring): (i0, i1,
-    j0, j1, α, β), in float32 on the 8-bit path; NEAREST has i1 = i0, j1 = j0, α = β = 0."""
-    w, h = level[1], level[2]
-    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
+def tap_coords(w, h, u, v, linear, p):  # pragma: no cover - numba
+    """The taps of NEAREST or LINEAR at (u, v) on a level of w x h texels, before the wrap
+    (sample.py's docstring): (i0, j0, α, β), in float32 on the 8-bit path; NEAREST's is
+    the texel that holds (u, v), with α = β = 0. (No wrap and no branch on the data: the
+    streaming kernel computes it for a span of pixels at once.)"""
     if p[P_EIGHT_BIT] != 0.0:
         uu = np.float64(F32(F32(u) * F32(w)))
         vv = np.float64(F32(F32(v) * F32(h)))
     else:
         uu, vv = u * w, v * h
     if not linear:
-        wi, wj = wrap_one(int(np.floor(uu)), w, ws), wrap_one(int(np.floor(vv)), h, wt)
-        return wi, wi, wj, wj, 0.0, 0.0
+        return int(np.floor(uu)), int(np.floor(vv)), 0.0, 0.0
     if p[P_EIGHT_BIT] != 0.0:
         us, vs = F32(F32(uu) - F32(0.5)), F32(F32(vv) - F32(0.5))
         fi32, fj32 = np.floor(us), np.floor(vs)
-        alpha, beta = np.float64(F32(us - fi32)), np.float64(F32(vs - fj32))
-        i0, j0 = int(fi32), int(fj32)
-    else:
-        us64, vs64 = uu - 0.5, vv - 0.5
-        fi, fj = np.floor(us64), np.floor(vs64)
-        alpha, beta = us64 - fi, vs64 - fj
-        i0, j0 = int(fi), int(fj)
-    return (wrap_one(i0, w, ws), wrap_one(i0 + 1, w, ws), wrap_one(j0, h, wt),
-            wrap_one(j0 + 1, h, wt), alpha, beta)  # fmt: skip
+        return int(fi32), int(fj32), np.float64(F32(us - fi32)), np.float64(F32(vs - fj32))
+    us64, vs64 = uu - 0.5, vv - 0.5
+    fi, fj = np.floor(us64), np.floor(vs64)
+    return int(fi), int(fj), us64 - fi, vs64 - fj
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wrap_taps(i0, j0, w, h, linear, p):  # pragma: no cover - numba
+    """``tap_coords``' taps wrapped (``wrap_one``): (i0, i1, j0, j1), i1 = i0 and j1 = j0
+    for NEAREST."""
+    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
+    a0, b0 = wrap_one(i0, w, ws), wrap_one(j0, h, wt)
+    if not linear:
+        return a0, a0, b0, b0
+    return a0, wrap_one(i0 + 1, w, ws), b0, wrap_one(j0 + 1, h, wt)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _taps(level, u, v, linear, p):  # pragma: no cover - numba
+    """The wrapped taps of NEAREST or LINEAR at (u, v) (sample.py's docstring): (i0, i1,
+    j0, j1, α, β), in float32 on the 8-bit path; NEAREST has i1 = i0, j1 = j0, α = β = 0."""
+    w, h = level[1], level[2]
+    i0, j0, alpha, beta = tap_coords(w, h, u, v, linear, p)
+    a0, a1, b0, b1 = wrap_taps(i0, j0, w, h, linear, p)
+    return a0, a1, b0, b1, alpha, beta
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -336,8 +385,8 @@ def filter8(texels, level, u, v, linear, p):  # pragma: no cover - numba
     t10 = _texel8(texels, level, a1, b0, p)
     t01 = _texel8(texels, level, a0, b1, p)
     t11 = _texel8(texels, level, a1, b1, p)
-    wa, wb = int(np.rint(alpha * 256.0)), int(np.rint(beta * 256.0))
-    x = lerp8(lerp8(t00, t10, wa), lerp8(t01, t11, wa), wb)
+    wa, wb = weight8(alpha), weight8(beta)
+    x = bilerp8(t00, t10, t01, t11, wa, wb)
     i0, j0, i1, j1 = _recorded_taps(a0, a1, b0, b1)
     return x, i0, j0, i1, j1, wa / 256.0, wb / 256.0
 
@@ -398,7 +447,7 @@ def levels_one(
     Returns:
         (r, g, b, a as texel values in [0, 1], taps of level_a (6), taps of level_b (6)).
     """
-    linear = (p[P_MAG_LINEAR] if magnified else p[P_MIN_LINEAR]) != 0.0
+    linear = linear_of(magnified, p)
     ka, kb = first + level_a, first + level_b
     la = (table[ka, 0], table[ka, 1], table[ka, 2])
     lb = (table[kb, 0], table[kb, 1], table[kb, 2])
@@ -411,7 +460,7 @@ def levels_one(
         fa = filter8(texels, la, u, v, linear, p)
         # The blend with itself is itself (lerp8 with weight 0).
         fb = fa if level_b == level_a else filter8(texels, lb, u, v, linear, p)
-        x = lerp8(fa[0], fb[0], int(np.floor(weight * 256.0)))
+        x = lerp8(fa[0], fb[0], mip_weight8(weight))
         return unit8(x, 0), unit8(x, 1), unit8(x, 2), unit8(x, 3), fa[1:], fb[1:]
     ga = filter_float(texels, la, u, v, linear, p)
     gb = ga if level_b == level_a else filter_float(texels, lb, u, v, linear, p)
