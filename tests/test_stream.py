@@ -163,8 +163,6 @@ def test_streamed_textures_equal_the_recorded_ones(
     under every shading mode, on a floor that runs from magnified to far minified. Its
     trace (the texture_samples the kernel records: uv, derivatives, helpers, λ, levels,
     taps, values) is the batches' trace, table for table and byte for byte."""
-    from rtgp_lab.pipeline import frame as frame_module
-
     note(f"{wrap} {mag} {minf} bias {bias} aniso {aniso} {precision} {lod} {shading}")
     sampler = Sampler(wrap_s=wrap, wrap_t="repeat" if wrap == "clamp_to_border" else wrap,
                       mag_filter=mag, min_filter=minf, lod_bias=bias, max_anisotropy=aniso,
@@ -177,16 +175,44 @@ def test_streamed_textures_equal_the_recorded_ones(
         for m in base.meshes
     )  # fmt: skip
     scene = replace(base, meshes=meshes, lights=(Light("directional", (-1.0, -1.0, -1.0)),))
-    streamed = rtgp_lab.render(scene, 64, 48, trace="off")
+    _assert_streamed_textures_are_batched(scene, 64, 48)
+
+
+@pytest.mark.parametrize(
+    ("minf", "wrap"),
+    [("linear_mipmap_linear", "repeat"), ("nearest_mipmap_linear", "clamp_to_edge"),
+     ("linear", "repeat")],
+)  # fmt: skip
+def test_long_textured_spans_equal_the_batches(minf, wrap):
+    """At 160x120 the textured floor's rows are long spans, which the kernel textures a
+    span at a time (stream._span_quads, _span_texture; traced, _record_span_samples): the
+    frame and its trace are the recording driver's batches', byte for byte."""
+    sampler = Sampler(min_filter=minf, wrap_s=wrap, wrap_t=wrap)
+    base = rtgp_lab.load_scene("textured")
+    meshes = tuple(
+        replace(m, material=replace(m.material, texture=replace(m.material.texture,
+                                                                sampler=sampler)))
+        for m in base.meshes
+    )  # fmt: skip
+    _assert_streamed_textures_are_batched(replace(base, meshes=meshes), 160, 120)
+
+
+def _assert_streamed_textures_are_batched(scene, width: int, height: int) -> None:
+    """The kernel's untraced and traced frames of a textured scene equal each other, and
+    the traced one (the kernel records every draw) equals a trace of the recording
+    driver's batches, table by table and byte for byte."""
+    from rtgp_lab.pipeline import frame as frame_module
+
+    streamed = rtgp_lab.render(scene, width, height, trace="off")
     with mock.patch.object(frame_module, "_staged_fragments",
                            wraps=frame_module._staged_fragments) as batches:  # fmt: skip
-        recorded = rtgp_lab.render(scene, 64, 48, trace="fragments")
+        recorded = rtgp_lab.render(scene, width, height, trace="fragments")
     assert batches.call_count == 0  # (the kernel recorded every draw)
     _assert_same(streamed, recorded)
     assert streamed.counters["texture_samples"] == len(recorded.trace.table("fragments")["frag_id"])
     with mock.patch.object(frame_module._DrawTables, "of",
                            _batched_tables(frame_module._DrawTables.of)):  # fmt: skip
-        batched = rtgp_lab.render(scene, 64, 48, trace="fragments")
+        batched = rtgp_lab.render(scene, width, height, trace="fragments")
     _assert_same(recorded, batched)
     _assert_same_tables(recorded.trace, batched.trace)
 

@@ -28,7 +28,11 @@ step at a time instead of a pixel at a time: the depths and colours of all its p
 (``_merge_span``). Each step is a loop without branches over distinct pixels, which the
 compiler runs eight pixels at a time (the colour buffer is read as one uint32 per pixel,
 the 8-bit blend computed in 32-bit integers); the values are those of the pixel loop, and
-so are the bits. On the 20 layers this made the frame 2.4x faster.
+so are the bits. On the 20 layers this made the frame 2.4x faster. A long span of a draw
+textured on the 8-bit path (not lit, no stencil test), traced or not, does the same
+(``_span_quads``, ``_span_texture``): its quads' λ and levels, then its pixels' depths
+and colours in three loops, the texel loads apart from the arithmetic before and after
+them, which runs eight pixels at a time (the textured scene: 18.8 -> 5.9 ms on one thread).
 
 Bands run in parallel (numba ``prange``), dealt out to the threads like cards
 (``band_order``); each pixel still sees its fragments in primitive order, so the output and
@@ -59,7 +63,7 @@ from rtgp_lab.pipeline.interpolate import (
     screen_weights,
     window_depth,
 )
-from rtgp_lab.pipeline.raster import row_span
+from rtgp_lab.pipeline.raster import covers, row_span
 from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
 from rtgp_lab.texture import kernel as tk
 from rtgp_lab.texture.sample import SAMPLE_COLUMNS
@@ -114,16 +118,19 @@ def sample_columns(samples: tuple[np.ndarray, ...]) -> dict[str, np.ndarray]:
     λ' ≤ 0, sample.py's rule; the EWA filter's record is empty)."""
     _, floats, ints, frag_id, draw_id, helpers = samples
     n = len(frag_id)
-    f = dict(zip(SAMPLE_FLOATS, floats.reshape(len(SAMPLE_FLOATS), n), strict=True))
-    i = dict(zip(SAMPLE_INTS, ints.reshape(len(SAMPLE_INTS), n), strict=True))
+    written = dict(zip(SAMPLE_FLOATS, floats.reshape(len(SAMPLE_FLOATS), n), strict=True))
+    written.update(zip(SAMPLE_INTS, ints.reshape(len(SAMPLE_INTS), n), strict=True))
+    written["magnified"] = written["lam"] <= 0.0
+    # The others are the EWA filter's (Ellipses.empty): zeros, one read-only array for all
+    # its float columns (six fresh ones were 10 MB to clear at 640x480).
+    zeros = np.zeros(n)
+    zeros.flags.writeable = False
     cols = {"frag_id": frag_id, "draw_id": draw_id, "helpers": helpers}
     for name in SAMPLE_COLUMNS:
-        if name == "magnified":
-            cols[name] = f["lam"] <= 0.0
-        elif name in f or name in i:
-            cols[name] = f[name] if name in f else i[name]
-        else:  # the EWA filter's columns (Ellipses.empty)
-            cols[name] = np.zeros(n, np.int64 if name == "ewa_texels" else np.float64)
+        if name in written:
+            cols[name] = written[name]
+        else:
+            cols[name] = np.zeros(n, np.int64) if name == "ewa_texels" else zeros
     return cols
 
 
@@ -380,10 +387,11 @@ def _cached_quad(quad_lod, qx):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _covered(edges, s, bias, x, y):  # pragma: no cover - numba
-    """Whether pixel (x, y) is covered: the three biased edge values (integers: exact)."""
-    return (edges[0] * s * x + edges[1] * s * y + edges[2] + bias[0] >= 0
-            and edges[3] * s * x + edges[4] * s * y + edges[5] + bias[1] >= 0
-            and edges[6] * s * x + edges[7] * s * y + edges[8] + bias[2] >= 0)  # fmt: skip
+    """Whether pixel (x, y) is covered (``raster.covers`` of its three biased edge values:
+    integers, exact)."""
+    return covers(edges[0] * s * x + edges[1] * s * y + edges[2] + bias[0],
+                  edges[3] * s * x + edges[4] * s * y + edges[5] + bias[1],
+                  edges[6] * s * x + edges[7] * s * y + edges[8] + bias[2])  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -404,19 +412,45 @@ def _record_sample(  # pragma: no cover - numba
     floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd, lod, rgba,
     ta, tb,
 ):  # fmt: skip
+    """``_sample_row`` as a call, for the pixel loop (``_store4_called``)."""
+    _sample_row(floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd,
+                lod, rgba, ta, tb)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _sample_row(  # pragma: no cover - numba
+    floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd, lod, rgba,
+    ta, tb,
+):  # fmt: skip
     """Row q of the sink's texture_samples (``sample_arrays``): the sample's uv,
-    derivatives, level of detail, taps of both levels and value."""
+    derivatives, level of detail (``tk.lod_of``'s first seven), taps of both levels and
+    value."""
     n = np.uint64(frag_ids.shape[0])
     uq = np.uint64(q)
     frag_ids[uq], draw_ids[uq], helper_ids[uq] = frag, draw, helpers
-    fv = (u, v, qd[0], qd[1], qd[2], qd[3], lod[0], lod[1], lod[2], lod[5], ta[4], ta[5],
-          tb[4], tb[5], rgba[0], rgba[1], rgba[2], rgba[3])  # (SAMPLE_FLOATS)  # fmt: skip
-    iv = (lod[3], lod[4], lod[6], ta[0], ta[1], ta[2], ta[3], tb[0], tb[1], tb[2],
-          tb[3])  # (SAMPLE_INTS)  # fmt: skip
-    for c in range(18):
-        floats[np.uint64(c) * n + uq] = fv[c]
-    for c in range(11):
-        ints[np.uint64(c) * n + uq] = iv[c]
+    # Column by column, in the order of SAMPLE_FLOATS and SAMPLE_INTS. (Written out: a loop
+    # over a tuple of the values read each one back from memory, and a textured span's
+    # samples took 35 ns each to record instead of 15.)
+    floats[_col(0, n, uq)], floats[_col(1, n, uq)] = u, v
+    floats[_col(2, n, uq)], floats[_col(3, n, uq)] = qd[0], qd[1]
+    floats[_col(4, n, uq)], floats[_col(5, n, uq)] = qd[2], qd[3]
+    floats[_col(6, n, uq)], floats[_col(7, n, uq)] = lod[0], lod[1]
+    floats[_col(8, n, uq)], floats[_col(9, n, uq)] = lod[2], lod[5]
+    floats[_col(10, n, uq)], floats[_col(11, n, uq)] = ta[4], ta[5]
+    floats[_col(12, n, uq)], floats[_col(13, n, uq)] = tb[4], tb[5]
+    floats[_col(14, n, uq)], floats[_col(15, n, uq)] = rgba[0], rgba[1]
+    floats[_col(16, n, uq)], floats[_col(17, n, uq)] = rgba[2], rgba[3]
+    ints[_col(0, n, uq)], ints[_col(1, n, uq)], ints[_col(2, n, uq)] = lod[3], lod[4], lod[6]
+    ints[_col(3, n, uq)], ints[_col(4, n, uq)] = ta[0], ta[1]
+    ints[_col(5, n, uq)], ints[_col(6, n, uq)] = ta[2], ta[3]
+    ints[_col(7, n, uq)], ints[_col(8, n, uq)] = tb[0], tb[1]
+    ints[_col(9, n, uq)], ints[_col(10, n, uq)] = tb[2], tb[3]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _col(c, n, q):  # pragma: no cover - numba
+    """Where row q of column c is in a flat sample array of n rows a column (unsigned)."""
+    return np.uint64(c) * n + q
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -506,54 +540,94 @@ def _span_colours(  # pragma: no cover - numba
     return short
 
 
-#: Rows of a textured span's integer scratch (``_span_texture``), per pixel of the span:
+#: Rows of a textured span's integer scratch (``_span_texture``), per pixel at column x:
 #: the sizes of its quad's two levels, their filter (LINEAR 1), their first texels (as
-#: uint32 indices), the mip weight (``tk.mip_weight8``); then each level's unwrapped taps
-#: and bilinear weights (``tk.tap_coords``, ``tk.weight8``).
+#: uint32 indices), the mip weight (``tk.mip_weight8``); each level's unwrapped taps and
+#: bilinear weights (``tk.tap_coords``, ``tk.weight8``); for a trace, each level's taps as
+#: recorded (i0, j0, i1, j1); then, per quad at column x // 2, its levels, filter, mip
+#: weight and probe count (``_span_quads``).
 (T_WA, T_HA, T_WB, T_HB, T_LINEAR, T_OFFSET_A, T_OFFSET_B, T_MIP_WEIGHT, T_I0A, T_J0A,
  T_ALPHA_A, T_BETA_A, T_I0B, T_J0B, T_ALPHA_B, T_BETA_B) = range(16)  # fmt: skip
-N_TEX_ROWS = 16
+T_TAPS_A, T_TAPS_B = 16, 20  # (four rows each)
+T_QUAD_A, T_QUAD_B, T_QUAD_LINEAR, T_QUAD_WEIGHT, T_QUAD_PROBES = range(24, 29)
+N_TEX_ROWS = 29
+#: Rows of its float scratch per pixel of the span: the perspective weights and (for a
+#: trace) the texel; and per quad: the derivatives, ρ, λ_raw, λ' and the level weight.
+(W_WEIGHTS, W_TEXEL) = (0, 3)
+N_TEX_FLOAT_ROWS = 7
+N_TEX_QUAD_ROWS = 8
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_quads(  # pragma: no cover - numba
-    quad_lod, quad_piece, quad_row, k, xs, xe, y, win, iw, beta, uvs, perspective, table,
-    first, n_levels, p, ti,
+    qa, qb, y, win, iw, beta, uvs, perspective, table, first, n_levels, p, ti, tq
 ):  # fmt: skip
-    """The level of detail of every quad that pixels xs..xe of row y of piece k touch, as
-    the pixel loop finds it (the row below's, kept in quad_lod, or ``tk.quad_derivs_one``
-    and ``tk.lod_of``), and each pixel's levels, filter and mip weight from its quad's, in
-    ti's first rows (``T_WA``...) at column x − xs."""
-    qy = y >> 1
-    for qx in range(xs >> 1, (xe >> 1) + 1):
-        if quad_piece[qx] == k and quad_row[qx] == qy:
-            lod, _ = _cached_quad(quad_lod, qx)
-        else:
-            qd = tk.quad_derivs_one(win, iw, beta, uvs, 2 * qx, y, perspective)
-            lod = tk.lod_of(qd[0], qd[1], qd[2], qd[3], table, first, n_levels, p)
-            quad_piece[qx], quad_row[qx] = k, qy
-            _cache_quad(quad_lod, qx, lod, qd)
+    """The level of detail of quads qa..qb (x // 2) of row pair y // 2 of a piece, as the
+    pixel loop computes it (``tk.quad_derivs_one``, ``tk.lod_at`` with llvmpipe's λ), and
+    their pixels' levels, filter and mip weight in ti's first rows (``T_WA``...), at
+    column x. The quads in a loop without loads from computed addresses, which runs
+    several at a time; then their levels' sizes and offsets from the table, a quad at a
+    time. The quad's derivatives, ρ, λ_raw, λ' and level weight go to tq's rows at column
+    x // 2, for a trace's samples. (The row above reads what the row below computed:
+    ``_piece``.)"""
+    for j in range(qb - qa + 1):
+        q = np.uint64(qa + j)  # (unsigned: no wraparound check)
+        qd = tk.quad_derivs_one(win, iw, beta, uvs, 2 * (qa + j), y, perspective)
+        lod = tk.lod_at(qd[0], qd[1], qd[2], qd[3], table[first, 1], table[first, 2],
+                        n_levels, p, True)  # fmt: skip
         level_a, level_b, weight, magnified = tk.probe_levels(lod)
-        ka, kb = first + level_a, first + level_b
-        linear, w8 = tk.linear_of(magnified, p), tk.mip_weight8(weight)
-        for x in range(max(2 * qx, xs), min(2 * qx + 1, xe) + 1):
-            i = x - xs
-            ti[T_WA, i], ti[T_HA, i] = table[ka, 1], table[ka, 2]
-            ti[T_WB, i], ti[T_HB, i] = table[kb, 1], table[kb, 2]
-            ti[T_OFFSET_A, i], ti[T_OFFSET_B, i] = table[ka, 0] >> 2, table[kb, 0] >> 2
-            ti[T_LINEAR, i], ti[T_MIP_WEIGHT, i] = linear, w8
+        ti[T_QUAD_A, q], ti[T_QUAD_B, q] = level_a, level_b
+        ti[T_QUAD_LINEAR, q] = tk.linear_of(magnified, p)
+        ti[T_QUAD_WEIGHT, q], ti[T_QUAD_PROBES, q] = tk.mip_weight8(weight), lod[6]
+        tq[0, q], tq[1, q], tq[2, q], tq[3, q] = qd[0], qd[1], qd[2], qd[3]
+        tq[4, q], tq[5, q], tq[6, q], tq[7, q] = lod[0], lod[1], lod[2], weight
+    for j in range(qb - qa + 1):
+        q = np.uint64(qa + j)
+        ka, kb = first + ti[T_QUAD_A, q], first + ti[T_QUAD_B, q]
+        for x in range(2 * q, 2 * q + np.uint64(2)):
+            ti[T_WA, x], ti[T_HA, x] = table[ka, 1], table[ka, 2]
+            ti[T_WB, x], ti[T_HB, x] = table[kb, 1], table[kb, 2]
+            ti[T_OFFSET_A, x], ti[T_OFFSET_B, x] = table[ka, 0] >> 2, table[kb, 0] >> 2
+            ti[T_LINEAR, x] = ti[T_QUAD_LINEAR, q]
+            ti[T_MIP_WEIGHT, x] = ti[T_QUAD_WEIGHT, q]
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_texture(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw,
+    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
     """``_span_shade`` for the pixels of a span of a draw textured on the 8-bit path (not
     lit; ``_span_quads`` has put each pixel's levels in ti): each pixel's depth into dqs and
     its unorm8 colour into src32, shaded as the pixel loop shades it (``tk.levels_one`` of
-    its quad's levels at its uv, times its colour). In three loops, so that the two
-    without loads from computed addresses run several pixels at a time:
+    its quad's levels at its uv, times its colour; ``_span_textures``). (The sink's columns
+    only type the loops it shares with ``_span_texture_recorded``.)"""
+    _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
+                   depth_scale, nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, False, 0,
+                   rec_z, rec_color, rec_src32)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _span_texture_recorded(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, o, rec_z, rec_color, rec_src32,
+):  # fmt: skip
+    """``_span_texture``, and the fragments' window z, float and unorm8 colours into rows
+    o..o+n−1 of the recording sink; their weights, texels and recorded taps stay in tw and
+    ti for ``_record_span_samples``."""
+    _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
+                   depth_scale, nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, True, o,
+                   rec_z, rec_color, rec_src32)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _span_textures(  # pragma: no cover - numba
+    plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
+    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, keep, o, rec_z, rec_color, rec_src32,
+):  # fmt: skip
+    """The loops of ``_span_texture``, recording as well when ``keep`` (a constant of its
+    callers). Three loops, so that the two without loads from computed addresses run
+    several pixels at a time:
 
     1. λ, depth, the perspective weights (into tw), uv and both levels' taps before the
        wrap (``tk.tap_coords``) and bilinear weights (into ti);
@@ -563,39 +637,85 @@ def _span_texture(  # pragma: no cover - numba
 
     The 8-bit path wraps REPEAT or CLAMP_TO_EDGE (``tk.eight_bit``): no border colour."""
     for i in range(n):
-        l0, l1, l2, _, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
+        x = np.uint64(xs + i)  # ti's column: the pixel's x (unsigned: no wraparound check)
+        l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
                                           nearest)  # fmt: skip
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
-        tw[0, i], tw[1, i], tw[2, i] = p0, p1, p2
         u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
         v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
-        linear = ti[T_LINEAR, i] != 0
-        i0, j0, alpha, b = tk.tap_coords(ti[T_WA, i], ti[T_HA, i], u, v, linear, p)
-        ti[T_I0A, i], ti[T_J0A, i] = i0, j0
-        ti[T_ALPHA_A, i], ti[T_BETA_A, i] = tk.weight8(alpha), tk.weight8(b)
-        i0, j0, alpha, b = tk.tap_coords(ti[T_WB, i], ti[T_HB, i], u, v, linear, p)
-        ti[T_I0B, i], ti[T_J0B, i] = i0, j0
-        ti[T_ALPHA_B, i], ti[T_BETA_B, i] = tk.weight8(alpha), tk.weight8(b)
+        tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i] = p0, p1, p2
+        linear = ti[T_LINEAR, x] != 0
+        i0, j0, alpha, b = tk.tap_coords(ti[T_WA, x], ti[T_HA, x], u, v, linear, p)
+        ti[T_I0A, x], ti[T_J0A, x] = i0, j0
+        ti[T_ALPHA_A, x], ti[T_BETA_A, x] = tk.weight8(alpha), tk.weight8(b)
+        i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
+        ti[T_I0B, x], ti[T_J0B, x] = i0, j0
+        ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
+        if keep:
+            rec_z[np.uint64(o) + np.uint64(i)] = z
     for i in range(n):
-        linear = ti[T_LINEAR, i] != 0
+        x = np.uint64(xs + i)
+        linear = ti[T_LINEAR, x] != 0
         for level in range(2):  # (rows T_WA.. and T_I0A.. of level a, then of level b)
-            w, h, at = ti[2 * level, i], ti[2 * level + 1, i], ti[T_OFFSET_A + level, i]
-            a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, i], ti[T_J0A + 4 * level, i],
+            w, h, at = ti[2 * level, x], ti[2 * level + 1, x], ti[T_OFFSET_A + level, x]
+            a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, x], ti[T_J0A + 4 * level, x],
                                           w, h, linear, p)  # fmt: skip
             tt[4 * level, i] = texels32[np.uint64(at + b0 * w + a0)]
             tt[4 * level + 1, i] = texels32[np.uint64(at + b0 * w + a1)]
             tt[4 * level + 2, i] = texels32[np.uint64(at + b1 * w + a0)]
             tt[4 * level + 3, i] = texels32[np.uint64(at + b1 * w + a1)]
+            if keep:
+                r = T_TAPS_A + 4 * level
+                ti[r, x], ti[r + 1, x], ti[r + 2, x], ti[r + 3, x] = tk._recorded_taps(
+                    a0, a1, b0, b1)  # fmt: skip
     for i in range(n):
+        x = np.uint64(xs + i)
         fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
-                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, i], ti[T_BETA_A, i])  # fmt: skip
+                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
         fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
-                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, i], ti[T_BETA_B, i])  # fmt: skip
-        x = tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, i])
-        texel = (tk.unit8(x, 0), tk.unit8(x, 1), tk.unit8(x, 2), tk.unit8(x, 3))
-        sf = _textured(_base_colour(mode, tw[0, i], tw[1, i], tw[2, i], colors), texel)
+                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
+        c = tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x])
+        texel = (tk.unit8(c, 0), tk.unit8(c, 1), tk.unit8(c, 2), tk.unit8(c, 3))
+        sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
+                                    tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
         src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
                           mg.unorm8(sf[3])))  # fmt: skip
+        if keep:
+            q = np.uint64(o) + np.uint64(i)
+            rec_src32[q] = src32[i]
+            _store4(rec_color, q, sf)
+            tw[W_TEXEL, i], tw[W_TEXEL + 1, i] = texel[0], texel[1]
+            tw[W_TEXEL + 2, i], tw[W_TEXEL + 3, i] = texel[2], texel[3]
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _record_span_samples(  # pragma: no cover - numba
+    q0, o, n, xs, y, draw, edges, s, bias, box, uvs, ti, tw, tq, floats, ints, frag_ids,
+    draw_ids, helper_ids,
+):  # fmt: skip
+    """Rows q0..q0+n−1 of the sink's texture_samples for the fragments o..o+n−1 of a
+    recorded textured span (``_span_texture_recorded``), as the pixel loop records them
+    (``_sample_row``): uv from the weights in tw, texel and taps from tw and ti, the quad's
+    derivatives and level of detail from tq, its helper count once a quad (``_helpers``)."""
+    helpers = 0
+    for i in range(n):
+        x = xs + i
+        c, q = np.uint64(x), np.uint64(x >> 1)
+        if i == 0 or x & 1 == 0:
+            helpers = _helpers(edges, s, bias, box, x, y)
+        p0, p1, p2 = tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i]
+        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]  # (as ``_span_textures`` computes it)
+        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+        lod = (tq[4, q], tq[5, q], tq[6, q], ti[T_QUAD_A, q], ti[T_QUAD_B, q], tq[7, q],
+               ti[T_QUAD_PROBES, q])  # fmt: skip
+        ta = (ti[T_TAPS_A, c], ti[T_TAPS_A + 1, c], ti[T_TAPS_A + 2, c], ti[T_TAPS_A + 3, c],
+              ti[T_ALPHA_A, c] / 256.0, ti[T_BETA_A, c] / 256.0)  # fmt: skip
+        tb = (ti[T_TAPS_B, c], ti[T_TAPS_B + 1, c], ti[T_TAPS_B + 2, c], ti[T_TAPS_B + 3, c],
+              ti[T_ALPHA_B, c] / 256.0, ti[T_BETA_B, c] / 256.0)  # fmt: skip
+        _sample_row(floats, ints, frag_ids, draw_ids, helper_ids, q0 + i, o + i, draw, helpers,
+                    u, v, (tq[0, q], tq[1, q], tq[2, q], tq[3, q]), lod,
+                    (tw[W_TEXEL, i], tw[W_TEXEL + 1, i], tw[W_TEXEL + 2, i],
+                     tw[W_TEXEL + 3, i]), ta, tb)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -895,15 +1015,19 @@ def _piece(  # pragma: no cover - numba
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
-    # So do an untraced textured draw's (``_span_texture``), with its scratch rows.
-    tex_spans = path == _GENERIC and not float_blend
-    spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend) or tex_spans
+    colour_spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
+    # So do a textured draw's (``_span_texture``), with its scratch rows.
+    tex_spans = (path == _GENERIC or record) and not float_blend
+    spans = colour_spans or tex_spans
     span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
     span_src = np.empty(width if spans else 0, dtype=np.uint32)
     span_passed = np.empty(width if spans else 0, dtype=np.bool_)
-    tex_i = np.empty((N_TEX_ROWS, width if tex_spans else 0), dtype=np.int64)
+    tex_i = np.empty((N_TEX_ROWS, width + 1 if tex_spans else 0), dtype=np.int64)
+    # The piece, row pair and quads lo..hi whose levels tex_i holds.
+    tex_quads = (-1, -1, 0, -1)
     tex_t = np.empty((8, width if tex_spans else 0), dtype=np.uint32)
-    tex_w = np.empty((3, width if tex_spans else 0))
+    tex_w = np.empty((N_TEX_FLOAT_ROWS, width + 1 if tex_spans else 0))
+    tex_q = np.empty((N_TEX_QUAD_ROWS, width // 2 + 1 if tex_spans else 0))
     texels32 = texels.view(np.uint32)  # (RGBA8 levels: 4-byte texels at 4-byte offsets)
     # A textured piece's quads have one level of detail for both their rows: the lower row
     # keeps it (quad x // 2, with the piece and the row pair that it belongs to) for the
@@ -949,12 +1073,13 @@ def _piece(  # pragma: no cover - numba
         first_level, n_levels = draw_levels[draw, 0], draw_levels[draw, 1]
         tex = (path == _GENERIC or record) and n_levels > 0
         # The span loops: a constant or unlit colour without the stencil test or a texture.
-        span_piece = spans and not (record and (lit or stencil_on or tex)) and not tex_spans
+        span_piece = colour_spans and not (record and (lit or stencil_on or tex))
         sampler = _sampler(draw_sampler[draw])
-        # And a texture on the 8-bit path, one probe, not lit, without the stencil test.
+        # And a texture on the 8-bit path with llvmpipe's λ and one probe, not lit, without
+        # the stencil test.
         span_tex = (tex_spans and tex and not stencil_on and not lit
-                    and sampler[tk.P_EIGHT_BIT] != 0.0 and sampler[tk.P_PROBES] == 0.0
-                    and sampler[tk.P_EWA] == 0.0)  # fmt: skip
+                    and sampler[tk.P_EIGHT_BIT] != 0.0 and sampler[tk.P_LLVM_LOD] != 0.0
+                    and sampler[tk.P_PROBES] == 0.0 and sampler[tk.P_EWA] == 0.0)  # fmt: skip
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
                if tex else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
@@ -990,33 +1115,45 @@ def _piece(  # pragma: no cover - numba
                 xs, xe = x0, x1
             else:
                 xs, xe = row_span(r0, r1, r2, a0, a1, a2, x0, x1)
-            if span_tex and not test_each and xe - xs + 1 >= SPAN_MIN:
-                # An exact span of a textured draw: its quads' levels, then every pixel's
-                # depth and colour, then the merge.
-                n = xe - xs + 1
-                _span_quads(quad_lod, quad_piece, quad_row, k, xs, xe, y, win, iw, beta, uvs,
-                            perspective, level_table, first_level, n_levels, sampler,
-                            tex_i)  # fmt: skip
-                _span_texture(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors,
-                              xs, y, n, depth_scale, nearest, span_dqs, span_src, uvs,
-                              texels32, sampler, tex_i, tex_t, tex_w)  # fmt: skip
-                n_pass = _merge_span(
-                    np.uint64(y * width + xs), n, span_dqs, span_src, prim,
-                    ds[mg.S_DEPTH_FUNC], write_depth_on, blend, color32, depth, prim_image,
-                    overdraw, reached, span_passed,
-                )  # fmt: skip
-                n_written += n_pass
-                n_depth_fail += n - n_pass
-                n_textured += n
-                continue
-            if span_piece and not test_each and xe - xs + 1 >= SPAN_MIN:
-                # An exact span of a constant or an unlit colour: all its pixels at once
+            tex_row = span_tex and not test_each and xe - xs + 1 >= SPAN_MIN
+            if tex_row or (span_piece and not test_each and xe - xs + 1 >= SPAN_MIN):
+                # An exact span of a textured draw (its quads' levels, then every pixel's
+                # depth and colour), a constant or an unlit colour: all its pixels at once
                 # (for a constant colour, unless a λ is out of the shortcut's bound: then
                 # pixel by pixel, below); recorded, a trace's rows of them likewise.
                 n = xe - xs + 1
                 base = np.uint64(y * width + xs)
                 ready = True
-                if constant:
+                if tex_row:  # (the row above computes only the quads the row below did not)
+                    qa, qb = xs >> 1, xe >> 1
+                    if tex_quads[0] != k or tex_quads[1] != y >> 1:
+                        tex_quads = (k, y >> 1, qb + 1, qb)
+                    for lo, hi in ((qa, min(qb, tex_quads[2] - 1)),
+                                   (max(qa, tex_quads[3] + 1), qb)):  # fmt: skip
+                        if lo <= hi:
+                            _span_quads(lo, hi, y, win, iw, beta, uvs, perspective,
+                                        level_table, first_level, n_levels, sampler, tex_i,
+                                        tex_q)  # fmt: skip
+                    tex_quads = (k, y >> 1, min(qa, tex_quads[2]), max(qb, tex_quads[3]))
+                    if record:
+                        _span_texture_recorded(plane, exact, edges, s, zs, iw, beta,
+                                               perspective, mode, colors, xs, y, n,
+                                               depth_scale, nearest, span_dqs, span_src, uvs,
+                                               texels32, sampler, tex_i, tex_t, tex_w, o,
+                                               rec_z, rec_color, rec_src32)  # fmt: skip
+                        _record_span_samples(first_sample[k] + o - first_frag[k], o, n, xs, y,
+                                             draw, edges, s,
+                                             (bias[k, 0], bias[k, 1], bias[k, 2]),
+                                             (x0, bbox[k, 1], x1, bbox[k, 3]), uvs, tex_i,
+                                             tex_w, tex_q, s_floats, s_ints, s_frag, s_draw,
+                                             s_helpers)  # fmt: skip
+                    else:
+                        _span_texture(plane, exact, edges, s, zs, iw, beta, perspective, mode,
+                                      colors, xs, y, n, depth_scale, nearest, span_dqs,
+                                      span_src, uvs, texels32, sampler, tex_i, tex_t, tex_w,
+                                      rec_z, rec_color, rec_src32)  # fmt: skip
+                    n_textured += n
+                elif constant:
                     ready = _span_depths(plane, exact, edges, s, zs, xs, y, n, depth_scale,
                                          nearest, span_dqs)  # fmt: skip
                     span_src[:n] = _pack(c8)
@@ -1029,13 +1166,14 @@ def _piece(  # pragma: no cover - numba
                                              perspective, mode, colors, xs, y, n,
                                              depth_scale, nearest, span_dqs, span_src, o,
                                              rec_z, rec_color, rec_src32)  # fmt: skip
-                    _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
-                                 color32, rec_piece, rec_x, rec_y, rec_depth,
-                                 rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
                 else:
                     _span_shade(plane, exact, edges, s, zs, iw, beta, perspective, mode,
                                 colors, xs, y, n, depth_scale, nearest, span_dqs, span_src,
                                 rec_z, rec_color, rec_src32)  # fmt: skip
+                if record:
+                    _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
+                                 color32, rec_piece, rec_x, rec_y, rec_depth,
+                                 rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
                 if ready:
                     n_pass = _merge_span(
                         base, n, span_dqs, span_src, prim, ds[mg.S_DEPTH_FUNC],

@@ -30,7 +30,9 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from rtgp_lab.texture.image import Texture
 from rtgp_lab.texture.sampler import BORDER, WRAP_CODES, Sampler
@@ -118,30 +120,55 @@ def wrap_one(i, n, mode):  # pragma: no cover - numba
     return min(max(m, 0), n - 1)
 
 
-@njit(cache=True, error_model="numpy")
-def fastlog2_one(x):  # pragma: no cover - numba
-    """llvmpipe's fast log2 of a float32 x = m·2^e, m ∈ [1, 2): e + (m − 1), in float32;
-    −inf where x is not a normal positive number (no footprint: λ magnifies)."""
-    if not x >= _TINY32:
-        return F32(-np.inf)
-    mant, expo = math.frexp(np.float64(x))  # x = mant·2^expo, mant ∈ [0.5, 1), exact
-    return F32(expo - 1) + (F32(F32(mant) * F32(2.0)) - F32(1.0))
+@intrinsic
+def _f32_bits(typingctx, x):  # pragma: no cover - numba typing
+    """The bits of a float32 as a uint32 (an LLVM bitcast: no memory, no call)."""
+    if x != types.float32:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(32))
+
+    return types.uint32(types.float32), codegen
+
+
+#: 2^−23, the weight of a float32 mantissa's lowest bit.
+_ULP1 = F32(2.0**-23)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def lod_one(d0, d1, d2, d3, width, height, p):  # pragma: no cover - numba
+def fastlog2_one(x):  # pragma: no cover - numba
+    """llvmpipe's fast log2 of a float32 x = m·2^e, m ∈ [1, 2): e + (m − 1), in float32;
+    −inf where x is not a normal positive number (no footprint: λ magnifies), +inf at +inf.
+
+    e and m − 1 are read off x's bits (exponent field − 127; mantissa field · 2^−23, exact
+    in float32): no call (``math.frexp`` was one), so a loop of it runs several at a time.
+    Equal to e + (m − 1) from frexp for every one of the 2^32 float32 values."""
+    if not x >= _TINY32:
+        return F32(-np.inf)
+    if x == np.inf:
+        return F32(np.inf)
+    # (numba passes the typing context: mypy sees one argument missing)
+    bits: Any = _f32_bits(F32(x))  # type: ignore[call-arg]
+    return F32(np.int64(bits >> np.uint32(23)) - 127) + F32(bits & np.uint32(0x7FFFFF)) * _ULP1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lod_one(d0, d1, d2, d3, width, height, p, llvm):  # pragma: no cover - numba
     """ρ, λ and the probe count of one fragment from its derivatives (lod.py's docstring).
 
     Args:
         d0, d1, d2, d3: du/dx, dv/dx, du/dy, dv/dy in uv units per pixel.
         width, height: level-0 size in texels.
         p: the sampler row (``sampler_row``) as a tuple.
+        llvm: p[P_LLVM_LOD] != 0, llvmpipe's float32 λ (an argument, so that a caller for
+            which it is a constant compiles one branch: without the exact path's log2
+            calls, a loop of it runs several fragments at a time).
 
     Returns:
         (ρ, λ_raw, λ', probes, axis_u, axis_v): axis is the derivative column with the
         larger footprint (uv units).
     """
-    llvm = p[P_LLVM_LOD] != 0.0
     if llvm:  # float32, as llvmpipe computes ρ² from float32 differences
         w32, h32 = F32(width), F32(height)
         sx, tx, sy, ty = F32(d0) * w32, F32(d1) * h32, F32(d2) * w32, F32(d3) * h32
@@ -474,8 +501,16 @@ def lod_of(d0, d1, d2, d3, table, first, n_levels, p):  # pragma: no cover - num
     """A sample's level of detail from its uv derivatives (du/dx, dv/dx, du/dy, dv/dy):
     (ρ, λ_raw, λ', level_a, level_b, weight, probes, axis_u, axis_v) (``lod_one``,
     ``select_one``). The same for the four pixels of a quad, whose derivatives are."""
-    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, table[first, 1],
-                                                        table[first, 2], p)  # fmt: skip
+    return lod_at(d0, d1, d2, d3, table[first, 1], table[first, 2], n_levels, p,
+                  p[P_LLVM_LOD] != 0.0)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lod_at(d0, d1, d2, d3, width, height, n_levels, p, llvm):  # pragma: no cover - numba
+    """``lod_of`` of a texture whose level 0 is width x height texels (scalars only, and
+    ``llvm`` as ``lod_one``'s: the streaming kernel computes it for a row of quads at
+    once)."""
+    rho, lam_raw, lam, probes, axis_u, axis_v = lod_one(d0, d1, d2, d3, width, height, p, llvm)
     level_a, level_b, weight = select_one(lam, n_levels, p)
     return rho, lam_raw, lam, level_a, level_b, weight, probes, axis_u, axis_v
 

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from rtgp_lab.texture.kernel import fastlog2_one, lod_one, sampler_row, select_one
+from rtgp_lab.texture.kernel import P_LLVM_LOD, fastlog2_one, lod_at, sampler_row, select_one
 from rtgp_lab.texture.sampler import Sampler
 
 F32 = np.float32
@@ -126,10 +126,11 @@ def compute_lod(derivs: np.ndarray, width: int, height: int, n_levels: int, s: S
 
 @njit(cache=True, error_model="numpy")
 def _lod_all(d, width, height, n_levels, p, values, ints, axis):  # pragma: no cover - numba
+    llvm = p[P_LLVM_LOD] != 0.0
     for k in range(d.shape[0]):
-        rho, lam_raw, lam, probes, au, av = lod_one(d[k, 0], d[k, 1], d[k, 2], d[k, 3],
-                                                    width, height, p)  # fmt: skip
-        level_a, level_b, weight = select_one(lam, n_levels, p)
+        rho, lam_raw, lam, level_a, level_b, weight, probes, au, av = lod_at(
+            d[k, 0], d[k, 1], d[k, 2], d[k, 3], width, height, n_levels, p, llvm
+        )
         values[k, 0], values[k, 1], values[k, 2], values[k, 3] = rho, lam_raw, lam, weight
         ints[k, 0], ints[k, 1], ints[k, 2] = level_a, level_b, probes
         axis[k, 0], axis[k, 1] = au, av
