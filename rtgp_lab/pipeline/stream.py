@@ -269,6 +269,13 @@ def _weights(l0, l1, l2, iw, beta, perspective):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _uv(p0, p1, p2, uvs):  # pragma: no cover - numba
+    """The texture coordinates (u, v) at the weights p of the corners' uvs (u0, v0, u1, v1,
+    u2, v2), as interpolate.py interpolates a varying."""
+    return p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4], p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _base_colour(mode, p0, p1, p2, colors):  # pragma: no cover - numba
     """The interpolated vertex colour (RGBA) at the weights p, or for ``flat`` shading the
     provoking (last) vertex's."""
@@ -595,7 +602,7 @@ def _span_quads(  # pragma: no cover - numba
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_texture(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, rec_z, rec_color, rec_src32,
+    nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
     """``_span_shade`` for the pixels of a span of a draw textured on the 8-bit path (not
     lit; ``_span_quads`` has put each pixel's levels in ti): each pixel's depth into dqs and
@@ -603,37 +610,58 @@ def _span_texture(  # pragma: no cover - numba
     its quad's levels at its uv, times its colour; ``_span_textures``). (The sink's columns
     only type the loops it shares with ``_span_texture_recorded``.)"""
     _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                   depth_scale, nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, False, 0,
-                   rec_z, rec_color, rec_src32)  # fmt: skip
+                   depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, False,
+                   0, rec_z, rec_color, rec_src32)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _span_texture_recorded(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, o, rec_z, rec_color, rec_src32,
+    nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, o, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
     """``_span_texture``, and the fragments' window z, float and unorm8 colours into rows
     o..o+n−1 of the recording sink; their weights, texels and recorded taps stay in tw and
     ti for ``_record_span_samples``."""
     _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                   depth_scale, nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, True, o,
-                   rec_z, rec_color, rec_src32)  # fmt: skip
+                   depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, True,
+                   o, rec_z, rec_color, rec_src32)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _tap_indices(ti, tt, xs, i, level, p, pow2, keep):  # pragma: no cover - numba
+    """Pixel i's (x = xs + i) four texels of its level ``level`` (0: a, 1: b): the wrapped
+    taps (``tk.wrap_taps``) of its unwrapped ones in ti, as indices into the uint32 texels
+    in tt's rows 4·level..; for a trace (``keep``) the taps as recorded, in ti's rows."""
+    x = np.uint64(xs + i)  # (unsigned: no wraparound check)
+    w, h, at = ti[2 * level, x], ti[2 * level + 1, x], ti[T_OFFSET_A + level, x]
+    a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, x], ti[T_J0A + 4 * level, x], w, h,
+                                  ti[T_LINEAR, x] != 0, p, pow2)  # fmt: skip
+    r = 4 * level
+    tt[r, i], tt[r + 1, i] = np.uint32(at + b0 * w + a0), np.uint32(at + b0 * w + a1)
+    tt[r + 2, i], tt[r + 3, i] = np.uint32(at + b1 * w + a0), np.uint32(at + b1 * w + a1)
+    if keep:
+        r = T_TAPS_A + 4 * level
+        ti[r, x], ti[r + 1, x], ti[r + 2, x], ti[r + 3, x] = tk._recorded_taps(a0, a1, b0, b1)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _span_textures(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, uvs, texels32, p, ti, tt, tw, keep, o, rec_z, rec_color, rec_src32,
+    nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, o, rec_z, rec_color,
+    rec_src32,
 ):  # fmt: skip
     """The loops of ``_span_texture``, recording as well when ``keep`` (a constant of its
-    callers). Three loops, so that the two without loads from computed addresses run
-    several pixels at a time:
+    callers). The texel loads have a loop of their own, so that the loops without loads
+    from computed addresses run several pixels at a time:
 
     1. λ, depth, the perspective weights (into tw), uv and both levels' taps before the
        wrap (``tk.tap_coords``) and bilinear weights (into ti);
-    2. the wrap (``tk.wrap_taps``) and the eight texels' loads, as one uint32 each (``tt``,
-       8 rows), a pixel at a time;
-    3. the filters (``tk.bilerp8``), the mip blend, the shading and the unorm8 colour.
+    2. where every level's sides are powers of two (``pow2``: no division), per level the
+       wrap (``tk.wrap_taps``) and the four texels' indices (into ``tt``, 8 rows);
+    3. a pixel at a time, the eight texels' loads, as one uint32 each (into ``tt``; the
+       wraps and indices here when not ``pow2``); level b's only where its mip weight is
+       not 0 (the blend with weight 0 is level a's, exactly, whatever level b's texels);
+    4. the filters (``tk.bilerp8``), the mip blend, the shading and the unorm8 colour.
 
     The 8-bit path wraps REPEAT or CLAMP_TO_EDGE (``tk.eight_bit``): no border colour."""
     for i in range(n):
@@ -641,8 +669,7 @@ def _span_textures(  # pragma: no cover - numba
         l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
                                           nearest)  # fmt: skip
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
-        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
-        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+        u, v = _uv(p0, p1, p2, uvs)
         tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i] = p0, p1, p2
         linear = ti[T_LINEAR, x] != 0
         i0, j0, alpha, b = tk.tap_coords(ti[T_WA, x], ti[T_HA, x], u, v, linear, p)
@@ -653,29 +680,26 @@ def _span_textures(  # pragma: no cover - numba
         ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
         if keep:
             rec_z[np.uint64(o) + np.uint64(i)] = z
+    if pow2:
+        for level in range(2):
+            for i in range(n):
+                _tap_indices(ti, tt, xs, i, level, p, True, keep)
     for i in range(n):
-        x = np.uint64(xs + i)
-        linear = ti[T_LINEAR, x] != 0
-        for level in range(2):  # (rows T_WA.. and T_I0A.. of level a, then of level b)
-            w, h, at = ti[2 * level, x], ti[2 * level + 1, x], ti[T_OFFSET_A + level, x]
-            a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, x], ti[T_J0A + 4 * level, x],
-                                          w, h, linear, p)  # fmt: skip
-            tt[4 * level, i] = texels32[np.uint64(at + b0 * w + a0)]
-            tt[4 * level + 1, i] = texels32[np.uint64(at + b0 * w + a1)]
-            tt[4 * level + 2, i] = texels32[np.uint64(at + b1 * w + a0)]
-            tt[4 * level + 3, i] = texels32[np.uint64(at + b1 * w + a1)]
-            if keep:
-                r = T_TAPS_A + 4 * level
-                ti[r, x], ti[r + 1, x], ti[r + 2, x], ti[r + 3, x] = tk._recorded_taps(
-                    a0, a1, b0, b1)  # fmt: skip
+        if not pow2:  # (a pixel at a time all the same: in this loop)
+            for level in range(2):
+                _tap_indices(ti, tt, xs, i, level, p, False, keep)
+        for r in range(4):
+            tt[r, i] = texels32[np.uint64(tt[r, i])]
+        if ti[T_MIP_WEIGHT, np.uint64(xs + i)] != 0:
+            for r in range(4, 8):
+                tt[r, i] = texels32[np.uint64(tt[r, i])]
     for i in range(n):
         x = np.uint64(xs + i)
         fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
                         tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
         fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
                         tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
-        c = tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x])
-        texel = (tk.unit8(c, 0), tk.unit8(c, 1), tk.unit8(c, 2), tk.unit8(c, 3))
+        texel = tk.texel8(tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x]), True)
         sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
                                     tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
         src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
@@ -704,8 +728,7 @@ def _record_span_samples(  # pragma: no cover - numba
         if i == 0 or x & 1 == 0:
             helpers = _helpers(edges, s, bias, box, x, y)
         p0, p1, p2 = tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i]
-        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]  # (as ``_span_textures`` computes it)
-        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+        u, v = _uv(p0, p1, p2, uvs)
         lod = (tq[4, q], tq[5, q], tq[6, q], ti[T_QUAD_A, q], ti[T_QUAD_B, q], tq[7, q],
                ti[T_QUAD_PROBES, q])  # fmt: skip
         ta = (ti[T_TAPS_A, c], ti[T_TAPS_A + 1, c], ti[T_TAPS_A + 2, c], ti[T_TAPS_A + 3, c],
@@ -900,6 +923,25 @@ _RECORDED, _GENERIC, _CONSTANT, _UNLIT, _LIT = range(5)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _pow2_levels(table, first, n):  # pragma: no cover - numba
+    """Whether the sides of every level first..first+n−1 of the level table are powers of
+    two (``_span_textures`` wraps their taps without dividing)."""
+    for k in range(first, first + n):
+        if table[k, 1] & (table[k, 1] - 1) != 0 or table[k, 2] & (table[k, 2] - 1) != 0:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _any_textured(entries, e0, e1, piece_prim, draw_of_prim, draw_levels):  # pragma: no cover
+    """Whether a piece of entries[e0:e1] belongs to a textured draw."""
+    for e in range(e0, e1):
+        if draw_levels[draw_of_prim[piece_prim[entries[e]]], 1] > 0:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _is_lit(mode):  # pragma: no cover - numba
     return mode == _LAMBERT or mode == _BLINN
 
@@ -1016,8 +1058,12 @@ def _piece(  # pragma: no cover - numba
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
     colour_spans = path == _CONSTANT or ((path == _UNLIT or record) and not float_blend)
-    # So do a textured draw's (``_span_texture``), with its scratch rows.
-    tex_spans = (path == _GENERIC or record) and not float_blend
+    # So do a textured draw's (``_span_texture``), with its scratch rows: allocated where
+    # the run has one.
+    textured = (path == _GENERIC or record) and _any_textured(
+        entries, e0, e1, piece_prim, draw_of_prim, draw_levels
+    )
+    tex_spans = textured and not float_blend
     spans = colour_spans or tex_spans
     span_dqs = np.empty(width if spans else 0, dtype=np.uint32)
     span_src = np.empty(width if spans else 0, dtype=np.uint32)
@@ -1032,7 +1078,7 @@ def _piece(  # pragma: no cover - numba
     # A textured piece's quads have one level of detail for both their rows: the lower row
     # keeps it (quad x // 2, with the piece and the row pair that it belongs to) for the
     # upper one. (Bands have an even number of rows: a quad is in one band.)
-    n_quads = width // 2 + 1 if path == _GENERIC or record else 0
+    n_quads = width // 2 + 1 if textured else 0
     quad_lod = np.empty((n_quads, 13))
     quad_piece, quad_row = np.full(n_quads, -1, np.int64), np.full(n_quads, -1, np.int64)
     color32 = color.view(np.uint32)
@@ -1080,6 +1126,7 @@ def _piece(  # pragma: no cover - numba
         span_tex = (tex_spans and tex and not stencil_on and not lit
                     and sampler[tk.P_EIGHT_BIT] != 0.0 and sampler[tk.P_LLVM_LOD] != 0.0
                     and sampler[tk.P_PROBES] == 0.0 and sampler[tk.P_EWA] == 0.0)  # fmt: skip
+        pow2 = span_tex and _pow2_levels(level_table, first_level, n_levels)
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
                if tex else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
@@ -1139,8 +1186,8 @@ def _piece(  # pragma: no cover - numba
                         _span_texture_recorded(plane, exact, edges, s, zs, iw, beta,
                                                perspective, mode, colors, xs, y, n,
                                                depth_scale, nearest, span_dqs, span_src, uvs,
-                                               texels32, sampler, tex_i, tex_t, tex_w, o,
-                                               rec_z, rec_color, rec_src32)  # fmt: skip
+                                               texels32, sampler, pow2, tex_i, tex_t, tex_w,
+                                               o, rec_z, rec_color, rec_src32)  # fmt: skip
                         _record_span_samples(first_sample[k] + o - first_frag[k], o, n, xs, y,
                                              draw, edges, s,
                                              (bias[k, 0], bias[k, 1], bias[k, 2]),
@@ -1150,8 +1197,8 @@ def _piece(  # pragma: no cover - numba
                     else:
                         _span_texture(plane, exact, edges, s, zs, iw, beta, perspective, mode,
                                       colors, xs, y, n, depth_scale, nearest, span_dqs,
-                                      span_src, uvs, texels32, sampler, tex_i, tex_t, tex_w,
-                                      rec_z, rec_color, rec_src32)  # fmt: skip
+                                      span_src, uvs, texels32, sampler, pow2, tex_i, tex_t,
+                                      tex_w, rec_z, rec_color, rec_src32)  # fmt: skip
                     n_textured += n
                 elif constant:
                     ready = _span_depths(plane, exact, edges, s, zs, xs, y, n, depth_scale,
@@ -1222,8 +1269,7 @@ def _piece(  # pragma: no cover - numba
                     p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                     texel = (1.0, 1.0, 1.0, 1.0)
                     if tex:  # and a textured one's sample, as the untraced loop takes it
-                        u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
-                        v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+                        u, v = _uv(p0, p1, p2, uvs)
                         texel, ta, tb = tk.sample_at(texels, level_table, first_level, u, v,
                                                      lod, sampler)  # fmt: skip
                         _record_sample(s_floats, s_ints, s_frag, s_draw, s_helpers,
@@ -1266,8 +1312,7 @@ def _piece(  # pragma: no cover - numba
                         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
                         texel = (1.0, 1.0, 1.0, 1.0)
                         if tex:  # the texel at the fragment's uv, λ from its quad
-                            u = p0 * uvs[0] + p1 * uvs[2] + p2 * uvs[4]
-                            v = p0 * uvs[1] + p1 * uvs[3] + p2 * uvs[5]
+                            u, v = _uv(p0, p1, p2, uvs)
                             if lod[6] > 1:  # probes: their average
                                 texel = tk.sample_at(texels, level_table, first_level,
                                                      u, v, lod, sampler)[0]  # fmt: skip

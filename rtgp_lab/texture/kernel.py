@@ -104,12 +104,15 @@ def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def wrap_one(i, n, mode):  # pragma: no cover - numba
-    """A texel coordinate i wrapped into a level of size n (sampler.py), BORDER outside."""
+def wrap_one(i, n, mode, pow2=False):  # pragma: no cover - numba
+    """A texel coordinate i wrapped into a level of size n (sampler.py), BORDER outside.
+    ``pow2``: the caller knows n to be a power of two, so no mode divides (and a loop of
+    wraps runs several at a time: a division can fault, so the compiler cannot run it for
+    lanes whose branch is not taken)."""
     if mode == _REPEAT:  # i mod n (floored); for a power of two, the low bits of i
-        return i & (n - 1) if n & (n - 1) == 0 else i % n
+        return i & (n - 1) if pow2 or n & (n - 1) == 0 else i % n
     if mode == _MIRRORED_REPEAT:
-        a = i % (2 * n) - n
+        a = (i & (2 * n - 1) if pow2 else i % (2 * n)) - n
         return (n - 1) - (a if a >= 0 else -(1 + a))
     if mode == _CLAMP_TO_EDGE:
         return min(max(i, 0), n - 1)
@@ -276,6 +279,17 @@ def unit8(x, c):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def texel8(x, divide=False):  # pragma: no cover - numba
+    """Lanes x as the texel (R, G, B, A) in [0, 1]: each unorm8 value / 255, looked up
+    (``unit8``) or, with ``divide`` (a loop over many pixels, which divides several at a
+    time but looks up one at a time), divided: the same correctly rounded quotients."""
+    if divide:
+        return (np.float64(lane8(x, 0)) / 255.0, np.float64(lane8(x, 1)) / 255.0,
+                np.float64(lane8(x, 2)) / 255.0, np.float64(lane8(x, 3)) / 255.0)  # fmt: skip
+    return unit8(x, 0), unit8(x, 1), unit8(x, 2), unit8(x, 3)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def lerp8(a, b, w):  # pragma: no cover - numba
     """a + (((b − a)·w + 128) >> 8) on unorm8 values, w ∈ [0, 256] (sample.py), lane by
     lane of ``lanes8`` values a and b.
@@ -370,14 +384,14 @@ def tap_coords(w, h, u, v, linear, p):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def wrap_taps(i0, j0, w, h, linear, p):  # pragma: no cover - numba
-    """``tap_coords``' taps wrapped (``wrap_one``): (i0, i1, j0, j1), i1 = i0 and j1 = j0
-    for NEAREST."""
+def wrap_taps(i0, j0, w, h, linear, p, pow2=False):  # pragma: no cover - numba
+    """``tap_coords``' taps wrapped (``wrap_one``; ``pow2``: w and h are powers of two):
+    (i0, i1, j0, j1), i1 = i0 and j1 = j0 for NEAREST."""
     ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
-    a0, b0 = wrap_one(i0, w, ws), wrap_one(j0, h, wt)
+    a0, b0 = wrap_one(i0, w, ws, pow2), wrap_one(j0, h, wt, pow2)
     if not linear:
         return a0, a0, b0, b0
-    return a0, wrap_one(i0 + 1, w, ws), b0, wrap_one(j0 + 1, h, wt)
+    return a0, wrap_one(i0 + 1, w, ws, pow2), b0, wrap_one(j0 + 1, h, wt, pow2)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -488,7 +502,8 @@ def levels_one(
         # The blend with itself is itself (lerp8 with weight 0).
         fb = fa if level_b == level_a else filter8(texels, lb, u, v, linear, p)
         x = lerp8(fa[0], fb[0], mip_weight8(weight))
-        return unit8(x, 0), unit8(x, 1), unit8(x, 2), unit8(x, 3), fa[1:], fb[1:]
+        t = texel8(x)
+        return t[0], t[1], t[2], t[3], fa[1:], fb[1:]
     ga = filter_float(texels, la, u, v, linear, p)
     gb = ga if level_b == level_a else filter_float(texels, lb, u, v, linear, p)
     f = weight
