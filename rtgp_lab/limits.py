@@ -69,14 +69,16 @@ def trace_bytes_per_fragment(level: str) -> int:
     """Bytes one fragment adds at trace ``level`` (0 for an unknown level)."""
     import numpy as np
 
-    from rtgp_lab.trace.schema import DERIVED, TABLES
+    from rtgp_lab.trace.schema import DERIVED, ROW_NUMBERS, TABLES
 
     tables = TRACE_TABLES.get(level, ()) if isinstance(level, str) else ()
     return sum(
         np.dtype(dtype).itemsize
         for table in tables
         for column, (dtype, _, _) in TABLES[table].items()
-        if column not in DERIVED.get(table, ()) and column not in SHARED_COLUMNS.get(table, ())
+        if column not in DERIVED.get(table, ())
+        and column not in SHARED_COLUMNS.get(table, ())
+        and column != ROW_NUMBERS.get(table)  # (an unfiltered trace's: not stored)
     )
 
 

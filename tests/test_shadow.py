@@ -17,6 +17,7 @@ from rtgp_lab.reference.compare import compare
 from rtgp_lab.scene import load_scene
 from rtgp_lab.scene.errors import SceneError
 from rtgp_lab.study.shadow_bias import classify
+from rtgp_lab.trace.schema import SCHEMA_VERSION
 
 
 def _hidden_scene(seed: int, **shadow) -> rtgp_lab.Scene:
@@ -191,7 +192,9 @@ def test_old_versions_and_stray_pass_members_are_refused(tmp_path):
 
     old = tmp_path / "old.npz"
     rewrite(old, lambda m: m.update(schema_version=4))
-    with pytest.raises(TraceError, match=r"schema version 4 is not supported .*reads version 6"):
+    with pytest.raises(
+        TraceError, match=rf"schema version 4 is not supported .*reads version {SCHEMA_VERSION}"
+    ):
         rtgp_lab.load_trace(old)
     stray = tmp_path / "stray.npz"
     column = io.BytesIO()

@@ -102,6 +102,34 @@ def test_derived_columns_need_the_pipeline_and_check_the_file(full, tmp_path):
         rtgp_lab.load_trace(tmp_path / "bad.npz").table("fragments")["p0"]
 
 
+def test_row_numbers_are_stored_only_by_a_filtered_trace(default_scene, full, tmp_path):
+    """An unfiltered trace's rows are its fragments in order: its file has no frag_id
+    member, and its fragments and merge tables read frag_id as 0..n−1 (int64), rendered
+    or loaded. A filtered trace's rows are some of the fragments: it stores their ids,
+    which name the same fragments (pixel, depth, piece) in the unfiltered trace."""
+    path = tmp_path / "t.npz"
+    full.save(path)
+    with zipfile.ZipFile(path) as zf:
+        assert not {"fragments/frag_id.npy", "merge/frag_id.npy"} & set(zf.namelist())
+    n = len(full.table("fragments")["x"])
+    for trace in (full, Trace.load(path)):
+        for name in ("fragments", "merge"):
+            assert "frag_id" in list(trace.table(name))
+            ids = trace.table(name)["frag_id"]
+            assert ids.dtype == np.int64
+            np.testing.assert_array_equal(ids, np.arange(n))
+    part = rtgp_lab.render(default_scene, W, H, trace="fragments", roi=(40, 30, 60, 50)).trace
+    part.save(tmp_path / "roi.npz")
+    with zipfile.ZipFile(tmp_path / "roi.npz") as zf:
+        assert {"fragments/frag_id.npy", "merge/frag_id.npy"} <= set(zf.namelist())
+    ids = part.table("fragments")["frag_id"]
+    assert 0 < len(ids) < n and ids[-1] >= len(ids)  # some fragments: not the row numbers
+    np.testing.assert_array_equal(part.table("merge")["frag_id"], ids)
+    for column in ("x", "y", "z", "piece_id"):
+        np.testing.assert_array_equal(part.table("fragments")[column],
+                                      full.table("fragments")[column][ids])  # fmt: skip
+
+
 @settings(max_examples=25)
 @given(st.integers(0, W - 1), st.integers(0, H - 1))
 def test_replayed_pixel_history_equals_full_trace_history(full, counters_only, x, y):

@@ -869,8 +869,12 @@ def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
 def _fragment_tables(sink, frag_id, rows):
     """The fragments-level tables, fragments and merge, of the first ``rows`` rows of the
     sink (``stream.SINK_COLUMNS``), with the columns a trace stores (``schema.DERIVED``
-    lists those computed when read). Both tables' frag_id, x, y are the same arrays."""
-    shared = {"frag_id": frag_id[:rows], "x": sink["x"][:rows], "y": sink["y"][:rows]}
+    lists those computed when read). Both tables' frag_id, x, y are the same arrays;
+    frag_id None: the rows are the fragments 0, 1, ... (``schema.ROW_NUMBERS``), not
+    stored."""
+    shared = {"x": sink["x"][:rows], "y": sink["y"][:rows]}
+    if frag_id is not None:
+        shared = {"frag_id": frag_id[:rows], **shared}
     f = {**shared, "piece_id": sink["piece_id"][:rows], "z": sink["z"][:rows]}
     m = dict(shared)
     for name in ("depth", "depth_before", "depth_pass", "stencil_pass", "stencil_before",
@@ -933,8 +937,9 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     total = int(first_frag[-1])
     sink = stream.sink_arrays(total)
     filtered = roi is not None or prim_filter is not None
-    # Unfiltered, row r is fragment r (streamed or batched); filtered, the kept rows'.
-    frag_id = np.empty(total, dtype=np.int64) if filtered else np.arange(total)
+    # Unfiltered, row r is fragment r (streamed or batched: no ids stored); filtered, the
+    # kept rows'.
+    frag_id = np.empty(total, dtype=np.int64) if filtered else None
     samples: dict[str, dict[str, list[np.ndarray]]] = {}
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     n_samples = rows = n_brdf = n_forward = 0
@@ -964,7 +969,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             n_forward += part.forward_evaluations
             keep = _kept(part.frags, fb.height, roi, prim_filter) if filtered else slice(None)
             end = rows + len(part.frags.frag_id[keep])
-            frag_id[rows:end] = part.frags.frag_id[keep]
+            if frag_id is not None:
+                frag_id[rows:end] = part.frags.frag_id[keep]
             for name, values in (
                 ("piece_id", st.piece_id[part.frags.piece]), ("x", part.frags.x),
                 ("y", part.frags.y), ("z", part.frags.z), ("color", part.color),
@@ -1084,7 +1090,9 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
             "color": staged.color, "depth": staged.depth_q, "src8": staged.src8,
             **{k: v for k, v in staged.rec.items() if k != "depth"}}  # fmt: skip
     kept = {name: values[keep] for name, values in sink.items()}
-    tables = _fragment_tables(kept, frags.frag_id[keep], int(keep.sum()))
+    filtered = roi is not None or prim_filter is not None
+    tables = _fragment_tables(kept, frags.frag_id[keep] if filtered else None,
+                              int(keep.sum()))  # fmt: skip
     f = tables["fragments"]
     f["prim_id"] = frags.prim_id[keep]
     f["draw_id"] = prims.draw_id[f["prim_id"]]

@@ -16,8 +16,9 @@ from __future__ import annotations
 #: (meta ``passes``: each pass's own meta; members ``passes/K/TABLE/COLUMN.npy``) and a
 #: shadow table, and a depth pass's meta its ``polygon_offset``. 6: the passes a scene
 #: declares are sections too (their meta ``pass``: name and kind), and a post pass's
-#: fragments a post table.
-SCHEMA_VERSION = 6
+#: fragments a post table. 7: fragments and merge leave out frag_id when their rows are the
+#: fragments 0, 1, 2, ... (ROW_NUMBERS); a version-6 reader would find it missing.
+SCHEMA_VERSION = 7
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
 #: procedural materials checks that the two agree).
@@ -367,6 +368,12 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 #: fragment's barycentrics are 72 of the ~160 bytes its rows would take.
 _WEIGHTS = tuple(f"{n}{k}" for n in ("lam", "b", "p") for k in range(3))
 DERIVED: dict[str, tuple[str, ...]] = {"fragments": ("prim_id", "draw_id", "row", *_WEIGHTS)}
+
+#: The column of a table that, where the table leaves it out, is the row number: an
+#: unfiltered fragments trace's rows are its fragments in order, so it does not store their
+#: ids (8 of the 85 bytes a fragment's rows took). A filtered trace's rows are some of the
+#: fragments: it stores their ids.
+ROW_NUMBERS: dict[str, str] = {"fragments": "frag_id", "merge": "frag_id"}
 
 #: The lowest level at which each table is recorded.
 TABLE_LEVEL: dict[str, str] = {

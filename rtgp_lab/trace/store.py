@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from rtgp_lab.files import write_file
-from rtgp_lab.trace.schema import DERIVED, FORMAT, SCHEMA_VERSION, TABLES
+from rtgp_lab.trace.schema import DERIVED, FORMAT, ROW_NUMBERS, SCHEMA_VERSION, TABLES
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 _COMPRESS_LEVEL = 1
@@ -115,13 +115,15 @@ def read_trace(
     schema: Mapping[str, Mapping[str, Any]] = TABLES,
     required_meta: tuple[str, ...] = ("width", "height", "level", "scene"),
     derived: Mapping[str, tuple[str, ...]] = DERIVED,
+    row_numbers: Mapping[str, str] = ROW_NUMBERS,
 ) -> tuple[dict[str, Any], dict[str, dict[str, np.ndarray]]]:
     """Read and validate a trace file; every problem is a TraceError naming the file.
 
     The keyword arguments default to the frame traces of ``rtgp render``; other trace kinds
     (the collision world's, ``rtgp_lab.collision.record``) pass their own format name, schema
     version, table schema and required meta keys. ``derived`` names the columns a file
-    may leave out because the reader computes them (``schema.DERIVED``).
+    may leave out because the reader computes them (``schema.DERIVED``), ``row_numbers``
+    the column a table may leave out because it is the row number (``schema.ROW_NUMBERS``).
     """
     path = Path(path)
     if not path.is_file():
@@ -188,6 +190,7 @@ def read_trace(
             )
         name = table.rpartition("/")[2]
         missing = set(schema[name]) - set(cols) - set(derived.get(name, ()))
+        missing.discard(row_numbers.get(name, ""))
         if missing:
             raise TraceError(f"{path}: table {table!r} lacks columns {sorted(missing)}")
     for key in required_meta:

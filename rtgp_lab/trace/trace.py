@@ -17,7 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from rtgp_lab.trace.schema import DERIVED, FORMAT, SCHEMA_VERSION, TABLES, level_index
+from rtgp_lab.trace.schema import (
+    DERIVED,
+    FORMAT,
+    ROW_NUMBERS,
+    SCHEMA_VERSION,
+    TABLES,
+    level_index,
+)
 from rtgp_lab.trace.store import TraceError, read_trace, write_trace
 
 #: The pipeline's replay: (trace, level, scissor) -> the re-run frame's trace.
@@ -29,12 +36,15 @@ Deriver = Callable[["Trace", str, Mapping[str, np.ndarray]], dict[str, np.ndarra
 
 class Table(Mapping[str, np.ndarray]):
     """A table's columns, in schema order; the derived ones are computed on first read
-    (all of them at once, then kept)."""
+    (all of them at once, then kept), and so is the row-number column where the table
+    leaves it out (``schema.ROW_NUMBERS``)."""
 
     def __init__(self, trace: Trace, name: str, stored: Mapping[str, np.ndarray]):
         self._trace, self._name, self._stored = trace, name, stored
         self._derived: dict[str, np.ndarray] | None = None
         missing = set(DERIVED.get(name, ())) - set(stored)
+        if name in ROW_NUMBERS and ROW_NUMBERS[name] not in stored:
+            missing.add(ROW_NUMBERS[name])
         self._columns = [c for c in TABLES[name] if c in stored or c in missing]
 
     def __getitem__(self, column: str) -> np.ndarray:
@@ -42,6 +52,8 @@ class Table(Mapping[str, np.ndarray]):
             return self._stored[column]
         if column not in self._columns:
             raise KeyError(column)
+        if column == ROW_NUMBERS.get(self._name):
+            return self._trace._row_numbers(len(next(iter(self._stored.values()))))
         if self._derived is None:
             self._derived = self._trace._derive(self._name, self._stored)
         return self._derived[column]
@@ -131,6 +143,7 @@ class Trace:
         self._replayer = replayer
         self._deriver = deriver  # the same for the columns it does not store
         self._views: dict[str, Table] = {}
+        self._rows: np.ndarray | None = None  # the row numbers (``_row_numbers``)
         self.passes: list[Trace] = list(passes or [])
 
     @property
@@ -200,6 +213,14 @@ class Trace:
         if name not in self._views:
             self._views[name] = Table(self, name, self._tables[name])
         return self._views[name]
+
+    def _row_numbers(self, n: int) -> np.ndarray:
+        """0, 1, ..., n − 1 (int64, read-only): a table's ROW_NUMBERS column; one array for
+        the fragments and merge tables, which have the same rows."""
+        if self._rows is None or len(self._rows) != n:
+            self._rows = np.arange(n, dtype=np.int64)
+            self._rows.flags.writeable = False
+        return self._rows
 
     def _derive(self, name: str, stored: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The derived columns of table ``name`` (``schema.DERIVED``), by the pipeline."""
