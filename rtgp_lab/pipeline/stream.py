@@ -31,8 +31,9 @@ the 8-bit blend computed in 32-bit integers); the values are those of the pixel 
 so are the bits. On the 20 layers this made the frame 2.4x faster. A long span of a draw
 textured on the 8-bit path (not lit, no stencil test), traced or not, does the same
 (``_span_quads``, ``_span_texture``): its quads' λ and levels, then its pixels' depths
-and colours in three loops, the texel loads apart from the arithmetic before and after
-them, which runs eight pixels at a time (the textured scene: 18.8 -> 5.9 ms on one thread).
+and colours in loops that keep the texel loads apart from the arithmetic before and after
+them, which runs eight pixels at a time, and so do the wraps of a texture whose sides are
+powers of two (the textured scene: 18.8 -> 5.9 ms on one thread).
 
 Bands run in parallel (numba ``prange``), dealt out to the threads like cards
 (``band_order``); each pixel still sees its fragments in primitive order, so the output and
