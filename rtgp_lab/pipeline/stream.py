@@ -33,7 +33,7 @@ textured on the 8-bit path (not lit, no stencil test), traced or not, does the s
 (``_span_quads``, ``_span_texture``): its quads' λ and levels, then its pixels' depths
 and colours in loops that keep the texel loads apart from the arithmetic before and after
 them, which runs eight pixels at a time, and so do the wraps of a texture whose sides are
-powers of two (the textured scene: 18.8 -> 5.9 ms on one thread).
+powers of two (the textured scene's kernel: 18.8 -> about 6 ms on one thread).
 
 Bands run in parallel (numba ``prange``), dealt out to the threads like cards
 (``band_order``); each pixel still sees its fragments in primitive order, so the output and
@@ -1182,7 +1182,7 @@ def _piece(  # pragma: no cover - numba
                             _span_quads(lo, hi, y, win, iw, beta, uvs, perspective,
                                         level_table, first_level, n_levels, sampler, tex_i,
                                         tex_q)  # fmt: skip
-                    tex_quads = (k, y >> 1, min(qa, tex_quads[2]), max(qb, tex_quads[3]))
+                    tex_quads = (k, y >> 1, qa, qb)  # (now all of this row's quads)
                     if record:
                         _span_texture_recorded(plane, exact, edges, s, zs, iw, beta,
                                                perspective, mode, colors, xs, y, n,
