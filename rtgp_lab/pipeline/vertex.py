@@ -114,7 +114,8 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
                       out=out.clip[rows])  # fmt: skip
             np.matmul(model, world_from_model.T, out=world)
             np.matmul(world, view_from_world_t, out=out.view[rows])
-            np.divide(world[:, :3], world[:, 3:4], out=out.position[rows])
+            for c in range(3):  # (a column at a time: 3x faster than broadcasting w)
+                np.divide(world[:, c], world[:, 3], out=out.position[rows, c])
             base = mesh.colors if mesh.colors is not None else [mesh.material.color]
             out.color[rows] = np.asarray(base, dtype=np.float64)
             if draw_id in normal_matrix:
