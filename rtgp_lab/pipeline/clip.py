@@ -14,9 +14,12 @@ carries its barycentrics against the ORIGINAL triangle: perspective ones with th
 ``noperspective``.
 
 Shapes (P pieces, K clip-created polygon vertices):
-    piece prim_id (P,), clip (P, 3, 4) float32, bary (P, 3, 3), bary_np (P, 3, 3) float64
-        (row k = corner k's barycentrics against the original corners), cv (P, 3) int64 index
-        into the polygon-vertex table (-1 for pieces of triangles that needed no clipping).
+    piece prim_id (P,), clip (P, 3, 4) float32, cv (P, 3) int64 index into the
+        polygon-vertex table (-1 for pieces of triangles that needed no clipping); bary,
+        bary_np (P, 3, 3) float64 (row k = corner k's barycentrics against the original
+        corners), made when read from cv and the polygon vertices' rows: the identity's row
+        k where cv is -1. (Setup looks them up the same way: written out, they were 144 of
+        the 216 bytes a piece took, for a million unclipped triangles' identity matrices.)
     polygon vertices: prim_id (K,), clip (K, 4), bary (K, 3), plane (K,) int8 (-1: an
         original corner), t (K,), vertex_id (K,) (-1: created by clipping).
 """
@@ -42,9 +45,28 @@ class Pieces:
     piece_id: np.ndarray  # (P,) int64
     prim_id: np.ndarray  # (P,) int64
     clip: np.ndarray
-    bary: np.ndarray
-    bary_np: np.ndarray
     cv: np.ndarray
+    corner_bary: np.ndarray  # (K, 3) float64 each polygon vertex's perspective barycentrics
+    corner_bary_np: np.ndarray  # (K, 3) float64 and its screen-space ones
+
+    @property
+    def bary(self) -> np.ndarray:
+        """(P, 3, 3) each corner's perspective barycentrics against the original triangle."""
+        return corner_rows(self.cv, self.corner_bary)
+
+    @property
+    def bary_np(self) -> np.ndarray:
+        """(P, 3, 3) each corner's screen-space barycentrics against the original triangle."""
+        return corner_rows(self.cv, self.corner_bary_np)
+
+
+def corner_rows(cv: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """Each piece corner's row of a polygon-vertex table (K, 3): table[cv], and for a
+    corner of an unclipped triangle (cv = -1, corner k) the identity's row k."""
+    out = np.broadcast_to(np.eye(3), (len(cv), 3, 3)).copy()
+    clipped = cv >= 0
+    out[clipped] = table[cv[clipped]]
+    return out
 
 
 @dataclass(frozen=True)
@@ -179,8 +201,8 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
     polygon vertices); then each triangle's first piece is the number of pieces before it,
     and the pieces are written with the triangles split between the threads.
 
-    Returns the pieces (prim, clip, bary, bary_np, cv) and the polygon vertices (clip, bary,
-    bary_np, plane, t, prim, vertex_id), each with the number actually used.
+    Returns the pieces (prim, clip, cv) and the polygon vertices (clip, bary, bary_np,
+    plane, t, prim, vertex_id), each with the number actually used.
     """
     n_tri = status.shape[0]
     n_clip = 0
@@ -222,8 +244,6 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
     n_p = first[n_tri]
     p_prim = np.empty(n_p, dtype=np.int64)
     p_clip = np.empty((n_p, 3, 4), dtype=np.float32)
-    p_bary = np.empty((n_p, 3, 3), dtype=np.float64)
-    p_bnp = np.empty((n_p, 3, 3), dtype=np.float64)
     p_cv = np.empty((n_p, 3), dtype=np.int64)
     for t in prange(n_tri):
         o = first[t]
@@ -231,9 +251,6 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
             for k in range(3):
                 for j in range(4):
                     p_clip[o, k, j] = clip[vertex_ids[t, k], j]
-                for j in range(3):  # (the identity)
-                    p_bary[o, k, j] = 1.0 if j == k else 0.0
-                    p_bnp[o, k, j] = 1.0 if j == k else 0.0
                 p_cv[o, k] = -1
             p_prim[o] = t
         elif status[t] == STATUS_CLIPPED:
@@ -245,12 +262,9 @@ def _clip_in_order(clip, vertex_ids, status, g):  # pragma: no cover - numba
                     c = fan[i]
                     for j in range(4):
                         p_clip[q, i, j] = v_clip[c, j]
-                    for j in range(3):
-                        p_bary[q, i, j] = v_bary[c, j]
-                        p_bnp[q, i, j] = v_bnp[c, j]
                     p_cv[q, i] = c
                 p_prim[q] = t
-    return (p_prim, p_clip, p_bary, p_bnp, p_cv, n_p,
+    return (p_prim, p_clip, p_cv, n_p,
             v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v)  # fmt: skip
 
 
@@ -261,8 +275,8 @@ def clip(
 
     Pieces come out in primitive order (the order merge must respect).
     """
-    (p_prim, p_clip, p_bary, p_bnp, p_cv, n_p,
-     v_clip, v_bary, _, v_plane, v_t, v_prim, v_vid, n_v) = _clip_in_order(
+    (p_prim, p_clip, p_cv, n_p,
+     v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v) = _clip_in_order(
         vertices.clip, np.ascontiguousarray(primitives.vertex_ids), primitives.status,
         np.float32(guard_band),
     )  # fmt: skip
@@ -279,8 +293,8 @@ def clip(
         piece_id=np.arange(n_p, dtype=np.int64),
         prim_id=p_prim[:n_p],
         clip=p_clip[:n_p],
-        bary=p_bary[:n_p],
-        bary_np=p_bnp[:n_p],
         cv=p_cv[:n_p],
+        corner_bary=v_bary[:n_v],
+        corner_bary_np=v_bnp[:n_v],
     )
     return pieces, polygon

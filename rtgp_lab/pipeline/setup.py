@@ -21,7 +21,9 @@ x0, y0, x1, y1 (empty when x1 < x0); window (P, 3, 3) float32 corners in setup o
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -36,27 +38,50 @@ SETUP_STATUS: dict[str, int] = {"raster": 0, "culled": 1, "degenerate": 2, "offs
 SETUP_STATUS_NAMES: dict[int, str] = {v: k for k, v in SETUP_STATUS.items()}
 
 
+def _extra(k: int, doc: str) -> Any:
+    """Setup's property ``_extras[k]``."""
+    return property(lambda self: self._extras[k], doc=doc)
+
+
 @dataclass(frozen=True)
 class Setup:
-    """Per-piece setup data, corners in counter-clockwise (setup) order."""
+    """Per-piece setup data, corners in counter-clockwise (setup) order.
+
+    X, Y, area2, cv and bary_np are made when first read (``_setup_extras``, from window,
+    facing and the clipper's corners): the streaming frame reads none of them, and they
+    were 152 of the 434 bytes a piece's setup wrote. With the bounding box's shifts, the
+    small_triangles scene's setup (a million pieces) took 24 against 32 ms on two threads.
+    """
 
     piece_id: np.ndarray  # (P,) int64
     prim_id: np.ndarray  # (P,) int64
     status: np.ndarray  # (P,) int8 SETUP_STATUS
     facing: np.ndarray  # (P,) int8 +1 front (counter-clockwise), -1 back, 0 degenerate
-    area2: np.ndarray  # (P,) int64 twice the snapped signed area, in 2^-2b pixel units
     window: np.ndarray  # (P, 3, 3) float32 window x, y, z
     inv_w: np.ndarray  # (P, 3) float64 1 / w_clip
-    X: np.ndarray
-    Y: np.ndarray
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     bias: np.ndarray
     bbox: np.ndarray
     bary: np.ndarray  # (P, 3, 3) perspective barycentrics of each corner vs the original
-    bary_np: np.ndarray  # (P, 3, 3) screen-space barycentrics of each corner vs the original
-    cv: np.ndarray  # (P, 3) polygon-vertex ids (-1 for unclipped triangles)
+    pieces: Pieces  # the clipper's (its corners' polygon-vertex ids and barycentrics)
+    subpixel_bits: int
+
+    @functools.cached_property
+    def _extras(self) -> tuple[np.ndarray, ...]:
+        p = len(self.piece_id)
+        out = (np.empty((p, 3), np.int64), np.empty((p, 3), np.int64), np.empty(p, np.int64),
+               np.empty((p, 3), np.int64), np.empty((p, 3, 3), np.float64))  # fmt: skip
+        _setup_extras(self.window, self.facing, self.pieces.cv, self.pieces.corner_bary_np,
+                      np.int64(self.subpixel_bits), *out)  # fmt: skip
+        return out
+
+    X = _extra(0, "(P, 3) int64 snapped window x (R6)")
+    Y = _extra(1, "(P, 3) int64 snapped window y")
+    area2 = _extra(2, "(P,) int64 twice the snapped area's magnitude, in 2^-2b pixel units")
+    cv = _extra(3, "(P, 3) int64 polygon-vertex ids (-1 for unclipped triangles)")
+    bary_np = _extra(4, "(P, 3, 3) screen-space barycentrics of each corner vs the original")
 
 
 #: Tie rules as kernel codes.
@@ -101,10 +126,48 @@ def window_corner(clip, k, i, half_w, half_h, scale):  # pragma: no cover - numb
     return wx, wy, wz, snap(wx, scale), snap(wy, scale), ok
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _source(f, i):  # pragma: no cover - numba
+    """The clip-order corner that is setup-order corner i of a piece facing f: clockwise
+    pieces (f < 0) have corners 1 and 2 swapped."""
+    return i if f >= 0 or i == 0 else 3 - i
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _corner_row(c, src, j, table):  # pragma: no cover - numba
+    """Value j of the barycentrics of clip corner src with polygon-vertex id c
+    (clip.corner_rows): the identity's row src where c is -1, else table[c]."""
+    if c < 0:
+        return 1.0 if j == src else 0.0
+    return table[c, j]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _setup_extras(  # pragma: no cover - numba
+    window, facing, cv_in, corner_bary_np, bits, X, Y, area2, cv, bary_np
+):  # fmt: skip
+    """The setup values the streaming frame does not read (``Setup``), as ``_setup_pieces``
+    had them: the snaps of the stored window corners (the same float32 values it snapped),
+    |a2| (the swap of two corners only flips its sign), the corners' ids and screen-space
+    barycentrics in setup order."""
+    scale = np.float32(1 << bits)
+    for k in prange(window.shape[0]):
+        for i in range(3):
+            X[k, i] = snap(window[k, i, 0], scale)
+            Y[k, i] = snap(window[k, i, 1], scale)
+            src = _source(facing[k], i)
+            c = cv_in[k, src]
+            cv[k, i] = c
+            for j in range(3):
+                bary_np[k, i, j] = _corner_row(c, src, j, corner_bary_np)
+        a2 = (X[k, 1] - X[k, 0]) * (Y[k, 2] - Y[k, 0]) - (X[k, 2] - X[k, 0]) * (Y[k, 1] - Y[k, 0])
+        area2[k] = abs(a2)
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def _setup_pieces(  # pragma: no cover - numba
-    clip, bary_in, bary_np_in, cv_in, cull, half_w, half_h, bits, tie_rule, rect,
-    status, facing, area2, window, inv_w, X, Y, A, B, C, bias, bbox, bary, bary_np, cv,
+    clip, cv_in, corner_bary, cull, half_w, half_h, bits, tie_rule, rect, status, facing,
+    window, inv_w, A, B, C, bias, bbox, bary,
 ):  # fmt: skip
     """The equations of the module docstring for every piece, in one readable loop.
 
@@ -113,7 +176,6 @@ def _setup_pieces(  # pragma: no cover - numba
     frame's pages are its predecessor's now, pipeline/allocator.py: on a million pieces 38
     against 66 ms on two threads.)"""
     scale = np.float32(1 << bits)
-    s = np.int64(1) << bits
     for k in prange(clip.shape[0]):
         c0 = window_corner(clip, k, 0, half_w, half_h, scale)
         c1 = window_corner(clip, k, 1, half_w, half_h, scale)
@@ -128,19 +190,14 @@ def _setup_pieces(  # pragma: no cover - numba
         # plane) with no window position: degenerate.
         if a2 == 0 or not (c0[5] and c1[5] and c2[5]):
             st = 2
-        area2[k] = abs(a2)
         # Reorder clockwise corners to counter-clockwise: swap corners 1 and 2.
         corners = (c0, c2, c1) if f < 0 else (c0, c1, c2)
-        order = (0, 2, 1) if f < 0 else (0, 1, 2)
         for i in range(3):
-            c, src = corners[i], order[i]
+            c, src = corners[i], _source(f, i)
             window[k, i, 0], window[k, i, 1], window[k, i, 2] = c[0], c[1], c[2]
             inv_w[k, i] = 1.0 / np.float64(clip[k, src, 3])
-            X[k, i], Y[k, i] = c[3], c[4]
-            cv[k, i] = cv_in[k, src]
             for j in range(3):
-                bary[k, i, j] = bary_in[k, src, j]
-                bary_np[k, i, j] = bary_np_in[k, src, j]
+                bary[k, i, j] = _corner_row(cv_in[k, src], src, j, corner_bary)
         xs = (corners[0][3], corners[1][3], corners[2][3])
         ys = (corners[0][4], corners[1][4], corners[2][4])
         # Edge e is opposite corner e: from corner a = e+1 to corner b = e+2.
@@ -153,11 +210,12 @@ def _setup_pieces(  # pragma: no cover - numba
             C[k, e] = dy * xs[a] - dx * ys[a]
             bias[k, e] = 0 if owns_ties(dx, dy, tie_rule) else -1
         # Bounding box of the lattice points 2^b·i inside [min X, max X], clipped to the
-        # viewport (or the scissor).
-        x0 = max(_ceil_div(min(xs[0], xs[1], xs[2]), s), rect[0])
-        y0 = max(_ceil_div(min(ys[0], ys[1], ys[2]), s), rect[1])
-        x1 = min(max(xs[0], xs[1], xs[2]) // s, rect[2])
-        y1 = min(max(ys[0], ys[1], ys[2]) // s, rect[3])
+        # viewport (or the scissor). (Floor and ceiling of X / 2^b as shifts, not four
+        # integer divisions a piece.)
+        x0 = max(-((-min(xs[0], xs[1], xs[2])) >> bits), rect[0])
+        y0 = max(-((-min(ys[0], ys[1], ys[2])) >> bits), rect[1])
+        x1 = min(max(xs[0], xs[1], xs[2]) >> bits, rect[2])
+        y1 = min(max(ys[0], ys[1], ys[2]) >> bits, rect[3])
         bbox[k, 0], bbox[k, 1], bbox[k, 2], bbox[k, 3] = x0, y0, x1, y1
         if st == 0 and (x1 < x0 or y1 < y0):
             st = 3
@@ -192,25 +250,21 @@ def setup(
         prim_id=pieces.prim_id,
         status=np.empty(p, np.int8),
         facing=np.empty(p, np.int8),
-        area2=np.empty(p, np.int64),
         window=np.empty((p, 3, 3), np.float32),
         inv_w=np.empty((p, 3), np.float64),
-        X=np.empty((p, 3), np.int64),
-        Y=np.empty((p, 3), np.int64),
         A=np.empty((p, 3), np.int64),
         B=np.empty((p, 3), np.int64),
         C=np.empty((p, 3), np.int64),
         bias=np.empty((p, 3), np.int64),
         bbox=np.empty((p, 4), np.int64),
         bary=np.empty((p, 3, 3), np.float64),
-        bary_np=np.empty((p, 3, 3), np.float64),
-        cv=np.empty((p, 3), np.int64),
+        pieces=pieces,
+        subpixel_bits=rules.subpixel_bits,
     )
     _setup_pieces(
-        pieces.clip, pieces.bary, pieces.bary_np, pieces.cv, np.ascontiguousarray(cull, np.int8),
+        pieces.clip, pieces.cv, pieces.corner_bary, np.ascontiguousarray(cull, np.int8),
         np.float32(width / 2), np.float32(height / 2), np.int64(rules.subpixel_bits),
-        TIE_RULES[rules.tie_rule], rect, out.status, out.facing, out.area2, out.window,
-        out.inv_w, out.X, out.Y, out.A, out.B, out.C, out.bias, out.bbox, out.bary,
-        out.bary_np, out.cv,
+        TIE_RULES[rules.tie_rule], rect, out.status, out.facing, out.window, out.inv_w,
+        out.A, out.B, out.C, out.bias, out.bbox, out.bary,
     )  # fmt: skip
     return out
