@@ -21,6 +21,10 @@ import os
 
 import numba
 
+from rtgp_lab.jit_cache import init as _drop_stale_kernels
+
+_drop_stale_kernels()  # (before a kernel is loaded; numba's entry point does it too)
+
 if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
     numba.config.THREADING_LAYER = "default"  # type: ignore[attr-defined]
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]  # type: ignore[attr-defined]
