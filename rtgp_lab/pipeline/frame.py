@@ -34,7 +34,7 @@ from __future__ import annotations
 import itertools
 import os
 from dataclasses import asdict, dataclass, field, replace
-from functools import partial
+from functools import cached_property, partial
 from typing import Any
 
 import numpy as np
@@ -60,7 +60,7 @@ from rtgp_lab.pipeline.deferred import (
     lighting_pass,
 )
 from rtgp_lab.pipeline.environment import environment_run, mix_environment
-from rtgp_lab.pipeline.framebuffer import Framebuffer
+from rtgp_lab.pipeline.framebuffer import Framebuffer, image
 from rtgp_lab.pipeline.interpolate import Fragments, interpolate, interpolate_varying
 from rtgp_lab.pipeline.lighting import light_samples, shade_brdf, uses_brdf, vertex_lit_problem
 from rtgp_lab.pipeline.passes import passes_problem, run_passes
@@ -153,12 +153,29 @@ class Frame:
     height: int
     color: np.ndarray
     depth: np.ndarray
-    stencil: np.ndarray
-    prim_id: np.ndarray
-    overdraw: np.ndarray
     counters: dict[str, float]
     trace: Any = None
     gbuffer: Any = None
+    #: The stencil, primitive-id and overdraw buffers (flat, window y up) that the three
+    #: images are made of when first read (framebuffer.image): most frames are looked at
+    #: for their colour and depth only.
+    buffers: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    @cached_property
+    def stencil(self) -> np.ndarray:
+        return self._image(0)
+
+    @cached_property
+    def prim_id(self) -> np.ndarray:
+        return self._image(1)
+
+    @cached_property
+    def overdraw(self) -> np.ndarray:
+        return self._image(2)
+
+    def _image(self, k: int) -> np.ndarray:
+        assert self.buffers is not None
+        return image(self.buffers[k], self.width, self.height)
 
 
 def check_size(width: Any, height: Any, who: str = "render") -> tuple[int, int]:
@@ -777,18 +794,16 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         deriver = partial(_derive_from, g, rules) if record else derive_columns
         passes = [m.frame.trace for m in maps.values() if m.frame.trace is not None]
         trace = Trace.new(meta, tables, scene, replay, deriver, passes)
-    color_image, depth_image, stencil_image, prim_ids, overdraw_image = presented
+    color_image, depth_image = presented
     return Frame(
         width=width,
         height=height,
         color=color_image,
         depth=depth_image,
-        stencil=stencil_image,
-        prim_id=prim_ids,
-        overdraw=overdraw_image,
         counters=counters,
         trace=trace,
         gbuffer=gbuffer,
+        buffers=(shown.stencil, shown.prim_image, shown.overdraw),
     )
 
 

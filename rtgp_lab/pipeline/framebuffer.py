@@ -62,27 +62,31 @@ class Framebuffer:
         self.swaps.append("swap")
 
     def presented(self, reached: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[int, int, int]]:
-        """The back buffer's images, row 0 at the top (colour; depth as float32 window depth;
-        stencil, primitive ids, overdraw), and the counts of the pixels written (overdraw >
-        0), of those ``reached`` ((H·W,) nonzero where a fragment arrived) and the largest
-        overdraw: one pass over the single-sampled buffers, rows split between threads."""
+        """The back buffer's colour and depth images, row 0 at the top (depth as float32
+        window depth), and the counts of the pixels written (overdraw > 0), of those
+        ``reached`` ((H·W,) nonzero where a fragment arrived) and the largest overdraw: one
+        pass over the single-sampled buffers, rows split between threads. (The stencil,
+        primitive-id and overdraw images are ``image``'s, made when a frame's are first
+        read: copied here too, they took 0.4-0.5 ms of a 640x480 frame of 4 to 7.)"""
         h, w = self.height, self.width
-        out = (np.empty((h, w, 4), np.uint8), np.empty((h, w), np.float32),
-               np.empty((h, w), np.uint8), np.empty((h, w), np.int64),
-               np.empty((h, w), np.int32))  # fmt: skip
+        out = (np.empty((h, w, 4), np.uint8), np.empty((h, w), np.float32))
         counts = np.zeros((h, 3), np.int64)
         # Colours a pixel at a time, as uint32.
-        _present(np.ascontiguousarray(self.back).view(np.uint32), self.depth, self.stencil,
-                 self.prim_image, self.overdraw, reached, np.float64((1 << self.depth_bits) - 1),
-                 out[0].view(np.uint32), *out[1:], counts)  # fmt: skip
+        _present(np.ascontiguousarray(self.back).view(np.uint32), self.depth, self.overdraw,
+                 reached, np.float64((1 << self.depth_bits) - 1), out[0].view(np.uint32),
+                 out[1], counts)  # fmt: skip
         covered, n_reached = (int(v) for v in counts[:, :2].sum(axis=0))
         return out, (covered, n_reached, int(counts[:, 2].max()) if h else 0)
 
 
+def image(buffer: np.ndarray, width: int, height: int) -> np.ndarray:
+    """A single-sampled (H·W,) buffer, window y up, as an (H, W) image, row 0 at the top."""
+    return np.ascontiguousarray(buffer.reshape(height, width)[::-1])
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def _present(  # pragma: no cover - numba
-    color, depth, stencil, prim_image, overdraw, reached, scale, out_color, out_depth,
-    out_stencil, out_prim, out_overdraw, counts,
+    color, depth, overdraw, reached, scale, out_color, out_depth, counts
 ):  # fmt: skip
     """``Framebuffer.presented`` (colours as one uint32 a pixel): image row r is window row
     H − 1 − r; depth d / (2^b − 1) in float64, then float32; counts[r] = (written, reached,
@@ -98,10 +102,7 @@ def _present(  # pragma: no cover - numba
             p = row + x
             out_color[ur, x, np.uint64(0)] = color[p, np.uint64(0)]
             out_depth[ur, x] = np.float32(np.float64(depth[p]) / scale)
-            out_stencil[ur, x] = stencil[p]
-            out_prim[ur, x] = prim_image[p]
             o = overdraw[p]
-            out_overdraw[ur, x] = o
             written += o != 0
             n_reached += reached[p] != 0
             most = max(most, o)
