@@ -34,7 +34,7 @@ from __future__ import annotations
 import itertools
 import os
 from dataclasses import asdict, dataclass, field, replace
-from functools import cached_property, partial
+from functools import cached_property, lru_cache, partial
 from typing import Any
 
 import numpy as np
@@ -251,9 +251,10 @@ class _DrawTables:
             plain = m.texture is None and m.procedural is None
             if mode == "unlit" and plain and rules.blend_math != "float":
                 # (float blend reads the float colour)
-                colors = (np.asarray(mesh.colors, dtype=np.float64) if mesh.colors is not None
-                          else np.asarray(m.color, dtype=np.float64)[None, :])  # fmt: skip
-                c8 = stream.constant_colour(colors)
+                if mesh.colors is None:
+                    c8 = _material_colour8(tuple(m.color))
+                else:
+                    c8 = stream.constant_colour(np.asarray(mesh.colors, dtype=np.float64))
                 if c8 is not None:
                     shade[d, stream.SHADE_CONSTANT] = 1.0
                     const8[d] = c8
@@ -309,6 +310,16 @@ class _DrawTables:
             draw_levels=draw_levels,
             samplers=samplers,
         )
+
+
+@lru_cache(maxsize=4096)
+def _material_colour8(rgba: tuple[float, ...]) -> np.ndarray | None:
+    """``stream.constant_colour`` of one material colour, remembered (12 µs a draw, most
+    of the draw tables' time on the 20 layers)."""
+    c8 = stream.constant_colour(np.asarray(rgba, dtype=np.float64)[None, :])
+    if c8 is not None:
+        c8.setflags(write=False)  # (shared by the frames that ask)
+    return c8
 
 
 def _segments(batched: np.ndarray, draw_of_piece: np.ndarray) -> list[tuple[int, int, bool]]:
