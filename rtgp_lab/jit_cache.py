@@ -23,7 +23,6 @@ does not write there either.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import functools
 import hashlib
 import json
@@ -128,6 +127,12 @@ def _cache_dirs(source: Path) -> list[Path]:
 
 @contextlib.contextmanager
 def _locked(root: Path) -> Iterator[None]:
+    """An exclusive lock of ``root``'s stamps between processes (none without fcntl)."""
+    try:
+        import fcntl
+    except ImportError:  # (not POSIX)
+        yield
+        return
     digest = hashlib.sha1(str(root.resolve()).encode()).hexdigest()[:16]
     lock = Path(tempfile.gettempdir()) / f"{PACKAGE}-numba-stamps-{digest}.lock"
     with open(lock, "a") as fh:
