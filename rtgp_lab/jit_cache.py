@@ -32,6 +32,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from rtgp_lab.files import write_file
+
 PACKAGE = "rtgp_lab"
 #: The stamps of a package's numba modules, in its top __pycache__.
 STAMPS = "numba-kernel-stamps.json"
@@ -180,10 +182,12 @@ def refresh(root: Path | None = None) -> list[Path]:
                             f.unlink()
                             deleted.append(f)
             store.parent.mkdir(exist_ok=True)
-            tmp = store.with_name(f".{STAMPS}.{os.getpid()}")
-            tmp.write_text(json.dumps({"files": files, "stamps": new}, indent=0, sort_keys=True),
-                           encoding="utf-8")  # fmt: skip
-            os.replace(tmp, store)
+            text = json.dumps({"files": files, "stamps": new}, indent=0, sort_keys=True)
+
+            def write(tmp: str) -> None:
+                Path(tmp).write_text(text, encoding="utf-8")
+
+            write_file(store, write)
     except OSError:  # a read-only install: numba writes no caches there either
         pass
     return deleted
