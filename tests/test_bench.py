@@ -13,6 +13,7 @@ from typing import Any
 import pytest
 
 from rtgp_lab.cli import main
+from rtgp_lab.study import bench
 from rtgp_lab.study.bench import (
     LLVMPIPE_END_TO_END_INCLUDES,
     LLVMPIPE_FAIR_INCLUDES,
@@ -165,14 +166,23 @@ def test_run_bench_refuses_bad_settings(settings: BenchSettings, message: str) -
         run_bench(settings)
 
 
-def test_measurements_are_timed_in_rounds() -> None:
+def test_measurements_are_timed_in_rounds(monkeypatch: pytest.MonkeyPatch) -> None:
     """Every function's warm-ups come first, then each round times every function once in
-    turn, so a slow spell of the machine falls on all of them alike."""
+    turn, so a slow spell of the machine falls on all of them alike; each timed run (*)
+    right after an untimed run of its own."""
     calls: list[str] = []
+
+    def timed(fn: Any) -> float:
+        calls.append("*")
+        fn()
+        return float(len(calls))
+
+    monkeypatch.setattr(bench, "_time", timed)
     fns = {name: (lambda name=name: calls.append(name), warm)
            for name, warm in (("a", 1), ("b", 2), ("c", 0))}  # fmt: skip
     times = _interleaved(fns, 3)
-    assert calls == ["a", "b", "b", "a", "b", "c", "a", "b", "c", "a", "b", "c"]
+    warm = ["*", "a", "*", "b", "*", "b"]
+    assert calls == warm + ["a", "*", "a", "b", "*", "b", "c", "*", "c"] * 3
     for name, warm in (("a", 1), ("b", 2), ("c", 0)):
         t = times[name]
         assert len(t["warmup_s"]) == warm and len(t["samples_s"]) == 3
