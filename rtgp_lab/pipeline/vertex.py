@@ -22,6 +22,10 @@ from rtgp_lab.pipeline.shade import SHADING_CODES, DrawShading, lit_color
 from rtgp_lab.scene.meshes import vertex_normals
 from rtgp_lab.scene.model import Scene
 
+#: Draws of at least this many vertices divide by w a column at a time (three calls: on
+#: the eight-vertex boxes of the city scene's 2,500 draws one call was cheaper).
+_COLUMNS_FROM = 256
+
 
 @dataclass(frozen=True)
 class Vertices:
@@ -114,8 +118,11 @@ def shade_vertices(scene: Scene, submitted: np.ndarray | None = None) -> tuple[V
                       out=out.clip[rows])  # fmt: skip
             np.matmul(model, world_from_model.T, out=world)
             np.matmul(world, view_from_world_t, out=out.view[rows])
-            for c in range(3):  # (a column at a time: 3x faster than broadcasting w)
-                np.divide(world[:, c], world[:, 3], out=out.position[rows, c])
+            if len(world) < _COLUMNS_FROM:
+                np.divide(world[:, :3], world[:, 3:4], out=out.position[rows])
+            else:  # (the same quotients a column at a time: 3x faster on large draws)
+                for c in range(3):
+                    np.divide(world[:, c], world[:, 3], out=out.position[rows, c])
             base = mesh.colors if mesh.colors is not None else [mesh.material.color]
             out.color[rows] = np.asarray(base, dtype=np.float64)
             if draw_id in normal_matrix:
