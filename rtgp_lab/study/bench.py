@@ -21,7 +21,7 @@ For every scene, in this process:
 The measurements run in rounds, each round timing every one once, after their warm-ups
 (``_interleaved``): a slow spell of the machine falls on all of them alike. In a round each
 timed run follows an untimed run of its own, as a frame follows the frame before it in a
-render loop (``_interleaved``). Ratios are
+render loop. Ratios are
 ours / llvmpipe (> 1: we are slower). The first render of the process is timed
 apart ("first call incl. JIT/cache load"), as is the first render_gl (context creation,
 shader compile) and each TimedFrame's construction (``setup_s``). Results are one
@@ -129,7 +129,7 @@ def _interleaved(
     """Each function's warm-up runs, then ``repeats`` rounds that time every function once,
     in turn: a slow spell of the machine (its other load, a shared host) falls on all of
     them alike instead of on whichever was timed during it, so their ratios stay fair.
-    Within a round each function runs once untimed right before its timed run: timed right
+    Within a round each function runs once untimed right before its timed run. Timed right
     after another function, a frame paid for the caches and memory that one left: the
     untraced frame, timed right after llvmpipe's end-to-end draw, mostly came out slower
     than the counters frame after it, which does more (counters / off 0.80-1.07 over four
