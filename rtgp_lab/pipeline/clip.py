@@ -62,11 +62,28 @@ class Pieces:
 
 def corner_rows(cv: np.ndarray, table: np.ndarray) -> np.ndarray:
     """Each piece corner's row of a polygon-vertex table (K, 3): table[cv], and for a
-    corner of an unclipped triangle (cv = -1, corner k) the identity's row k."""
-    out = np.broadcast_to(np.eye(3), (len(cv), 3, 3)).copy()
-    clipped = cv >= 0
-    out[clipped] = table[cv[clipped]]
+    corner of an unclipped triangle (cv = -1, corner k) the identity's row k
+    (``corner_value``, which setup reads them through)."""
+    out = np.empty((len(cv), 3, 3))
+    _corner_rows(np.ascontiguousarray(cv, dtype=np.int64), table, out)
     return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def corner_value(c, k, j, table):  # pragma: no cover - numba
+    """Value j of the row of a piece's corner k whose polygon-vertex id is c
+    (``corner_rows``): the identity's row k where c is -1, else table[c]."""
+    if c < 0:
+        return 1.0 if j == k else 0.0
+    return table[c, j]
+
+
+@njit(cache=True, error_model="numpy")
+def _corner_rows(cv, table, out):  # pragma: no cover - numba
+    for p in range(cv.shape[0]):
+        for k in range(3):
+            for j in range(3):
+                out[p, k, j] = corner_value(cv[p, k], k, j, table)
 
 
 @dataclass(frozen=True)

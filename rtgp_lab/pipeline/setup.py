@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit, prange
 
 from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
-from rtgp_lab.pipeline.clip import Pieces
+from rtgp_lab.pipeline.clip import Pieces, corner_value
 from rtgp_lab.pipeline.rules import Rules
 
 #: Cull modes as per-piece codes.
@@ -133,15 +133,6 @@ def _source(f, i):  # pragma: no cover - numba
     return i if f >= 0 or i == 0 else 3 - i
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _corner_row(c, src, j, table):  # pragma: no cover - numba
-    """Value j of the barycentrics of clip corner src with polygon-vertex id c
-    (clip.corner_rows): the identity's row src where c is -1, else table[c]."""
-    if c < 0:
-        return 1.0 if j == src else 0.0
-    return table[c, j]
-
-
 @njit(cache=True, parallel=True, error_model="numpy")
 def _setup_extras(  # pragma: no cover - numba
     window, facing, cv_in, corner_bary_np, bits, X, Y, area2, cv, bary_np
@@ -159,7 +150,7 @@ def _setup_extras(  # pragma: no cover - numba
             c = cv_in[k, src]
             cv[k, i] = c
             for j in range(3):
-                bary_np[k, i, j] = _corner_row(c, src, j, corner_bary_np)
+                bary_np[k, i, j] = corner_value(c, src, j, corner_bary_np)
         a2 = (X[k, 1] - X[k, 0]) * (Y[k, 2] - Y[k, 0]) - (X[k, 2] - X[k, 0]) * (Y[k, 1] - Y[k, 0])
         area2[k] = abs(a2)
 
@@ -197,7 +188,7 @@ def _setup_pieces(  # pragma: no cover - numba
             window[k, i, 0], window[k, i, 1], window[k, i, 2] = c[0], c[1], c[2]
             inv_w[k, i] = 1.0 / np.float64(clip[k, src, 3])
             for j in range(3):
-                bary[k, i, j] = _corner_row(cv_in[k, src], src, j, corner_bary)
+                bary[k, i, j] = corner_value(cv_in[k, src], src, j, corner_bary)
         xs = (corners[0][3], corners[1][3], corners[2][3])
         ys = (corners[0][4], corners[1][4], corners[2][4])
         # Edge e is opposite corner e: from corner a = e+1 to corner b = e+2.
