@@ -21,11 +21,10 @@ For every scene, in this process:
 The measurements run in rounds, each round timing every one once, after their warm-ups
 (``_interleaved``): a slow spell of the machine falls on all of them alike. In a round each
 timed run follows an untimed run of its own, as a frame follows the frame before it in a
-render loop. Ratios are
-ours / llvmpipe (> 1: we are slower). The first render of the process is timed
-apart ("first call incl. JIT/cache load"), as is the first render_gl (context creation,
-shader compile) and each TimedFrame's construction (``setup_s``). Results are one
-JSON-ready dict.
+render loop. Ratios are ours / llvmpipe (> 1: we are slower). The first render of the
+process is timed apart ("first call incl. JIT/cache load"), as is the first render_gl
+(context creation, shader compile) and each TimedFrame's construction (``setup_s``).
+Results are one JSON-ready dict.
 """
 
 from __future__ import annotations
