@@ -16,7 +16,7 @@ What ``frame_bytes`` counts, per pixel:
                  off, counters, primitives: 0 (counters are numbers, the primitives tables
                  grow with the triangles, not with the pixels). fragments: the columns the
                  fragments and merge tables store (``trace.schema.TABLES`` without the
-                 DERIVED columns, merge's frag_id, x, y shared with fragments: 85 B a
+                 DERIVED columns, merge's frag_id, x, y shared with fragments: 61 B a
                  fragment); a save writes them a column at a time, without a second copy
 
 The frame's own working memory (the fragments in flight between the stages) is not in it.

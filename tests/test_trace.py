@@ -92,14 +92,47 @@ def test_derived_columns_need_the_pipeline_and_check_the_file(full, tmp_path):
     path = tmp_path / "t.npz"
     full.save(path)
     alone = Trace.load(path)
-    assert len(alone.table("fragments")["x"]) == len(full.table("fragments")["x"])
-    with pytest.raises(TraceError, match=r"rtgp_lab\.load_trace"):
-        alone.table("fragments")["lam0"]
+    assert len(alone.table("fragments")["z"]) == len(full.table("fragments")["z"])
+    for column in ("lam0", "x"):
+        with pytest.raises(TraceError, match=r"rtgp_lab\.load_trace"):
+            alone.table("fragments")[column]
     meta, tables = read_trace(path)
     tables["fragments"]["z"] = tables["fragments"]["z"] + np.float32(1e-3)
     write_trace(tmp_path / "bad.npz", meta, tables)
     with pytest.raises(TraceError, match="corrupt"):
         rtgp_lab.load_trace(tmp_path / "bad.npz").table("fragments")["p0"]
+    # A fragment fewer than the scene rasterizes to: its rows cannot be placed.
+    meta, tables = read_trace(path)
+    for name in ("fragments", "merge"):
+        tables[name] = {c: v[:-1] for c, v in tables[name].items()}
+    write_trace(tmp_path / "short.npz", meta, tables)
+    with pytest.raises(TraceError, match=r"holds \d+ fragments and its scene rasterizes to "
+                                         r"\d+; the trace is corrupt"):  # fmt: skip
+        rtgp_lab.load_trace(tmp_path / "short.npz").table("merge")["y"]
+
+
+def test_an_unfiltered_trace_leaves_positions_to_rasterization(default_scene, full, tmp_path):
+    """An unfiltered trace's file has no piece_id, x, y members: its rows are every fragment
+    in primitive order, and rasterization says which piece and pixel each is, rendered or
+    loaded. They equal what a trace filtered by an ROI of the whole frame stores (the
+    recording driver's own fragments, row for row), and merge's x, y are the fragments'."""
+    path = tmp_path / "t.npz"
+    full.save(path)
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+    assert not {"fragments/piece_id.npy", "fragments/x.npy", "fragments/y.npy",
+                "merge/x.npy", "merge/y.npy"} & names  # fmt: skip
+    whole = rtgp_lab.render(default_scene, W, H, trace="fragments", roi=(0, 0, W, H)).trace
+    whole.save(tmp_path / "whole.npz")
+    with zipfile.ZipFile(tmp_path / "whole.npz") as zf:
+        assert {"fragments/piece_id.npy", "fragments/x.npy", "merge/y.npy"} <= set(zf.namelist())
+    stored = whole.table("fragments")
+    for trace in (full, rtgp_lab.load_trace(path)):
+        f, m = trace.table("fragments"), trace.table("merge")
+        assert m["x"] is f["x"] and m["y"] is f["y"]
+        for column in ("piece_id", "x", "y", "z", "row", "p0", "p2"):
+            assert f[column].dtype == stored[column].dtype, column
+            np.testing.assert_array_equal(f[column], stored[column], err_msg=column)
 
 
 def test_row_numbers_are_stored_only_by_a_filtered_trace(default_scene, full, tmp_path):

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import weakref
 from dataclasses import asdict, dataclass, field, replace
 from functools import cached_property, lru_cache, partial
 from typing import Any
@@ -657,10 +658,8 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     if culling is not None:
         counters.update(culling.counters())
 
-    win_scissor = None
-    if scissor is not None:  # (a replay) only the triangles that can reach the rectangle
-        x0, y0, x1, y1 = scissor
-        win_scissor = (x0, height - y1, x1 - 1, height - 1 - y0)
+    # (a replay) only the triangles that can reach the rectangle
+    win_scissor = None if scissor is None else _window_rect(scissor, height)
     g = _geometry(scene, width, height, rules, win_scissor, counters, submitted)
 
     # The shadow maps' depth passes (shadow.py), each a frame of this runner of every
@@ -818,6 +817,13 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     )
 
 
+def _window_rect(rect, height: int) -> tuple[int, int, int, int]:
+    """An image rectangle (x0, y0, x1, y1; rows from the top, x1 and y1 exclusive) as window
+    pixels (x0, y0, x1, y1 inclusive, y up)."""
+    x0, y0, x1, y1 = (int(v) for v in rect)
+    return (x0, height - y1, x1 - 1, height - 1 - y0)
+
+
 def _keep_prims(prim_id: np.ndarray, prims: tuple[int, ...] | None) -> np.ndarray:
     if prims is None:
         return np.ones(len(prim_id), dtype=bool)
@@ -892,16 +898,22 @@ def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
     }
 
 
-def _fragment_tables(sink, frag_id, rows):
+def _fragment_tables(sink, frag_id, positions, rows):
     """The fragments-level tables, fragments and merge, of the first ``rows`` rows of the
     sink (``stream.SINK_COLUMNS``), with the columns a trace stores (``schema.DERIVED``
-    lists those computed when read). Both tables' frag_id, x, y are the same arrays;
-    frag_id None: the rows are the fragments 0, 1, ... (``schema.ROW_NUMBERS``), not
-    stored."""
-    shared = {"x": sink["x"][:rows], "y": sink["y"][:rows]}
+    lists those computed when read). frag_id and ``positions`` (piece_id, x, y) None: the
+    rows are the fragments 0, 1, ... (``schema.ROW_NUMBERS``), and which piece and pixel
+    each is comes from rasterization when read (``_derive_from``); neither is stored.
+    Both tables' frag_id, x, y are the same arrays."""
+    shared = {}
     if frag_id is not None:
-        shared = {"frag_id": frag_id[:rows], **shared}
-    f = {**shared, "piece_id": sink["piece_id"][:rows], "z": sink["z"][:rows]}
+        shared["frag_id"] = frag_id[:rows]
+    if positions is not None:
+        shared |= {"x": positions["x"][:rows], "y": positions["y"][:rows]}
+    f = dict(shared)
+    if positions is not None:
+        f["piece_id"] = positions["piece_id"][:rows]
+    f["z"] = sink["z"][:rows]
     m = dict(shared)
     for name in ("depth", "depth_before", "depth_pass", "stencil_pass", "stencil_before",
                  "stencil_after", "written"):  # fmt: skip
@@ -963,9 +975,14 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     total = int(first_frag[-1])
     sink = stream.sink_arrays(total)
     filtered = roi is not None or prim_filter is not None
-    # Unfiltered, row r is fragment r (streamed or batched: no ids stored); filtered, the
-    # kept rows'.
+    # Unfiltered, row r is fragment r (streamed or batched: no ids stored, and no piece
+    # or pixel, which rasterization gives when read); filtered, the kept rows' ids and
+    # positions.
     frag_id = np.empty(total, dtype=np.int64) if filtered else None
+    positions: dict[str, np.ndarray] | None = None
+    if filtered:
+        positions = {"piece_id": np.empty(total, np.int64), "x": np.empty(total, np.int32),
+                     "y": np.empty(total, np.int32)}  # fmt: skip
     samples: dict[str, dict[str, list[np.ndarray]]] = {}
     counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     n_samples = rows = n_brdf = n_forward = 0
@@ -976,7 +993,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             part_sink = _sample_sink(counts, first, stop, draws, draw_of_piece)
             part = _stream(st, first, stop, g.vertices, g.prims, draws, rules, fb, reached,
                            scene.camera.eye,
-                           stream.sink_tuple(first_frag, sink, st.piece_id, part_sink))  # fmt: skip
+                           stream.sink_tuple(first_frag, sink, part_sink))  # fmt: skip
             counters += part
             n_samples += int(part[stream.K_TEXTURE_SAMPLES])
             if part_sink is not None:
@@ -995,13 +1012,14 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             n_forward += part.forward_evaluations
             keep = _kept(part.frags, fb.height, roi, prim_filter) if filtered else slice(None)
             end = rows + len(part.frags.frag_id[keep])
-            if frag_id is not None:
+            if frag_id is not None and positions is not None:
                 frag_id[rows:end] = part.frags.frag_id[keep]
-            for name, values in (
-                ("piece_id", st.piece_id[part.frags.piece]), ("x", part.frags.x),
-                ("y", part.frags.y), ("z", part.frags.z), ("color", part.color),
-                ("depth", part.depth_q), ("src8", part.src8), *part.rec.items(),
-            ):  # fmt: skip
+                positions["piece_id"][rows:end] = st.piece_id[part.frags.piece[keep]]
+                positions["x"][rows:end] = part.frags.x[keep]
+                positions["y"][rows:end] = part.frags.y[keep]
+            for name, values in (("z", part.frags.z), ("color", part.color),
+                                 ("depth", part.depth_q), ("src8", part.src8),
+                                 *part.rec.items()):  # fmt: skip
                 sink[name][rows:end] = values[keep]
             rows = end
             for name, records in zip(_SAMPLE_TABLES, (
@@ -1012,7 +1030,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
                         samples.setdefault(name, {}).setdefault(column, []).append(values)
-    tables = _fragment_tables(sink, frag_id, rows)
+    tables = _fragment_tables(sink, frag_id, positions, rows)
     for name in _SAMPLE_TABLES:  # (in this order whichever driver filled them)
         if name in samples:
             tables[name] = {c: np.concatenate(v) if len(v) > 1 else v[0]
@@ -1055,11 +1073,35 @@ def _deferred_untraced(scene, g, rules, draws, fb, reached, defer):
     return counters, n_samples, n_forward
 
 
-def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored) -> dict:
-    """The derived fragment columns (``schema.DERIVED``) of the stored rows, by the
-    equations the frame ran (``interpolate``) on its geometry ``g``."""
-    piece = np.searchsorted(g.st.piece_id, stored["piece_id"])
-    frags = interpolate(g.st, piece, stored["x"], stored["y"],
+#: The derived fragment columns that say which piece and pixel a row is (``_derive_from``).
+_POSITIONS = ("piece_id", "x", "y")
+
+
+def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
+                 column: str) -> dict:  # fmt: skip
+    """The derived columns (``schema.DERIVED``) of table ``name``'s stored rows, by the
+    equations the frame ran on its geometry ``g``, in two groups, as ``column`` asks:
+
+    - which piece and pixel each row is (piece_id, x, y; the merge table's x, y are the
+      fragments' own arrays): an unfiltered single-sampled trace's rows are every
+      fragment of the frame in primitive order, which ``rasterize`` gives;
+    - the weights, ids and row (``interpolate``) at those pixels, whose depths must be the
+      stored ones (a corrupt file's are not)."""
+    if name == "merge":
+        f = trace.table("fragments")
+        return {"x": f["x"], "y": f["y"]}
+    n = len(stored["z"])
+    if column in _POSITIONS:
+        piece, x, y = rasterize(g.st, rules.subpixel_bits)
+        if len(piece) != n:
+            raise TraceError(
+                f"table {name!r}: the trace holds {n} fragments and its scene rasterizes to "
+                f"{len(piece)}; the trace is corrupt"
+            )
+        return {"piece_id": g.st.piece_id[piece], "x": x, "y": y}
+    f = trace.table("fragments")
+    piece = np.searchsorted(g.st.piece_id, f["piece_id"])
+    frags = interpolate(g.st, piece, f["x"], f["y"],
                         rules.interpolation == "perspective", rules.subpixel_bits)  # fmt: skip
     if not np.array_equal(frags.z, stored["z"]):
         raise TraceError(
@@ -1069,7 +1111,7 @@ def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored) ->
     out = {
         "prim_id": frags.prim_id,
         "draw_id": g.prims.draw_id[frags.prim_id],
-        "row": (trace.height - 1 - stored["y"]).astype(np.int32),
+        "row": (trace.height - 1 - f["y"]).astype(np.int32),
     }
     for k in range(3):
         out[f"lam{k}"], out[f"b{k}"], out[f"p{k}"] = frags.lam[:, k], frags.b[:, k], frags.p[:, k]
@@ -1091,18 +1133,30 @@ def _submitted(
     return submitted_draws(len(scene.meshes), culling), culling
 
 
-def derive_columns(trace: Trace, name: str, stored) -> dict:
+#: The geometry each loaded trace's derived columns were computed from (``derive_columns``:
+#: built once a trace, for each group of columns it derives).
+_LOADED_GEOMETRY: weakref.WeakKeyDictionary[Trace, tuple[_Geometry, Rules]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def derive_columns(trace: Trace, name: str, stored, column: str) -> dict:
     """The derived columns of a loaded trace's table: its geometry rebuilt exactly from
-    its scene and rules (``_derive_from``)."""
-    try:
-        rules = Rules(**trace.meta["rules"])
-    except TypeError as exc:
-        raise TraceError(f"trace rules are not understood: {exc}") from None
-    scene = trace.scene()
-    submitted, _ = _submitted(scene, str(trace.meta.get("cull", "none")), trace.width,
-                              trace.height, rules)  # fmt: skip
-    g = _geometry(scene, trace.width, trace.height, rules, None, {}, submitted)
-    return _derive_from(g, rules, trace, name, stored)
+    its scene, rules, culling and scissor (``_derive_from``)."""
+    if trace not in _LOADED_GEOMETRY:
+        try:
+            rules = Rules(**trace.meta["rules"])
+        except TypeError as exc:
+            raise TraceError(f"trace rules are not understood: {exc}") from None
+        scene = trace.scene()
+        submitted, _ = _submitted(scene, str(trace.meta.get("cull", "none")), trace.width,
+                                  trace.height, rules)  # fmt: skip
+        scissor = trace.meta.get("scissor")
+        win_scissor = None if scissor is None else _window_rect(scissor, trace.height)
+        g = _geometry(scene, trace.width, trace.height, rules, win_scissor, {}, submitted)
+        _LOADED_GEOMETRY[trace] = (g, rules)
+    g, rules = _LOADED_GEOMETRY[trace]
+    return _derive_from(g, rules, trace, name, stored, column)
 
 
 def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
@@ -1117,7 +1171,9 @@ def _multisampled_tables(staged, st, prims, height, roi, prim_filter):
             **{k: v for k, v in staged.rec.items() if k != "depth"}}  # fmt: skip
     kept = {name: values[keep] for name, values in sink.items()}
     filtered = roi is not None or prim_filter is not None
-    tables = _fragment_tables(kept, frags.frag_id[keep] if filtered else None,
+    # (The positions are stored: a fragment is a pixel with a covered sample, which
+    # ``rasterize`` does not give.)
+    tables = _fragment_tables(kept, frags.frag_id[keep] if filtered else None, kept,
                               int(keep.sum()))  # fmt: skip
     f = tables["fragments"]
     f["prim_id"] = frags.prim_id[keep]

@@ -82,15 +82,16 @@ K_FRAGMENTS = mg.N_MERGE_COUNTERS
 K_TEXTURE_SAMPLES = mg.N_MERGE_COUNTERS + 1
 N_COUNTERS = mg.N_MERGE_COUNTERS + 2
 #: The recording sink a fragments trace hands the kernel: the first fragment index of
-#: every piece (P,) int64, then per fragment (F rows) these columns and their dtypes, then
-#: the pieces' ids (P,) int64. Each fragment's row is its index in primitive order (the
-#: recording driver's order), so bands fill it in parallel and it is the same bits.
+#: every piece (P,) int64, then per fragment (F rows) these columns and their dtypes. Each
+#: fragment's row is its index in primitive order (the recording driver's order), so bands
+#: fill it in parallel and it is the same bits. A streamed trace is unfiltered: its rows
+#: are every fragment of its pieces in that order, so which piece and pixel a row is
+#: (piece_id, x, y) is rasterization's to say when read (``schema.DERIVED``), not stored.
 SINK_COLUMNS: tuple[tuple[str, str, int], ...] = (
-    ("piece_id", "int64", 1), ("x", "int32", 1), ("y", "int32", 1), ("z", "float32", 1),
-    ("color", "float64", 4), ("depth", "uint32", 1), ("depth_before", "uint32", 1),
-    ("depth_pass", "bool", 1), ("stencil_pass", "bool", 1), ("stencil_before", "uint8", 1),
-    ("stencil_after", "uint8", 1), ("src8", "uint8", 4), ("color_before", "uint8", 4),
-    ("color_after", "uint8", 4), ("written", "bool", 1),
+    ("z", "float32", 1), ("color", "float64", 4), ("depth", "uint32", 1),
+    ("depth_before", "uint32", 1), ("depth_pass", "bool", 1), ("stencil_pass", "bool", 1),
+    ("stencil_before", "uint8", 1), ("stencil_after", "uint8", 1), ("src8", "uint8", 4),
+    ("color_before", "uint8", 4), ("color_after", "uint8", 4), ("written", "bool", 1),
 )  # fmt: skip
 
 
@@ -144,7 +145,6 @@ def sink_arrays(rows: int) -> dict[str, np.ndarray]:
 def sink_tuple(
     first_frag: np.ndarray,
     arrays: dict[str, np.ndarray],
-    piece_ids: np.ndarray,
     samples: tuple[np.ndarray, ...] | None = None,
 ):
     """The kernel's ``sink`` argument, its columns of several values flat (views: row q's
@@ -153,12 +153,11 @@ def sink_tuple(
     if samples is None:  # (the first rows are read for textured pieces only)
         samples = sample_arrays(np.zeros(0, np.int64), 0)
     # (Flat: a tuple inside the tuple is not an argument numba's parallel region takes.)
-    return (first_frag, *(arrays[name].reshape(-1) for name, _, _ in SINK_COLUMNS), piece_ids,
-            *samples)  # fmt: skip
+    return (first_frag, *(arrays[name].reshape(-1) for name, _, _ in SINK_COLUMNS), *samples)
 
 
 def empty_sink():
-    return sink_tuple(np.zeros(0, np.int64), sink_arrays(0), np.zeros(0, np.int64))
+    return sink_tuple(np.zeros(0, np.int64), sink_arrays(0))
 
 
 #: Columns of the (D, 5) float64 per-draw shading table: SHADING_CODES, ambient, specular,
@@ -744,17 +743,16 @@ def _record_span_samples(  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _record_span(  # pragma: no cover - numba
-    o, n, base, xs, y, piece_id, dqs, depth, stencil, color32, rec_piece, rec_x, rec_y,
-    rec_depth, rec_depth_before, rec_stencil_before, rec_before32,
+    o, n, base, dqs, depth, stencil, color32, rec_depth, rec_depth_before, rec_stencil_before,
+    rec_before32,
 ):  # fmt: skip
-    """Rows o..o+n−1 of the recording sink for the pixels base..base+n−1 (x = xs.., row y)
-    of a span, before their tests: what they are and what they find (colours as packed
+    """Rows o..o+n−1 of the recording sink for the pixels base..base+n−1 of a span, before
+    their tests: their depths and what they find (colours as packed
     uint32, one store each: four byte stores a pixel kept this loop from running several
     pixels at a time, 14 against 3 ns a pixel)."""
     for i in range(n):
         j = base + np.uint64(i)
         q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
-        rec_piece[q], rec_x[q], rec_y[q] = piece_id, xs + i, y
         rec_depth[q] = dqs[i]
         rec_depth_before[q], rec_stencil_before[q] = depth[j], stencil[j]
         rec_before32[q] = color32[j, 0]
@@ -1045,16 +1043,15 @@ def _piece(  # pragma: no cover - numba
     # the piece's first index plus those of its rows below this band.
     record = path == _RECORDED
     first_frag = sink[0]
-    rec_piece, rec_x, rec_y, rec_z, rec_color, rec_depth = sink[1:7]
-    rec_depth_before, rec_depth_pass, rec_stencil_pass, rec_stencil_before = sink[7:11]
-    rec_stencil_after, rec_written = sink[11], sink[15]
+    rec_z, rec_color, rec_depth = sink[1:4]
+    rec_depth_before, rec_depth_pass, rec_stencil_pass, rec_stencil_before = sink[4:8]
+    rec_stencil_after, rec_written = sink[8], sink[12]
     # The unorm8 colours (src8, color_before, color_after), flat bytes, a uint32 a row.
-    rec_src32, rec_before32, rec_after32 = (sink[12].view(np.uint32), sink[13].view(np.uint32),
-                                            sink[14].view(np.uint32))  # fmt: skip
-    piece_ids = sink[16]
+    rec_src32, rec_before32, rec_after32 = (sink[9].view(np.uint32), sink[10].view(np.uint32),
+                                            sink[11].view(np.uint32))  # fmt: skip
     # Its texture_samples rows (``sample_arrays``): a textured piece's first row, then the
     # columns.
-    first_sample, s_floats, s_ints, s_frag, s_draw, s_helpers = sink[17:23]
+    first_sample, s_floats, s_ints, s_frag, s_draw, s_helpers = sink[13:19]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
@@ -1219,8 +1216,7 @@ def _piece(  # pragma: no cover - numba
                                 colors, xs, y, n, depth_scale, nearest, span_dqs, span_src,
                                 rec_z, rec_color, rec_src32)  # fmt: skip
                 if record:
-                    _record_span(o, n, base, xs, y, piece_ids[k], span_dqs, depth, stencil,
-                                 color32, rec_piece, rec_x, rec_y, rec_depth,
+                    _record_span(o, n, base, span_dqs, depth, stencil, color32, rec_depth,
                                  rec_depth_before, rec_stencil_before, rec_before32)  # fmt: skip
                 if ready:
                     n_pass = _merge_span(
@@ -1284,7 +1280,6 @@ def _piece(  # pragma: no cover - numba
                     # Row o of the sink: what the fragment is and finds before its
                     # tests (stored here: an array handed to a function costs two
                     # reference counts a call, 100 ns a fragment for the sink's ten).
-                    rec_piece[uo], rec_x[uo], rec_y[uo] = piece_ids[k], x, y
                     rec_z[uo], rec_depth[uo] = z, dq
                     rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
                     _store4_called(rec_color, uo, sf)

@@ -17,8 +17,11 @@ from __future__ import annotations
 #: shadow table, and a depth pass's meta its ``polygon_offset``. 6: the passes a scene
 #: declares are sections too (their meta ``pass``: name and kind), and a post pass's
 #: fragments a post table. 7: fragments and merge leave out frag_id when their rows are the
-#: fragments 0, 1, 2, ... (ROW_NUMBERS); a version-6 reader would find it missing.
-SCHEMA_VERSION = 7
+#: fragments 0, 1, 2, ... (ROW_NUMBERS); a version-6 reader would find it missing. 8:
+#: an unfiltered single-sampled trace leaves out its fragments' piece_id, x, y and merge's
+#: x, y (DERIVED: its rows are every fragment in primitive order, as rasterization makes
+#: them).
+SCHEMA_VERSION = 8
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
 #: procedural materials checks that the two agree).
@@ -365,9 +368,15 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 
 #: Columns a trace does not store but computes when they are first read, from the stored
 #: ones and the frame's geometry (the pipeline's own equations, ``Trace`` docstring): a
-#: fragment's barycentrics are 72 of the ~160 bytes its rows would take.
+#: fragment's barycentrics are 72 of the ~160 bytes its rows would take. Which piece and
+#: pixel a fragment is (piece_id, x, y: 16 bytes) an unfiltered single-sampled trace leaves
+#: to rasterization; a filtered or multisampled one stores them (its rows are not every
+#: fragment rasterization makes, in its order).
 _WEIGHTS = tuple(f"{n}{k}" for n in ("lam", "b", "p") for k in range(3))
-DERIVED: dict[str, tuple[str, ...]] = {"fragments": ("prim_id", "draw_id", "row", *_WEIGHTS)}
+DERIVED: dict[str, tuple[str, ...]] = {
+    "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS),
+    "merge": ("x", "y"),
+}
 
 #: The column of a table that, where the table leaves it out, is the row number: an
 #: unfiltered fragments trace's rows are its fragments in order, so it does not store their

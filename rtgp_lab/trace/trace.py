@@ -30,18 +30,19 @@ from rtgp_lab.trace.store import TraceError, read_trace, write_trace
 #: The pipeline's replay: (trace, level, scissor) -> the re-run frame's trace.
 Replayer = Callable[["Trace", str, "tuple[int, int, int, int] | None"], "Trace"]
 #: The pipeline's derivation of the columns a trace does not store (``schema.DERIVED``):
-#: (trace, table name, its stored columns) -> the derived columns of those rows.
-Deriver = Callable[["Trace", str, Mapping[str, np.ndarray]], dict[str, np.ndarray]]
+#: (trace, table name, its stored columns, the column read) -> derived columns of those
+#: rows, that one and those computed with it.
+Deriver = Callable[["Trace", str, Mapping[str, np.ndarray], str], dict[str, np.ndarray]]
 
 
 class Table(Mapping[str, np.ndarray]):
     """A table's columns, in schema order; the derived ones are computed on first read
-    (all of them at once, then kept), and so is the row-number column where the table
-    leaves it out (``schema.ROW_NUMBERS``)."""
+    (the group the deriver computes together, then kept), and so is the row-number column
+    where the table leaves it out (``schema.ROW_NUMBERS``)."""
 
     def __init__(self, trace: Trace, name: str, stored: Mapping[str, np.ndarray]):
         self._trace, self._name, self._stored = trace, name, stored
-        self._derived: dict[str, np.ndarray] | None = None
+        self._derived: dict[str, np.ndarray] = {}
         missing = set(DERIVED.get(name, ())) - set(stored)
         if name in ROW_NUMBERS and ROW_NUMBERS[name] not in stored:
             missing.add(ROW_NUMBERS[name])
@@ -54,8 +55,8 @@ class Table(Mapping[str, np.ndarray]):
             raise KeyError(column)
         if column == ROW_NUMBERS.get(self._name):
             return self._trace._row_numbers(len(next(iter(self._stored.values()))))
-        if self._derived is None:
-            self._derived = self._trace._derive(self._name, self._stored)
+        if column not in self._derived:
+            self._derived |= self._trace._derive(self._name, self._stored, column)
         return self._derived[column]
 
     def __iter__(self) -> Iterator[str]:
@@ -222,14 +223,17 @@ class Trace:
             self._rows.flags.writeable = False
         return self._rows
 
-    def _derive(self, name: str, stored: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """The derived columns of table ``name`` (``schema.DERIVED``), by the pipeline."""
+    def _derive(
+        self, name: str, stored: Mapping[str, np.ndarray], column: str
+    ) -> dict[str, np.ndarray]:
+        """Derived columns of table ``name`` (``schema.DERIVED``), ``column`` and those
+        computed with it, by the pipeline."""
         if self._deriver is None:
             raise TraceError(
                 f"table {name!r}: columns {', '.join(DERIVED[name])} are computed from the "
                 f"frame's geometry; load the trace with rtgp_lab.load_trace"
             )
-        return self._deriver(self, name, stored)
+        return self._deriver(self, name, stored, column)
 
     def scene(self):
         """The traced scene (rebuilt exactly from the trace's metadata, once)."""
