@@ -117,8 +117,9 @@ class Trace:
     from ``meta["scene"]`` on first use. The meshes' arrays in ``meta["scene"]`` are numpy
     arrays, saved as ``.npy`` members beside meta.json.
 
-    Columns of ``schema.DERIVED`` are not stored: ``table()`` computes them on first read
-    with the pipeline's ``deriver`` (given by the runner, or by ``rtgp_lab.load_trace``).
+    Columns of ``schema.DERIVED`` that a table does not store (a filtered or multisampled
+    trace stores its fragments' piece_id, x, y) ``table()`` computes on first read with the
+    pipeline's ``deriver`` (given by the runner, or by ``rtgp_lab.load_trace``).
 
     A multi-pass frame (shadow maps' depth passes, pipeline/shadow.py) holds the passes
     drawn before it as traces of their own, ``passes`` in order; the frame itself is the
