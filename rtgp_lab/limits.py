@@ -16,8 +16,9 @@ What ``frame_bytes`` counts, per pixel:
                  off, counters, primitives: 0 (counters are numbers, the primitives tables
                  grow with the triangles, not with the pixels). fragments: the columns the
                  fragments and merge tables store (``trace.schema.TABLES`` without the
-                 DERIVED columns, merge's frag_id, x, y shared with fragments: 61 B a
-                 fragment); a save writes them a column at a time, without a second copy
+                 DERIVED columns but with the colours a lit frame stores, merge's
+                 frag_id, x, y shared with fragments: 61 B a fragment); a save writes
+                 them a column at a time, without a second copy
 
 The frame's own working memory (the fragments in flight between the stages) is not in it.
 ``picture_bytes`` counts a 3D snapshot (VTK off-screen): colour and depth buffers, front and
@@ -36,6 +37,10 @@ FRAMEBUFFER_BYTES = {"color front": 4, "color back": 4, "depth": 4, "stencil": 1
 IMAGE_BYTES = {"color": 4, "depth": 4, "stencil": 1, "prim_id": 8, "overdraw": 4}
 #: The trace tables recorded per fragment at each level (module docstring).
 TRACE_TABLES = {"off": (), "counters": (), "primitives": (), "fragments": ("fragments", "merge")}
+#: Derived columns that the trace of a frame with lit or mapped draws stores all the same,
+#: which the allowance counts: the fragments' float colours (an unlit frame's trace
+#: derives them, pipeline/frame.py's ``_colour_derivable``).
+STORED_WHEN_LIT = {"fragments": tuple(f"color_{c}" for c in "rgba")}
 #: Columns two tables share (one array): merge's are the fragments'.
 SHARED_COLUMNS = {"merge": ("frag_id", "x", "y")}
 #: Bytes per pixel of a 3D snapshot (module docstring).
@@ -76,7 +81,7 @@ def trace_bytes_per_fragment(level: str) -> int:
         np.dtype(dtype).itemsize
         for table in tables
         for column, (dtype, _, _) in TABLES[table].items()
-        if column not in DERIVED.get(table, ())
+        if (column not in DERIVED.get(table, ()) or column in STORED_WHEN_LIT.get(table, ()))
         and column not in SHARED_COLUMNS.get(table, ())
         and column != ROW_NUMBERS.get(table)  # (an unfiltered trace's: not stored)
     )

@@ -56,7 +56,8 @@ def test_the_estimate_counts_the_framebuffer_and_the_images() -> None:
 def test_the_fragments_allowance_is_what_the_trace_stores() -> None:
     """At level fragments, one full-screen layer stores fragments + merge columns (each
     array once: merge shares the fragments' frag_id, x, y; the derived columns are not
-    stored) whose bytes are the allowance per pixel."""
+    stored) whose bytes, with the float colours a lit frame's trace stores, are the
+    allowance per pixel."""
     w, h = 32, 16
     quad = {"mesh": [{"positions": [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
                       "indices": [[0, 1, 2], [0, 2, 3]]}]}  # fmt: skip
@@ -66,7 +67,10 @@ def test_the_fragments_allowance_is_what_the_trace_stores() -> None:
     recorded = sum(np.asarray(column).nbytes for column in stored.values())
     assert len(trace.table("fragments")["frag_id"]) == w * h  # one layer
     per_pixel = (frame_bytes(w, h, "fragments") - frame_bytes(w, h)) / (w * h)
-    assert per_pixel == recorded / (w * h)
+    # (an unlit frame's trace derives its float colours; a lit one's stores them, and the
+    # allowance counts them)
+    assert "color_r" not in trace._tables["fragments"]
+    assert per_pixel == recorded / (w * h) + 4 * 8
     assert set(limits.TRACE_TABLES["fragments"]) <= set(TABLES)
 
 

@@ -77,7 +77,9 @@ def test_save_load_round_trip(full, tmp_path):
             "$npy": "meta/scene/mesh/0/positions.npy"
         }
         stored = {n.removeprefix("fragments/") for n in zf.namelist()}
-    assert not {f"{c}.npy" for c in DERIVED["fragments"]} & stored and "z.npy" in stored
+    # (the colours of a lit frame are stored: test_an_unlit_frame_trace_derives_its_colours)
+    derived = {f"{c}.npy" for c in DERIVED["fragments"] if not c.startswith("color_")}
+    assert not derived & stored and {"z.npy", "color_r.npy"} <= stored
     for name in full.table_names:
         assert list(back.table(name)) == list(full.table(name))
         for col, values in full.table(name).items():
@@ -346,3 +348,35 @@ def test_a_filtered_trace_keeps_the_texture_samples_of_its_rows(monkeypatch):
     rows = np.searchsorted(whole["frag_id"], s["frag_id"])
     for column, values in s.items():
         np.testing.assert_array_equal(values, whole[column][rows], column)
+
+
+def test_an_unlit_frame_trace_derives_its_colours(full, tmp_path):
+    """The trace of a frame without lit or mapped draws (the 20 blended layers) leaves its
+    float colours out: each is its vertex colour at its weights. Derived, rendered or
+    loaded, they equal what the recording driver stores for a trace filtered by an ROI of
+    the whole frame, bit for bit. A lit frame's trace (``default``) stores them, and a file
+    of it without them is corrupt."""
+    layers = rtgp_lab.load_scene("layers")
+    w, h = 64, 48
+    trace = rtgp_lab.render(layers, w, h, trace="fragments").trace
+    path = tmp_path / "layers.npz"
+    trace.save(path)
+    with zipfile.ZipFile(path) as zf:
+        assert not any(n.startswith("fragments/color_") for n in zf.namelist())
+    whole = rtgp_lab.render(layers, w, h, trace="fragments", roi=(0, 0, w, h)).trace
+    stored = whole.table("fragments")
+    assert "color_r" in whole._tables["fragments"]
+    for t in (trace, rtgp_lab.load_trace(path)):
+        for c in "rgba":
+            column = t.table("fragments")[f"color_{c}"]
+            assert column.dtype == np.float64
+            np.testing.assert_array_equal(column, stored[f"color_{c}"])
+    lit = tmp_path / "default.npz"
+    full.save(lit)
+    meta, tables = read_trace(lit)
+    assert "color_r" in tables["fragments"]
+    tables["fragments"] = {k: v for k, v in tables["fragments"].items()
+                           if not k.startswith("color_")}  # fmt: skip
+    write_trace(tmp_path / "no_colours.npz", meta, tables)
+    with pytest.raises(TraceError, match="lacks columns color_r"):
+        rtgp_lab.load_trace(tmp_path / "no_colours.npz").table("fragments")["color_g"]

@@ -447,10 +447,7 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
         mode = draws.modes[draw_id]
         run = slice(bounds[draw_id], bounds[draw_id + 1])
         prim, weights = frags.prim_id[run], frags.p[run]
-        if SHADING_CODES[mode] == SHADING_CODES["flat"]:
-            c = vertices.color[prims.vertex_ids[prim, 2]]  # the provoking (last) vertex
-        else:
-            c = interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+        c = _vertex_colour(mode, vertices, prims, prim, weights)
         shift = None  # a parallax map's uv shift (pipeline/surface.py)
         if uses_brdf(scene, mode) or mode in ("lambert", "blinn_phong"):
             normal = interpolate_varying(vertices.normal, prims.vertex_ids, prim, weights)
@@ -555,6 +552,28 @@ def _staged_fragments(scene, vertices, prims, st, rules, draws, fb, reached, pie
                    forward_evaluations, environment_records=environment_records,
                    shadow_records=tuple(shadow_records),
                    surface_records=surface_records, post_records=post_records)  # fmt: skip
+
+
+def _vertex_colour(mode, vertices, prims, prim, weights) -> np.ndarray:
+    """The fragments' vertex colours (N, 4) at their weights, before any texture or light:
+    for ``flat`` shading the provoking (last) vertex's."""
+    if SHADING_CODES[mode] == SHADING_CODES["flat"]:
+        return vertices.color[prims.vertex_ids[prim, 2]]
+    return interpolate_varying(vertices.color, prims.vertex_ids, prim, weights)
+
+
+def _colour_derivable(scene: Scene, modes: list[str]) -> bool:
+    """Whether every fragment's shaded colour is its vertex colour (``_vertex_colour``): no
+    draw is lit or maps anything onto its colour. An unfiltered single-sampled trace of
+    such a frame leaves its float colours out (32 of a fragment's 61 bytes) and derives
+    them when read."""
+    return not any(
+        mode in ("lambert", "blinn_phong") or uses_brdf(scene, mode)
+        or m.material.texture is not None or m.material.procedural is not None
+        or m.material.environment is not None or m.material.post is not None
+        or m.material.surface is not None
+        for m, mode in zip(scene.meshes, modes, strict=True)
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -919,7 +938,8 @@ def _fragment_tables(sink, frag_id, positions, rows):
                  "stencil_after", "written"):  # fmt: skip
         m[name] = sink[name][:rows]
     for k, c in enumerate("rgba"):
-        f[f"color_{c}"] = sink["color"][:rows, k]
+        if len(sink["color"]) or not rows:  # (else derived when read: _colour_derivable)
+            f[f"color_{c}"] = sink["color"][:rows, k]
         m[f"src_{c}"] = sink["src8"][:rows, k]
         m[f"before_{c}"] = sink["color_before"][:rows, k]
         m[f"after_{c}"] = sink["color_after"][:rows, k]
@@ -975,6 +995,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     total = int(first_frag[-1])
     sink = stream.sink_arrays(total)
     filtered = roi is not None or prim_filter is not None
+    if not filtered and defer is None and _colour_derivable(scene, draws.modes):
+        sink["color"] = np.empty((0, 4))  # (derived when read; the kernel stores none)
     # Unfiltered, row r is fragment r (streamed or batched: no ids stored, and no piece
     # or pixel, which rasterization gives when read); filtered, the kept rows' ids and
     # positions.
@@ -1020,7 +1042,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             for name, values in (("z", part.frags.z), ("color", part.color),
                                  ("depth", part.depth_q), ("src8", part.src8),
                                  *part.rec.items()):  # fmt: skip
-                sink[name][rows:end] = values[keep]
+                if len(sink[name]) == total:  # (colours derived when read: none)
+                    sink[name][rows:end] = values[keep]
             rows = end
             for name, records in zip(_SAMPLE_TABLES, (
                     part.texture_records, part.procedural_records, part.environment_records,
@@ -1075,6 +1098,29 @@ def _deferred_untraced(scene, g, rules, draws, fb, reached, defer):
 
 #: The derived fragment columns that say which piece and pixel a row is (``_derive_from``).
 _POSITIONS = ("piece_id", "x", "y")
+#: The fragment colours an unlit frame's trace derives (``_colour_derivable``).
+_COLOURS = tuple(f"color_{c}" for c in "rgba")
+
+
+def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
+    """The float colours of a trace that leaves them out: each fragment's vertex colour at
+    its weights, draw by draw, as the recording driver shades them."""
+    scene = trace.scene()
+    modes = resolve_shading(scene)
+    if not _colour_derivable(scene, modes):
+        raise TraceError(
+            f"table {name!r} lacks columns {', '.join(_COLOURS)}, which only the trace of a "
+            f"frame without lit or mapped draws leaves out; the trace is corrupt"
+        )
+    f = trace.table("fragments")
+    draw, prim = f["draw_id"], f["prim_id"]
+    weights = np.stack([f["p0"], f["p1"], f["p2"]], axis=1)
+    colour = np.empty((len(prim), 4))
+    bounds = np.searchsorted(draw, np.arange(len(scene.meshes) + 1))
+    for d in np.flatnonzero(np.diff(bounds)).tolist():  # (fragments in primitive order)
+        run = slice(bounds[d], bounds[d + 1])
+        colour[run] = _vertex_colour(modes[d], g.vertices, g.prims, prim[run], weights[run])
+    return {c: colour[:, k] for k, c in enumerate(_COLOURS)}
 
 
 def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
@@ -1091,6 +1137,8 @@ def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
         f = trace.table("fragments")
         return {"x": f["x"], "y": f["y"]}
     n = len(stored["z"])
+    if column in _COLOURS:
+        return _derived_colours(g, trace, name)
     if column in _POSITIONS:
         piece, x, y = rasterize(g.st, rules.subpixel_bits)
         if len(piece) != n:

@@ -487,7 +487,7 @@ def _span_shade(  # pragma: no cover - numba
     sink's columns only type the loop it shares with ``_span_shade_recorded``.)"""
     _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
                   depth_scale, nearest, dqs, src32, 0, rec_z, rec_color, rec_src32, False,
-                  False, np.uint32(0))  # fmt: skip
+                  False, np.uint32(0), False)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -496,10 +496,16 @@ def _span_shade_recorded(  # pragma: no cover - numba
     nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
     """``_span_shade``, and the fragments' window z, float and unorm8 colours into rows
-    o..o+n−1 of the recording sink (``rec_src32``: its src8 column as packed uint32)."""
-    _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                  depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32, True,
-                  False, np.uint32(0))  # fmt: skip
+    o..o+n−1 of the recording sink (``rec_src32``: its src8 column as packed uint32); not
+    the float colours where the sink has none (``_span_colours``)."""
+    if rec_color.shape[0] != 0:  # (each branch its own loop: the test is not inside it)
+        _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y,
+                      n, depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
+                      True, False, np.uint32(0), True)  # fmt: skip
+    else:
+        _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y,
+                      n, depth_scale, nearest, dqs, src32, o, rec_z, rec_color, rec_src32,
+                      True, False, np.uint32(0), False)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -511,21 +517,29 @@ def _span_shade_recorded_constant(  # pragma: no cover - numba
     constant draw, an unclipped piece with equal 1/w): every unorm8 colour is c8 (packed)
     wherever |λ0| + |λ1| ≤ 4, so it is stored without the four conversions a pixel. Returns
     whether that bound held for every pixel; where not, ``_span_shade_recorded`` redoes
-    the span (the float colours are computed either way: the trace stores them)."""
+    the span (the float colours are computed where the trace stores them)."""
+    if rec_color.shape[0] != 0:
+        return _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors,
+                             xs, y, n, depth_scale, nearest, dqs, src32, o, rec_z, rec_color,
+                             rec_src32, True, True, c8, True)  # fmt: skip
     return _span_colours(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs,
                          y, n, depth_scale, nearest, dqs, src32, o, rec_z, rec_color,
-                         rec_src32, True, True, c8)  # fmt: skip
+                         rec_src32, True, True, c8, False)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _span_colours(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, keep, constant, c8,
+    nearest, dqs, src32, o, rec_z, rec_color, rec_src32, keep, constant, c8, colour,
 ):  # fmt: skip
-    """The loop of ``_span_shade``, recording as well when ``keep``, and with ``constant``
-    the unorm8 colour c8 (packed) instead of each pixel's conversions (constants of its
-    callers). Returns whether every pixel's |λ0| + |λ1| ≤ 4 (with ``constant``; else
-    True)."""
+    """The loop of ``_span_shade``, recording as well when ``keep`` (and the float colours
+    when ``colour``), and with ``constant`` the unorm8 colour c8 (packed) instead of each
+    pixel's conversions (constants of its callers). Returns whether every pixel's
+    |λ0| + |λ1| ≤ 4 (with ``constant``; else True). A trace whose sink has no colour rows
+    derives its colours when read (``frame._colour_derivable``): its loop stores none,
+    and a constant span's computes none. (The test as a value read inside the loop kept it
+    from running several pixels at a time: the layers' trace was no faster without the
+    stores.)"""
     short = True
     for i in range(n):
         l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
@@ -542,8 +556,8 @@ def _span_colours(  # pragma: no cover - numba
             q = np.uint64(o) + np.uint64(i)  # (unsigned: no wraparound to check)
             rec_z[q] = z
             rec_src32[q] = src32[i]
-            # (unrolled: a tuple indexed by a loop variable goes through memory)
-            _store4(rec_color, q, sf)
+            if colour:  # (unrolled: a tuple indexed by a loop variable goes through memory)
+                _store4(rec_color, q, sf)
     return short
 
 
@@ -1282,7 +1296,8 @@ def _piece(  # pragma: no cover - numba
                     # reference counts a call, 100 ns a fragment for the sink's ten).
                     rec_z[uo], rec_depth[uo] = z, dq
                     rec_depth_before[uo], rec_stencil_before[uo] = depth[pix], stencil[pix]
-                    _store4_called(rec_color, uo, sf)
+                    if rec_color.shape[0] != 0:  # (else derived when read)
+                        _store4_called(rec_color, uo, sf)
                     rec_src32[uo], rec_before32[uo] = _pack(s8), color32[pix, 0]
                 s_pass, d_pass, s_after, write_depth = mg.depth_stencil(
                     ds, dq, depth[pix], np.int64(stencil[pix])

@@ -20,7 +20,7 @@ from __future__ import annotations
 #: fragments 0, 1, 2, ... (ROW_NUMBERS); a version-6 reader would find it missing. 8:
 #: an unfiltered single-sampled trace leaves out its fragments' piece_id, x, y and merge's
 #: x, y (DERIVED: its rows are every fragment in primitive order, as rasterization makes
-#: them).
+#: them), and of a frame without lit or mapped draws its float colours.
 SCHEMA_VERSION = 8
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
@@ -371,10 +371,13 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 #: fragment's barycentrics are 72 of the ~160 bytes its rows would take. Which piece and
 #: pixel a fragment is (piece_id, x, y: 16 bytes) an unfiltered single-sampled trace leaves
 #: to rasterization; a filtered or multisampled one stores them (its rows are not every
-#: fragment rasterization makes, in its order).
+#: fragment rasterization makes, in its order). Its float colours (32 bytes) such a trace
+#: of a frame without lit or mapped draws leaves out: each is its vertex colour at its
+#: weights (pipeline/frame.py's ``_colour_derivable``).
 _WEIGHTS = tuple(f"{n}{k}" for n in ("lam", "b", "p") for k in range(3))
+_COLOURS = tuple(f"color_{c}" for c in "rgba")
 DERIVED: dict[str, tuple[str, ...]] = {
-    "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS),
+    "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS, *_COLOURS),
     "merge": ("x", "y"),
 }
 
