@@ -37,10 +37,6 @@ FRAMEBUFFER_BYTES = {"color front": 4, "color back": 4, "depth": 4, "stencil": 1
 IMAGE_BYTES = {"color": 4, "depth": 4, "stencil": 1, "prim_id": 8, "overdraw": 4}
 #: The trace tables recorded per fragment at each level (module docstring).
 TRACE_TABLES = {"off": (), "counters": (), "primitives": (), "fragments": ("fragments", "merge")}
-#: Derived columns that the trace of a frame with lit or mapped draws stores all the same,
-#: which the allowance counts: the fragments' float colours (an unlit frame's trace
-#: derives them, pipeline/frame.py's ``_colour_derivable``).
-STORED_WHEN_LIT = {"fragments": tuple(f"color_{c}" for c in "rgba")}
 #: Columns two tables share (one array): merge's are the fragments'.
 SHARED_COLUMNS = {"merge": ("frag_id", "x", "y")}
 #: Bytes per pixel of a 3D snapshot (module docstring).
@@ -74,14 +70,18 @@ def trace_bytes_per_fragment(level: str) -> int:
     """Bytes one fragment adds at trace ``level`` (0 for an unknown level)."""
     import numpy as np
 
-    from rtgp_lab.trace.schema import DERIVED, ROW_NUMBERS, TABLES
+    from rtgp_lab.trace.schema import COLOURS, DERIVED, ROW_NUMBERS, TABLES
 
+    # Derived columns that the trace of a frame with lit or mapped draws stores all the
+    # same, which the allowance counts: the fragments' float colours (an unlit frame's
+    # trace derives them, pipeline/frame.py's ``_colour_derivable``).
+    stored_when_lit = {"fragments": COLOURS}
     tables = TRACE_TABLES.get(level, ()) if isinstance(level, str) else ()
     return sum(
         np.dtype(dtype).itemsize
         for table in tables
         for column, (dtype, _, _) in TABLES[table].items()
-        if (column not in DERIVED.get(table, ()) or column in STORED_WHEN_LIT.get(table, ()))
+        if (column not in DERIVED.get(table, ()) or column in stored_when_lit.get(table, ()))
         and column not in SHARED_COLUMNS.get(table, ())
         and column != ROW_NUMBERS.get(table)  # (an unfiltered trace's: not stored)
     )

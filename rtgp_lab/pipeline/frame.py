@@ -84,7 +84,7 @@ from rtgp_lab.pipeline.threads import serial_blas
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene, State
 from rtgp_lab.texture import kernel as tk
-from rtgp_lab.trace.schema import LEVELS, level_index
+from rtgp_lab.trace.schema import COLOURS, LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
 from rtgp_lab.trace.trace import Trace
 
@@ -1098,8 +1098,6 @@ def _deferred_untraced(scene, g, rules, draws, fb, reached, defer):
 
 #: The derived fragment columns that say which piece and pixel a row is (``_derive_from``).
 _POSITIONS = ("piece_id", "x", "y")
-#: The fragment colours an unlit frame's trace derives (``_colour_derivable``).
-_COLOURS = tuple(f"color_{c}" for c in "rgba")
 
 
 def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
@@ -1109,7 +1107,7 @@ def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
     modes = resolve_shading(scene)
     if not _colour_derivable(scene, modes):
         raise TraceError(
-            f"table {name!r} lacks columns {', '.join(_COLOURS)}, which only the trace of a "
+            f"table {name!r} lacks columns {', '.join(COLOURS)}, which only the trace of a "
             f"frame without lit or mapped draws leaves out; the trace is corrupt"
         )
     f = trace.table("fragments")
@@ -1120,7 +1118,7 @@ def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
     for d in np.flatnonzero(np.diff(bounds)).tolist():  # (fragments in primitive order)
         run = slice(bounds[d], bounds[d + 1])
         colour[run] = _vertex_colour(modes[d], g.vertices, g.prims, prim[run], weights[run])
-    return {c: colour[:, k] for k, c in enumerate(_COLOURS)}
+    return {c: colour[:, k] for k, c in enumerate(COLOURS)}
 
 
 def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
@@ -1137,7 +1135,7 @@ def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
         f = trace.table("fragments")
         return {"x": f["x"], "y": f["y"]}
     n = len(stored["z"])
-    if column in _COLOURS:
+    if column in COLOURS:
         return _derived_colours(g, trace, name)
     if column in _POSITIONS:
         piece, x, y = rasterize(g.st, rules.subpixel_bits)

@@ -375,9 +375,10 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 #: of a frame without lit or mapped draws leaves out: each is its vertex colour at its
 #: weights (pipeline/frame.py's ``_colour_derivable``).
 _WEIGHTS = tuple(f"{n}{k}" for n in ("lam", "b", "p") for k in range(3))
-_COLOURS = tuple(f"color_{c}" for c in "rgba")
+#: A fragment's float colour columns, which an unlit frame's trace derives.
+COLOURS = tuple(f"color_{c}" for c in "rgba")
 DERIVED: dict[str, tuple[str, ...]] = {
-    "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS, *_COLOURS),
+    "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS, *COLOURS),
     "merge": ("x", "y"),
 }
 
