@@ -20,6 +20,7 @@ import sys
 from dataclasses import replace
 from unittest import mock
 
+import numba
 import numpy as np
 import pytest
 from hypothesis import given, note
@@ -28,6 +29,7 @@ from hypothesis import strategies as st
 import rtgp_lab
 from rtgp_lab.pipeline import merge, raster, stream
 from rtgp_lab.pipeline.rules import RULES
+from rtgp_lab.pipeline.threads import SMALL, for_size
 from rtgp_lab.scene.model import (
     Camera,
     Light,
@@ -316,6 +318,21 @@ def test_output_is_the_same_with_one_and_two_threads():
                               capture_output=True, text=True, check=True)  # fmt: skip
         results.append(json.loads(done.stdout.strip().splitlines()[-1]))
     assert results[0] == results[1] == results[2]
+
+
+def test_a_stage_over_few_items_runs_on_the_calling_thread_alone():
+    """``threads.for_size``: below SMALL items the kernels inside see one thread (waking the
+    other costs more than the work), at SMALL all of them; the count is put back after, an
+    exception too."""
+    before = numba.get_num_threads()
+    with for_size(SMALL - 1):
+        assert numba.get_num_threads() == 1
+    assert numba.get_num_threads() == before
+    with for_size(SMALL):
+        assert numba.get_num_threads() == before
+    with pytest.raises(KeyError), for_size(0):
+        raise KeyError("inside")
+    assert numba.get_num_threads() == before
 
 
 def test_band_order_deals_every_band_once_and_any_order_gives_the_same_frame():

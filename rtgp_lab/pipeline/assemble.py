@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
+from rtgp_lab.pipeline.threads import for_size  # (the layer, before prange)
 from rtgp_lab.pipeline.vertex import Vertices
 from rtgp_lab.scene.model import Scene
 
@@ -163,10 +163,12 @@ def assemble(
     eye_facing = np.empty(m, dtype=np.float64)
     codes = np.empty((len(vertices.clip), 3), dtype=np.uint8)
     with np.errstate(all="ignore"):
-        _vertex_codes(vertices.clip, np.float64(guard_band), codes)
-        _classify(codes, np.ascontiguousarray(vertices.view), vertex_ids, draw_of_prim,
-                  np.ascontiguousarray(cull_eye, dtype=np.int8).reshape(-1), outcodes, status,
-                  eye_facing)  # fmt: skip
+        with for_size(len(codes)):
+            _vertex_codes(vertices.clip, np.float64(guard_band), codes)
+        with for_size(m):
+            _classify(codes, np.ascontiguousarray(vertices.view), vertex_ids, draw_of_prim,
+                      np.ascontiguousarray(cull_eye, dtype=np.int8).reshape(-1), outcodes,
+                      status, eye_facing)  # fmt: skip
     return Primitives(
         prim_id=np.arange(m, dtype=np.int64),
         draw_id=draw_of_prim,

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.assemble import STATUS_ACCEPTED, STATUS_CLIPPED, Primitives
+from rtgp_lab.pipeline.threads import for_size
 from rtgp_lab.pipeline.vertex import Vertices
 
 MAX_POLY = 16  # 3 corners + at most one new vertex per plane, with room to spare
@@ -292,11 +292,12 @@ def clip(
 
     Pieces come out in primitive order (the order merge must respect).
     """
-    (p_prim, p_clip, p_cv, n_p,
-     v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v) = _clip_in_order(
-        vertices.clip, np.ascontiguousarray(primitives.vertex_ids), primitives.status,
-        np.float32(guard_band),
-    )  # fmt: skip
+    with for_size(len(primitives.status)):
+        (p_prim, p_clip, p_cv, n_p,
+         v_clip, v_bary, v_bnp, v_plane, v_t, v_prim, v_vid, n_v) = _clip_in_order(
+            vertices.clip, np.ascontiguousarray(primitives.vertex_ids), primitives.status,
+            np.float32(guard_band),
+        )  # fmt: skip
     polygon = PolygonVertices(
         cv_id=np.arange(n_v, dtype=np.int64),
         prim_id=v_prim[:n_v],

@@ -80,7 +80,7 @@ from rtgp_lab.pipeline.shade import (
 from rtgp_lab.pipeline.shadow import ShadowLookups, offset_depth, shadow_maps
 from rtgp_lab.pipeline.surface import surface_run
 from rtgp_lab.pipeline.texturing import samples_table, texture_run
-from rtgp_lab.pipeline.threads import serial_blas
+from rtgp_lab.pipeline.threads import for_size, serial_blas
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene, State
 from rtgp_lab.texture import kernel as tk
@@ -341,8 +341,9 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye,
     ``sink`` (``stream.sink_tuple``) when given; returns its counters summed over the
     bands."""
     n_bands = -(-fb.height // stream.BAND_ROWS)
-    band_start, entries = stream.bin_pieces(st.status, st.bbox, start, stop, n_bands,
-                                            get_num_threads())  # fmt: skip
+    with for_size(stop - start):
+        band_start, entries = stream.bin_pieces(st.status, st.bbox, start, stop, n_bands,
+                                                get_num_threads())  # fmt: skip
     counters = np.zeros((n_bands, stream.N_COUNTERS), dtype=np.int64)
     stream.stream_bands(
         stream.band_order(n_bands, get_num_threads()), band_start, entries, fb.height,

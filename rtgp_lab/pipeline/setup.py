@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
-from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
 from rtgp_lab.pipeline.clip import Pieces, corner_value
 from rtgp_lab.pipeline.rules import Rules
+from rtgp_lab.pipeline.threads import for_size
 
 #: Cull modes as per-piece codes.
 CULL_CODES: dict[str, int] = {"none": 0, "back": 1, "front": 2}
@@ -252,10 +252,11 @@ def setup(
         pieces=pieces,
         subpixel_bits=rules.subpixel_bits,
     )
-    _setup_pieces(
-        pieces.clip, pieces.cv, pieces.corner_bary, np.ascontiguousarray(cull, np.int8),
-        np.float32(width / 2), np.float32(height / 2), np.int64(rules.subpixel_bits),
-        TIE_RULES[rules.tie_rule], rect, out.status, out.facing, out.window, out.inv_w,
-        out.A, out.B, out.C, out.bias, out.bbox, out.bary,
-    )  # fmt: skip
+    with for_size(p):
+        _setup_pieces(
+            pieces.clip, pieces.cv, pieces.corner_bary, np.ascontiguousarray(cull, np.int8),
+            np.float32(width / 2), np.float32(height / 2), np.int64(rules.subpixel_bits),
+            TIE_RULES[rules.tie_rule], rect, out.status, out.facing, out.window, out.inv_w,
+            out.A, out.B, out.C, out.bias, out.bbox, out.bary,
+        )  # fmt: skip
     return out

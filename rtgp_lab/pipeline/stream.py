@@ -572,10 +572,10 @@ def _span_colours(  # pragma: no cover - numba
 T_TAPS_A, T_TAPS_B = 16, 20  # (four rows each)
 T_QUAD_A, T_QUAD_B, T_QUAD_LINEAR, T_QUAD_WEIGHT, T_QUAD_PROBES = range(24, 29)
 N_TEX_ROWS = 29
-#: Rows of its float scratch per pixel of the span: the perspective weights and (for a
-#: trace) the texel; and per quad: the derivatives, ρ, λ_raw, λ' and the level weight.
-(W_WEIGHTS, W_TEXEL) = (0, 3)
-N_TEX_FLOAT_ROWS = 7
+#: Rows of its float scratch per pixel of the span: the perspective weights, (for a trace)
+#: the texel, and uv; and per quad: the derivatives, ρ, λ_raw, λ' and the level weight.
+(W_WEIGHTS, W_TEXEL, W_UV) = (0, 3, 7)
+N_TEX_FLOAT_ROWS = 9
 N_TEX_QUAD_ROWS = 8
 
 
@@ -588,9 +588,9 @@ def _span_quads(  # pragma: no cover - numba
     their pixels' levels, filter and mip weight in ti's first rows (``T_WA``...), at
     column x. The quads in a loop without loads from computed addresses, which runs
     several at a time; then their levels' sizes and offsets from the table, a quad at a
-    time. The quad's derivatives, ρ, λ_raw, λ' and level weight go to tq's rows at column
-    x // 2, for a trace's samples. (The row above reads what the row below computed:
-    ``_piece``.)"""
+    time (``_quad_levels``). The quad's derivatives, ρ, λ_raw, λ' and level weight go to
+    tq's rows at column x // 2, for a trace's samples. (The row above reads what the row
+    below computed: ``_piece``.)"""
     for j in range(qb - qa + 1):
         q = np.uint64(qa + j)  # (unsigned: no wraparound check)
         qd = tk.quad_derivs_one(win, iw, beta, uvs, 2 * (qa + j), y, perspective)
@@ -602,6 +602,34 @@ def _span_quads(  # pragma: no cover - numba
         ti[T_QUAD_WEIGHT, q], ti[T_QUAD_PROBES, q] = tk.mip_weight8(weight), lod[6]
         tq[0, q], tq[1, q], tq[2, q], tq[3, q] = qd[0], qd[1], qd[2], qd[3]
         tq[4, q], tq[5, q], tq[6, q], tq[7, q] = lod[0], lod[1], lod[2], weight
+    _quad_levels(qa, qb, table, first, ti)
+
+
+@njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
+def _span_base_level(qa, qb, table, first, p, ti):  # pragma: no cover - numba
+    """``_span_quads`` of an untraced frame's draw whose level of detail selects nothing:
+    its sampler has no mipmaps and one filter for both sides of λ' = 0 (``lod_free``), so
+    every quad takes level 0 with weight 0 and that filter, whatever its λ, which is not
+    computed (llvmpipe's shortcut too). A trace records the λ: its spans take
+    ``_span_quads``."""
+    for j in range(qb - qa + 1):
+        q = np.uint64(qa + j)
+        ti[T_QUAD_A, q], ti[T_QUAD_B, q] = 0, 0
+        ti[T_QUAD_LINEAR, q] = p[tk.P_MIN_LINEAR] != 0.0
+        ti[T_QUAD_WEIGHT, q] = 0
+    _quad_levels(qa, qb, table, first, ti)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def lod_free(p):  # pragma: no cover - numba
+    """Whether a sampler's level of detail selects nothing (``_span_base_level``)."""
+    return p[tk.P_MIPMAP] == tk.MIP_NONE and p[tk.P_MIN_LINEAR] == p[tk.P_MAG_LINEAR]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _quad_levels(qa, qb, table, first, ti):  # pragma: no cover - numba
+    """Quads qa..qb's pixels' level sizes, first texels, filter and mip weight in ti's
+    first rows, from their quads' rows (``_span_quads``), a quad at a time."""
     for j in range(qb - qa + 1):
         q = np.uint64(qa + j)
         ka, kb = first + ti[T_QUAD_A, q], first + ti[T_QUAD_B, q]
@@ -659,6 +687,18 @@ def _tap_indices(ti, tt, xs, i, level, p, pow2, keep):  # pragma: no cover - num
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _filtered(ti, tt, xs, i):  # pragma: no cover - numba
+    """Pixel i's filtered texel as ``tk.lanes8``: both levels' bilinear filters of its
+    texels in tt (``tk.bilerp8``) and their mip blend."""
+    x = np.uint64(xs + i)
+    fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
+                    tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
+    fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
+                    tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
+    return tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _span_textures(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, o, rec_z, rec_color,
@@ -668,8 +708,9 @@ def _span_textures(  # pragma: no cover - numba
     callers). The texel loads have a loop of their own, so that the loops without loads
     from computed addresses run several pixels at a time:
 
-    1. λ, depth, the perspective weights (into tw), uv and both levels' taps before the
-       wrap (``tk.tap_coords``) and bilinear weights (into ti);
+    1. λ, depth, the perspective weights and uv (into tw); then both levels' taps before
+       the wrap (``tk.tap_coords``) and bilinear weights (into ti). (In one loop they ran a
+       pixel at a time: 25 against 7.5 ns a pixel, timed alone.)
     2. where every level's sides are powers of two (``pow2``: no division), per level the
        wrap (``tk.wrap_taps``) and the four texels' indices (into ``tt``, 8 rows);
     3. a pixel at a time, the eight texels' loads, as one uint32 each (into ``tt``; the
@@ -679,12 +720,16 @@ def _span_textures(  # pragma: no cover - numba
 
     The 8-bit path wraps REPEAT or CLAMP_TO_EDGE (``tk.eight_bit``): no border colour."""
     for i in range(n):
-        x = np.uint64(xs + i)  # ti's column: the pixel's x (unsigned: no wraparound check)
         l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
                                           nearest)  # fmt: skip
         p0, p1, p2 = _weights(l0, l1, l2, iw, beta, perspective)
-        u, v = _uv(p0, p1, p2, uvs)
         tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i] = p0, p1, p2
+        tw[W_UV, i], tw[W_UV + 1, i] = _uv(p0, p1, p2, uvs)
+        if keep:
+            rec_z[np.uint64(o) + np.uint64(i)] = z
+    for i in range(n):
+        x = np.uint64(xs + i)  # ti's column: the pixel's x (unsigned: no wraparound check)
+        u, v = tw[W_UV, i], tw[W_UV + 1, i]
         linear = ti[T_LINEAR, x] != 0
         i0, j0, alpha, b = tk.tap_coords(ti[T_WA, x], ti[T_HA, x], u, v, linear, p)
         ti[T_I0A, x], ti[T_J0A, x] = i0, j0
@@ -692,8 +737,6 @@ def _span_textures(  # pragma: no cover - numba
         i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
         ti[T_I0B, x], ti[T_J0B, x] = i0, j0
         ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
-        if keep:
-            rec_z[np.uint64(o) + np.uint64(i)] = z
     if pow2:
         for level in range(2):
             for i in range(n):
@@ -708,12 +751,7 @@ def _span_textures(  # pragma: no cover - numba
             for r in range(4, 8):
                 tt[r, i] = texels32[np.uint64(tt[r, i])]
     for i in range(n):
-        x = np.uint64(xs + i)
-        fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
-                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
-        fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
-                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
-        texel = tk.texel8(tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x]), True)
+        texel = tk.texel8(_filtered(ti, tt, xs, i), True)
         sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
                                     tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
         src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
@@ -1189,10 +1227,13 @@ def _piece(  # pragma: no cover - numba
                         tex_quads = (k, y >> 1, qb + 1, qb)
                     for lo, hi in ((qa, min(qb, tex_quads[2] - 1)),
                                    (max(qa, tex_quads[3] + 1), qb)):  # fmt: skip
-                        if lo <= hi:
+                        if lo <= hi and (record or not lod_free(sampler)):
                             _span_quads(lo, hi, y, win, iw, beta, uvs, perspective,
                                         level_table, first_level, n_levels, sampler, tex_i,
                                         tex_q)  # fmt: skip
+                        elif lo <= hi:
+                            _span_base_level(lo, hi, level_table, first_level, sampler,
+                                             tex_i)  # fmt: skip
                     tex_quads = (k, y >> 1, qa, qb)  # (now all of this row's quads)
                     if record:
                         _span_texture_recorded(plane, exact, edges, s, zs, iw, beta,

@@ -11,13 +11,20 @@ default) cost a region up to 10 ms when the other core was busy (llvmpipe's thre
 run), hence the passive wait. A user's NUMBA_THREADING_LAYER (or _PRIORITY) and
 OMP_WAIT_POLICY win. Every parallel kernel writes disjoint outputs per iteration, so results
 do not depend on the layer or the number of threads.
+
+Waking the sleeping threads costs a region 10-80 µs here, more than a small scene's work in
+it: the textured scene's 16 triangles took 47-77 µs in each of classify, clip and setup, and
+binning 193 µs. A stage over fewer than ``SMALL`` items runs on the calling thread alone
+(``for_size``: numba's thread count for the calling thread, set and put back, 2-3 µs).
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import os
+from collections.abc import Iterator
 
 import numba
 
@@ -29,6 +36,34 @@ if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.envi
     numba.config.THREADING_LAYER = "default"  # type: ignore[attr-defined]
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]  # type: ignore[attr-defined]
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # (read when OpenMP starts)
+
+
+#: Items (vertices, triangles, pieces) below which a stage's kernel runs on one thread.
+SMALL = 2048
+
+
+@contextlib.contextmanager
+def one_thread() -> Iterator[None]:
+    """Run the numba kernels called inside on the calling thread alone (a study's frame time
+    then measures the work, not how it splits over a shared machine's cores); the count is
+    put back after."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+@contextlib.contextmanager
+def for_size(n_items: int) -> Iterator[None]:
+    """Run the parallel kernels called inside on the calling thread alone when they go over
+    fewer than ``SMALL`` items (the module docstring), on every thread otherwise."""
+    if n_items >= SMALL:
+        yield
+        return
+    with one_thread():
+        yield
 
 
 # OpenBLAS's worker threads keep spinning after numpy's ``@`` on the vertex arrays, taking

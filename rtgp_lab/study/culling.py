@@ -42,10 +42,11 @@ import numpy as np
 from rtgp_lab.geometry.camera import look_at, perspective
 from rtgp_lab.pipeline.cull import cull_objects, scene_boxes, test_boxes
 from rtgp_lab.pipeline.frame import render
+from rtgp_lab.pipeline.threads import one_thread
 from rtgp_lab.scene.builtin import city_scene, rooms_scene
 from rtgp_lab.scene.model import Camera, Scene
 from rtgp_lab.study.figures import report, save_figure
-from rtgp_lab.study.timing import one_thread, timed
+from rtgp_lab.study.timing import timed
 
 VIEWS: tuple[str, ...] = ("street", "overlook", "aerial")
 #: The modes measured on the city, and on the rooms.

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import Any
 
 
@@ -18,17 +17,3 @@ def timed(call: Callable[[], Any], repeats: int, best: bool = False) -> tuple[An
         result = call()
         times.append(time.perf_counter() - start)
     return result, (min(times) if best else statistics.median(times))
-
-
-@contextmanager
-def one_thread() -> Iterator[None]:
-    """Run the numba kernels on one thread inside the block (a frame time then measures the
-    work, not how it splits over a shared machine's cores); the count is restored after."""
-    import numba
-
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        yield
-    finally:
-        numba.set_num_threads(before)
