@@ -68,6 +68,7 @@ from rtgp_lab.pipeline.raster import covers, row_span
 from rtgp_lab.pipeline.shade import SHADING_CODES, light_scalars, lit_rgb
 from rtgp_lab.texture import kernel as tk
 from rtgp_lab.texture.sample import SAMPLE_COLUMNS
+from rtgp_lab.texture.sampler import WRAP_CODES
 
 #: Rows of the framebuffer per band (the unit of parallel work).
 BAND_ROWS = 8
@@ -166,6 +167,7 @@ def empty_sink():
 SHADE_MODE, SHADE_AMBIENT, SHADE_SPECULAR, SHADE_SHININESS, SHADE_CONSTANT = range(5)
 
 _FLAT = SHADING_CODES["flat"]
+_REPEAT, _CLAMP = WRAP_CODES["repeat"], WRAP_CODES["clamp_to_edge"]
 _LAMBERT = SHADING_CODES["lambert"]
 _BLINN = SHADING_CODES["blinn_phong"]
 
@@ -670,20 +672,32 @@ def _span_texture_recorded(  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _tap_indices(ti, tt, xs, i, level, p, pow2, keep):  # pragma: no cover - numba
-    """Pixel i's (x = xs + i) four texels of its level ``level`` (0: a, 1: b): the wrapped
-    taps (``tk.wrap_taps``) of its unwrapped ones in ti, as indices into the uint32 texels
-    in tt's rows 4·level..; for a trace (``keep``) the taps as recorded, in ti's rows."""
+def _tap_indices(ti, tt, xs, i, level, ws, wt, pow2, keep):  # pragma: no cover - numba
+    """Pixel i's (x = xs + i) four texels of its level ``level`` (0: a, 1: b): the taps
+    wrapped in modes ws, wt (``tk.wrap_taps_in``) of its unwrapped ones in ti, as indices
+    into the uint32 texels in tt's rows 4·level..; for a trace (``keep``) the taps as
+    recorded, in ti's rows."""
     x = np.uint64(xs + i)  # (unsigned: no wraparound check)
     w, h, at = ti[2 * level, x], ti[2 * level + 1, x], ti[T_OFFSET_A + level, x]
-    a0, a1, b0, b1 = tk.wrap_taps(ti[T_I0A + 4 * level, x], ti[T_J0A + 4 * level, x], w, h,
-                                  ti[T_LINEAR, x] != 0, p, pow2)  # fmt: skip
+    a0, a1, b0, b1 = tk.wrap_taps_in(ti[T_I0A + 4 * level, x], ti[T_J0A + 4 * level, x], w,
+                                     h, ti[T_LINEAR, x] != 0, ws, wt, pow2)  # fmt: skip
     r = 4 * level
     tt[r, i], tt[r + 1, i] = np.uint32(at + b0 * w + a0), np.uint32(at + b0 * w + a1)
     tt[r + 2, i], tt[r + 3, i] = np.uint32(at + b1 * w + a0), np.uint32(at + b1 * w + a1)
     if keep:
         r = T_TAPS_A + 4 * level
         ti[r, x], ti[r + 1, x], ti[r + 2, x], ti[r + 3, x] = tk._recorded_taps(a0, a1, b0, b1)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _pow2_indices(ti, tt, xs, n, ws, wt, keep):  # pragma: no cover - numba
+    """``_tap_indices`` of the span's n pixels, level by level, where every level's sides
+    are powers of two: no division, so a loop runs several pixels at a time where its
+    caller passes the wrap modes as constants (with the modes read from the sampler, it
+    branched over them: 11 against 2.2 ns a pixel, timed alone)."""
+    for level in range(2):
+        for i in range(n):
+            _tap_indices(ti, tt, xs, i, level, ws, wt, True, keep)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -712,7 +726,7 @@ def _span_textures(  # pragma: no cover - numba
        the wrap (``tk.tap_coords``) and bilinear weights (into ti). (In one loop they ran a
        pixel at a time: 25 against 7.5 ns a pixel, timed alone.)
     2. where every level's sides are powers of two (``pow2``: no division), per level the
-       wrap (``tk.wrap_taps``) and the four texels' indices (into ``tt``, 8 rows);
+       wrap and the four texels' indices (into ``tt``, 8 rows; ``_pow2_indices``);
     3. a pixel at a time, the eight texels' loads, as one uint32 each (into ``tt``; the
        wraps and indices here when not ``pow2``); level b's only where its mip weight is
        not 0 (the blend with weight 0 is level a's, exactly, whatever level b's texels);
@@ -737,14 +751,17 @@ def _span_textures(  # pragma: no cover - numba
         i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
         ti[T_I0B, x], ti[T_J0B, x] = i0, j0
         ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
-    if pow2:
-        for level in range(2):
-            for i in range(n):
-                _tap_indices(ti, tt, xs, i, level, p, True, keep)
+    ws, wt = int(p[tk.P_WRAP_S]), int(p[tk.P_WRAP_T])
+    if pow2 and ws == _REPEAT and wt == _REPEAT:  # (the modes as constants: one's code)
+        _pow2_indices(ti, tt, xs, n, _REPEAT, _REPEAT, keep)
+    elif pow2 and ws == _CLAMP and wt == _CLAMP:
+        _pow2_indices(ti, tt, xs, n, _CLAMP, _CLAMP, keep)
+    elif pow2:
+        _pow2_indices(ti, tt, xs, n, ws, wt, keep)
     for i in range(n):
         if not pow2:  # (a pixel at a time all the same: in this loop)
             for level in range(2):
-                _tap_indices(ti, tt, xs, i, level, p, False, keep)
+                _tap_indices(ti, tt, xs, i, level, ws, wt, False, keep)
         for r in range(4):
             tt[r, i] = texels32[np.uint64(tt[r, i])]
         if ti[T_MIP_WEIGHT, np.uint64(xs + i)] != 0:

@@ -387,7 +387,14 @@ def tap_coords(w, h, u, v, linear, p):  # pragma: no cover - numba
 def wrap_taps(i0, j0, w, h, linear, p, pow2=False):  # pragma: no cover - numba
     """``tap_coords``' taps wrapped (``wrap_one``; ``pow2``: w and h are powers of two):
     (i0, i1, j0, j1), i1 = i0 and j1 = j0 for NEAREST."""
-    ws, wt = int(p[P_WRAP_S]), int(p[P_WRAP_T])
+    return wrap_taps_in(i0, j0, w, h, linear, int(p[P_WRAP_S]), int(p[P_WRAP_T]), pow2)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wrap_taps_in(i0, j0, w, h, linear, ws, wt, pow2=False):  # pragma: no cover - numba
+    """``wrap_taps`` in the wrap modes ws and wt (WRAP_CODES): a caller that passes them as
+    constants compiles one mode's arithmetic, without the branches over the others (a
+    loop of it then runs several pixels at a time)."""
     a0, b0 = wrap_one(i0, w, ws, pow2), wrap_one(j0, h, wt, pow2)
     if not linear:
         return a0, a0, b0, b0
