@@ -29,6 +29,7 @@ back (16 B a pixel), and the RGB screenshot with the two copies made on the way 
 from __future__ import annotations
 
 import os
+import time
 
 #: Bytes per pixel of the framebuffer (pipeline/framebuffer.py).
 FRAMEBUFFER_BYTES = {"color front": 4, "color back": 4, "depth": 4, "stencil": 1,
@@ -47,12 +48,31 @@ class LimitError(ValueError):
     """A request this machine cannot serve (not enough memory): says how much it needs."""
 
 
-def memory_available() -> int | None:
+#: The last reading of ``memory_available``: (time.monotonic(), bytes).
+_last_reading: tuple[float, int | None] = (-float("inf"), None)
+#: How long a reading serves a request under half of it, in seconds.
+READING_LIFE = 1.0
+
+
+def memory_available(needed: int = 0) -> int | None:
     """Bytes of memory available to a new allocation without swapping, or None if unknown.
 
     Linux's estimate (``MemAvailable`` in /proc/meminfo: free memory plus the caches it can
     drop); elsewhere the free physical pages (``os.sysconf``), which leave out the caches.
+    A reading younger than ``READING_LIFE`` serves a request of ``needed`` bytes under half
+    of it: a loop of frames reads the file once a second, not once a frame (0.17 ms of the
+    textured scene's 4 ms frame).
     """
+    global _last_reading
+    at, last = _last_reading
+    if last is not None and time.monotonic() - at < READING_LIFE and needed < last // 2:
+        return last
+    _last_reading = (time.monotonic(), _read_available())
+    return _last_reading[1]
+
+
+def _read_available() -> int | None:
+    """``memory_available`` read afresh."""
     try:
         with open("/proc/meminfo", encoding="ascii") as fh:
             for line in fh:
@@ -116,7 +136,7 @@ def require_memory(needed: int, what: str, purpose: str) -> None:
         what: the request, as the message starts, e.g. ``render: 16384x16384``.
         purpose: what the memory is for, e.g. ``its buffers``.
     """
-    available = memory_available()
+    available = memory_available(needed)
     if available is not None and needed > available:
         raise LimitError(
             f"{what} needs about {format_bytes(needed)} for {purpose}; "

@@ -25,7 +25,7 @@ TWO_MB = 2_000_000
 @pytest.fixture
 def little_memory(monkeypatch):
     """The machine has 2 MB available."""
-    monkeypatch.setattr(limits, "memory_available", lambda: TWO_MB)
+    monkeypatch.setattr(limits, "memory_available", lambda needed=0: TWO_MB)
 
 
 def one_error_line(capsys) -> str:
@@ -37,6 +37,19 @@ def one_error_line(capsys) -> str:
 def test_memory_available_is_a_positive_number_of_bytes() -> None:
     available = limits.memory_available()
     assert available is not None and available > 0
+
+
+def test_a_recent_reading_serves_only_requests_well_under_it(monkeypatch) -> None:
+    """Within READING_LIFE a reading serves requests under half of it; a larger request,
+    or a later one, reads again."""
+    readings = iter([8_000_000, 3_000_000, 5_000_000])
+    monkeypatch.setattr(limits, "_read_available", lambda: next(readings))
+    monkeypatch.setattr(limits, "_last_reading", (-float("inf"), None))
+    assert limits.memory_available(1_000_000) == 8_000_000  # (read)
+    assert limits.memory_available(3_999_999) == 8_000_000  # (the reading serves)
+    assert limits.memory_available(4_000_000) == 3_000_000  # (half of it: read again)
+    monkeypatch.setattr(limits, "READING_LIFE", 0.0)
+    assert limits.memory_available(10) == 5_000_000  # (too old: read again)
 
 
 def test_the_estimate_counts_the_framebuffer_and_the_images() -> None:

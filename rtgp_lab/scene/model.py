@@ -15,6 +15,7 @@ Everything here is frozen: a Scene is a value. The draw order of the frame is th
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Literal
 
 import numpy as np
@@ -436,7 +437,14 @@ class Camera:
 
     @property
     def eye(self) -> np.ndarray:
-        """(3,) world-space eye position, the translation of world_from_view."""
+        """(3,) world-space eye position, the translation of world_from_view (a copy of
+        ``_eye``)."""
+        return self._eye.copy()
+
+    @cached_property
+    def _eye(self) -> np.ndarray:
+        """``eye``, computed once: a frame reads it several times (an inverse each, 50 µs
+        of a small frame)."""
         return np.linalg.inv(self.view_from_world)[:3, 3]
 
 
