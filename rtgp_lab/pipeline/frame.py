@@ -918,13 +918,14 @@ def _geometry_tables(vertices, prims, polygon, st, width, height, prim_filter):
     }
 
 
-def _fragment_tables(sink, frag_id, positions, rows):
+def _fragment_tables(sink, frag_id, positions, rows, colours=True):
     """The fragments-level tables, fragments and merge, of the first ``rows`` rows of the
     sink (``stream.SINK_COLUMNS``), with the columns a trace stores (``schema.DERIVED``
     lists those computed when read). frag_id and ``positions`` (piece_id, x, y) None: the
     rows are the fragments 0, 1, ... (``schema.ROW_NUMBERS``), and which piece and pixel
     each is comes from rasterization when read (``_derive_from``); neither is stored.
-    Both tables' frag_id, x, y are the same arrays."""
+    Both tables' frag_id, x, y are the same arrays. ``colours`` False: the float colours
+    are derived when read (``_colour_derivable``), and the sink holds none."""
     shared = {}
     if frag_id is not None:
         shared["frag_id"] = frag_id[:rows]
@@ -939,7 +940,7 @@ def _fragment_tables(sink, frag_id, positions, rows):
                  "stencil_after", "written"):  # fmt: skip
         m[name] = sink[name][:rows]
     for k, c in enumerate("rgba"):
-        if len(sink["color"]) or not rows:  # (else derived when read: _colour_derivable)
+        if colours:
             f[f"color_{c}"] = sink["color"][:rows, k]
         m[f"src_{c}"] = sink["src8"][:rows, k]
         m[f"before_{c}"] = sink["color_before"][:rows, k]
@@ -998,6 +999,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     filtered = roi is not None or prim_filter is not None
     if not filtered and defer is None and _colour_derivable(scene, draws.modes):
         sink["color"] = np.empty((0, 4))  # (derived when read; the kernel stores none)
+    colours = len(sink["color"]) == total  # (whether the trace stores them)
     # Unfiltered, row r is fragment r (streamed or batched: no ids stored, and no piece
     # or pixel, which rasterization gives when read); filtered, the kept rows' ids and
     # positions.
@@ -1043,7 +1045,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
             for name, values in (("z", part.frags.z), ("color", part.color),
                                  ("depth", part.depth_q), ("src8", part.src8),
                                  *part.rec.items()):  # fmt: skip
-                if len(sink[name]) == total:  # (colours derived when read: none)
+                if name != "color" or colours:
                     sink[name][rows:end] = values[keep]
             rows = end
             for name, records in zip(_SAMPLE_TABLES, (
@@ -1054,7 +1056,7 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
                         samples.setdefault(name, {}).setdefault(column, []).append(values)
-    tables = _fragment_tables(sink, frag_id, positions, rows)
+    tables = _fragment_tables(sink, frag_id, positions, rows, colours)
     for name in _SAMPLE_TABLES:  # (in this order whichever driver filled them)
         if name in samples:
             tables[name] = {c: np.concatenate(v) if len(v) > 1 else v[0]
