@@ -701,18 +701,6 @@ def _pow2_indices(ti, tt, xs, n, ws, wt, keep):  # pragma: no cover - numba
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _filtered(ti, tt, xs, i):  # pragma: no cover - numba
-    """Pixel i's filtered texel as ``tk.lanes8``: both levels' bilinear filters of its
-    texels in tt (``tk.bilerp8``) and their mip blend."""
-    x = np.uint64(xs + i)
-    fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
-                    tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
-    fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
-                    tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
-    return tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _span_textures(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, o, rec_z, rec_color,
@@ -768,7 +756,12 @@ def _span_textures(  # pragma: no cover - numba
             for r in range(4, 8):
                 tt[r, i] = texels32[np.uint64(tt[r, i])]
     for i in range(n):
-        texel = tk.texel8(_filtered(ti, tt, xs, i), True)
+        x = np.uint64(xs + i)
+        fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
+                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
+        fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
+                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
+        texel = tk.texel8(tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x]), True)
         sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
                                     tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
         src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
@@ -1194,6 +1187,8 @@ def _piece(  # pragma: no cover - numba
                     and sampler[tk.P_EIGHT_BIT] != 0.0 and sampler[tk.P_LLVM_LOD] != 0.0
                     and sampler[tk.P_PROBES] == 0.0 and sampler[tk.P_EWA] == 0.0)  # fmt: skip
         pow2 = span_tex and _pow2_levels(level_table, first_level, n_levels)
+        # Its quads' λ, unless an untraced frame's draw selects nothing with it.
+        lod_needed = record or not lod_free(sampler)
         c0, c1, c2 = vertex_ids[prim, 0], vertex_ids[prim, 1], vertex_ids[prim, 2]
         uvs = ((uv_v[c0, 0], uv_v[c0, 1], uv_v[c1, 0], uv_v[c1, 1], uv_v[c2, 0], uv_v[c2, 1])
                if tex else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # fmt: skip
@@ -1244,11 +1239,13 @@ def _piece(  # pragma: no cover - numba
                         tex_quads = (k, y >> 1, qb + 1, qb)
                     for lo, hi in ((qa, min(qb, tex_quads[2] - 1)),
                                    (max(qa, tex_quads[3] + 1), qb)):  # fmt: skip
-                        if lo <= hi and (record or not lod_free(sampler)):
+                        if lo > hi:
+                            continue
+                        if lod_needed:
                             _span_quads(lo, hi, y, win, iw, beta, uvs, perspective,
                                         level_table, first_level, n_levels, sampler, tex_i,
                                         tex_q)  # fmt: skip
-                        elif lo <= hi:
+                        else:
                             _span_base_level(lo, hi, level_table, first_level, sampler,
                                              tex_i)  # fmt: skip
                     tex_quads = (k, y >> 1, qa, qb)  # (now all of this row's quads)
