@@ -92,9 +92,9 @@ def trace_bytes_per_fragment(level: str) -> int:
 
     from rtgp_lab.trace.schema import COLOURS, DERIVED, ROW_NUMBERS, TABLES
 
-    # Derived columns that the trace of a frame with lit or mapped draws stores all the
-    # same, which the allowance counts: the fragments' float colours (an unlit frame's
-    # trace derives them, pipeline/frame.py's ``_colour_derivable``).
+    # Derived columns that the trace of a frame with lit draws stores all the same, which
+    # the allowance counts: the fragments' float colours (an unlit frame's trace derives
+    # them, pipeline/frame.py's ``_colour_derivable``).
     stored_when_lit = {"fragments": COLOURS}
     tables = TRACE_TABLES.get(level, ()) if isinstance(level, str) else ()
     return sum(

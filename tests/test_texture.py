@@ -163,6 +163,11 @@ def test_levels_are_validated() -> None:
     ok = Texture.from_levels([np.zeros((3, 5, 4), np.uint8), np.zeros((1, 2, 4), np.uint8),
                               np.zeros((1, 1, 4), np.uint8)])  # fmt: skip
     assert ok.n_levels == 3
+    # llvmpipe's largest side; one texel more is refused, by name (a trace's texel
+    # indices are int32).
+    assert Texture.from_levels([np.zeros((1, 16384, 4), np.uint8)]).levels[0].shape[1] == 16384
+    with pytest.raises(ValueError, match=r"Texture is 1x16385; a side may be at most 16384"):
+        Texture.from_levels([np.zeros((16385, 1, 4), np.uint8)])
 
 
 def test_quad_derivatives_affine_field_and_helpers() -> None:

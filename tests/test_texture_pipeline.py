@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 import pathlib
+import zipfile
 
 import numpy as np
 import pytest
 
 from rtgp_lab.geometry.camera import look_at, perspective
-from rtgp_lab.pipeline.frame import render
+from rtgp_lab.pipeline.frame import load_trace, render
 from rtgp_lab.reference.gl import GLUnavailable
 from rtgp_lab.reference.gl_texture import GLSamples, render_textured_gl
 from rtgp_lab.scene.errors import SceneError
@@ -17,6 +18,7 @@ from rtgp_lab.scene.loader import scene_from_dict, scene_to_dict
 from rtgp_lab.scene.model import Camera, Material, MaterialTexture, Mesh, Scene
 from rtgp_lab.texture import Sampler, Texture, write_image
 from rtgp_lab.trace.schema import TABLES
+from rtgp_lab.trace.store import TraceError, read_trace, write_trace
 from rtgp_lab.trace.trace import Trace
 
 W, H = 96, 72
@@ -164,3 +166,51 @@ def test_textured_builtin_matches_llvmpipe() -> None:
     assert set(np.unique(t["level_a"][t["draw_id"] == 0])) == set(range(7))
     assert (t["level_a"][t["draw_id"] == 1] == 0).all()  # no mipmaps: level 0, any λ
     assert t["lam"][t["draw_id"] == 1].max() > 6
+
+
+def test_an_unfiltered_textured_trace_derives_sample_ids_and_colours(tmp_path: pathlib.Path):
+    """Four unlit draws side by side: untextured; RGBA8 (the kernel's texture_samples); EWA
+    and float32 textures (the recording driver's). The unfiltered trace stores neither its
+    samples' frag_id and draw_id nor its float colours; derived, rendered or loaded, they
+    equal what the trace filtered by an ROI of the whole frame stores, bit for bit, and
+    every texture_samples column has its schema dtype. A file that lost a sample row is
+    corrupt, by name."""
+    base = ground(coloured_levels(), Sampler(min_filter="linear_mipmap_linear"))
+    m = base.meshes[0]
+    float_tex = Texture.from_array(np.linspace(0, 1, 32 * 32 * 4, dtype=np.float32)
+                                   .reshape(32, 32, 4))  # fmt: skip
+    textures = (None, m.material.texture,
+                MaterialTexture(checker(), Sampler(min_filter="linear_mipmap_linear",
+                                                   max_anisotropy=8.0)),
+                MaterialTexture(float_tex, Sampler()))  # fmt: skip
+    meshes = tuple(
+        Mesh(f"ground{k}", m.positions / [4, 1, 1] + [10 * k - 15, 0, 0], m.indices, uvs=m.uvs,
+             colors=np.array([[1, 0.5, 0.25, 1], [0.5, 1, 1, 0.75]] * 2),
+             material=Material(shading="unlit", texture=t))
+        for k, t in enumerate(textures)
+    )  # fmt: skip
+    scene = Scene("four grounds", base.camera, meshes)
+    frame = render(scene, W, H, trace="fragments")
+    whole = render(scene, W, H, trace="fragments", roi=(0, 0, W, H)).trace
+    f_stored, s_stored = whole.table("fragments"), whole.table("texture_samples")
+    assert set(np.unique(s_stored["draw_id"]).tolist()) == {1, 2, 3}
+    path = tmp_path / "t.npz"
+    frame.trace.save(path)
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+    assert "texture_samples/u.npy" in names
+    assert not {"texture_samples/frag_id.npy", "texture_samples/draw_id.npy",
+                "fragments/color_r.npy"} & names  # fmt: skip
+    for trace in (frame.trace, load_trace(path)):
+        f, s = trace.table("fragments"), trace.table("texture_samples")
+        for column in TABLES["texture_samples"]:
+            assert s[column].dtype == TABLES["texture_samples"][column][0], column
+            np.testing.assert_array_equal(s[column], s_stored[column], err_msg=column)
+        for c in "rgba":
+            assert f[f"color_{c}"].dtype == np.float64
+            np.testing.assert_array_equal(f[f"color_{c}"], f_stored[f"color_{c}"])
+    meta, tables = read_trace(path)
+    tables["texture_samples"] = {k: v[1:] for k, v in tables["texture_samples"].items()}
+    write_trace(tmp_path / "short.npz", meta, tables)
+    with pytest.raises(TraceError, match=r"table 'texture_samples' holds .* corrupt"):
+        load_trace(tmp_path / "short.npz").table("texture_samples")["frag_id"]

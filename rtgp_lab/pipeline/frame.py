@@ -84,7 +84,7 @@ from rtgp_lab.pipeline.threads import for_size, serial_blas
 from rtgp_lab.pipeline.vertex import resolve_shading, shade_vertices
 from rtgp_lab.scene.model import MAX_LIGHTS, Scene, State
 from rtgp_lab.texture import kernel as tk
-from rtgp_lab.trace.schema import COLOURS, LEVELS, level_index
+from rtgp_lab.trace.schema import COLOURS, DERIVED, LEVELS, level_index
 from rtgp_lab.trace.store import TraceError
 from rtgp_lab.trace.trace import Trace
 
@@ -564,15 +564,15 @@ def _vertex_colour(mode, vertices, prims, prim, weights) -> np.ndarray:
 
 
 def _colour_derivable(scene: Scene, modes: list[str]) -> bool:
-    """Whether every fragment's shaded colour is its vertex colour (``_vertex_colour``): no
-    draw is lit or maps anything onto its colour. An unfiltered single-sampled trace of
-    such a frame leaves its float colours out (32 of a fragment's 61 bytes) and derives
-    them when read."""
+    """Whether every fragment's shaded colour is its vertex colour (``_vertex_colour``), or
+    for a textured draw that times its texel (texturing.py's MODULATE; the texel is its
+    texture_samples row's r, g, b, a): no draw is lit or maps anything else onto its
+    colour. An unfiltered single-sampled trace of such a frame leaves its float colours out
+    (32 of a fragment's 61 bytes) and derives them when read."""
     return not any(
         mode in ("lambert", "blinn_phong") or uses_brdf(scene, mode)
-        or m.material.texture is not None or m.material.procedural is not None
-        or m.material.environment is not None or m.material.post is not None
-        or m.material.surface is not None
+        or m.material.procedural is not None or m.material.environment is not None
+        or m.material.post is not None or m.material.surface is not None
         for m, mode in zip(scene.meshes, modes, strict=True)
     )  # fmt: skip
 
@@ -997,7 +997,11 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
     total = int(first_frag[-1])
     sink = stream.sink_arrays(total)
     filtered = roi is not None or prim_filter is not None
-    if not filtered and defer is None and _colour_derivable(scene, draws.modes):
+    # Unfiltered (and forward), the texture samples' frag_id and draw_id are derived when
+    # read (``_derived_sample_ids``), and so are the float colours of a frame whose draws
+    # are not lit.
+    sample_ids = filtered or defer is not None
+    if not sample_ids and _colour_derivable(scene, draws.modes):
         sink["color"] = np.empty((0, 4))  # (derived when read; the kernel stores none)
     colours = len(sink["color"]) == total  # (whether the trace stores them)
     # Unfiltered, row r is fragment r (streamed or batched: no ids stored, and no piece
@@ -1055,7 +1059,8 @@ def _recorded(scene, g, rules, draws, fb, reached, roi, prim_filter, defer=None)
                 if records:
                     table = samples_table(records, part.frags, fb.height, roi, prim_filter)
                     for column, values in table.items():
-                        samples.setdefault(name, {}).setdefault(column, []).append(values)
+                        if sample_ids or column not in DERIVED.get(name, ()):
+                            samples.setdefault(name, {}).setdefault(column, []).append(values)
     tables = _fragment_tables(sink, frag_id, positions, rows, colours)
     for name in _SAMPLE_TABLES:  # (in this order whichever driver filled them)
         if name in samples:
@@ -1105,23 +1110,46 @@ _POSITIONS = ("piece_id", "x", "y")
 
 def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
     """The float colours of a trace that leaves them out: each fragment's vertex colour at
-    its weights, draw by draw, as the recording driver shades them."""
+    its weights, times its texel for a textured draw, draw by draw, as the recording
+    driver shades them."""
     scene = trace.scene()
     modes = resolve_shading(scene)
     if not _colour_derivable(scene, modes):
         raise TraceError(
             f"table {name!r} lacks columns {', '.join(COLOURS)}, which only the trace of a "
-            f"frame without lit or mapped draws leaves out; the trace is corrupt"
+            f"frame without lit draws leaves out; the trace is corrupt"
         )
     f = trace.table("fragments")
     draw, prim = f["draw_id"], f["prim_id"]
     weights = np.stack([f["p0"], f["p1"], f["p2"]], axis=1)
     colour = np.empty((len(prim), 4))
     bounds = np.searchsorted(draw, np.arange(len(scene.meshes) + 1))
+    texels = None
+    if "texture_samples" in trace.table_names:
+        t = trace.table("texture_samples")
+        texels = np.stack([t[c] for c in "rgba"], axis=1)
+        first = np.searchsorted(t["frag_id"], bounds)  # (each draw's first sample row)
     for d in np.flatnonzero(np.diff(bounds)).tolist():  # (fragments in primitive order)
         run = slice(bounds[d], bounds[d + 1])
         colour[run] = _vertex_colour(modes[d], g.vertices, g.prims, prim[run], weights[run])
+        if scene.meshes[d].material.texture is not None and texels is not None:
+            colour[run] *= texels[first[d] : first[d] + run.stop - run.start]
     return {c: colour[:, k] for k, c in enumerate(COLOURS)}
+
+
+def _derived_sample_ids(trace: Trace, name: str, n: int) -> dict:
+    """The frag_id and draw_id of an unfiltered trace's texture samples: its textured
+    draws' fragments, in order (a row each, as both drivers record them)."""
+    scene = trace.scene()
+    textured = np.array([m.material.texture is not None for m in scene.meshes], dtype=bool)
+    draw = trace.table("fragments")["draw_id"]
+    frag_id = np.flatnonzero(textured[draw]) if len(textured) else np.zeros(0, np.int64)
+    if len(frag_id) != n:
+        raise TraceError(
+            f"table {name!r} holds {n} samples and the trace's textured draws "
+            f"{len(frag_id)} fragments; the trace is corrupt"
+        )
+    return {"frag_id": frag_id.astype(np.int64), "draw_id": draw[frag_id].astype(np.int32)}
 
 
 def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
@@ -1137,6 +1165,8 @@ def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
     if name == "merge":
         f = trace.table("fragments")
         return {"x": f["x"], "y": f["y"]}
+    if name == "texture_samples":
+        return _derived_sample_ids(trace, name, len(stored["u"]))
     n = len(stored["z"])
     if column in COLOURS:
         return _derived_colours(g, trace, name)

@@ -107,20 +107,20 @@ SAMPLE_INTS = ("level_a", "level_b", "n_probes", "i0_a", "j0_a", "i1_a", "j1_a",
 
 def sample_arrays(first_sample: np.ndarray, rows: int) -> tuple[np.ndarray, ...]:
     """The sink's texture_samples part for ``rows`` samples: (each piece's first sample row,
-    (P,) int64, −1 for an untextured piece; the float columns, the integer columns (flat,
-    SAMPLE_FLOATS and SAMPLE_INTS); frag_id (S,) int64, draw_id (S,) int32, helpers (S,)
-    int8)."""
+    (P,) int64, −1 for an untextured piece; the float64 columns, the int32 columns (flat,
+    SAMPLE_FLOATS and SAMPLE_INTS); helpers (S,) int8). No frag_id or draw_id: a streamed
+    trace is unfiltered, and its samples are its textured draws' fragments in order, which
+    the trace derives (``schema.DERIVED``)."""
     return (first_sample, np.empty(len(SAMPLE_FLOATS) * rows),
-            np.empty(len(SAMPLE_INTS) * rows, np.int64), np.empty(rows, np.int64),
-            np.empty(rows, np.int32), np.empty(rows, np.int8))  # fmt: skip
+            np.empty(len(SAMPLE_INTS) * rows, np.int32), np.empty(rows, np.int8))  # fmt: skip
 
 
 def sample_columns(samples: tuple[np.ndarray, ...]) -> dict[str, np.ndarray]:
-    """The texture_samples columns (frag_id, draw_id, helpers, SAMPLE_COLUMNS) of a filled
-    ``sample_arrays``: views, and the columns the kernel does not write (``magnified`` is
-    λ' ≤ 0, sample.py's rule; the EWA filter's record is empty)."""
-    _, floats, ints, frag_id, draw_id, helpers = samples
-    n = len(frag_id)
+    """The texture_samples columns (helpers, SAMPLE_COLUMNS) of a filled ``sample_arrays``:
+    views, and the columns the kernel does not write (``magnified`` is λ' ≤ 0, sample.py's
+    rule; the EWA filter's record is empty)."""
+    _, floats, ints, helpers = samples
+    n = len(helpers)
     written = dict(zip(SAMPLE_FLOATS, floats.reshape(len(SAMPLE_FLOATS), n), strict=True))
     written.update(zip(SAMPLE_INTS, ints.reshape(len(SAMPLE_INTS), n), strict=True))
     written["magnified"] = written["lam"] <= 0.0
@@ -128,12 +128,12 @@ def sample_columns(samples: tuple[np.ndarray, ...]) -> dict[str, np.ndarray]:
     # its float columns (six fresh ones were 10 MB to clear at 640x480).
     zeros = np.zeros(n)
     zeros.flags.writeable = False
-    cols = {"frag_id": frag_id, "draw_id": draw_id, "helpers": helpers}
+    cols = {"helpers": helpers}
     for name in SAMPLE_COLUMNS:
         if name in written:
             cols[name] = written[name]
         else:
-            cols[name] = np.zeros(n, np.int64) if name == "ewa_texels" else zeros
+            cols[name] = np.zeros(n, np.int32) if name == "ewa_texels" else zeros
     return cols
 
 
@@ -418,25 +418,22 @@ def _helpers(edges, s, bias, box, x, y):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _record_sample(  # pragma: no cover - numba
-    floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd, lod, rgba,
-    ta, tb,
+    floats, ints, helper_ids, q, helpers, u, v, qd, lod, rgba, ta, tb
 ):  # fmt: skip
     """``_sample_row`` as a call, for the pixel loop (``_store4_called``)."""
-    _sample_row(floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd,
-                lod, rgba, ta, tb)  # fmt: skip
+    _sample_row(floats, ints, helper_ids, q, helpers, u, v, qd, lod, rgba, ta, tb)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _sample_row(  # pragma: no cover - numba
-    floats, ints, frag_ids, draw_ids, helper_ids, q, frag, draw, helpers, u, v, qd, lod, rgba,
-    ta, tb,
+    floats, ints, helper_ids, q, helpers, u, v, qd, lod, rgba, ta, tb
 ):  # fmt: skip
-    """Row q of the sink's texture_samples (``sample_arrays``): the sample's uv,
-    derivatives, level of detail (``tk.lod_of``'s first seven), taps of both levels and
-    value."""
-    n = np.uint64(frag_ids.shape[0])
+    """Row q of the sink's texture_samples (``sample_arrays``): the sample's helper count,
+    uv, derivatives, level of detail (``tk.lod_of``'s first seven), taps of both levels
+    and value."""
+    n = np.uint64(helper_ids.shape[0])
     uq = np.uint64(q)
-    frag_ids[uq], draw_ids[uq], helper_ids[uq] = frag, draw, helpers
+    helper_ids[uq] = helpers
     # Column by column, in the order of SAMPLE_FLOATS and SAMPLE_INTS. (Written out: a loop
     # over a tuple of the values read each one back from memory, and a textured span's
     # samples took 35 ns each to record instead of 15.)
@@ -655,7 +652,7 @@ def _span_texture(  # pragma: no cover - numba
     only type the loops it shares with ``_span_texture_recorded``.)"""
     _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
                    depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, False,
-                   0, rec_z, rec_color, rec_src32)  # fmt: skip
+                   False, 0, rec_z, rec_color, rec_src32)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
@@ -663,12 +660,17 @@ def _span_texture_recorded(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, o, rec_z, rec_color, rec_src32,
 ):  # fmt: skip
-    """``_span_texture``, and the fragments' window z, float and unorm8 colours into rows
-    o..o+n−1 of the recording sink; their weights, texels and recorded taps stay in tw and
-    ti for ``_record_span_samples``."""
-    _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n,
-                   depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, True,
-                   o, rec_z, rec_color, rec_src32)  # fmt: skip
+    """``_span_texture``, and the fragments' window z, float (where the sink has them: else
+    derived when read) and unorm8 colours into rows o..o+n−1 of the recording sink; their
+    weights, uvs, texels and recorded taps stay in tw and ti for ``_record_span_samples``."""
+    if rec_color.shape[0] != 0:  # (each branch its own loops: the test is not inside them)
+        _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y,
+                       n, depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw,
+                       True, True, o, rec_z, rec_color, rec_src32)  # fmt: skip
+    else:
+        _span_textures(plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y,
+                       n, depth_scale, nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw,
+                       True, False, o, rec_z, rec_color, rec_src32)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -703,12 +705,13 @@ def _pow2_indices(ti, tt, xs, n, ws, wt, keep):  # pragma: no cover - numba
 @njit(cache=True, error_model="numpy", inline="always")
 def _span_textures(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
-    nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, o, rec_z, rec_color,
-    rec_src32,
+    nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, colour, o, rec_z,
+    rec_color, rec_src32,
 ):  # fmt: skip
-    """The loops of ``_span_texture``, recording as well when ``keep`` (a constant of its
-    callers). The texel loads have a loop of their own, so that the loops without loads
-    from computed addresses run several pixels at a time:
+    """The loops of ``_span_texture``, recording as well when ``keep`` (the float colours
+    too when ``colour``: constants of its callers). The texel loads have a loop of their
+    own, so that the loops without loads from computed addresses run several pixels at a
+    time:
 
     1. λ, depth, the perspective weights and uv (into tw); then both levels' taps before
        the wrap (``tk.tap_coords``) and bilinear weights (into ti). (In one loop they ran a
@@ -769,36 +772,34 @@ def _span_textures(  # pragma: no cover - numba
         if keep:
             q = np.uint64(o) + np.uint64(i)
             rec_src32[q] = src32[i]
-            _store4(rec_color, q, sf)
+            if colour:
+                _store4(rec_color, q, sf)
             tw[W_TEXEL, i], tw[W_TEXEL + 1, i] = texel[0], texel[1]
             tw[W_TEXEL + 2, i], tw[W_TEXEL + 3, i] = texel[2], texel[3]
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
 def _record_span_samples(  # pragma: no cover - numba
-    q0, o, n, xs, y, draw, edges, s, bias, box, uvs, ti, tw, tq, floats, ints, frag_ids,
-    draw_ids, helper_ids,
+    q0, n, xs, y, edges, s, bias, box, ti, tw, tq, floats, ints, helper_ids
 ):  # fmt: skip
-    """Rows q0..q0+n−1 of the sink's texture_samples for the fragments o..o+n−1 of a
-    recorded textured span (``_span_texture_recorded``), as the pixel loop records them
-    (``_sample_row``): uv from the weights in tw, texel and taps from tw and ti, the quad's
-    derivatives and level of detail from tq, its helper count once a quad (``_helpers``)."""
+    """Rows q0..q0+n−1 of the sink's texture_samples for the n fragments of a recorded
+    textured span (``_span_texture_recorded``), as the pixel loop records them
+    (``_sample_row``): uv, texel and taps from tw and ti, the quad's derivatives and level
+    of detail from tq, its helper count once a quad (``_helpers``)."""
     helpers = 0
     for i in range(n):
         x = xs + i
         c, q = np.uint64(x), np.uint64(x >> 1)
         if i == 0 or x & 1 == 0:
             helpers = _helpers(edges, s, bias, box, x, y)
-        p0, p1, p2 = tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i], tw[W_WEIGHTS + 2, i]
-        u, v = _uv(p0, p1, p2, uvs)
         lod = (tq[4, q], tq[5, q], tq[6, q], ti[T_QUAD_A, q], ti[T_QUAD_B, q], tq[7, q],
                ti[T_QUAD_PROBES, q])  # fmt: skip
         ta = (ti[T_TAPS_A, c], ti[T_TAPS_A + 1, c], ti[T_TAPS_A + 2, c], ti[T_TAPS_A + 3, c],
               ti[T_ALPHA_A, c] / 256.0, ti[T_BETA_A, c] / 256.0)  # fmt: skip
         tb = (ti[T_TAPS_B, c], ti[T_TAPS_B + 1, c], ti[T_TAPS_B + 2, c], ti[T_TAPS_B + 3, c],
               ti[T_ALPHA_B, c] / 256.0, ti[T_BETA_B, c] / 256.0)  # fmt: skip
-        _sample_row(floats, ints, frag_ids, draw_ids, helper_ids, q0 + i, o + i, draw, helpers,
-                    u, v, (tq[0, q], tq[1, q], tq[2, q], tq[3, q]), lod,
+        _sample_row(floats, ints, helper_ids, q0 + i, helpers, tw[W_UV, i], tw[W_UV + 1, i],
+                    (tq[0, q], tq[1, q], tq[2, q], tq[3, q]), lod,
                     (tw[W_TEXEL, i], tw[W_TEXEL + 1, i], tw[W_TEXEL + 2, i],
                      tw[W_TEXEL + 3, i]), ta, tb)  # fmt: skip
 
@@ -1113,7 +1114,7 @@ def _piece(  # pragma: no cover - numba
                                             sink[11].view(np.uint32))  # fmt: skip
     # Its texture_samples rows (``sample_arrays``): a textured piece's first row, then the
     # columns.
-    first_sample, s_floats, s_ints, s_frag, s_draw, s_helpers = sink[13:19]
+    first_sample, s_floats, s_ints, s_helpers = sink[13:17]
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     # Long exact spans of a constant, unlit or recorded colour go through the span loops
     # (``_merge_span``), into these.
@@ -1255,12 +1256,10 @@ def _piece(  # pragma: no cover - numba
                                                depth_scale, nearest, span_dqs, span_src, uvs,
                                                texels32, sampler, pow2, tex_i, tex_t, tex_w,
                                                o, rec_z, rec_color, rec_src32)  # fmt: skip
-                        _record_span_samples(first_sample[k] + o - first_frag[k], o, n, xs, y,
-                                             draw, edges, s,
-                                             (bias[k, 0], bias[k, 1], bias[k, 2]),
-                                             (x0, bbox[k, 1], x1, bbox[k, 3]), uvs, tex_i,
-                                             tex_w, tex_q, s_floats, s_ints, s_frag, s_draw,
-                                             s_helpers)  # fmt: skip
+                        _record_span_samples(first_sample[k] + o - first_frag[k], n, xs, y,
+                                             edges, s, (bias[k, 0], bias[k, 1], bias[k, 2]),
+                                             (x0, bbox[k, 1], x1, bbox[k, 3]), tex_i, tex_w,
+                                             tex_q, s_floats, s_ints, s_helpers)  # fmt: skip
                     else:
                         _span_texture(plane, exact, edges, s, zs, iw, beta, perspective, mode,
                                       colors, xs, y, n, depth_scale, nearest, span_dqs,
@@ -1338,8 +1337,8 @@ def _piece(  # pragma: no cover - numba
                         u, v = _uv(p0, p1, p2, uvs)
                         texel, ta, tb = tk.sample_at(texels, level_table, first_level, u, v,
                                                      lod, sampler)  # fmt: skip
-                        _record_sample(s_floats, s_ints, s_frag, s_draw, s_helpers,
-                                       first_sample[k] + o - first_frag[k], o, draw,
+                        _record_sample(s_floats, s_ints, s_helpers,
+                                       first_sample[k] + o - first_frag[k],
                                        _helpers(edges, s, (bias[k, 0], bias[k, 1], bias[k, 2]),
                                                 (x0, bbox[k, 1], x1, bbox[k, 3]), x, y),
                                        u, v, qd, lod, texel, ta, tb)  # fmt: skip

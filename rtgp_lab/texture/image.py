@@ -94,6 +94,11 @@ def box_downsample(level: np.ndarray) -> np.ndarray:
     return a
 
 
+#: The largest texture side, llvmpipe's GL_MAX_TEXTURE_SIZE (a trace's texel indices are
+#: int32).
+MAX_SIDE = 16384
+
+
 @dataclass(frozen=True, eq=False)
 class Texture:
     """A 2D texture: levels[0] is the base, levels[k] has size level_size(w, h, k).
@@ -116,6 +121,11 @@ class Texture:
             raise ValueError(f"Texture format must be rgba8 or float32, got {self.format!r}")
         dtype = np.uint8 if self.format == "rgba8" else np.float32
         h0, w0 = self.levels[0].shape[:2]
+        if max(w0, h0) > MAX_SIDE:
+            raise ValueError(
+                f"Texture is {w0}x{h0}; a side may be at most {MAX_SIDE} texels "
+                f"(GL_MAX_TEXTURE_SIZE of llvmpipe)"
+            )
         for k, lv in enumerate(self.levels):
             if lv.ndim != 3 or lv.shape[2] != 4:
                 raise ValueError(f"Texture level {k} must be (h, w, 4), got shape {lv.shape}")

@@ -53,6 +53,12 @@ SAMPLE_COLUMNS: tuple[str, ...] = (
     "r", "g", "b", "a",
     "ewa_a", "ewa_b", "ewa_c", "ewa_f", "ewa_texels", "ewa_sum_w",
 )  # fmt: skip
+#: Its integer columns, int32: a level is under 16, a probe count 16 at most and a texel
+#: index under the largest texture side, MAX_SIDE (texture/image.py).
+INT_COLUMNS: tuple[str, ...] = (
+    "level_a", "level_b", "n_probes", "i0_a", "j0_a", "i1_a", "j1_a",
+    "i0_b", "j0_b", "i1_b", "j1_b", "ewa_texels",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -115,6 +121,8 @@ class Samples:
         for k, c in enumerate("abcf"):
             cols[f"ewa_{c}"] = coefficients[k]
         cols["ewa_texels"], cols["ewa_sum_w"] = e.texels, e.sum_w
+        for name in INT_COLUMNS:  # (levels, probes, texel indices, counts: int32 in a trace)
+            cols[name] = cols[name].astype(np.int32, copy=False)
         return cols
 
 

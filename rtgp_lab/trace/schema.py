@@ -20,8 +20,11 @@ from __future__ import annotations
 #: fragments 0, 1, 2, ... (ROW_NUMBERS); a version-6 reader would find it missing. 8:
 #: an unfiltered single-sampled trace leaves out its fragments' piece_id, x, y and merge's
 #: x, y (DERIVED: its rows are every fragment in primitive order, as rasterization makes
-#: them), and of a frame without lit or mapped draws its float colours.
-SCHEMA_VERSION = 8
+#: them), and of a frame without lit or mapped draws its float colours. 9: texture_samples'
+#: integer columns are int32, an unfiltered single-sampled forward trace leaves out its
+#: frag_id and draw_id (DERIVED), and textured draws do not keep a frame's float colours
+#: from being derived.
+SCHEMA_VERSION = 9
 FORMAT = "rtgp-trace"
 #: Octave columns of procedural_samples (scene/model.py's MAX_OCTAVES; the test of the
 #: procedural materials checks that the two agree).
@@ -67,16 +70,16 @@ def _texture_samples() -> dict[str, tuple[str, str, str]]:
         "lam_raw": ("float64", "level", "λ = log2 ρ (exact) or ½·fastlog2(ρ²) (llvmpipe)"),
         "lam": ("float64", "level", "λ' = clamp(λ + bias, min_lod, max_lod)"),
         "magnified": ("bool", "", "λ' ≤ 0: the magnification filter on level 0"),
-        "level_a": ("int64", "level", "first level read"),
-        "level_b": ("int64", "level", "second level read (= level_a without a blend)"),
+        "level_a": ("int32", "level", "first level read"),
+        "level_b": ("int32", "level", "second level read (= level_a without a blend)"),
         "weight": ("float64", "", "trilinear weight of level_b, frac(λ')"),
-        "n_probes": ("int64", "", "anisotropic probes N along the major axis (1: isotropic)"),
+        "n_probes": ("int32", "", "anisotropic probes N along the major axis (1: isotropic)"),
     }
     for lv in "ab":
         for name, what in (("i0", "texel column i0"), ("j0", "texel row j0"),
                            ("i1", "texel column i1"), ("j1", "texel row j1")):  # fmt: skip
             cols[f"{name}_{lv}"] = (
-                "int64", "texel",
+                "int32", "texel",
                 f"{what} on level_{lv}, wrapped (−1 border; EWA: its bounding box's corner)",
             )  # fmt: skip
         cols[f"alpha_{lv}"] = ("float64", "", f"bilinear weight α along u on level_{lv}")
@@ -89,7 +92,7 @@ def _texture_samples() -> dict[str, tuple[str, str, str]]:
     cols["ewa_b"] = ("float64", "", "B = −2·(u_x·v_x + u_y·v_y)")
     cols["ewa_c"] = ("float64", "", "C = u_x² + u_y² + 1")
     cols["ewa_f"] = ("float64", "", "F = A·C − B²/4")
-    cols["ewa_texels"] = ("int64", "", "texels with a weight w = LUT[⌊1023·Q/F⌋] > 0")
+    cols["ewa_texels"] = ("int32", "", "texels with a weight w = LUT[⌊1023·Q/F⌋] > 0")
     cols["ewa_sum_w"] = ("float64", "", "Σ w, the normalization of Σ w·τ / Σ w")
     return cols
 
@@ -372,14 +375,17 @@ TABLES: dict[str, dict[str, tuple[str, str, str]]] = {
 #: pixel a fragment is (piece_id, x, y: 16 bytes) an unfiltered single-sampled trace leaves
 #: to rasterization; a filtered or multisampled one stores them (its rows are not every
 #: fragment rasterization makes, in its order). Its float colours (32 bytes) such a trace
-#: of a frame without lit or mapped draws leaves out: each is its vertex colour at its
-#: weights (pipeline/frame.py's ``_colour_derivable``).
+#: of a frame without lit draws leaves out: each is its vertex colour at its weights, for a
+#: textured draw times its texture sample's r, g, b, a (pipeline/frame.py's
+#: ``_colour_derivable``). Its texture samples, a row for every fragment of its textured
+#: draws in order, leave out their frag_id and draw_id (12 bytes a sample).
 _WEIGHTS = tuple(f"{n}{k}" for n in ("lam", "b", "p") for k in range(3))
-#: A fragment's float colour columns, which an unlit frame's trace derives.
+#: A fragment's float colour columns, which the trace of a frame without lit draws derives.
 COLOURS = tuple(f"color_{c}" for c in "rgba")
 DERIVED: dict[str, tuple[str, ...]] = {
     "fragments": ("piece_id", "x", "y", "prim_id", "draw_id", "row", *_WEIGHTS, *COLOURS),
     "merge": ("x", "y"),
+    "texture_samples": ("frag_id", "draw_id"),
 }
 
 #: The column of a table that, where the table leaves it out, is the row number: an
