@@ -136,6 +136,11 @@ uvs = [[0,0],[1,0],[1,1]]
     bad.write_text(quad + 'image = "l0.png"\nmin_filter = "trilinear"\n')
     with pytest.raises(SceneError, match="min_filter"):
         load_scene(bad)
+    # An image wider than llvmpipe's largest texture is refused, naming the file's field.
+    write_image(tmp_path / "wide.png", np.zeros((1, 16385, 4), np.uint8))
+    bad.write_text(quad + 'image = "wide.png"\n')
+    with pytest.raises(SceneError, match=r"image.*at most 16384 texels a side.*16385x1"):
+        load_scene(bad)
 
 
 def test_textured_builtin_matches_llvmpipe() -> None:

@@ -40,7 +40,7 @@ import numpy as np
 from rtgp_lab.scene import fields as f
 from rtgp_lab.scene.fields import Where
 from rtgp_lab.scene.model import ATTACHMENTS, SURFACE_KINDS, MaterialSurface, MaterialTexture
-from rtgp_lab.texture.image import Texture
+from rtgp_lab.texture.image import MAX_SIDE, Texture
 from rtgp_lab.texture.sampler import ANISO_FILTERS, MAG_FILTERS, MIN_FILTERS, WRAP_MODES, Sampler
 
 SOURCE_KEYS = ("image", "levels", "data", "pass")
@@ -78,7 +78,8 @@ def _read(path: Path, where: Where, mipmaps: bool, srgb: bool) -> Texture:
     try:
         return Texture.from_file(path, mipmaps=mipmaps, srgb=srgb)
     except (OSError, ValueError) as error:
-        where.fail("an image pillow can read (png, jpg, tiff, ...)", str(error))
+        where.fail(f"an image pillow can read (png, jpg, tiff, ...), at most {MAX_SIDE} "
+                   "texels a side", str(error))  # fmt: skip
 
 
 def _embedded(value: Any, where: Where) -> Texture:
@@ -91,8 +92,8 @@ def _embedded(value: Any, where: Where) -> Texture:
     for k, lv in enumerate(t["levels"]):
         at = where.at("levels").at(k)
         d = f.table(lv, at, ("width", "height", "base64"), ("width", "height", "base64"))
-        w = f.integer(d["width"], at.at("width"), 1, 1 << 16)
-        h = f.integer(d["height"], at.at("height"), 1, 1 << 16)
+        w = f.integer(d["width"], at.at("width"), 1, MAX_SIDE)
+        h = f.integer(d["height"], at.at("height"), 1, MAX_SIDE)
         try:
             raw = base64.b64decode(f.string(d["base64"], at.at("base64")), validate=True)
             levels.append(np.frombuffer(raw, dtype=dtype).reshape(h, w, 4).copy())
