@@ -73,7 +73,11 @@ def states(draw: st.DrawFn) -> State:
         depth_write=draw(st.booleans()),
         blend=draw(st.sampled_from(["none", "alpha", "additive"])),
         stencil=stencil,
+        # (The frame's state clears: untraced, the bands clear their own rows; traced and
+        # batched, one pass over the buffers does.)
         clear_color=(0.1, 0.2, 0.3, 1.0),
+        clear_depth=draw(st.sampled_from([1.0, 0.5, 0.0])),
+        clear_stencil=draw(st.integers(0, 3)),
     )
 
 
@@ -241,6 +245,26 @@ def test_builtin_scenes_stream_as_they_record():
             rtgp_lab.render(scene, 101, 75, trace="counters"),
             rtgp_lab.render(scene, 101, 75, trace="fragments"),
         )
+
+
+def test_a_frame_that_streams_whole_is_cleared_and_presented_by_its_bands():
+    """An untraced frame whose pieces all stream has the bands clear their rows before they
+    draw and present them after: neither whole-frame pass runs. A traced frame, and one
+    with a draw for the recording driver (``textured_levels``' EWA floor), run both. The
+    images and counters are the same bits (``test_builtin_scenes_stream_as_they_record``,
+    and the random scenes' tests above, whose states clear to random values)."""
+    from rtgp_lab.pipeline import framebuffer
+
+    for name, level, by_bands in (("textured", "off", True), ("textured", "counters", True),
+                                  ("textured", "fragments", False),
+                                  ("textured_levels", "off", False)):  # fmt: skip
+        scene = rtgp_lab.load_scene(name)
+        with (mock.patch.object(framebuffer, "_clear", wraps=framebuffer._clear) as clear,
+              mock.patch.object(framebuffer, "_present",
+                                wraps=framebuffer._present) as present):  # fmt: skip
+            frame = rtgp_lab.render(scene, 64, 44, trace=level)
+        assert (clear.call_count, present.call_count) == ((0, 0) if by_bands else (1, 1)), name
+        assert frame.counters["pixels_covered"] == int((frame.overdraw > 0).sum())
 
 
 @given(

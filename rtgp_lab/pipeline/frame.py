@@ -357,6 +357,7 @@ def _stream(st, start, stop, vertices, prims, draws, rules, fb, reached, eye,
         (np.int64(1 << rules.subpixel_bits), rules.interpolation == "perspective",
          np.float64((1 << rules.depth_bits) - 1), rules.depth_rounding == "nearest",
          rules.blend_math == "float", np.int64(fb.width)),
+        fb.band_ends(),
         stream.empty_sink() if sink is None else sink,
         counters,
     )  # fmt: skip
@@ -694,7 +695,6 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     maps = shadow_maps(scene, depth_pass)
 
     # Pixel processing: traversal, interpolation, shading and merge, in primitive order.
-    fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples)
     drawn = np.zeros(len(scene.meshes), dtype=bool)
     draw_of_piece = g.prims.draw_id[g.st.prim_id]
     drawn[draw_of_piece[g.st.status == SETUP_STATUS["raster"]]] = True
@@ -704,10 +704,16 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     if settings.polygon_offset != (0.0, 0.0):  # the offset is the recording driver's
         per_draw = replace(per_draw, polygon_offset=settings.polygon_offset)
         per_draw.batched[:] = True
+    record = level >= level_index("fragments")
+    segments = _segments(per_draw.batched, draw_of_piece)
+    # A frame whose one pass over its framebuffer is the streaming kernel's has its bands
+    # clear and present their own rows (``Framebuffer.cleared``).
+    by_bands = (samples == 1 and not record and not settings.deferred and len(segments) == 1
+                and not segments[0][2])  # fmt: skip
+    fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples, by_bands)
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
     texture_samples = brdf_evaluations = 0
-    record = level >= level_index("fragments")
     vertices, prims, st = g.vertices, g.prims, g.st
     fragment_tables: dict[str, dict[str, np.ndarray]] = {}
     staged: _Staged | None = None
@@ -737,7 +743,7 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
         merge_counters += part_counters
         texture_samples += part_samples
     else:  # the streaming driver; EWA and float textures through the recording batches
-        for first, stop, batched in _segments(per_draw.batched, draw_of_piece):
+        for first, stop, batched in segments:
             if batched:
                 part = _staged_fragments(scene, vertices, prims, st, rules, per_draw, fb, reached,
                                          (first, stop), record=False)  # fmt: skip

@@ -56,6 +56,7 @@ from numba import njit, prange
 
 from rtgp_lab.pipeline import merge as mg
 from rtgp_lab.pipeline import threads as _threads  # noqa: F401  (the layer, before prange)
+from rtgp_lab.pipeline.framebuffer import clear_rows, present_row
 from rtgp_lab.pipeline.interpolate import (
     against_original,
     edge_planes,
@@ -1034,14 +1035,21 @@ def _path(record, k, geometry, varyings, per_draw):  # pragma: no cover - numba
 
 @njit(cache=True, error_model="numpy")
 def _band(  # pragma: no cover - numba
-    b, band_start, entries, height, geometry, varyings, per_draw, buffers, params,
+    b, band_start, entries, height, geometry, varyings, per_draw, buffers, params, ends,
     sink, counters,
 ):  # fmt: skip
     """Every fragment of band b, piece by piece in primitive order (``_piece``), counted
-    into counters[b]."""
+    into counters[b]; with ``ends`` on (``Framebuffer.band_ends``), its rows cleared
+    first and presented last."""
     record = sink[0].shape[0] > 0
     y_lo = b * BAND_ROWS
     y_hi = min(y_lo + BAND_ROWS, height) - 1
+    on, clear32, clear_depth, clear_stencil, out_color, out_depth, shown, scale = ends
+    color, depth, stencil, prim_image, overdraw, reached = buffers
+    width = params[5]
+    if on:
+        clear_rows(y_lo * width, (y_hi + 1) * width, color.view(np.uint32), depth, stencil,
+                   prim_image, overdraw, clear32, clear_depth, clear_stencil)  # fmt: skip
     n_stencil_fail = n_depth_fail = n_written = n_textured = 0
     e0, stop = band_start[b], band_start[b + 1]
     path = _path(record, entries[e0], geometry, varyings, per_draw) if e0 < stop else 0
@@ -1076,6 +1084,10 @@ def _band(  # pragma: no cover - numba
     counters[b, mg.C_WRITTEN] = n_written
     counters[b, K_FRAGMENTS] = n_stencil_fail + n_depth_fail + n_written
     counters[b, K_TEXTURE_SAMPLES] = n_textured
+    if on:
+        for y in range(y_lo, y_hi + 1):
+            present_row(height - 1 - y, color.view(np.uint32), depth, overdraw, reached, scale,
+                        out_color, out_depth, shown)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -1407,8 +1419,8 @@ def _piece(  # pragma: no cover - numba
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def stream_bands(  # pragma: no cover - numba
-    order, band_start, entries, height, geometry, varyings, per_draw, buffers, params, sink,
-    counters,
+    order, band_start, entries, height, geometry, varyings, per_draw, buffers, params, ends,
+    sink, counters,
 ):  # fmt: skip
     """Run every band (in parallel, in ``order``); band b counts into counters[b].
 
@@ -1424,12 +1436,15 @@ def stream_bands(  # pragma: no cover - numba
             per-pixel ``reached`` flags, flat, window y up.
         params: (2^subpixel_bits, perspective, 2^depth_bits − 1, round to nearest,
             float blend, width).
+        ends: ``Framebuffer.band_ends``: whether each band clears its rows before it draws
+            and presents them after (the frame's one pass over its framebuffer), the clear
+            values, the presented images and their row counts, the depth scale.
         sink: the recording sink, SINK_COLUMNS (``empty_sink()`` when nothing records).
         counters: (bands, N_COUNTERS) int64.
     """
     for i in prange(order.shape[0]):
         _band(order[i], band_start, entries, height, geometry, varyings, per_draw, buffers,
-              params, sink, counters)  # fmt: skip
+              params, ends, sink, counters)  # fmt: skip
 
 
 def band_order(n_bands: int, n_threads: int) -> np.ndarray:
