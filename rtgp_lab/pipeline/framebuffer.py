@@ -53,10 +53,10 @@ class Framebuffer:
     ) -> Framebuffer:
         """glClear of every buffer (every sample) with the state's clear values. With
         ``by_bands`` (a frame whose one pass over the framebuffer is the streaming
-        kernel's) the buffers are cleared by that pass's bands, each its own rows before
-        it draws them, as llvmpipe clears a tile: the same values, written where they are
-        about to be read (a separate pass over the 7.5 MB of a 640x480 frame's buffers
-        left them in memory, not in the cache, for the bands to fetch again)."""
+        kernel's) the buffers are cleared by that pass's bands, each its own rows just
+        before it draws them, as llvmpipe clears a tile: the same values, written by the
+        core that is about to read them, instead of in a pass of their own over the 6.4 MB
+        of a 640x480 frame's buffers (docs/design.md has the figures)."""
         n = width * height * samples
         fb = cls(
             width=width,
