@@ -219,3 +219,8 @@ def test_an_unfiltered_textured_trace_derives_sample_ids_and_colours(tmp_path: p
     write_trace(tmp_path / "short.npz", meta, tables)
     with pytest.raises(TraceError, match=r"table 'texture_samples' holds .* corrupt"):
         load_trace(tmp_path / "short.npz").table("texture_samples")["frag_id"]
+    # Without its samples at all, the textured draws' colours cannot be derived.
+    del tables["texture_samples"]
+    write_trace(tmp_path / "no_samples.npz", meta, tables)
+    with pytest.raises(TraceError, match=r"no texture_samples .* corrupt"):
+        load_trace(tmp_path / "no_samples.npz").table("fragments")["color_r"]

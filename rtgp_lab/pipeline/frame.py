@@ -1130,32 +1130,43 @@ def _derived_colours(g: _Geometry, trace: Trace, name: str) -> dict:
     weights = np.stack([f["p0"], f["p1"], f["p2"]], axis=1)
     colour = np.empty((len(prim), 4))
     bounds = np.searchsorted(draw, np.arange(len(scene.meshes) + 1))
-    texels = None
-    if "texture_samples" in trace.table_names:
+    drawn = np.flatnonzero(np.diff(bounds))  # (fragments in primitive order)
+    textured = _textured_draws(scene)
+    if textured[drawn].any():
+        if "texture_samples" not in trace.table_names:
+            raise TraceError(
+                f"table {name!r}: the fragments of its textured draws have no texture_samples "
+                f"to derive their colours from; the trace is corrupt"
+            )
         t = trace.table("texture_samples")
         texels = np.stack([t[c] for c in "rgba"], axis=1)
         first = np.searchsorted(t["frag_id"], bounds)  # (each draw's first sample row)
-    for d in np.flatnonzero(np.diff(bounds)).tolist():  # (fragments in primitive order)
+    for d in drawn.tolist():
         run = slice(bounds[d], bounds[d + 1])
         colour[run] = _vertex_colour(modes[d], g.vertices, g.prims, prim[run], weights[run])
-        if scene.meshes[d].material.texture is not None and texels is not None:
+        if textured[d]:
             colour[run] *= texels[first[d] : first[d] + run.stop - run.start]
     return {c: colour[:, k] for k, c in enumerate(COLOURS)}
+
+
+def _textured_draws(scene: Scene) -> np.ndarray:
+    """(D,) bool: the draws that sample a texture, each of whose fragments has a
+    texture_samples row."""
+    return np.array([m.material.texture is not None for m in scene.meshes], dtype=bool)
 
 
 def _derived_sample_ids(trace: Trace, name: str, n: int) -> dict:
     """The frag_id and draw_id of an unfiltered trace's texture samples: its textured
     draws' fragments, in order (a row each, as both drivers record them)."""
-    scene = trace.scene()
-    textured = np.array([m.material.texture is not None for m in scene.meshes], dtype=bool)
     draw = trace.table("fragments")["draw_id"]
-    frag_id = np.flatnonzero(textured[draw]) if len(textured) else np.zeros(0, np.int64)
+    frag_id = np.flatnonzero(_textured_draws(trace.scene())[draw])
     if len(frag_id) != n:
         raise TraceError(
             f"table {name!r} holds {n} samples and the trace's textured draws "
             f"{len(frag_id)} fragments; the trace is corrupt"
         )
-    return {"frag_id": frag_id.astype(np.int64), "draw_id": draw[frag_id].astype(np.int32)}
+    return {"frag_id": frag_id.astype(np.int64, copy=False),
+            "draw_id": draw[frag_id].astype(np.int32)}  # fmt: skip
 
 
 def _derive_from(g: _Geometry, rules: Rules, trace: Trace, name: str, stored,
