@@ -28,6 +28,7 @@ back (16 B a pixel), and the RGB screenshot with the two copies made on the way 
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 
@@ -88,6 +89,12 @@ def _read_available() -> int | None:
 
 def trace_bytes_per_fragment(level: str) -> int:
     """Bytes one fragment adds at trace ``level`` (0 for an unknown level)."""
+    return _trace_bytes(level) if isinstance(level, str) else 0
+
+
+@functools.cache
+def _trace_bytes(level: str) -> int:
+    """``trace_bytes_per_fragment`` of a level name, counted once (the schema is fixed)."""
     import numpy as np
 
     from rtgp_lab.trace.schema import COLOURS, DERIVED, ROW_NUMBERS, TABLES
@@ -96,10 +103,9 @@ def trace_bytes_per_fragment(level: str) -> int:
     # the allowance counts: the fragments' float colours (an unlit frame's trace derives
     # them, pipeline/frame.py's ``_colour_derivable``).
     stored_when_lit = {"fragments": COLOURS}
-    tables = TRACE_TABLES.get(level, ()) if isinstance(level, str) else ()
     return sum(
         np.dtype(dtype).itemsize
-        for table in tables
+        for table in TRACE_TABLES.get(level, ())
         for column, (dtype, _, _) in TABLES[table].items()
         if (column not in DERIVED.get(table, ()) or column in stored_when_lit.get(table, ()))
         and column not in SHARED_COLUMNS.get(table, ())

@@ -513,3 +513,43 @@ def test_streamed_frame_equals_the_recording_drivers_batches(scene, rules):
                            _batched_tables(frame_module._DrawTables.of)):  # fmt: skip
         batched = rtgp_lab.render(scene, W, H, trace="off", rules=RULES[rules])
     _assert_same(streamed, batched)
+
+
+def test_a_frame_s_sampler_rows_and_clear_values_are_made_once_and_handed_out_as_copies():
+    """The draw tables' sampler rows and the framebuffer's clear values are remembered per
+    sampler and texture format, and per state: what each call returns equals what a fresh
+    construction makes, a row handed out can be changed without changing the next one (the
+    cube maps' row is), and a field that cannot be hashed (a list) still gets its row."""
+    from rtgp_lab.pipeline import framebuffer
+    from rtgp_lab.texture import kernel as tk
+    from rtgp_lab.texture.image import Texture
+
+    rgba8 = Texture.from_array(np.zeros((4, 4, 4), np.uint8))
+    floats = Texture.from_array(np.zeros((4, 4, 4), np.float32))
+    for sampler in (Sampler(), Sampler(min_filter="linear", wrap_s="clamp_to_border",
+                                       border_color=(0.2, 0.4, 0.6, 1.0)),
+                    Sampler(max_anisotropy=8.0, lod_bias=0.3)):  # fmt: skip
+        for texture in (None, rgba8, floats):
+            fmt = None if texture is None else texture.format
+            fresh = tk._sampler_row.__wrapped__(sampler, fmt)
+            row = tk.sampler_row(sampler, texture)
+            np.testing.assert_array_equal(row, fresh)
+            row[:] = -7.0  # a caller's copy
+            np.testing.assert_array_equal(tk.sampler_row(sampler, texture), fresh)
+    assert tk.sampler_row(Sampler(), rgba8)[tk.P_EIGHT_BIT] == 1.0
+    assert tk.sampler_row(Sampler(), floats)[tk.P_EIGHT_BIT] == 0.0
+    listed = Sampler(wrap_s="clamp_to_border", border_color=[0.0, 1.0, 0.0, 1.0])  # type: ignore[arg-type]
+    np.testing.assert_array_equal(
+        tk.sampler_row(listed, rgba8),
+        tk.sampler_row(Sampler(wrap_s="clamp_to_border", border_color=(0.0, 1.0, 0.0, 1.0)), rgba8),
+    )
+    for state in (State(), State(clear_color=(0.55, 0.7, 0.9, 1.0), clear_depth=0.25,
+                                 clear_stencil=3)):  # fmt: skip
+        assert framebuffer.clear_values(state, 24) == framebuffer._clear_values.__wrapped__(
+            state, 24
+        )
+    listed_state = State(clear_color=[0.5, 0.25, 1.0, 1.0])  # type: ignore[arg-type]
+    c, d, s = framebuffer.clear_values(listed_state, 16)
+    assert (c, d, s) == framebuffer.clear_values(State(clear_color=(0.5, 0.25, 1.0, 1.0)), 16)
+    assert np.array([c], np.uint32).view(np.uint8).tolist() == [128, 64, 255, 255]
+    assert d == 65535 and s == 0

@@ -9,6 +9,7 @@ prim_image (H·W,) int64, overdraw (H·W,) int32.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -127,7 +128,17 @@ def image(buffer: np.ndarray, width: int, height: int) -> np.ndarray:
 
 def clear_values(state: State, depth_bits: int) -> tuple[np.uint32, np.uint32, np.uint8]:
     """The state's clear colour (its unorm8 RGBA as one little-endian uint32), depth (fixed
-    point) and stencil, as the buffers store them."""
+    point) and stencil, as the buffers store them; made once for a state (a frame's
+    conversion took 20-40 µs)."""
+    try:
+        return _clear_values(state, depth_bits)
+    except TypeError:  # (a field that cannot be hashed: a list of a clear colour)
+        return _clear_values.__wrapped__(state, depth_bits)
+
+
+@functools.lru_cache(maxsize=256)
+def _clear_values(state: State, depth_bits: int) -> tuple[np.uint32, np.uint32, np.uint8]:
+    """``clear_values``, remembered."""
     clear8 = to_unorm8(np.asarray(state.clear_color, dtype=np.float32)[None, :])[0]
     d = np.uint32(round(min(max(state.clear_depth, 0.0), 1.0) * ((1 << depth_bits) - 1)))
     return clear8.view(np.uint32)[0], d, np.uint8(state.clear_stencil & 0xFF)

@@ -158,6 +158,8 @@ def _normal_matrices(world_from_model: list[np.ndarray]) -> np.ndarray:
     """(K, 3, 3) the transposes M = inverse(W_3x3)^T of the draws' normal matrices, so that
     n_world = normalize(inverse(W_3x3)^T · n) = normalize(n · M) for row vectors n:
     normals need the inverse transpose. One batched inverse for all the draws."""
+    if not world_from_model:  # (an unlit frame's: no inverse to take)
+        return np.empty((0, 3, 3))
     w = np.asarray(world_from_model, dtype=np.float64).reshape(-1, 4, 4)
     return np.linalg.inv(w[:, :3, :3])
 

@@ -26,6 +26,7 @@ probe on two; without the counts, 70 and 36.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -64,10 +65,15 @@ MIP_NONE, MIP_NEAREST, MIP_LINEAR = 0, 1, 2
 
 def eight_bit(texture: Texture, sampler: Sampler) -> bool:
     """llvmpipe's 8-bit path: RGBA8, wraps REPEAT / CLAMP_TO_EDGE, no anisotropy."""
+    return _eight_bit(texture.format, sampler)
+
+
+def _eight_bit(texture_format: str, sampler: Sampler) -> bool:
+    """``eight_bit`` of a texture of that format."""
     simple = ("repeat", "clamp_to_edge")
     return (
         sampler.precision == "llvmpipe"
-        and texture.format == "rgba8"
+        and texture_format == "rgba8"
         and sampler.wrap_s in simple
         and sampler.wrap_t in simple
         and sampler.max_anisotropy <= 1.0
@@ -76,8 +82,19 @@ def eight_bit(texture: Texture, sampler: Sampler) -> bool:
 
 def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
     """The (N_PARAMS,) float64 row the kernels read for ``sampler`` on ``texture`` (None:
-    λ and levels only; the texel path is then float, RGBA8 scale)."""
-    s = sampler
+    λ and levels only; the texel path is then float, RGBA8 scale): a copy of the one made
+    for that sampler and texture format (a frame's draw tables ask for each textured draw's
+    row every frame: 10-30 µs each, made afresh)."""
+    texture_format = None if texture is None else texture.format
+    try:
+        return _sampler_row(sampler, texture_format).copy()
+    except TypeError:  # (a field that cannot be hashed, a list of a border colour)
+        return _sampler_row.__wrapped__(sampler, texture_format).copy()
+
+
+@functools.lru_cache(maxsize=1024)
+def _sampler_row(s: Sampler, texture_format: str | None) -> np.ndarray:
+    """``sampler_row`` for a texture of that format (None: no texture)."""
     row = np.zeros(N_PARAMS)
     row[P_WRAP_S], row[P_WRAP_T] = WRAP_CODES[s.wrap_s], WRAP_CODES[s.wrap_t]
     row[P_MAG_LINEAR] = s.mag_filter == "linear"
@@ -96,10 +113,11 @@ def sampler_row(sampler: Sampler, texture: Texture | None = None) -> np.ndarray:
     # the probes in llvmpipe mode on a mipmapped texture.
     ewa_levels = s.ewa and (s.mipmapped or s.min_filter != s.mag_filter)
     row[P_ONE_LEVEL] = ewa_levels or (s.probes and s.lod == "llvmpipe" and s.mipmapped)
-    row[P_EIGHT_BIT] = texture is not None and eight_bit(texture, s)
+    row[P_EIGHT_BIT] = texture_format is not None and _eight_bit(texture_format, s)
     row[P_BORDER : P_BORDER + 4] = s.border_color
     row[P_BORDER8 : P_BORDER8 + 4] = np.rint(np.clip(s.border_color, 0, 1) * 255)
-    row[P_SCALE] = 255.0 if texture is None or texture.format == "rgba8" else 1.0
+    row[P_SCALE] = 255.0 if texture_format in (None, "rgba8") else 1.0
+    row.setflags(write=False)  # (the callers get copies)
     return row
 
 
