@@ -693,12 +693,13 @@ def _tap_indices(ti, tt, xs, i, level, ws, wt, pow2, keep):  # pragma: no cover 
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _pow2_indices(ti, tt, xs, n, ws, wt, keep):  # pragma: no cover - numba
-    """``_tap_indices`` of the span's n pixels, level by level, where every level's sides
-    are powers of two: no division, so a loop runs several pixels at a time where its
-    caller passes the wrap modes as constants (with the modes read from the sampler, it
-    branched over them: 11 against 2.2 ns a pixel, timed alone)."""
-    for level in range(2):
+def _pow2_indices(ti, tt, xs, n, ws, wt, keep, levels):  # pragma: no cover - numba
+    """``_tap_indices`` of the span's n pixels, level by level (the first ``levels`` of
+    the two), where every level's sides are powers of two: no division, so a loop runs
+    several pixels at a time where its caller passes the wrap modes as constants (with the
+    modes read from the sampler, it branched over them: 11 against 2.2 ns a pixel, timed
+    alone)."""
+    for level in range(levels):
         for i in range(n):
             _tap_indices(ti, tt, xs, i, level, ws, wt, True, keep)
 
@@ -724,7 +725,16 @@ def _span_textures(  # pragma: no cover - numba
        not 0 (the blend with weight 0 is level a's, exactly, whatever level b's texels);
     4. the filters (``tk.bilerp8``), the mip blend, the shading and the unorm8 colour.
 
+    Level b is filtered only in a span where some pixel's mip weight is not 0: elsewhere
+    (a magnified quad, a sampler without mipmaps) the blend is level a's filter exactly,
+    so its taps, indices and filter are skipped (the textured scene's right half and
+    crate). A trace records level b's taps and weights all the same: it computes them.
+
     The 8-bit path wraps REPEAT or CLAMP_TO_EDGE (``tk.eight_bit``): no border colour."""
+    mixed = 0  # (an OR of the mip weights: a loop that runs several pixels at a time)
+    for i in range(n):
+        mixed |= ti[T_MIP_WEIGHT, np.uint64(xs + i)]
+    two = keep or mixed != 0
     for i in range(n):
         l0, l1, l2, z, dqs[i] = _depth_at(plane, exact, edges, s, zs, xs + i, y, depth_scale,
                                           nearest)  # fmt: skip
@@ -740,43 +750,67 @@ def _span_textures(  # pragma: no cover - numba
         i0, j0, alpha, b = tk.tap_coords(ti[T_WA, x], ti[T_HA, x], u, v, linear, p)
         ti[T_I0A, x], ti[T_J0A, x] = i0, j0
         ti[T_ALPHA_A, x], ti[T_BETA_A, x] = tk.weight8(alpha), tk.weight8(b)
-        i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
-        ti[T_I0B, x], ti[T_J0B, x] = i0, j0
-        ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
+    if two:
+        for i in range(n):
+            x = np.uint64(xs + i)
+            u, v = tw[W_UV, i], tw[W_UV + 1, i]
+            linear = ti[T_LINEAR, x] != 0
+            i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
+            ti[T_I0B, x], ti[T_J0B, x] = i0, j0
+            ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
+    levels = 2 if two else 1
     ws, wt = int(p[tk.P_WRAP_S]), int(p[tk.P_WRAP_T])
     if pow2 and ws == _REPEAT and wt == _REPEAT:  # (the modes as constants: one's code)
-        _pow2_indices(ti, tt, xs, n, _REPEAT, _REPEAT, keep)
+        _pow2_indices(ti, tt, xs, n, _REPEAT, _REPEAT, keep, levels)
     elif pow2 and ws == _CLAMP and wt == _CLAMP:
-        _pow2_indices(ti, tt, xs, n, _CLAMP, _CLAMP, keep)
+        _pow2_indices(ti, tt, xs, n, _CLAMP, _CLAMP, keep, levels)
     elif pow2:
-        _pow2_indices(ti, tt, xs, n, ws, wt, keep)
+        _pow2_indices(ti, tt, xs, n, ws, wt, keep, levels)
     for i in range(n):
         if not pow2:  # (a pixel at a time all the same: in this loop)
-            for level in range(2):
+            for level in range(levels):
                 _tap_indices(ti, tt, xs, i, level, ws, wt, False, keep)
         for r in range(4):
             tt[r, i] = texels32[np.uint64(tt[r, i])]
         if ti[T_MIP_WEIGHT, np.uint64(xs + i)] != 0:
             for r in range(4, 8):
                 tt[r, i] = texels32[np.uint64(tt[r, i])]
-    for i in range(n):
-        x = np.uint64(xs + i)
-        fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
-                        tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
-        fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
-                        tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
-        texel = tk.texel8(tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x]), True)
-        sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
-                                    tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
-        src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
-                          mg.unorm8(sf[3])))  # fmt: skip
-        if keep:
-            q = np.uint64(o) + np.uint64(i)
-            rec_src32[q] = src32[i]
-            if colour:
-                _store4(rec_color, q, sf)
-            tw[W_TEXEL, i], tw[W_TEXEL + 1, i] = texel[0], texel[1]
-            tw[W_TEXEL + 2, i], tw[W_TEXEL + 3, i] = texel[2], texel[3]
+    if two:  # (a loop each: the test is not inside them)
+        for i in range(n):
+            x = np.uint64(xs + i)
+            fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
+                            tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
+            fb = tk.bilerp8(tk.spread8(tt[4, i]), tk.spread8(tt[5, i]), tk.spread8(tt[6, i]),
+                            tk.spread8(tt[7, i]), ti[T_ALPHA_B, x], ti[T_BETA_B, x])  # fmt: skip
+            _texel_shaded(i, tk.lerp8(fa, fb, ti[T_MIP_WEIGHT, x]), mode, colors, src32, tw,
+                          keep, colour, o, rec_color, rec_src32)  # fmt: skip
+    else:  # (tk.lerp8 with weight 0 is level a's filter, bit for bit, whatever b's texels)
+        for i in range(n):
+            x = np.uint64(xs + i)
+            fa = tk.bilerp8(tk.spread8(tt[0, i]), tk.spread8(tt[1, i]), tk.spread8(tt[2, i]),
+                            tk.spread8(tt[3, i]), ti[T_ALPHA_A, x], ti[T_BETA_A, x])  # fmt: skip
+            _texel_shaded(i, fa, mode, colors, src32, tw, keep, colour, o, rec_color,
+                          rec_src32)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _texel_shaded(  # pragma: no cover - numba
+    i, lanes, mode, colors, src32, tw, keep, colour, o, rec_color, rec_src32
+):  # fmt: skip
+    """Pixel i of ``_span_textures``' span from its filtered texel (``tk.lanes8``): the
+    texel, the shaded colour and its unorm8 value into src32; recorded when ``keep``."""
+    texel = tk.texel8(lanes, True)
+    sf = _textured(_base_colour(mode, tw[W_WEIGHTS, i], tw[W_WEIGHTS + 1, i],
+                                tw[W_WEIGHTS + 2, i], colors), texel)  # fmt: skip
+    src32[i] = _pack((mg.unorm8(sf[0]), mg.unorm8(sf[1]), mg.unorm8(sf[2]),
+                      mg.unorm8(sf[3])))  # fmt: skip
+    if keep:
+        q = np.uint64(o) + np.uint64(i)
+        rec_src32[q] = src32[i]
+        if colour:
+            _store4(rec_color, q, sf)
+        tw[W_TEXEL, i], tw[W_TEXEL + 1, i] = texel[0], texel[1]
+        tw[W_TEXEL + 2, i], tw[W_TEXEL + 3, i] = texel[2], texel[3]
 
 
 @njit(cache=True, error_model="numpy", **tk.NO_REFCOUNT)
