@@ -248,23 +248,44 @@ def test_builtin_scenes_stream_as_they_record():
 
 
 def test_a_frame_that_streams_whole_is_cleared_and_presented_by_its_bands():
-    """An untraced frame whose pieces all stream has the bands clear their rows before they
-    draw and present them after: neither whole-frame pass runs. A traced frame, and one
-    with a draw for the recording driver (``textured_levels``' EWA floor), run both. The
-    images and counters are the same bits (``test_builtin_scenes_stream_as_they_record``,
-    and the random scenes' tests above, whose states clear to random values)."""
+    """A frame whose pieces all stream, untraced or into an unfiltered trace, has the bands
+    clear their rows before they draw and present them after: neither whole-frame pass
+    runs. A trace filtered by an ROI (the recording driver's), and a frame with a draw for
+    the recording driver (``textured_levels``' EWA floor), run both. The images, counters
+    and trace columns are the same bits either way: the random scenes' tests above, whose
+    states clear to random values, and here the traces of both kinds at the same pixels."""
     from rtgp_lab.pipeline import framebuffer
 
-    for name, level, by_bands in (("textured", "off", True), ("textured", "counters", True),
-                                  ("textured", "fragments", False),
-                                  ("textured_levels", "off", False)):  # fmt: skip
+    roi = (20, 10, 44, 34)
+    traces = {}
+    for name, level, kw, by_bands in (
+        ("textured", "off", {}, True),
+        ("textured", "counters", {}, True),
+        ("textured", "fragments", {}, True),
+        ("textured", "fragments", {"roi": roi}, False),
+        ("textured_levels", "off", {}, False),
+    ):
         scene = rtgp_lab.load_scene(name)
         with (mock.patch.object(framebuffer, "_clear", wraps=framebuffer._clear) as clear,
               mock.patch.object(framebuffer, "_present",
                                 wraps=framebuffer._present) as present):  # fmt: skip
-            frame = rtgp_lab.render(scene, 64, 44, trace=level)
+            frame = rtgp_lab.render(scene, 64, 44, trace=level, **kw)
         assert (clear.call_count, present.call_count) == ((0, 0) if by_bands else (1, 1)), name
         assert frame.counters["pixels_covered"] == int((frame.overdraw > 0).sum())
+        if level == "fragments":
+            traces[by_bands] = frame
+    whole, in_roi = traces[True], traces[False]
+    np.testing.assert_array_equal(whole.color, in_roi.color)
+    np.testing.assert_array_equal(whole.depth, in_roi.depth)
+    x0, y0, x1, y1 = roi
+    for table in ("fragments", "merge"):
+        a, b = whole.trace.table(table), in_roi.trace.table(table)
+        row = 44 - 1 - np.asarray(a["y"])  # (window y up: image rows from the top)
+        inside = (a["x"] >= x0) & (a["x"] < x1) & (row >= y0) & (row < y1)
+        assert inside.sum() == len(b["frag_id"]) > 0
+        for column in a:
+            np.testing.assert_array_equal(np.asarray(a[column])[inside], b[column],
+                                          err_msg=f"{table}.{column}")  # fmt: skip
 
 
 @given(

@@ -707,9 +707,11 @@ def run_frame(scene: Scene, width: int, height: int, settings: FrameSettings) ->
     record = level >= level_index("fragments")
     segments = _segments(per_draw.batched, draw_of_piece)
     # A frame whose one pass over its framebuffer is the streaming kernel's has its bands
-    # clear and present their own rows (``Framebuffer.cleared``).
-    by_bands = (samples == 1 and not record and not settings.deferred and len(segments) == 1
-                and not segments[0][2])  # fmt: skip
+    # clear and present their own rows (``Framebuffer.cleared``): untraced, or an
+    # unfiltered trace, whose draws all stream into its columns (``_recorded``).
+    filtered = roi is not None or settings.prims is not None
+    by_bands = (samples == 1 and not (record and filtered) and not settings.deferred
+                and len(segments) == 1 and not segments[0][2])  # fmt: skip
     fb = Framebuffer.cleared(width, height, state, rules.depth_bits, samples, by_bands)
     reached = np.zeros(width * height, dtype=np.uint8)
     merge_counters = np.zeros(stream.N_COUNTERS, dtype=np.int64)
