@@ -705,6 +705,21 @@ def _pow2_indices(ti, tt, xs, n, ws, wt, keep, levels):  # pragma: no cover - nu
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _level_taps(ti, tw, xs, n, p, level):  # pragma: no cover - numba
+    """The span's n pixels' taps before the wrap (``tk.tap_coords``) and bilinear weights
+    (``tk.weight8``) on their level ``level`` (0: a, 1: b), from their uv in tw, into ti's
+    rows of that level (``T_I0A`` + 4·level...) at column x = xs + i."""
+    sizes, taps = 2 * level, T_I0A + 4 * level  # (T_WA, T_HA of level a; T_WB, T_HB of b)
+    for i in range(n):
+        x = np.uint64(xs + i)  # ti's column: the pixel's x (unsigned: no wraparound check)
+        u, v = tw[W_UV, i], tw[W_UV + 1, i]
+        i0, j0, alpha, b = tk.tap_coords(ti[sizes, x], ti[sizes + 1, x], u, v,
+                                         ti[T_LINEAR, x] != 0, p)  # fmt: skip
+        ti[taps, x], ti[taps + 1, x] = i0, j0
+        ti[taps + 2, x], ti[taps + 3, x] = tk.weight8(alpha), tk.weight8(b)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _span_textures(  # pragma: no cover - numba
     plane, exact, edges, s, zs, iw, beta, perspective, mode, colors, xs, y, n, depth_scale,
     nearest, dqs, src32, uvs, texels32, p, pow2, ti, tt, tw, keep, colour, o, rec_z,
@@ -715,9 +730,9 @@ def _span_textures(  # pragma: no cover - numba
     own, so that the loops without loads from computed addresses run several pixels at a
     time:
 
-    1. λ, depth, the perspective weights and uv (into tw); then both levels' taps before
-       the wrap (``tk.tap_coords``) and bilinear weights (into ti). (In one loop they ran a
-       pixel at a time: 25 against 7.5 ns a pixel, timed alone.)
+    1. λ, depth, the perspective weights and uv (into tw); then, a loop a level, the taps
+       before the wrap and bilinear weights (into ti; ``_level_taps``). (In one loop they
+       ran a pixel at a time: 25 against 7.5 ns a pixel, timed alone.)
     2. where every level's sides are powers of two (``pow2``: no division), per level the
        wrap and the four texels' indices (into ``tt``, 8 rows; ``_pow2_indices``);
     3. a pixel at a time, the eight texels' loads, as one uint32 each (into ``tt``; the
@@ -743,22 +758,9 @@ def _span_textures(  # pragma: no cover - numba
         tw[W_UV, i], tw[W_UV + 1, i] = _uv(p0, p1, p2, uvs)
         if keep:
             rec_z[np.uint64(o) + np.uint64(i)] = z
-    for i in range(n):
-        x = np.uint64(xs + i)  # ti's column: the pixel's x (unsigned: no wraparound check)
-        u, v = tw[W_UV, i], tw[W_UV + 1, i]
-        linear = ti[T_LINEAR, x] != 0
-        i0, j0, alpha, b = tk.tap_coords(ti[T_WA, x], ti[T_HA, x], u, v, linear, p)
-        ti[T_I0A, x], ti[T_J0A, x] = i0, j0
-        ti[T_ALPHA_A, x], ti[T_BETA_A, x] = tk.weight8(alpha), tk.weight8(b)
-    if two:
-        for i in range(n):
-            x = np.uint64(xs + i)
-            u, v = tw[W_UV, i], tw[W_UV + 1, i]
-            linear = ti[T_LINEAR, x] != 0
-            i0, j0, alpha, b = tk.tap_coords(ti[T_WB, x], ti[T_HB, x], u, v, linear, p)
-            ti[T_I0B, x], ti[T_J0B, x] = i0, j0
-            ti[T_ALPHA_B, x], ti[T_BETA_B, x] = tk.weight8(alpha), tk.weight8(b)
     levels = 2 if two else 1
+    for level in range(levels):  # (a loop a level, which runs several pixels at a time)
+        _level_taps(ti, tw, xs, n, p, level)
     ws, wt = int(p[tk.P_WRAP_S]), int(p[tk.P_WRAP_T])
     if pow2 and ws == _REPEAT and wt == _REPEAT:  # (the modes as constants: one's code)
         _pow2_indices(ti, tt, xs, n, _REPEAT, _REPEAT, keep, levels)
